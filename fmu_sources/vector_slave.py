@@ -1,0 +1,109 @@
+"""FMI glue shared by the project's pythonfmu slaves (no equations here).
+
+Variables are NumPy vectors exposed as structured scalars `name[1..n]`
+(1-based, variableNamingConvention="structured"). Setters validate and
+refuse bad values: the exception makes pythonfmu return fmi2Error, and
+the reason is logged first. Outputs are computed on demand from the
+current inputs and state (cached until something is set or stepped), so
+they are right even when read straight after initialization.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Status
+
+
+class BadValue(ValueError):
+    """A parameter or input the model cannot accept."""
+
+
+class VectorSlave(Fmi2Slave):
+    """Base slave: register vectors, validate on set, lazy cached outputs."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.data: dict[str, np.ndarray] = {}
+        self._cache: dict[str, np.ndarray] | None = None
+        self.initialized = False
+
+    # --- registration -------------------------------------------------
+    def _add(self, name, start, causality, variability, check, description, kind=Real):
+        value = np.atleast_1d(np.asarray(start, float if kind is Real else int)).copy()
+        vector = np.ndim(start) > 0
+        self.data[name] = value
+        for i in range(value.size):
+            label = f"{name}[{i + 1}]" if vector else name
+            self.register_variable(kind(
+                label, causality=causality, variability=variability,
+                description=description,
+                getter=self._getter(name, i),
+                setter=self._setter(name, i, label, check)))
+
+    def parameter(self, name, start, check, description, kind=Real):
+        self._add(name, start, Fmi2Causality.parameter, Fmi2Variability.fixed,
+                  check, description, kind)
+
+    def input(self, name, start, description):
+        self._add(name, start, Fmi2Causality.input, Fmi2Variability.continuous,
+                  _finite_input, description)
+
+    def output(self, name, size, description):
+        for i in range(size):
+            self.register_variable(Real(
+                f"{name}[{i + 1}]", causality=Fmi2Causality.output,
+                variability=Fmi2Variability.continuous, description=description,
+                getter=self._output_getter(name, i)))
+
+    # --- access ---------------------------------------------------------
+    def _getter(self, name, i):
+        return lambda: self.data[name][i]
+
+    def _setter(self, name, i, label, check):
+        def set_value(value):
+            reason = check(label, value) if check is not None else None
+            if reason is not None:
+                self.fail(reason)
+            self.data[name][i] = value
+            self.changed(name)
+        return set_value
+
+    def _output_getter(self, name, i):
+        return lambda: self.current()[name][i]
+
+    def current(self) -> dict[str, np.ndarray]:
+        """The outputs for the present inputs and state (cached)."""
+        if self._cache is None:
+            self._cache = self.outputs()
+        return self._cache
+
+    def changed(self, name: str):
+        """Called after `name` was set; invalidates the output cache."""
+        self._cache = None
+
+    def fail(self, reason: str):
+        """Log `reason` as an error and make the current FMI call fail."""
+        self.log(f"{self.instance_name}: {reason}", Fmi2Status.error)
+        raise BadValue(reason)
+
+    def value(self, name: str) -> float:
+        return float(self.data[name][0])
+
+    # --- to be provided by each model ---------------------------------
+    def outputs(self) -> dict[str, np.ndarray]:
+        """Every output vector, computed from the current inputs and state."""
+        raise NotImplementedError
+
+    # --- FMI life cycle -------------------------------------------------
+    def exit_initialization_mode(self):
+        self.initialized = True
+        self._cache = None
+
+
+def _finite_input(label, value):
+    return None if math.isfinite(value) else f"input {label} = {value!r} is not finite"
+
+
+__all__ = ["VectorSlave", "BadValue", "Integer", "Real"]

@@ -1,0 +1,31 @@
+"""Desired trajectories q_d(t), q_d'(t) for the tracking study.
+
+The paper's reference is the straight line q_d(t) = [0.5 t, 0.5 t, pi/4]
+(section "The Motivation Example"); a circle is offered as a second shape.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+LINE = 1
+CIRCLE = 2
+SHAPES = {LINE: "line", CIRCLE: "circle"}
+"""Codes of the Reference FMU's `shape` parameter."""
+
+
+def line(t: float, start, velocity):
+    """q_d = start + velocity t, q_d' = velocity (m, m, rad; m/s, m/s, rad/s)."""
+    start = np.asarray(start, float)
+    velocity = np.asarray(velocity, float)
+    return start + velocity * t, velocity.copy()
+
+
+def circle(t: float, center, radius: float, omega: float, heading: float):
+    """x, y on a circle of `radius` (m) about `center`, angular rate `omega`
+    (rad/s), starting at angle 0; constant heading theta_d = `heading` (rad)."""
+    a = omega * t
+    qd = np.array([center[0] + radius * math.cos(a), center[1] + radius * math.sin(a), heading])
+    dqd = np.array([-radius * omega * math.sin(a), radius * omega * math.cos(a), 0.0])
+    return qd, dqd

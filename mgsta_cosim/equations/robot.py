@@ -1,0 +1,159 @@
+"""Four-wheeled omnidirectional mobile robot (paper, section "Motivation
+Example", equation (eq:rob)).
+
+    q'' = M^-1 [ (k_a r_e / r_a) R(theta)^T E nu - C(q') q' - f_r(q') + w ]
+
+q = [x, y, theta] (m, m, rad), nu in R^4 armature voltages (V),
+w in R^3 external disturbance (N, N, N m).
+
+Pure functions of NumPy arrays; the plant FMU, the monolithic reference
+simulation and the design tool all call these.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Callable, NamedTuple
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RobotParameters:
+    """Table I of the paper (the *true* plant). Units: kg, kg m^2, m, V, A."""
+
+    m1: float = 2.8          # body mass (kg)
+    m2: float = 0.38         # wheel mass (kg)
+    J1: float = 0.0608       # body inertia (kg m^2)
+    J2: float = 3.24e-4      # wheel inertia about the motor shaft (kg m^2)
+    J3: float = 4.69e-4      # wheel inertia perpendicular to the shaft (kg m^2)
+    L: float = 0.1100        # centre-to-wheel distance (m)
+    l1: float = 0.1524       # centre-to-front length (m)
+    l2: float = 0.1505       # centre-to-side length (m)
+    r: float = 0.042         # wheel radius (m)
+    Jm: float = 5.7e-7       # motor-shaft inertia (kg m^2)
+    ka: float = 0.013        # torque constant (N m / A)
+    ra: float = 1.9          # armature resistance (Ohm)
+    re: float = 58.0         # gear ratio (-)
+    fv: tuple = field(default=(1e-4, 1e-4, 1e-4))  # viscous friction (kg/s, kg/s, kg m^2/s)
+    fd: tuple = field(default=(1e-4, 1e-4, 1e-4))  # dry friction (N, N, N m)
+
+    @classmethod
+    def scalar_names(cls) -> list[str]:
+        return [f.name for f in fields(cls) if f.name not in ("fv", "fd")]
+
+
+class RobotConstants(NamedTuple):
+    """Quantities of (eq:rob) that do not depend on the state."""
+
+    M: np.ndarray        # inertia matrix (3x3)
+    Minv: np.ndarray     # its inverse
+    E: np.ndarray        # transpose of the wheel Jacobian (3x4)
+    gain: float          # k_a r_e / r_a (N m / V)
+    coriolis: float      # 4 (J2 + Jm r_e^2) / r^2 (kg)
+    fv: np.ndarray       # viscous coefficients (3,)
+    fd: np.ndarray       # dry coefficients (3,)
+
+
+B_MATRIX = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+
+
+def wheel_matrix(L: float, r: float) -> np.ndarray:
+    """E = (1/r) [[1,1,1,1],[1,-1,1,-1],[L,-L,-L,L]] (3x4, 1/m)."""
+    return np.array([[1.0, 1.0, 1.0, 1.0],
+                     [1.0, -1.0, 1.0, -1.0],
+                     [L, -L, -L, L]]) / r
+
+
+def wheel_pinv(L: float, r: float) -> np.ndarray:
+    """Right pseudo-inverse E^+ = E^T (E E^T)^-1 (4x3), so that E E^+ = I."""
+    E = wheel_matrix(L, r)
+    return E.T @ np.linalg.inv(E @ E.T)
+
+
+def rotation(theta):
+    """Planar rotation R(theta) of (eq:rob); broadcasts over theta (...,3,3)."""
+    c, s = np.cos(theta), np.sin(theta)
+    z, o = np.zeros_like(c), np.ones_like(c)
+    return np.stack([np.stack([c, s, z], -1),
+                     np.stack([-s, c, z], -1),
+                     np.stack([z, z, o], -1)], -2)
+
+
+def inertia_matrix(par: RobotParameters) -> np.ndarray:
+    """M = diag{M1, M2, M3} + (J2 + Jm r_e^2) E E^T (kg, kg, kg m^2)."""
+    M12 = par.m1 + 4.0 * par.m2
+    M3 = 4.0 * par.m2 * (par.l1 ** 2 + par.l2 ** 2) + par.J1 + 4.0 * par.J3
+    E = wheel_matrix(par.L, par.r)
+    return np.diag([M12, M12, M3]) + (par.J2 + par.Jm * par.re ** 2) * (E @ E.T)
+
+
+def constants(par: RobotParameters) -> RobotConstants:
+    """Precompute the state-independent part of (eq:rob)."""
+    M = inertia_matrix(par)
+    return RobotConstants(
+        M=M, Minv=np.linalg.inv(M), E=wheel_matrix(par.L, par.r),
+        gain=par.ka * par.re / par.ra,
+        coriolis=4.0 / par.r ** 2 * (par.J2 + par.Jm * par.re ** 2),
+        fv=np.asarray(par.fv, float), fd=np.asarray(par.fd, float))
+
+
+def coriolis_matrix(dq, k: RobotConstants) -> np.ndarray:
+    """C(q') = 4/r^2 (J2 + Jm r_e^2) tanh(theta') B."""
+    return k.coriolis * math.tanh(dq[2]) * B_MATRIX
+
+
+def friction(dq, k: RobotConstants) -> np.ndarray:
+    """f_r(q') = f_v q' + f_d tanh(q') (viscous plus dry, elementwise)."""
+    dq = np.asarray(dq, float)
+    return k.fv * dq + k.fd * np.tanh(dq)
+
+
+def acceleration(q, dq, nu, w, k: RobotConstants) -> np.ndarray:
+    """q'' of (eq:rob) for configuration q, velocity dq, voltages nu, disturbance w."""
+    dq = np.asarray(dq, float)
+    force = (k.gain * (rotation(q[2]).T @ (k.E @ np.asarray(nu, float)))
+             - coriolis_matrix(dq, k) @ dq - friction(dq, k) + np.asarray(w, float))
+    return k.Minv @ force
+
+
+def disturbance_profile(t: float, amp, freq, phase) -> np.ndarray:
+    """Built-in disturbance w_i(t) = amp_i sin(freq_i t + phase_i) (N, N, N m)."""
+    return np.asarray(amp, float) * np.sin(np.asarray(freq, float) * t + np.asarray(phase, float))
+
+
+Disturbance = Callable[[float], np.ndarray]
+
+
+def step_euler(q, dq, nu, w: Disturbance, t: float, h: float, k: RobotConstants):
+    """One explicit-Euler step of length h from time t (the paper's method)."""
+    a = acceleration(q, dq, nu, w(t), k)
+    return q + h * dq, dq + h * a
+
+
+def step_rk4(q, dq, nu, w: Disturbance, t: float, h: float, k: RobotConstants):
+    """One classical Runge-Kutta step; nu is held over the step (zero-order hold)."""
+    def f(tt, qq, vv):
+        return vv, acceleration(qq, vv, nu, w(tt), k)
+
+    k1q, k1v = f(t, q, dq)
+    k2q, k2v = f(t + h / 2, q + h / 2 * k1q, dq + h / 2 * k1v)
+    k3q, k3v = f(t + h / 2, q + h / 2 * k2q, dq + h / 2 * k2v)
+    k4q, k4v = f(t + h, q + h * k3q, dq + h * k3v)
+    return (q + h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q),
+            dq + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v))
+
+
+INTEGRATORS = {1: step_euler, 2: step_rk4}
+"""Integrator codes of the plant FMU's `integrator` parameter: 1 Euler, 2 RK4."""
+
+
+def advance(q, dq, nu, w: Disturbance, t: float, h: float, substeps: int,
+            integrator: int, k: RobotConstants):
+    """Advance the plant over one communication step h in `substeps` equal
+    substeps, sub-time computed as t + j*h/n (never by accumulation)."""
+    step = INTEGRATORS[integrator]
+    hs = h / substeps
+    for j in range(substeps):
+        q, dq = step(q, dq, nu, w, t + j * hs, hs, k)
+    return q, dq

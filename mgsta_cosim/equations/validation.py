@@ -1,0 +1,41 @@
+"""Admissibility checks on FMU parameters and inputs.
+
+Each check returns None when the value is admissible, otherwise a one-line
+reason; the FMUs turn a reason into fmi2Error with a logged message.
+"""
+from __future__ import annotations
+
+import math
+
+
+def finite(name: str, value: float):
+    if not math.isfinite(value):
+        return f"{name} = {value!r} is not finite"
+    return None
+
+
+def positive(name: str, value: float):
+    return finite(name, value) or (None if value > 0 else f"{name} = {value!r} must be > 0")
+
+
+def nonnegative(name: str, value: float):
+    return finite(name, value) or (None if value >= 0 else f"{name} = {value!r} must be >= 0")
+
+
+def exponent(name: str, value: float):
+    """The MGSTA power p must lie in (0, 1/2] (Problem Statement)."""
+    return finite(name, value) or (
+        None if 0.0 < value <= 0.5 else f"{name} = {value!r} must lie in (0, 0.5]")
+
+
+def at_least_one(name: str, value: int):
+    return None if value >= 1 else f"{name} = {value!r} must be >= 1"
+
+
+def one_of(choices: dict):
+    def check(name: str, value: int):
+        if value in choices:
+            return None
+        listed = ", ".join(f"{k} ({v})" for k, v in choices.items())
+        return f"{name} = {value!r} must be one of {listed}"
+    return check
