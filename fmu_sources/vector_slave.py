@@ -2,8 +2,10 @@
 
 Variables are NumPy vectors exposed as structured scalars `name[1..n]`
 (1-based, variableNamingConvention="structured"). Setters validate and
-refuse bad values: the exception makes pythonfmu return fmi2Error, and
-the reason is logged first. Outputs are computed on demand from the
+refuse bad values: the old value is kept and the reason is logged with
+status fmi2Error, which the FMU's status shim (status_shim.c) turns into
+the call's fmi2Error. (Raising instead would make pythonfmu return
+fmi2Fatal and destroy the instance.) Outputs are computed on demand from the
 current inputs and state (cached until something is set or stepped), so
 they are right even when read straight after initialization.
 """
@@ -14,10 +16,6 @@ import math
 import numpy as np
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
-
-
-class BadValue(ValueError):
-    """A parameter or input the model cannot accept."""
 
 
 class VectorSlave(Fmi2Slave):
@@ -66,6 +64,7 @@ class VectorSlave(Fmi2Slave):
             reason = check(label, value) if check is not None else None
             if reason is not None:
                 self.fail(reason)
+                return
             self.data[name][i] = value
             self.changed(name)
         return set_value
@@ -84,9 +83,8 @@ class VectorSlave(Fmi2Slave):
         self._cache = None
 
     def fail(self, reason: str):
-        """Log `reason` as an error and make the current FMI call fail."""
-        self.log(f"{self.instance_name}: {reason}", Fmi2Status.error)
-        raise BadValue(reason)
+        """Log `reason` with status fmi2Error: the current FMI call fails."""
+        self.log(reason, Fmi2Status.error)
 
     def value(self, name: str) -> float:
         return float(self.data[name][0])
@@ -106,4 +104,4 @@ def _finite_input(label, value):
     return None if math.isfinite(value) else f"input {label} = {value!r} is not finite"
 
 
-__all__ = ["VectorSlave", "BadValue", "Integer", "Real"]
+__all__ = ["VectorSlave", "Integer", "Real"]

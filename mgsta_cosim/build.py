@@ -4,14 +4,21 @@ Each FMU bundles its slave script, the shared glue `vector_slave.py` and a
 copy of `mgsta_cosim.equations` as the package `mgsta_equations`, so the
 FMU runs the very equations the rest of the project uses.
 
-pythonfmu 0.7 writes no output dependencies and no InitialUnknowns, which
-fails `fmpy validate` (pythonfmu #131) and hides direct feedthrough from
-masters; `fix_model_structure` rewrites ModelStructure from the
-declarations in FMU_SPECS.
+Two fixes on top of pythonfmu 0.7:
+- it writes no output dependencies and no InitialUnknowns, which fails
+  `fmpy validate` (pythonfmu #131) and hides direct feedthrough from
+  masters: `fix_model_structure` rewrites ModelStructure from FMU_SPECS;
+- it cannot return fmi2Error (any Python exception is fmi2Fatal and
+  destroys the instance): the FMU's linux64 binary is the small C
+  `status_shim.c`, compiled here, which forwards to pythonfmu's library
+  and returns fmi2Error for a call during which the slave logged an error.
+  pythonfmu's other platform binaries lack that shim and are left out.
 """
 from __future__ import annotations
 
 import shutil
+import subprocess
+import sysconfig
 import tempfile
 import zipfile
 from dataclasses import dataclass, field
@@ -57,12 +64,44 @@ def _vector_name(variable_name: str) -> str:
     return variable_name.split("[", 1)[0]
 
 
-def fix_model_structure(fmu: Path, spec: FmuSpec) -> None:
+def fmi_headers() -> Path:
+    """The FMI 2.0 C headers that ship with fmpy."""
+    import fmpy
+
+    return Path(fmpy.__file__).with_name("c-code")
+
+
+def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (), libs=()) -> Path:
+    """Compile C sources into a shared library with the system C compiler."""
+    cc = sysconfig.get_config_var("CC") or "cc"
+    cmd = [cc.split()[0], "-shared", "-fPIC", "-O2", "-std=c99", "-Wall",
+           *[f"-I{i}" for i in includes], "-o", str(output), *map(str, sources), *libs]
+    try:
+        subprocess.run(cmd, check=True, capture_output=True, text=True)
+    except FileNotFoundError as exc:
+        raise BuildError(f"no C compiler found ({cmd[0]}): install gcc") from exc
+    except subprocess.CalledProcessError as exc:
+        raise BuildError(f"compiling {output.name} failed:\n{exc.stderr.strip()}") from exc
+    return output
+
+
+def install_status_shim(entries: dict, model_identifier: str, workdir: Path) -> None:
+    """Make binaries/linux64/<id>.so the status shim, pythonfmu's library
+    its neighbour pythonfmu-export.so; drop the unshimmed other platforms."""
+    binary = f"binaries/linux64/{model_identifier}.so"
+    if binary not in entries:
+        raise BuildError(f"{model_identifier}: pythonfmu produced no linux64 binary")
+    shim = compile_shared([source_dir() / "status_shim.c"], workdir / "shim.so",
+                          [fmi_headers()], ["-ldl"])
+    entries["binaries/linux64/pythonfmu-export.so"] = entries.pop(binary)
+    entries[binary] = shim.read_bytes()
+    for name in [n for n in entries if n.startswith("binaries/") and "/linux64/" not in n]:
+        del entries[name]
+
+
+def fix_model_structure(root: ET.Element, spec: FmuSpec) -> None:
     """Rewrite ModelStructure: Outputs with explicit dependencies (1-based
     indices of the inputs each output feeds through) and InitialUnknowns."""
-    with zipfile.ZipFile(fmu) as z:
-        entries = {n: z.read(n) for n in z.namelist()}
-    root = ET.fromstring(entries["modelDescription.xml"])
     variables = root.find("ModelVariables").findall("ScalarVariable")
     inputs, outputs = {}, []
     for index, var in enumerate(variables, start=1):
@@ -89,8 +128,17 @@ def fix_model_structure(fmu: Path, spec: FmuSpec) -> None:
         ET.SubElement(out_node, "Unknown", index=str(index),
                       dependencies=" ".join(map(str, deps)))
         ET.SubElement(init_node, "Unknown", index=str(index))
+
+
+def finish_fmu(fmu: Path, spec: FmuSpec, workdir: Path) -> None:
+    """Apply both fixes to a pythonfmu-built FMU in place."""
+    with zipfile.ZipFile(fmu) as z:
+        entries = {n: z.read(n) for n in z.namelist()}
+    root = ET.fromstring(entries["modelDescription.xml"])
+    fix_model_structure(root, spec)
     ET.indent(root)
     entries["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+    install_status_shim(entries, spec.name, workdir)
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
         for name, data in entries.items():
             z.writestr(name, data)
@@ -117,7 +165,7 @@ def build_fmu(spec: FmuSpec, dest: Path) -> Path:
                 project_files=[stage / "vector_slave.py", stage / "mgsta_equations"])
         except Exception as exc:  # pythonfmu raises bare exceptions
             raise BuildError(f"{spec.name}: pythonfmu failed: {exc}") from exc
-    fix_model_structure(Path(fmu), spec)
+        finish_fmu(Path(fmu), spec, stage)
     return Path(fmu)
 
 

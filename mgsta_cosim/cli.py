@@ -1,0 +1,104 @@
+"""Command line: `mgsta-cosim build | run` (see README)."""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from . import build, study
+from .master import CoSimulationError
+
+
+def _assignment(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    if not sep or "." not in name:
+        raise argparse.ArgumentTypeError(f"'{text}' is not instance.variable=value")
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}': value '{value}' is not a number") from None
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"'{text}' must be a positive number")
+    return value
+
+
+def _progress_bar(total: int):
+    """A tqdm bar on a terminal, nothing in logs/CI."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="step", disable=not sys.stderr.isatty(), leave=False)
+
+    def update(k: int):
+        bar.update(k - bar.n)
+        if k >= total:
+            bar.close()
+    return update
+
+
+def cmd_build(args) -> int:
+    build.build_all(args.models, force=True)
+    return 0
+
+
+def cmd_run(args) -> int:
+    from . import metrics, plots, results
+
+    build.build_all(args.models, force=False)
+    overrides = dict(args.set or [])
+    n_steps = max(1, int(args.stop_time / args.step + 1e-9))
+    result = study.run(args.models, args.scenario, args.stop_time, args.step, overrides,
+                       progress=_progress_bar(n_steps))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    csv = results.write_csv(result.data, out / f"{args.scenario}.csv")
+    print(f"wrote {csv} ({len(result.data)} rows)")
+    if result.error:
+        print(f"error: the run stopped early: {result.error}", file=sys.stderr)
+        return 1
+    for png in plots.figures(result.data, out, args.scenario):
+        print(f"wrote {png}")
+    values = metrics.summary(result.data, result.wall_time)
+    print(metrics.format_summary(values, f"Summary: scenario '{args.scenario}'"))
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="mgsta-cosim", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+
+    b = sub.add_parser("build", help="build every FMU into the models folder")
+    b.add_argument("--models", type=Path, default=Path("models"), help="output folder (default: models)")
+    b.set_defaults(func=cmd_build)
+
+    r = sub.add_parser("run", help="co-simulate the paper's robot study")
+    r.add_argument("--scenario", choices=sorted(study.SCENARIOS), default="paper")
+    r.add_argument("--stop-time", type=_positive, default=10.0, help="s (default 10)")
+    r.add_argument("--step", type=_positive, default=1e-3, help="communication step, s (default 1e-3)")
+    r.add_argument("--out", default="out", help="output folder (default: out)")
+    r.add_argument("--models", type=Path, default=Path("models"),
+                   help="FMU folder, built there if missing (default: models)")
+    r.add_argument("--set", type=_assignment, action="append", metavar="INSTANCE.VAR=VALUE",
+                   help="set a parameter, e.g. controller.k1=40 (instances: robot, controller, reference)")
+    r.set_defaults(func=cmd_run)
+    return p
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (CoSimulationError, build.BuildError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

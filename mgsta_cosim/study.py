@@ -1,0 +1,103 @@
+"""The paper's robot tracking study as a three-FMU system.
+
+Instances `robot` (OmniRobot.fmu), `controller` (MGSTAController.fmu) and
+`reference` (Reference.fmu), coupled as in the paper's closed loop:
+robot q, dq and reference qd, dqd feed the controller, whose armature
+voltages nu drive the robot. Scenarios (paper section "Examples"):
+
+- `paper`: Table I plant, the paper's gains, q_d(t) = [0.5t, 0.5t, pi/4],
+  explicit Euler with one substep at h = 1 ms, q(0) = dq(0) = 0, w = 0;
+- `disturbed`: the same plus w(t) = [0.5 sin t, 0.5 cos t, 0.05 sin 2t]
+  (N, N, N m) through the robot's built-in disturbance profile.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .master import Component, Connection, CoSimulationError, simulate
+
+CONTROLLER_FMUS = {"python": "MGSTAController.fmu"}
+"""FMU file of each controller implementation, in the models folder."""
+
+SCENARIOS: dict[str, dict] = {
+    "paper": {},
+    "disturbed": {
+        "robot.w_amp[1]": 0.5, "robot.w_freq[1]": 1.0,
+        "robot.w_amp[2]": 0.5, "robot.w_freq[2]": 1.0, "robot.w_phase[2]": math.pi / 2,
+        "robot.w_amp[3]": 0.05, "robot.w_freq[3]": 2.0,
+    },
+}
+"""Parameter values (instance.variable -> value) on top of the FMU defaults."""
+
+INSTANCES = ("robot", "controller", "reference")
+
+
+def connections() -> list[Connection]:
+    """The closed loop of the paper's study."""
+    links = []
+    for i in range(1, 4):
+        links += [Connection(f"robot.q[{i}]", f"controller.q[{i}]"),
+                  Connection(f"robot.dq[{i}]", f"controller.dq[{i}]"),
+                  Connection(f"reference.qd[{i}]", f"controller.qd[{i}]"),
+                  Connection(f"reference.dqd[{i}]", f"controller.dqd[{i}]")]
+    links += [Connection(f"controller.nu[{j}]", f"robot.nu[{j}]") for j in range(1, 5)]
+    return links
+
+
+def components(models: Path, scenario: str = "paper", overrides: dict | None = None,
+               controller: str = "python") -> list[Component]:
+    """Components of a scenario; `overrides` maps instance.variable to a value."""
+    if scenario not in SCENARIOS:
+        raise CoSimulationError(f"unknown scenario '{scenario}' (choose from {', '.join(SCENARIOS)})")
+    if controller not in CONTROLLER_FMUS:
+        raise CoSimulationError(f"unknown controller '{controller}' "
+                                f"(choose from {', '.join(CONTROLLER_FMUS)})")
+    values = {**SCENARIOS[scenario], **(overrides or {})}
+    params: dict[str, dict] = {name: {} for name in INSTANCES}
+    for qualified, value in values.items():
+        instance, _, variable = qualified.partition(".")
+        if instance not in params or not variable:
+            raise CoSimulationError(f"--set {qualified}: instance must be one of "
+                                    f"{', '.join(INSTANCES)} (as instance.variable=value)")
+        params[instance][variable] = value
+    files = {"robot": "OmniRobot.fmu", "controller": CONTROLLER_FMUS[controller],
+             "reference": "Reference.fmu"}
+    return [Component(name, Path(models) / files[name], params[name]) for name in INSTANCES]
+
+
+@dataclass
+class StudyRun:
+    """A finished (or partial) run: the recorded table and its wall time (s)."""
+
+    scenario: str
+    data: np.ndarray
+    wall_time: float
+    step: float
+    error: str | None = None
+
+
+def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: float = 1e-3,
+        overrides: dict | None = None, controller: str = "python", progress=None) -> StudyRun:
+    """Co-simulate a scenario. On an FMU failure the partial table is kept
+    and the reason is in `error`."""
+    import time
+
+    comps = components(models, scenario, overrides, controller)
+    start = time.perf_counter()
+    try:
+        data = simulate(comps, connections(), stop_time, step, progress=progress)
+        error = None
+    except CoSimulationError as exc:
+        if exc.result is None:
+            raise
+        data, error = exc.result, str(exc)
+    return StudyRun(scenario, data, time.perf_counter() - start, step, error)
+
+
+def vectors(data: np.ndarray, qualified: str, size: int) -> np.ndarray:
+    """Columns `qualified[1..size]` as an (N, size) array."""
+    return np.stack([data[f"{qualified}[{i}]"] for i in range(1, size + 1)], axis=1)
