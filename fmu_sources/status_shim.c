@@ -6,8 +6,12 @@
  * library beside it (pythonfmu-export.so) and watches the log messages the
  * slave emits during the call. A call whose messages include one with
  * status fmi2Error (the slave refused a bad parameter or input and kept
- * the old value) returns fmi2Error instead of fmi2OK/fmi2Discard. The
- * messages themselves are passed on to the host's logger unchanged.
+ * the old value) returns fmi2Error instead of fmi2OK/fmi2Discard.
+ *
+ * pythonfmu only emits messages while debug logging is on, so the shim
+ * keeps it on inside and applies the host's setting itself: warnings and
+ * errors always reach the host's logger, other messages only while the
+ * host has logging on.
  */
 #define _GNU_SOURCE /* dladdr */
 #include <dlfcn.h>
@@ -25,6 +29,7 @@ typedef struct {
     fmi2CallbackFunctions host;     /* the importer's callbacks */
     fmi2CallbackFunctions mine;     /* given to pythonfmu */
     int worst;                      /* worst status logged during the current call */
+    fmi2Boolean hostLogging;        /* the host's loggingOn / fmi2SetDebugLogging */
 } Shim;
 
 static void *library = NULL;
@@ -40,7 +45,7 @@ static void shim_logger(fmi2ComponentEnvironment env, fmi2String instanceName,
     vsnprintf(text, sizeof text, message ? message : "", args);
     va_end(args);
     if ((int)status > shim->worst) shim->worst = (int)status;
-    if (shim->host.logger)
+    if (shim->host.logger && (shim->hostLogging || status >= fmi2Warning))
         shim->host.logger(shim->host.componentEnvironment, instanceName, status,
                           category ? category : "", "%s", text);
 }
@@ -99,8 +104,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     shim->mine = shim->host;
     shim->mine.logger = shim_logger;
     shim->mine.componentEnvironment = shim;
+    shim->hostLogging = loggingOn;
     shim->inner = INNER(fmi2Instantiate)(instanceName, fmuType, fmuGUID, fmuResourceLocation,
-                                         &shim->mine, visible, loggingOn);
+                                         &shim->mine, visible, fmi2True);
     if (!shim->inner) {
         free(shim);
         return NULL;
@@ -116,7 +122,11 @@ void fmi2FreeInstance(fmi2Component c) {
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[]) {
-    FORWARD(fmi2SetDebugLogging, loggingOn, nCategories, categories);
+    (void)nCategories;
+    (void)categories;
+    if (!c) return fmi2Error;
+    SHIM->hostLogging = loggingOn;
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,

@@ -92,20 +92,7 @@ class _Instance:
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName=self.name)
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
-            addLoggerProxy(ctypes.byref(self.callbacks))
-        except ImportError:  # pragma: no cover - fmpy without its logging extension
-            pass
         self.instantiated = False
-
-    def _logger(self, env, instance_name, status, category, message):
-        text = message.decode("utf-8", "replace") if message else ""
-        self.log.append((STATUS[status] if 0 <= status < len(STATUS) else str(status), text))
 
     def variable(self, name: str, causalities: Iterable[str]):
         var = self.variables.get(name)
@@ -153,6 +140,29 @@ class _Instance:
                 self.fmu.freeInstance()
         finally:
             shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+def _callbacks(instances: dict):
+    """One set of FMI callbacks for all instances of a run: fmpy's native
+    logger proxy (which formats the variadic message) keeps a single
+    Python target, so messages are routed to instances by instance name."""
+    def logger(env, instance_name, status, category, message):
+        name = instance_name.decode("utf-8", "replace") if instance_name else ""
+        text = message.decode("utf-8", "replace") if message else ""
+        label = STATUS[status] if 0 <= status < len(STATUS) else str(status)
+        if name in instances:
+            instances[name].log.append((label, text))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    try:
+        from fmpy.logging import addLoggerProxy
+        addLoggerProxy(ctypes.byref(callbacks))
+    except ImportError:  # pragma: no cover - fmpy without its logging extension
+        pass
+    return callbacks
 
 
 class _Batch:
@@ -268,11 +278,12 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
         data = np.full((n_steps + 1, len(columns) + 1), np.nan)
         rows_done = 0
         now, where = start_time, ("", "fmi2Instantiate")
+        callbacks = _callbacks(instances)
         try:
             for comp in components:
                 inst = instances[comp.name]
                 where = (inst.name, "fmi2Instantiate")
-                inst.fmu.instantiate(callbacks=inst.callbacks)
+                inst.fmu.instantiate(callbacks=callbacks)
                 inst.instantiated = True
                 where = (inst.name, "fmi2SetupExperiment")
                 inst.fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
