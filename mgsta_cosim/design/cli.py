@@ -1,0 +1,179 @@
+"""`mgsta-cosim design academic|robot`: constants, (eq:FeasibCond), Algorithm 1
+and the Q check as a table or JSON.
+
+`register(subparsers)` adds the `design` subcommand to the project CLI;
+`python -m mgsta_cosim.design.cli design ...` runs it stand-alone.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from .academic_sim import initial_ring, reaching, simulate
+from .algorithm import (bisect_feasible, check_q, design_gains, feasibility_margin,
+                        gains_inside)
+from .bounds import TERMS, Sampling, estimate_constants
+from .examples import PAPER_ROBOT, AcademicPlant, RobotBox, academic_model, robot_model
+
+
+def _positive(text):
+    v = float(text)
+    if not v > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return v
+
+
+def _theta_max(text):
+    v = _positive(text)
+    if not v < math.pi / 2:
+        raise argparse.ArgumentTypeError(f"must be < pi/2 (G + G^T is singular at pi/2), got {text}")
+    return v
+
+
+def _gbar(text):
+    v = float(text)
+    if not 0 <= v < 1:
+        raise argparse.ArgumentTypeError(f"gbar must be in [0, 1), got {text}")
+    return v
+
+
+def run_design(model, sampling: Sampling, q_sampling: Sampling):
+    """(dict of constants, (eq:FeasibCond), Algorithm 1 and the Q check; Constants)."""
+    c = estimate_constants(model, sampling)
+    d = design_gains(c, model.b)
+    out = {"model": model.name, "parameters": dict(alpha=model.alpha, beta=model.beta,
+                                                   p=model.p, b=model.b, **model.notes),
+           "samples": {"pairs": c.pairs, "contexts": c.contexts, "states": c.states,
+                       "decades": list(sampling.decades), "directions": sampling.directions},
+           "constants": c.values, "feasib_margin": feasibility_margin(c),
+           "feasib_cond": feasibility_margin(c) > 0, "algorithm1": d.as_dict()}
+    if d.feasible:
+        q = check_q(model, d, q_sampling)
+        out["q_check"] = {"min_eig_exact": q.min_eig_exact, "min_eig_paper": q.min_eig_paper,
+                          "pairs": q.pairs}
+    return out, c
+
+
+def _fmt(v):
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v + 0.0:.6g}"
+
+
+def render(out: dict, paper: dict | None = None) -> str:
+    """Human-readable table of `run_design`'s dict."""
+    s = out["samples"]
+    lines = [f"model: {out['model']}   parameters: {out['parameters']}",
+             f"samples: {s['pairs']} (context, x) pairs = {s['contexts']} contexts x "
+             f"{s['states']} states (||x|| in 1e{s['decades'][0]}..1e{s['decades'][1]})", "",
+             f"{'constant':<10}{'estimate':>14}" + (f"{'paper':>14}" if paper else "")]
+    for name in TERMS:
+        row = f"{name:<10}{_fmt(out['constants'][name]):>14}"
+        if paper:
+            row += f"{_fmt(paper.get(name)):>14}"
+        lines.append(row)
+    lines += ["", f"(eq:FeasibCond) gamma1 g_m - gamma4 - 2 sqrt(gamma3 gamma5) = "
+              f"{out['feasib_margin']:.6g} -> {'holds' if out['feasib_cond'] else 'FAILS'}"]
+    d = out["algorithm1"]
+    if d["feasible"]:
+        lines += [f"Algorithm 1: p2* = {d['p2']:.6g}, p1* = {d['p1_star']:.6g}, "
+                  f"p1# = {d['p1_sharp']:.6g}, p1 = {d['p1']:.6g}",
+                  f"  k2 = b p1/p2 = {d['k2']:.6g}, k1 in ({d['k1_low']:.6g}, {d['k1_high']:.6g}),"
+                  f" k1 = {d['k1']:.6g}"]
+        q = out["q_check"]
+        lines.append(f"Q check on {q['pairs']} fresh pairs: min eig 2Q (exact V') = "
+                     f"{q['min_eig_exact']:.6g}, (eq:DefQ) as printed = {q['min_eig_paper']:.6g}")
+    else:
+        lines.append(d["message"])
+    return "\n".join(lines)
+
+
+def _emit(out, args, extra, paper=None):
+    if args.json:
+        print(json.dumps(out, indent=2, default=float))
+    else:
+        print("\n".join([render(out, paper)] + extra))
+
+
+def _sampling(args, seed=0):
+    return Sampling(directions=args.directions, seed=seed)
+
+
+def cmd_academic(args) -> int:
+    plant = AcademicPlant(gbar=args.gbar, d1=args.d1, h0=args.h0, b=args.b)
+    extra = []
+    out, _ = run_design(academic_model(plant), _sampling(args), _sampling(args, seed=1))
+    if args.max_gbar:
+        g = bisect_feasible(lambda u: academic_model(AcademicPlant(gbar=u), n_t=1), 0.0, 0.99,
+                            _sampling(args))
+        out["max_gbar"] = g
+        extra.append(f"largest gbar with (eq:FeasibCond) (bisection, tol 1e-4): {g:.4f}")
+    if args.simulate:
+        d = out["algorithm1"]
+        if not d["feasible"]:
+            print(f"error: cannot simulate: {d['message']}", file=sys.stderr)
+            return 2
+        r = simulate(plant, d["k1"], d["k2"], initial_ring(), T=args.T, h=args.h)
+        t_reach, floor = reaching(r)
+        out["simulation"] = {"h": args.h, "T": args.T, "reaching_time": t_reach, "floor": floor,
+                             "initial_norm": 2.0, "initial_states": 8}
+        extra.append(f"simulation (Euler h={args.h:g}, g = gbar sign(sin 5t), 8 states "
+                             f"with ||x0|| = 2): reaching time {t_reach:.4g} s, floor {floor:.3g}")
+    _emit(out, args, extra)
+    return 0
+
+
+def cmd_robot(args) -> int:
+    box = RobotBox(theta_max=args.theta_max, omega_max=args.omega_max, err_max=args.err_max,
+                   speed_max=args.speed_max, grid=args.grid)
+    model = robot_model(box)
+    out, c = run_design(model, _sampling(args), _sampling(args, seed=1))
+    inside = gains_inside(c, model.b, 42.0, 13.0)
+    out["paper_gains_42_13_inside"] = inside is not None
+    out["paper_gains_design"] = inside.as_dict() if inside else None
+    extra = ["paper gains k1 = 42, k2 = 13: " + (
+        f"inside the Algorithm-1 interval for p2 = {inside.p2:.4g}, p1 = {inside.p1:.4g}"
+        if inside else "not inside the Algorithm-1 interval for any p2 (p1 = 13 p2 / b)")]
+    _emit(out, args, extra, PAPER_ROBOT)
+    return 0
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add `design` with `academic` and `robot` to an argparse subparsers object."""
+    p = subparsers.add_parser("design", help="MGSTA gain design (Theorem 1, Algorithm 1)")
+    sub = p.add_subparsers(dest="design_command", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    common.add_argument("--directions", type=int, default=64, help="state directions (default 64)")
+
+    a = sub.add_parser("academic", parents=[common], help="section 'An Academic Example'")
+    a.add_argument("--gbar", type=_gbar, default=0.2, help="coupling bound |g| <= gbar (default 0.2)")
+    a.add_argument("--max-gbar", action="store_true", help="bisect the largest feasible gbar")
+    a.add_argument("--simulate", action="store_true", help="simulate the loop with the gains")
+    a.add_argument("--d1", type=float, default=0.5, help="||Delta_1|| of the perturbation")
+    a.add_argument("--h0", type=float, default=0.25, help="amplitude of h(t) in f2")
+    a.add_argument("--b", type=_positive, default=1.0, help="MGSTA gain b (default 1)")
+    a.add_argument("--h", type=_positive, default=1e-4, help="Euler step (s)")
+    a.add_argument("--T", type=_positive, default=4.0, help="simulated time (s)")
+    a.set_defaults(func=cmd_academic)
+
+    r = sub.add_parser("robot", parents=[common], help="section 'The Motivation Example'")
+    box = RobotBox()
+    r.add_argument("--theta-max", type=_theta_max, default=box.theta_max, help="|theta| bound (rad)")
+    r.add_argument("--omega-max", type=_positive, default=box.omega_max, help="|theta'| bound (rad/s)")
+    r.add_argument("--err-max", type=_positive, default=box.err_max, help="|x~|,|y~| bound (m)")
+    r.add_argument("--speed-max", type=_positive, default=box.speed_max, help="|x'|,|y'| bound (m/s)")
+    r.add_argument("--grid", type=int, default=box.grid, help="grid points per box axis")
+    r.set_defaults(func=cmd_robot)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="mgsta-cosim")
+    register(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

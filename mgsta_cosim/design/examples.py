@@ -1,0 +1,178 @@
+"""Uncertainty models of the paper's two examples (section "Examples").
+
+* `AcademicPlant` / `academic_model`: n = 2, G0 = I, Delta_G = [[0, g], [g, 0]]
+  with |g| <= gbar, plus a perturbation f = Delta_1(t) phi1(x) + (I + Delta_G) h(t)
+  that satisfies Assumption 1 (our choice; the paper leaves f free).
+* `RobotBox` / `robot_model`: the omnidirectional robot of section "The
+  Motivation Example" with Table I as the true plant and the nominal values
+  (M_n, k_an, r_an, r_en) of ControllerParameters, over an operating box.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..equations.mgsta import ControllerParameters, nominal_input_matrix, phi1, phi2
+from ..equations.robot import B_MATRIX, RobotParameters, constants, rotation
+from .bounds import UncertaintyModel
+
+SWAP = np.array([[0.0, 1.0], [1.0, 0.0]])
+
+
+def _rot2(a):
+    """Planar rotation [[cos a, -sin a], [sin a, cos a]], broadcast (..., 2, 2)."""
+    c, s = np.cos(a), np.sin(a)
+    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+
+
+@dataclass(frozen=True)
+class AcademicPlant:
+    """Section "An Academic Example" with our perturbation (units free).
+
+    Delta_1(t) = d1 R(t) (rotation), f2 = (I + Delta_G) h(t) with
+    h(t) = h0 [sin t, cos t], so d/dt[(I+Delta_G)^-1 f2] = h'(t) = Delta_2 phi2(x)
+    with the rank-one Delta_2 = h' phi2^T / ||phi2||^2 and Delta_3 = 0.
+    For p = 1/2, ||phi2(x)|| >= alpha^2 (1-p), so ||Delta_2|| <= h0 / (alpha^2 (1-p)).
+    """
+
+    gbar: float = 0.2
+    d1: float = 0.5
+    h0: float = 0.25
+    alpha: float = 1.0
+    beta: float = 1.0
+    p: float = 0.5
+    b: float = 1.0
+    omega_g: float = 5.0   # worst-case switching g(t) = gbar sign(sin omega_g t)
+
+    def delta_g(self, g):
+        return np.asarray(g, float)[..., None, None] * SWAP
+
+    def delta1(self, t):
+        return self.d1 * _rot2(np.asarray(t, float))
+
+    def h(self, t):
+        return self.h0 * np.stack([np.sin(t), np.cos(t)], -1)
+
+    def hdot(self, t):
+        return self.h0 * np.stack([np.cos(t), -np.sin(t)], -1)
+
+    def delta2(self, t, x):
+        f = phi2(x, self.alpha, self.beta, self.p)
+        return self.hdot(t)[..., :, None] * f[..., None, :] / np.sum(f * f, -1)[..., None, None]
+
+    def g_worst(self, t):
+        """The switching coupling gbar sign(sin omega_g t) of the simulation."""
+        return self.gbar * np.sign(np.sin(self.omega_g * t))
+
+    def f(self, t, x, g):
+        """f(t, x) = Delta_1 phi1(x) + (I + Delta_G) h(t)  (eq:f)."""
+        ig = np.eye(2) + self.delta_g(g)
+        return (np.einsum("...ij,...j->...i", self.delta1(t), phi1(x, self.alpha, self.beta, self.p))
+                + ig @ self.h(t))
+
+
+def academic_model(plant: AcademicPlant, n_t: int = 24, g_levels: int = 5) -> UncertaintyModel:
+    """Contexts: t on a grid over one period 2 pi times g in gbar*linspace(-1, 1)
+    (the corners +-gbar included: the extremes are convex in g)."""
+
+    def contexts(rng):
+        t = 2.0 * np.pi * np.arange(n_t) / n_t
+        g = plant.gbar * np.linspace(-1.0, 1.0, g_levels)
+        tt, gg = np.meshgrid(t, g, indexing="ij")
+        return tt.ravel(), {"g": gg.ravel()}
+
+    eye = np.eye(2)
+    return UncertaintyModel(
+        n=2, G0=lambda t, x, w: eye, DG=lambda t, x, w: plant.delta_g(w["g"]),
+        D1=lambda t, x, w: plant.delta1(t), D2=lambda t, x, w: plant.delta2(t, x),
+        D3=lambda t, x, w: np.zeros((2, 2)), contexts=contexts,
+        alpha=plant.alpha, beta=plant.beta, p=plant.p, b=plant.b,
+        name=f"academic gbar={plant.gbar:g}",
+        notes={"gbar": plant.gbar, "d1": plant.d1, "h0": plant.h0})
+
+
+@dataclass(frozen=True)
+class RobotBox:
+    """Operating box of the robot design (SI units).
+
+    |theta| <= theta_max < pi/2 (rad), |theta'| <= omega_max (rad/s),
+    |q~_x|, |q~_y| <= err_max (m) (only the planar error enters Delta_3),
+    |x'|, |y'| <= speed_max (m/s), and q_d' = qd_dot constant (paper: q_d = [0.5t, 0.5t, pi/4]).
+    """
+
+    theta_max: float = 1.4
+    omega_max: float = 2.0
+    err_max: float = 0.5
+    speed_max: float = 2.0
+    qd_dot: tuple = (0.5, 0.5, 0.0)
+    grid: int = 5          # points per box axis (corners included)
+
+
+PAPER_ROBOT = {
+    "g_m": 0.0714, "g_M": 5.2696, "delta1": 2.0, "delta2": 4.0080, "delta3": 1.3434,
+    "gamma1": 1.9957, "gamma2": 3.2688, "gamma3": 18.4838, "gamma4": 2.5907e-4,
+    "gamma5": 4.6706e-6,
+}
+"""Values the paper reports (section "The Motivation Example"), for display only."""
+
+
+def _batch_coriolis(omega, k):
+    """C(q') = 4/r^2 (J2 + Jm r_e^2) tanh(theta') B for a batch of theta' (N, 3, 3)."""
+    return k.coriolis * np.tanh(omega)[:, None, None] * B_MATRIX
+
+
+def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = RobotParameters(),
+                ctrl: ControllerParameters = ControllerParameters()) -> UncertaintyModel:
+    """x = s; G0 = M0(q), Delta_G = Delta_M = (Mbar - M0) M0^-1 with
+    Mbar = (k_a r_e / r_a) M^-1 R^T (Table I); Delta_1..3 of section
+    "The Motivation Example" (Delta_3 with q'' replaced by s', as the paper does)."""
+    k = constants(plant)
+    Th = np.diag(ctrl.Theta)
+    fv, fd = np.diag(k.fv), np.diag(k.fd)
+    qd_dot = np.asarray(box.qd_dot, float)
+    e3 = np.array([0.0, 0.0, 1.0])
+
+    def m0(w):
+        return nominal_input_matrix(w["theta"], ctrl.Mn, ctrl.kan, ctrl.ran, ctrl.ren)
+
+    def mbar(w):
+        return k.gain * k.Minv @ rotation(w["theta"]).swapaxes(-1, -2)
+
+    def ig_inv_minv(w):
+        """(I + Delta_M)^-1 M^-1 = M0 Mbar^-1 M^-1."""
+        return m0(w) @ np.linalg.inv(mbar(w)) @ k.Minv
+
+    def delta_m(t, x, w):
+        return mbar(w) @ np.linalg.inv(m0(w)) - np.eye(3)
+
+    def d1(t, x, w):
+        return Th - k.Minv @ (_batch_coriolis(w["omega"], k) + fv)
+
+    def d2(t, x, w):
+        C = _batch_coriolis(w["omega"], k)
+        return ig_inv_minv(w) @ (C @ Th + fv - k.M @ Th @ Th)
+
+    def d3(t, x, w):
+        sech2 = 1.0 - np.tanh(w["omega"]) ** 2
+        v = (Th @ w["qerr"][..., None])[..., 0] - qd_dot
+        cor = k.coriolis * sech2[:, None, None] * (v @ B_MATRIX.T)[:, :, None] * e3
+        fric = fd * (1.0 - np.tanh(w["dq"]) ** 2)[:, None, :]
+        return ig_inv_minv(w) @ (cor - fric)
+
+    def contexts(rng):
+        """theta x theta' on a grid, (x~, y~) at the box corners and centre,
+        |x'| = |y'| in {0, speed_max} (only the tiny dry-friction term uses it)."""
+        g = np.linspace(-1.0, 1.0, box.grid)
+        corners = box.err_max * np.array([[0, 0], [1, 1], [1, -1], [-1, 1], [-1, -1]], float)
+        th, om, ci, vi = np.meshgrid(box.theta_max * g, box.omega_max * g,
+                                     np.arange(len(corners)), [0.0, box.speed_max], indexing="ij")
+        th, om, ci, vi = (a.ravel() for a in (th, om, ci, vi))
+        qerr = np.concatenate([corners[ci], np.zeros((len(ci), 1))], -1)
+        return np.zeros_like(th), {"theta": th, "omega": om, "qerr": qerr,
+                                   "dq": np.stack([vi, vi, om], -1)}
+
+    return UncertaintyModel(
+        n=3, G0=lambda t, x, w: m0(w), DG=delta_m, D1=d1, D2=d2, D3=d3,
+        contexts=contexts, alpha=ctrl.alpha, beta=ctrl.beta, p=ctrl.p, b=ctrl.b,
+        name="robot", notes=dict(box.__dict__))
