@@ -66,6 +66,14 @@ static int load_inner(const fmi2CallbackFunctions *functions, fmi2String instanc
     return library != NULL;
 }
 
+/* Unload pythonfmu's library with the shim (when the host unloads the FMU),
+ * as the host would have done without the shim; left to process exit, its
+ * destructor would run after the Python interpreter is gone. */
+__attribute__((destructor)) static void unload_inner(void) {
+    if (library) dlclose(library);
+    library = NULL;
+}
+
 static fmi2Status verdict(Shim *shim, fmi2Status status) {
     if (shim->worst >= fmi2Error && status < fmi2Error) return fmi2Error;
     return status;

@@ -56,6 +56,8 @@ def cmd_run(args) -> int:
     n_steps = max(1, int(args.stop_time / args.step + 1e-9))
     result = study.run(args.models, args.scenario, args.stop_time, args.step, overrides,
                        progress=_progress_bar(n_steps))
+    if result.error and len(result.data) == 0:
+        raise CoSimulationError(result.error)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     csv = results.write_csv(result.data, out / f"{args.scenario}.csv")

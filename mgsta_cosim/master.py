@@ -169,14 +169,16 @@ class _Batch:
     """A get or set of several Real values of one instance, with ctypes
     buffers made once and NumPy views on them (no per-step allocation)."""
 
-    def __init__(self, inst: _Instance, kind: str, vrs: Sequence[int], slots: Sequence[int]):
+    def __init__(self, inst: _Instance, kind: str, vrs: Sequence[int], slots: Sequence[int],
+                 targets: Sequence[int] = ()):
         self.inst, self.kind = inst, kind
         n = len(vrs)
         self.n = n
         self.vr = (fmi2ValueReference * n)(*vrs)
         self.values = (fmi2Real * n)()
         self.view = np.ctypeslib.as_array(self.values)
-        self.slots = np.asarray(slots, dtype=np.intp)
+        self.slots = np.asarray(slots, dtype=np.intp)      # where values come from / go to
+        self.targets = np.asarray(targets, dtype=np.intp)  # set: the inputs' own record slots
 
 
 def _schedule(instances: dict, connections: Sequence[Connection], slot_of: dict):
@@ -216,11 +218,12 @@ def _schedule(instances: dict, connections: Sequence[Connection], slot_of: dict)
                     continue
                 inst = instances[inst_name]
                 vrs = [nodes[k].valueReference for k in keys]
+                own = [slot_of[f"{inst_name}.{k[2]}"] for k in keys]
                 if kind == "get":
-                    slots = [slot_of[f"{inst_name}.{k[2]}"] for k in keys]
+                    order.append(_Batch(inst, kind, vrs, own))
                 else:
                     slots = [slot_of[sources[f"{inst_name}.{k[2]}"]] for k in keys]
-                order.append(_Batch(inst, kind, vrs, slots))
+                    order.append(_Batch(inst, kind, vrs, slots, own))
         for k in ready:
             done.add(k)
             del pending[k]
@@ -271,6 +274,9 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
         for comp in components:
             instances[comp.name] = _Instance(comp)
         _check_connections(instances, connections)
+        for comp in components:
+            for name in comp.parameters:
+                instances[comp.name].variable(name, ("parameter", "input"))
         columns = [f"{i.name}.{v.name}" for i in instances.values() for v in i.recorded()]
         slot_of = {name: k for k, name in enumerate(columns)}
         schedule, sources = _schedule(instances, connections, slot_of)
@@ -314,6 +320,7 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
                     else:
                         where = (batch.inst.name, "fmi2SetReal")
                         batch.view[:] = row[batch.slots]
+                        row[batch.targets] = batch.view
                         fmu.fmi2SetReal(fmu.component, batch.vr, batch.n, batch.values)
                 data[k, 0] = now
                 data[k, 1:] = row
