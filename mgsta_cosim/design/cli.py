@@ -15,7 +15,8 @@ from .academic_sim import initial_ring, reaching, simulate
 from .algorithm import (bisect_feasible, check_q, design_gains, feasibility_margin,
                         gains_inside)
 from .bounds import TERMS, Sampling, estimate_constants
-from .examples import PAPER_ROBOT, AcademicPlant, RobotBox, academic_model, robot_model
+from .examples import (NOMINALS, PAPER_ROBOT, AcademicPlant, RobotBox, academic_model,
+                       robot_controller, robot_model)
 
 
 def _positive(text):
@@ -126,7 +127,7 @@ def cmd_academic(args) -> int:
 def cmd_robot(args) -> int:
     box = RobotBox(theta_max=args.theta_max, omega_max=args.omega_max, err_max=args.err_max,
                    speed_max=args.speed_max, grid=args.grid)
-    model = robot_model(box)
+    model = robot_model(box, ctrl=robot_controller(args.nominal))
     out, c = run_design(model, _sampling(args), _sampling(args, seed=1))
     inside = gains_inside(c, model.b, 42.0, 13.0)
     out["paper_gains_42_13_inside"] = inside is not None
@@ -164,6 +165,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--err-max", type=_positive, default=box.err_max, help="|x~|,|y~| bound (m)")
     r.add_argument("--speed-max", type=_positive, default=box.speed_max, help="|x'|,|y'| bound (m/s)")
     r.add_argument("--grid", type=int, default=box.grid, help="grid points per box axis")
+    r.add_argument("--nominal", choices=NOMINALS, default="paper",
+                   help="nominal model for G0: paper (M_n = 7.7341 I, r_en = 57), table "
+                        "(M_n = Table-I M, r_en = 57) or matched (Delta_M = 0)")
     r.set_defaults(func=cmd_robot)
     return p
 

@@ -9,7 +9,7 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -101,7 +101,7 @@ class RobotBox:
     |x'|, |y'| <= speed_max (m/s), and q_d' = qd_dot constant (paper: q_d = [0.5t, 0.5t, pi/4]).
     """
 
-    theta_max: float = 1.4
+    theta_max: float = 1.0472    # pi/3: the reference heading pi/4 plus a 15 deg transient
     omega_max: float = 2.0
     err_max: float = 0.5
     speed_max: float = 2.0
@@ -115,6 +115,23 @@ PAPER_ROBOT = {
     "gamma5": 4.6706e-6,
 }
 """Values the paper reports (section "The Motivation Example"), for display only."""
+
+
+NOMINALS = ("paper", "table", "matched")
+
+
+def robot_controller(nominal: str = "paper", plant: RobotParameters = RobotParameters()):
+    """ControllerParameters with the nominal model used for G0 = M0(q):
+    "paper": M_n = 7.7341 I, r_en = 57 (section "The Motivation Example");
+    "table": M_n = diag M of Table I, r_en = 57 (only the gear-ratio mismatch);
+    "matched": M_n = diag M, r_en = r_e = 58 (Delta_M = 0)."""
+    if nominal not in NOMINALS:
+        raise ValueError(f"nominal must be one of {NOMINALS}, got {nominal!r}")
+    ctrl = ControllerParameters()
+    if nominal == "paper":
+        return ctrl
+    Mn = tuple(float(v) for v in np.diag(constants(plant).M))
+    return replace(ctrl, Mn=Mn, ren=plant.re if nominal == "matched" else ctrl.ren)
 
 
 def _batch_coriolis(omega, k):
