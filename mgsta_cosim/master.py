@@ -1,58 +1,63 @@
-"""A fixed-step co-simulation master for FMI 2.0 co-simulation FMUs (fmpy).
+"""A fixed-step co-simulation master for FMI 2.0 co-simulation FMUs.
 
-It knows nothing about robots: give it components (FMU files with instance
-names and parameter values) and connections `"a.y" -> "b.u"`, and it
+Give it components (FMU files with instance names and start values) and
+connections `"a.y" -> "b.u"` (Real, Integer or Boolean); `simulate` then
 
+- checks the whole system before anything runs and reports every problem
+  on a line of its own (see `validate`);
 - computes communication points as t_k = t0 + k*h (no drift, FMPy #887);
-- at every t_k resolves all outputs and connected inputs in dependency
-  order (Gauss-Seidel): an output declared as depending on inputs
-  (ModelStructure/Outputs `dependencies`; absent = all inputs) is read only
-  after those inputs were set, so direct feedthrough is exact within the
-  step; an algebraic loop is reported with the variables on it;
-- then steps every FMU from t_k to t_k + h;
-- checks every fmi2 status: a failure raises CoSimulationError naming the
-  instance, the FMI function, the time and the FMU's own log messages,
-  with the rows completed so far attached.
+- exchanges values with the algorithm asked for (`schedule`):
+  "gauss-seidel" resolves direct feedthrough exactly at every t_k;
+  "jacobi" is ecos's fixed-step algorithm, call for call: at t_0 ecos's
+  initialization (n Jacobi sweeps in initialization mode for n instances,
+  then one after it), and per step: every FMU does its step, every output
+  is read, every connected input is set from those values, every output is
+  read again (those are the values recorded at t_k+1);
+- drives unconnected inputs from an `InputTable`;
+- checks every value on a connection for NaN/infinity (`check_finite`);
+- checks every fmi2 status: fmi2Error/fmi2Fatal raise CoSimulationError
+  naming instance, FMI function, time and the FMU's own log, with the rows
+  completed so far in `.result`; fmi2Discard stops cleanly (StoppedEarly
+  warning) and returns the rows completed; Ctrl-C stops after the current
+  step (Interrupted, with the rows completed);
+- streams the rows to `output_file` (CSV) as it goes, closing it with a
+  `# stopped ...` line if the run stopped early.
 
-`simulate` returns a NumPy structured array with a `time` field and one
-field per recorded variable, named `instance.variable`.
+It returns a NumPy structured array with a `time` field and one field per
+recorded variable, `instance.variable`: by default every input and output.
 """
 from __future__ import annotations
 
-import ctypes
-import math
-import shutil
+import signal
+import threading
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Sequence
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
-                       fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2Real,
-                       fmi2True, fmi2ValueReference)
-from fmpy.fmi1 import calloc, free
 
-STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+from . import schedule
+from .errors import CoSimulationError, Interrupted, StoppedEarly
+from .exchange import Get, NonFiniteValue, Set
+from .inputs import InputTable
+from .instance import DISCARD, FmuFailure, FmuInstance, shared_callbacks, status_name
+from .results import CsvWriter
+from .schedule import split_name
+from .validate import check_system, communication_points
 
+__all__ = ["Component", "Connection", "CoSimulationError", "Interrupted", "StoppedEarly",
+           "simulate", "split_name", "ALGORITHMS", "communication_points"]
 
-class CoSimulationError(RuntimeError):
-    """A co-simulation could not be set up or stopped on an FMU failure.
-
-    `result` holds the rows completed before the failure (or None), and
-    `time` the communication point at which it happened.
-    """
-
-    def __init__(self, message: str, result=None, time: float | None = None):
-        super().__init__(message)
-        self.result = result
-        self.time = time
+ALGORITHMS = ("gauss-seidel", "jacobi")
+CHUNK = 1000
+"""Rows written to the output file at a time."""
 
 
 @dataclass
 class Component:
-    """An FMU instance: `name` is how connections and records refer to it."""
+    """An FMU instance: `name` is how connections and records refer to it;
+    `parameters` maps variable names to start values set before the run."""
 
     name: str
     fmu: Path | str
@@ -67,296 +72,288 @@ class Connection:
     target: str
 
 
-def split_name(qualified: str) -> tuple[str, str]:
-    """'robot.q[1]' -> ('robot', 'q[1]')."""
-    instance, sep, variable = qualified.partition(".")
-    if not sep or not variable:
-        raise CoSimulationError(f"'{qualified}' is not of the form instance.variable")
-    return instance, variable
+class _Layout:
+    """Row slots: every batch gets a contiguous slice, in creation order."""
+
+    def __init__(self):
+        self.slot: dict[str, int] = {}
+
+    def claim(self, instance: str, names: list[str]) -> int:
+        start = len(self.slot)
+        for name in names:
+            self.slot[f"{instance}.{name}"] = len(self.slot)
+        return start
 
 
-class _Instance:
-    """One loaded FMU: model description, fmpy wrapper and collected log."""
+class _Run:
+    """The state of one co-simulation: instances, transfers, the table."""
 
-    def __init__(self, component: Component):
-        self.name = component.name
-        path = Path(component.fmu)
-        if not path.is_file():
-            raise CoSimulationError(f"{self.name}: FMU file not found: {path}")
-        self.md = read_model_description(str(path))
-        if self.md.coSimulation is None or self.md.fmiVersion != "2.0":
-            raise CoSimulationError(f"{self.name}: {path.name} is not an FMI 2.0 co-simulation FMU")
-        self.variables = {v.name: v for v in self.md.modelVariables}
-        self.log: list[tuple[str, str]] = []
-        self.unzipdir = extract(str(path))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=self.name)
-        self.instantiated = False
-
-    def variable(self, name: str, causalities: Iterable[str]):
-        var = self.variables.get(name)
-        if var is None:
-            raise CoSimulationError(f"{self.name}: no variable '{name}' in {self.md.modelName}")
-        if var.causality not in causalities:
-            raise CoSimulationError(f"{self.name}.{name} has causality {var.causality}, "
-                                    f"expected {' or '.join(causalities)}")
-        return var
-
-    def outputs(self):
-        return [v for v in self.md.modelVariables if v.causality == "output"]
-
-    def recorded(self):
-        return [v for v in self.md.modelVariables if v.causality in ("input", "output")]
-
-    def feedthrough(self, output) -> list:
-        """Inputs the output depends on directly (all inputs if undeclared)."""
-        for unknown in self.md.outputs:
-            if unknown.variable is output:
-                if unknown.dependencies is not None:
-                    return [d for d in unknown.dependencies if d.causality == "input"]
-                break
-        return [v for v in self.md.modelVariables if v.causality == "input"]
-
-    def messages(self) -> str:
-        return "; ".join(f"[{s}] {m}" for s, m in self.log[-10:]) or "no log message"
-
-    def set_start(self, name: str, value):
-        var = self.variable(name, ("parameter", "input"))
-        if var.type == "Real":
-            self.fmu.setReal([var.valueReference], [float(value)])
-        elif var.type in ("Integer", "Enumeration"):
-            if float(value) != int(float(value)):
-                raise CoSimulationError(f"{self.name}.{name} is an Integer, got {value!r}")
-            self.fmu.setInteger([var.valueReference], [int(float(value))])
-        elif var.type == "Boolean":
-            self.fmu.setBoolean([var.valueReference], [bool(value)])
+    def __init__(self, instances, components, connections, algorithm, inputs, record,
+                 check_finite, times):
+        self.instances, self.components = instances, components
+        self.algorithm, self.times = algorithm, times
+        self.sources = {c.target: c.source for c in connections}
+        if algorithm == "jacobi":
+            gets, sets = schedule.jacobi(instances, self.sources)
+            self.batches = gets + sets
         else:
-            raise CoSimulationError(f"{self.name}.{name}: type {var.type} is not supported")
+            self.batches = schedule.gauss_seidel(instances, self.sources)
+        driven = inputs.names if inputs is not None else []
+        self.driven_batches = schedule._group([("set", *split_name(n)) for n in driven], instances)
+        handled = {f"{b.instance}.{v}" for b in self.batches + self.driven_batches
+                   for v in b.variables}
+        self.columns = record if record is not None else [
+            f"{i.name}.{v.name}" for i in instances.values()
+            for v in i.of("input", "output") if schedule._type(v) in schedule.TYPES]
+        rest = [split_name(c) for c in self.columns if c not in handled]
+        fixed = [("get", i, v) for i, v in rest if instances[i].variables[v].causality == "input"]
+        extra = [("get", i, v) for i, v in rest if instances[i].variables[v].causality != "input"]
+        self.fixed_batches = schedule._group(fixed, instances)   # read once after init
+        self.extra_batches = schedule._group(extra, instances)   # read at every record
+        self.layout = _Layout()
+        self.starts = [self.layout.claim(b.instance, b.variables)
+                       for b in self.batches + self.driven_batches
+                       + self.fixed_batches + self.extra_batches]
+        self.row = np.zeros(len(self.layout.slot))
+        self.record_slots = np.array([self.layout.slot[c] for c in self.columns], dtype=np.intp)
+        self.inputs, self.check_finite = inputs, check_finite
 
-    def free(self):
-        try:
-            if self.instantiated:
-                self.fmu.freeInstance()
-        finally:
-            shutil.rmtree(self.unzipdir, ignore_errors=True)
+    def make_transfers(self) -> None:
+        """Build the ctypes transfers (after instantiation)."""
+        starts = iter(self.starts)
+        slot = self.layout.slot
 
+        def transfer(b, **kw):
+            inst = self.instances[b.instance]
+            vrs = [inst.variables[v].valueReference for v in b.variables]
+            cls = Get if b.kind == "get" else Set
+            return cls(inst, b.kind, b.type, vrs, self.row, next(starts), **kw)
 
-def _callbacks(instances: dict):
-    """One set of FMI callbacks for all instances of a run: fmpy's native
-    logger proxy (which formats the variadic message) keeps a single
-    Python target, so messages are routed to instances by instance name."""
-    def logger(env, instance_name, status, category, message):
-        name = instance_name.decode("utf-8", "replace") if instance_name else ""
-        text = message.decode("utf-8", "replace") if message else ""
-        label = STATUS[status] if 0 <= status < len(STATUS) else str(status)
-        if name in instances:
-            instances[name].log.append((label, text))
+        ops = []
+        for b in self.batches:
+            if b.kind == "set":
+                targets = [f"{b.instance}.{v}" for v in b.variables]
+                ops.append(transfer(b, sources=[slot[self.sources[t]] for t in targets],
+                                    labels=[(self.sources[t], t) for t in targets],
+                                    check=self.check_finite))
+            else:
+                ops.append(transfer(b))
+        self.ops = ops
+        self.gets = [op for op in ops if isinstance(op, Get)]
+        self.sets = [op for op in ops if isinstance(op, Set)]
+        self.driven = []
+        for b in self.driven_batches:
+            op = transfer(b)
+            values = np.column_stack([
+                self.inputs.sample(f"{b.instance}.{v}", self.times, interpolate=b.type == "Real")
+                for v in b.variables])
+            self.driven.append((op, values))
+        self.fixed = [transfer(b) for b in self.fixed_batches]
+        self.extra = [transfer(b) for b in self.extra_batches]
 
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    try:
-        from fmpy.logging import addLoggerProxy
-        addLoggerProxy(ctypes.byref(callbacks))
-    except ImportError:  # pragma: no cover - fmpy without its logging extension
-        pass
-    return callbacks
+    def drive(self, k: int) -> None:
+        for op, values in self.driven:
+            op.region[:] = values[k]
+            op()
 
+    def resolve(self) -> None:
+        """Gauss-Seidel: all gets and sets in dependency order."""
+        for op in self.ops:
+            op()
 
-class _Batch:
-    """A get or set of several Real values of one instance, with ctypes
-    buffers made once and NumPy views on them (no per-step allocation)."""
+    def sweep(self) -> None:
+        """Jacobi: read every output, set every connected input from it."""
+        for op in self.gets:
+            op()
+        for op in self.sets:
+            op()
 
-    def __init__(self, inst: _Instance, kind: str, vrs: Sequence[int], slots: Sequence[int],
-                 targets: Sequence[int] = ()):
-        self.inst, self.kind = inst, kind
-        n = len(vrs)
-        self.n = n
-        self.vr = (fmi2ValueReference * n)(*vrs)
-        self.values = (fmi2Real * n)()
-        self.view = np.ctypeslib.as_array(self.values)
-        self.slots = np.asarray(slots, dtype=np.intp)      # where values come from / go to
-        self.targets = np.asarray(targets, dtype=np.intp)  # set: the inputs' own record slots
-
-
-def _schedule(instances: dict, connections: Sequence[Connection], slot_of: dict):
-    """Order gets of outputs and sets of connected inputs so that every
-    direct-feedthrough output is read after its inputs were set."""
-    sources = {}
-    for c in connections:
-        if c.target in sources:
-            raise CoSimulationError(f"input {c.target} is fed twice "
-                                    f"({sources[c.target]} and {c.source})")
-        sources[c.target] = c.source
-    nodes = {}  # key -> (kind, instance name, variable)
-    deps: dict = {}
-    for inst in instances.values():
-        for out in inst.outputs():
-            key = ("get", inst.name, out.name)
-            nodes[key] = out
-            deps[key] = {("set", inst.name, i.name) for i in inst.feedthrough(out)
-                         if f"{inst.name}.{i.name}" in sources}
-    for target, source in sources.items():
-        key = ("set", *split_name(target))
-        nodes[key] = instances[key[1]].variables[key[2]]
-        deps[key] = {("get", *split_name(source))}
-    order = []
-    done: set = set()
-    pending = dict(deps)
-    while pending:
-        ready = [k for k, d in pending.items() if d <= done]
-        if not ready:
-            loop = sorted(f"{i}.{v}" for _, i, v in pending)
-            raise CoSimulationError("algebraic loop of direct feedthrough, cannot be ordered: "
-                                    + ", ".join(loop))
-        for kind in ("get", "set"):
-            for inst_name in instances:
-                keys = [k for k in ready if k[0] == kind and k[1] == inst_name]
-                if not keys:
-                    continue
-                inst = instances[inst_name]
-                vrs = [nodes[k].valueReference for k in keys]
-                own = [slot_of[f"{inst_name}.{k[2]}"] for k in keys]
-                if kind == "get":
-                    order.append(_Batch(inst, kind, vrs, own))
-                else:
-                    slots = [slot_of[sources[f"{inst_name}.{k[2]}"]] for k in keys]
-                    order.append(_Batch(inst, kind, vrs, slots, own))
-        for k in ready:
-            done.add(k)
-            del pending[k]
-    return order, sources
-
-
-def _check_connections(instances: dict, connections: Sequence[Connection]):
-    for c in connections:
-        for qualified, causality in ((c.source, "output"), (c.target, "input")):
-            inst_name, var_name = split_name(qualified)
-            if inst_name not in instances:
-                raise CoSimulationError(f"connection {c.source} -> {c.target}: "
-                                        f"unknown instance '{inst_name}'")
-            var = instances[inst_name].variable(var_name, (causality,))
-            if var.type != "Real":
-                raise CoSimulationError(f"connection {c.source} -> {c.target}: only Real "
-                                        f"connections are supported, {qualified} is {var.type}")
-
-
-def communication_points(start_time: float, stop_time: float, step: float) -> int:
-    """Number of whole steps of `step` in [start_time, stop_time]."""
-    if not (step > 0 and math.isfinite(step)):
-        raise CoSimulationError(f"communication step must be a positive number, got {step!r}")
-    span = stop_time - start_time
-    if not (span > 0 and math.isfinite(span)):
-        raise CoSimulationError(f"stop time {stop_time!r} must be after start time {start_time!r}")
-    n = math.floor(span / step + 1e-9)
-    if n < 1:
-        raise CoSimulationError(f"step {step} is longer than the simulated span {span}")
-    return n
+    def each(self, function: str, *args) -> None:
+        for comp in self.components:
+            self.instances[comp.name].call(function, *args)
 
 
 def simulate(components: Sequence[Component], connections: Sequence[Connection],
-             stop_time: float, step: float = 1e-3, start_time: float = 0.0,
+             stop_time: float, step: float = 1e-3, start_time: float = 0.0, *,
+             algorithm: str = "gauss-seidel", inputs: InputTable | None = None,
+             record: Sequence[str] | None = None, output_file: Path | str | None = None,
+             check_finite: bool = True,
              progress: Callable[[int], None] | None = None) -> np.ndarray:
     """Co-simulate `components` coupled by `connections` with a fixed step.
 
-    Records every input and output of every component at t_0 ... t_N.
+    Records `record` (default: every input and output) at t_0 ... t_N.
     `progress(k)` is called now and then with the number of steps done.
-    Raises CoSimulationError (with `.result`, the rows done) on failure.
     """
+    if algorithm not in ALGORITHMS:
+        raise CoSimulationError(f"unknown algorithm '{algorithm}' (choose from {', '.join(ALGORITHMS)})")
     n_steps = communication_points(start_time, stop_time, step)
-    names = [c.name for c in components]
-    if len(set(names)) != len(names):
-        raise CoSimulationError(f"instance names must be unique, got {names}")
-    instances: dict[str, _Instance] = {}
+    instances: dict[str, FmuInstance] = {}
     try:
-        for comp in components:
-            instances[comp.name] = _Instance(comp)
-        _check_connections(instances, connections)
-        for comp in components:
-            for name in comp.parameters:
-                instances[comp.name].variable(name, ("parameter", "input"))
-        columns = [f"{i.name}.{v.name}" for i in instances.values() for v in i.recorded()]
-        slot_of = {name: k for k, name in enumerate(columns)}
-        schedule, sources = _schedule(instances, connections, slot_of)
-        row = np.zeros(len(columns))
-        data = np.full((n_steps + 1, len(columns) + 1), np.nan)
-        rows_done = 0
-        now, where = start_time, ("", "fmi2Instantiate")
-        callbacks = _callbacks(instances)
-        try:
-            for comp in components:
-                inst = instances[comp.name]
-                where = (inst.name, "fmi2Instantiate")
-                inst.fmu.instantiate(callbacks=callbacks)
-                inst.instantiated = True
-                where = (inst.name, "fmi2SetupExperiment")
-                inst.fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
-                for name, value in comp.parameters.items():
-                    where = (inst.name, f"set {name}")
-                    inst.set_start(name, value)
-                where = (inst.name, "fmi2EnterInitializationMode")
-                inst.fmu.enterInitializationMode()
-                where = (inst.name, "fmi2ExitInitializationMode")
-                inst.fmu.exitInitializationMode()
-            # unconnected inputs keep their (start or set) values: read once
-            for inst in instances.values():
-                fixed = [v for v in inst.recorded()
-                         if v.causality == "input" and f"{inst.name}.{v.name}" not in sources]
-                if fixed:
-                    where = (inst.name, "fmi2GetReal")
-                    row[[slot_of[f"{inst.name}.{v.name}"] for v in fixed]] = \
-                        inst.fmu.getReal([v.valueReference for v in fixed])
-            steppers = [(inst, inst.fmu) for inst in instances.values()]
-            for k in range(n_steps + 1):
-                now = start_time + k * step
-                for batch in schedule:
-                    fmu = batch.inst.fmu
-                    if batch.kind == "get":
-                        where = (batch.inst.name, "fmi2GetReal")
-                        fmu.fmi2GetReal(fmu.component, batch.vr, batch.n, batch.values)
-                        row[batch.slots] = batch.view
-                    else:
-                        where = (batch.inst.name, "fmi2SetReal")
-                        batch.view[:] = row[batch.slots]
-                        row[batch.targets] = batch.view
-                        fmu.fmi2SetReal(fmu.component, batch.vr, batch.n, batch.values)
-                data[k, 0] = now
-                data[k, 1:] = row
-                rows_done = k + 1
-                if k == n_steps:
-                    break
-                for inst, fmu in steppers:
-                    where = (inst.name, "fmi2DoStep")
-                    fmu.fmi2DoStep(fmu.component, now, step, fmi2True)
-                if progress is not None and k % 250 == 0:
-                    progress(k)
-            if progress is not None:
-                progress(n_steps)
-            for inst in instances.values():
-                where = (inst.name, "fmi2Terminate")
-                inst.fmu.terminate()
-        except KeyboardInterrupt as exc:
-            raise CoSimulationError(f"interrupted at t = {now:.6g} s",
-                                    result=_as_structured(data[:rows_done], columns),
-                                    time=now) from exc
-        except Exception as exc:
-            inst_name, function = where
-            inst = instances.get(inst_name)
-            status = f"{exc}" if not isinstance(exc, FMICallException) else \
-                f"returned {STATUS[exc.status] if exc.status < len(STATUS) else exc.status}"
-            log = f" FMU log: {inst.messages()}" if inst is not None else ""
-            partial = _as_structured(data[:rows_done], columns)
-            raise CoSimulationError(f"{inst_name}: {function} at t = {now:.6g} s {status}.{log}",
-                                    result=partial, time=now) from exc
-        return _as_structured(data, columns)
+        check_system(components, connections, instances, inputs, record)
+        times = start_time + np.arange(n_steps + 1) * step
+        run = _Run(instances, components, list(connections), algorithm, inputs,
+                   list(record) if record is not None else None, check_finite, times)
+        return _execute(run, components, start_time, stop_time, step, n_steps,
+                        output_file, progress)
     finally:
         for inst in instances.values():
             inst.free()
 
 
+def _execute(run: _Run, components, start_time, stop_time, step, n_steps,
+             output_file, progress) -> np.ndarray:
+    columns = run.columns
+    data = np.empty((n_steps + 1, len(columns) + 1))
+    data[:, 0] = run.times
+    writer = CsvWriter(output_file, ["time", *columns]) if output_file is not None else None
+    state = {"done": 0, "written": 0, "now": start_time}
+
+    def record(k: int) -> None:
+        for op in run.extra:
+            op()
+        np.take(run.row, run.record_slots, out=data[k, 1:])
+        state["done"] = k + 1
+        if writer is not None and k + 1 - state["written"] >= CHUNK:
+            writer.write(data[state["written"]:k + 1])
+            state["written"] = k + 1
+
+    def stop(note: str | None) -> np.ndarray:
+        partial = _as_structured(data[:state["done"]], columns)
+        if writer is not None:
+            writer.write(data[state["written"]:state["done"]])
+            if note is not None:
+                last = data[state["done"] - 1, 0] if state["done"] else start_time
+                writer.note(f"stopped after t = {last:.9g} s: {note}")
+            writer.close()
+        return partial
+
+    interrupt = _Interrupt()
+    callbacks = shared_callbacks(run.instances)
+    try:
+        with interrupt:
+            for comp in components:
+                inst = run.instances[comp.name]
+                inst.instantiate(callbacks)
+            run.make_transfers()
+            run.each("fmi2SetupExperiment", 0, 0.0, start_time, 1, stop_time)
+            for comp in components:
+                for name, value in comp.parameters.items():
+                    run.instances[comp.name].set_start(name, value)
+            run.each("fmi2EnterInitializationMode")
+            run.drive(0)
+            _initialize(run)
+            for op in run.fixed:
+                op()
+            record(0)
+            do_step = [(inst, inst.raw("fmi2DoStep"), inst.fmu.component)
+                       for inst in (run.instances[c.name] for c in components)]
+            jacobi = run.algorithm == "jacobi"
+            for k in range(1, n_steps + 1):
+                now = run.times[k - 1]
+                state["now"] = now
+                for inst, func, component in do_step:
+                    status = func(component, now, step, 1)
+                    if status > 1:
+                        raise FmuFailure(inst, "fmi2DoStep", status)
+                state["now"] = run.times[k]
+                if jacobi:
+                    for op in run.gets:
+                        op()
+                    for op in run.sets:
+                        op.transfer()
+                    for op in run.sets:
+                        op.send()
+                    run.drive(k)
+                    for op in run.gets:
+                        op()
+                else:
+                    run.drive(k)
+                    run.resolve()
+                record(k)
+                if interrupt.requested:
+                    raise KeyboardInterrupt
+                if progress is not None and k % 250 == 0:
+                    progress(k)
+            if progress is not None:
+                progress(n_steps)
+            run.each("fmi2Terminate")
+    except FmuFailure as exc:
+        inst, now = exc.instance, state["now"]
+        message = (f"{inst.name}: {exc.function} at t = {now:.6g} s returned "
+                   f"{status_name(exc.status)}. FMU log: {inst.messages()}")
+        if exc.status == DISCARD:
+            _terminate_quietly(run)
+            result = stop(message)
+            warnings.warn(StoppedEarly(f"stopped early: {message}"), stacklevel=3)
+            return result
+        if exc.status >= 4:
+            inst.instantiated = False  # after fmi2Fatal the instance must not be freed
+        raise CoSimulationError(message, result=stop(message), time=now) from None
+    except NonFiniteValue as exc:
+        message = f"{exc} at t = {state['now']:.6g} s"
+        raise CoSimulationError(message, result=stop(message), time=state["now"]) from None
+    except KeyboardInterrupt:
+        message = f"interrupted at t = {state['now']:.6g} s"
+        raise Interrupted(message, result=stop("interrupted"), time=state["now"]) from None
+    except BaseException:
+        stop("the master failed")
+        raise
+    return stop(None)
+
+
+def _initialize(run: _Run) -> None:
+    """Initialization mode and exit, resolving the connections around it."""
+    if run.algorithm == "jacobi":  # ecos: n sweeps in initialization mode, one after
+        for i in range(len(run.instances)):
+            if i:
+                for op in run.sets:
+                    op.send()
+            for op in run.gets:
+                op()
+            for op in run.sets:
+                op.transfer()
+        run.each("fmi2ExitInitializationMode")
+        run.sweep()
+        for op in run.gets:
+            op()
+    else:
+        run.resolve()
+        run.each("fmi2ExitInitializationMode")
+        run.resolve()
+
+
+def _terminate_quietly(run: _Run) -> None:
+    """fmi2Terminate every instance after a discard, whatever it returns."""
+    for inst in run.instances.values():
+        if inst.instantiated:
+            inst.raw("fmi2Terminate")(inst.fmu.component)
+
+
+class _Interrupt:
+    """While active (main thread only), Ctrl-C asks the run to stop after
+    the current step instead of raising inside an FMU; a second Ctrl-C
+    raises at once."""
+
+    def __init__(self):
+        self.requested = False
+        self.previous = None
+
+    def _handler(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+        return False
+
+
 def _as_structured(data: np.ndarray, columns: list[str]) -> np.ndarray:
     dtype = np.dtype([("time", "f8")] + [(c, "f8") for c in columns])
     return np.ascontiguousarray(data).view(dtype).reshape(-1)
-

@@ -1,4 +1,4 @@
-"""Writing recorded tables as CSV."""
+"""Writing recorded tables as CSV, at once or row by row as a run goes."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -6,16 +6,47 @@ from pathlib import Path
 import numpy as np
 
 
+class CsvWriter:
+    """A CSV file written as a run goes: the header of column names first,
+    then rows appended and flushed chunk by chunk (every value as Python's
+    shortest round-trip repr, so reading it back is exact), and, if the run
+    stopped early, a closing `# ...` line that says where and why."""
+
+    def __init__(self, path: Path | str, names: list[str]):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.file = open(self.path, "w", encoding="utf-8", newline="")
+        self.file.write(",".join(names) + "\n")
+        self.file.flush()
+
+    def write(self, rows: np.ndarray) -> None:
+        """Append the rows of a 2-D float array."""
+        if len(rows):
+            self.file.write("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist()))
+            self.file.flush()
+
+    def note(self, text: str) -> None:
+        """Append a comment line (skipped by read_csv)."""
+        self.file.write("# " + " ".join(text.split()) + "\n")
+        self.file.flush()
+
+    def close(self) -> None:
+        self.file.close()
+
+
+def table(data: np.ndarray) -> np.ndarray:
+    """A structured array of float64 fields as a plain 2-D array."""
+    return data.view(np.float64).reshape(len(data), -1) if len(data) else np.empty((0, len(data.dtype)))
+
+
 def write_csv(data: np.ndarray, path: Path) -> Path:
-    """Write a structured array as CSV with a header of its field names,
-    full double precision (17 significant digits)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    table = data.view(np.float64).reshape(len(data), -1) if len(data) else np.empty((0, len(data.dtype)))
-    np.savetxt(path, table, delimiter=",", header=",".join(data.dtype.names), comments="", fmt="%.17g")
-    return path
+    """Write a structured array as CSV with a header of its field names."""
+    writer = CsvWriter(path, list(data.dtype.names))
+    writer.write(table(data))
+    writer.close()
+    return writer.path
 
 
 def read_csv(path: Path) -> np.ndarray:
-    """Read a CSV written by write_csv back into a structured array."""
+    """Read a CSV written by write_csv or CsvWriter back into a structured array."""
     return np.genfromtxt(path, delimiter=",", names=True, deletechars="", ndmin=1)

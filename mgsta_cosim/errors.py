@@ -1,0 +1,24 @@
+"""What the master reports: errors that stop a run, and an early stop."""
+from __future__ import annotations
+
+
+class CoSimulationError(RuntimeError):
+    """A co-simulation could not be set up, or stopped on a failure.
+
+    `result` holds the rows completed before the failure (None if nothing
+    ran), and `time` the communication point at which it happened.
+    """
+
+    def __init__(self, message: str, result=None, time: float | None = None):
+        super().__init__(message)
+        self.result = result
+        self.time = time
+
+
+class Interrupted(CoSimulationError):
+    """The run was interrupted (Ctrl-C); `result` holds the rows completed."""
+
+
+class StoppedEarly(UserWarning):
+    """An FMU returned fmi2Discard: the run stopped cleanly before the stop
+    time; the result holds every completed step."""

@@ -1,0 +1,137 @@
+"""One FMI 2.0 co-simulation FMU instance as the master uses it.
+
+It holds the model description, the fmpy wrapper, the FMU's raw fmi2
+functions (called without fmpy's per-call Python wrapper; the master checks
+the returned status itself) and the FMU's own log messages.
+"""
+from __future__ import annotations
+
+import ctypes
+import shutil
+from pathlib import Path
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
+                       fmi2Integer, fmi2Real, fmi2String, fmi2ValueReference)
+
+STATUS = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]
+DISCARD = 2
+TYPES = ("Real", "Integer", "Boolean")
+"""Variable types the master connects and records."""
+SETTABLE = ("parameter", "input")
+"""Causalities whose value may be set before the run (start values)."""
+CTYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
+CONVERT = {"Real": float, "Integer": int, "Boolean": int}
+
+
+class FmuFailure(Exception):
+    """An fmi2 call returned a status worse than fmi2Warning."""
+
+    def __init__(self, instance: "FmuInstance", function: str, status: int):
+        super().__init__(f"{function} returned {status_name(status)}")
+        self.instance, self.function, self.status = instance, function, status
+
+
+def status_name(status: int) -> str:
+    return STATUS[status] if 0 <= status < len(STATUS) else f"status {status}"
+
+
+def shared_callbacks(instances: dict) -> fmi2CallbackFunctions:
+    """One set of FMI callbacks for all instances of a run: fmpy's native
+    logger proxy (which formats the variadic message) keeps a single Python
+    target, so messages are routed to the instances by instance name."""
+    def logger(env, instance_name, status, category, message):
+        name = instance_name.decode("utf-8", "replace") if instance_name else ""
+        if name in instances:
+            text = message.decode("utf-8", "replace") if message else ""
+            instances[name].log.append((status_name(status), text))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    try:
+        from fmpy.logging import addLoggerProxy
+        addLoggerProxy(ctypes.byref(callbacks))
+    except ImportError:  # pragma: no cover - fmpy without its logging extension
+        pass
+    return callbacks
+
+
+class FmuInstance:
+    """A loaded (not yet instantiated) FMU, named `name` in the system."""
+
+    def __init__(self, name: str, fmu: Path | str):
+        self.name = name
+        self.path = Path(fmu)
+        self.md = read_model_description(str(self.path))
+        if self.md.coSimulation is None or self.md.fmiVersion != "2.0":
+            raise ValueError(f"{name}: {self.path.name} is not an FMI 2.0 co-simulation FMU")
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.log: list[tuple[str, str]] = []
+        self.unzipdir = extract(str(self.path))
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName=name)
+        self.instantiated = False
+
+    def messages(self) -> str:
+        """The FMU's last log messages, for error reports."""
+        return "; ".join(f"[{s}] {m}" for s, m in self.log[-10:]) or "no log message"
+
+    def raw(self, function: str):
+        """The FMU's ctypes function `function` (argtypes set by fmpy)."""
+        return getattr(self.fmu.dll, function)
+
+    def call(self, function: str, *args) -> None:
+        """Call fmi2 `function` on this instance; raise FmuFailure on a bad status."""
+        status = self.raw(function)(self.fmu.component, *args)
+        if status > 1:
+            raise FmuFailure(self, function, status)
+
+    def of(self, *causalities: str) -> list:
+        return [v for v in self.md.modelVariables if v.causality in causalities]
+
+    def feedthrough(self, output) -> list:
+        """Inputs the output depends on directly (all inputs if undeclared)."""
+        for unknown in self.md.outputs:
+            if unknown.variable is output:
+                if unknown.dependencies is not None:
+                    return [d for d in unknown.dependencies if d.causality == "input"]
+                break
+        return self.of("input")
+
+    def instantiate(self, callbacks) -> None:
+        fmu = self.fmu
+        fmu.callbacks = callbacks
+        fmu.component = self.raw("fmi2Instantiate")(
+            self.name.encode(), 1, self.md.guid.encode(),
+            Path(self.unzipdir, "resources").as_uri().encode(),
+            ctypes.byref(callbacks), 0, 0)
+        if not fmu.component:
+            raise FmuFailure(self, "fmi2Instantiate", 3)
+        self.instantiated = True
+
+    def set_start(self, name: str, value) -> None:
+        """Set a parameter's (or input's) start value, converted to its type
+        (the value was checked against the type beforehand)."""
+        var = self.variables[name]
+        vr = (fmi2ValueReference * 1)(var.valueReference)
+        kind = "Integer" if var.type == "Enumeration" else var.type
+        if kind == "String":
+            buf = (fmi2String * 1)(str(value).encode())
+        else:
+            buf = (CTYPES[kind] * 1)(CONVERT[kind](value))
+        status = self.raw(f"fmi2Set{kind}")(self.fmu.component, vr, 1, buf)
+        if status > 1:
+            raise FmuFailure(self, f"set {name}", status)
+
+    def free(self) -> None:
+        try:
+            if self.instantiated:
+                self.instantiated = False
+                self.fmu.freeInstance()
+        finally:
+            shutil.rmtree(self.unzipdir, ignore_errors=True)
