@@ -179,4 +179,11 @@ def build_all(dest: Path | str = DEFAULT_MODELS, force: bool = True, log=print) 
             log(f"building {target}")
             build_fmu(spec, dest)
         built[spec.name] = target
+    from .native import NATIVE, PYTHON, build_native
+
+    target = dest / f"{NATIVE}.fmu"
+    if force or not target.is_file():
+        log(f"building {target}")
+        build_native(dest, built[PYTHON])
+    built[NATIVE] = target
     return built

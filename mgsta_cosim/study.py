@@ -20,7 +20,7 @@ import numpy as np
 
 from .master import Component, Connection, CoSimulationError, simulate
 
-CONTROLLER_FMUS = {"python": "MGSTAController.fmu"}
+CONTROLLER_FMUS = {"python": "MGSTAController.fmu", "native": "MGSTAControllerNative.fmu"}
 """FMU file of each controller implementation, in the models folder."""
 
 SCENARIOS: dict[str, dict] = {

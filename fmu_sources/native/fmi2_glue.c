@@ -1,0 +1,392 @@
+/* FMI 2.0 co-simulation glue of MGSTAControllerNative (no equations here:
+ * those are in mgsta_model.c; the variable table is mgsta_variables.h,
+ * generated from MGSTAController's modelDescription.xml).
+ *
+ * Every Real variable is kept in values[] at its value reference; the
+ * integrator state v is the output v[1..3]. Outputs nu, u, s are computed
+ * on demand from the current inputs and v. A bad parameter or input value,
+ * a NULL pointer or a call in the wrong mode returns fmi2Error with a
+ * logged reason and changes nothing, as in the Python controller.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "mgsta_model.h"
+#include "mgsta_variables.h"
+
+typedef enum {
+    MODE_INSTANTIATED = 1,
+    MODE_INITIALIZATION = 2,
+    MODE_STEP = 4,        /* slave initialized / step complete */
+    MODE_TERMINATED = 8,
+} Mode;
+#define ANY_MODE (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_TERMINATED)
+#define SETTABLE (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP)
+
+/* Everything an FMU state saves and restores. */
+typedef struct {
+    char magic[8];
+    Mode mode;
+    int outputs_valid;
+    double values[N_VARIABLES];
+} ModelState;
+
+static const char MAGIC[8] = "MGSTA1";
+
+typedef struct {
+    char *name;
+    fmi2CallbackFunctions cb;
+    fmi2Boolean logging_on;
+    ModelState st;
+} Instance;
+
+/* --- logging and guards ------------------------------------------------ */
+
+static fmi2Status fail(Instance *inst, const char *format, ...) {
+    char text[512];
+    va_list args;
+    va_start(args, format);
+    vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    if (inst->cb.logger)
+        inst->cb.logger(inst->cb.componentEnvironment, inst->name, fmi2Error, "logStatusError",
+                        "%s", text);
+    return fmi2Error;
+}
+
+#define INSTANCE(function, modes)                                                  \
+    Instance *inst = (Instance *)c;                                                \
+    if (!inst) return fmi2Error;                                                   \
+    if (!(inst->st.mode & (modes)))                                                \
+        return fail(inst, "%s is not allowed in mode %s", function, mode_name(inst->st.mode))
+
+static const char *mode_name(Mode mode) {
+    switch (mode) {
+    case MODE_INSTANTIATED: return "Instantiated";
+    case MODE_INITIALIZATION: return "InitializationMode";
+    case MODE_STEP: return "StepComplete";
+    default: return "Terminated";
+    }
+}
+
+/* --- the model ----------------------------------------------------------- */
+
+static void reset_values(ModelState *st) {
+    memcpy(st->magic, MAGIC, sizeof MAGIC);
+    for (int vr = 0; vr < N_VARIABLES; vr++) st->values[vr] = VARIABLES[vr].start;
+    for (int i = 0; i < 3; i++) st->values[VR_v + i] = st->values[VR_v0 + i];
+    st->outputs_valid = 0;
+}
+
+static void parameters(const double *x, MgstaParameters *par) {
+    par->k1 = x[VR_k1]; par->k2 = x[VR_k2]; par->alpha = x[VR_alpha]; par->beta = x[VR_beta];
+    par->b = x[VR_b]; par->p = x[VR_p]; par->kan = x[VR_kan]; par->ran = x[VR_ran];
+    par->ren = x[VR_ren]; par->L = x[VR_L]; par->r = x[VR_r];
+    for (int i = 0; i < 3; i++) {
+        par->Theta[i] = x[VR_Theta + i];
+        par->Mn[i] = x[VR_Mn + i];
+    }
+}
+
+static void update_outputs(ModelState *st) {
+    MgstaParameters par;
+    MgstaOutputs out;
+    double *x = st->values;
+    if (st->outputs_valid) return;
+    parameters(x, &par);
+    mgsta_outputs(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_v], &out);
+    memcpy(&x[VR_nu], out.nu, sizeof out.nu);
+    memcpy(&x[VR_u], out.u, sizeof out.u);
+    memcpy(&x[VR_s], out.s, sizeof out.s);
+    st->outputs_valid = 1;
+}
+
+/* Explicit Euler over the communication step: v <- v + h (-k2 phi2(s)). */
+static void step_integrator(ModelState *st, double h) {
+    MgstaParameters par;
+    double rate[3];
+    update_outputs(st);
+    parameters(st->values, &par);
+    mgsta_integrator_rate(&par, &st->values[VR_s], rate);
+    for (int i = 0; i < 3; i++) st->values[VR_v + i] = st->values[VR_v + i] + h * rate[i];
+    st->outputs_valid = 0;
+}
+
+static fmi2Status set_value(Instance *inst, fmi2ValueReference vr, double value) {
+    const Variable *var;
+    const char *reason;
+    if (vr >= N_VARIABLES) return fail(inst, "no variable has value reference %u", vr);
+    var = &VARIABLES[vr];
+    if (var->causality == CAUSALITY_OUTPUT)
+        return fail(inst, "%s is an output and cannot be set", var->name);
+    if (var->causality == CAUSALITY_PARAMETER) {
+        if (inst->st.mode == MODE_STEP)
+            return fail(inst, "%s is a fixed parameter: set it before fmi2ExitInitializationMode",
+                        var->name);
+        reason = mgsta_check_parameter(var->vector, value);
+    } else {
+        reason = mgsta_check_input(value);
+    }
+    if (reason)
+        return fail(inst, "%s%s = %.17g %s", var->causality == CAUSALITY_INPUT ? "input " : "",
+                    var->name, value, reason);
+    inst->st.values[vr] = value;
+    if (vr >= VR_v0 && vr < VR_v0 + 3) inst->st.values[VR_v + (vr - VR_v0)] = value;
+    inst->st.outputs_valid = 0;
+    return fmi2OK;
+}
+
+/* --- FMI 2.0: inquiry, creation, life cycle ------------------------------ */
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation,
+                              const fmi2CallbackFunctions *functions, fmi2Boolean visible,
+                              fmi2Boolean loggingOn) {
+    Instance probe = {0}, *inst;
+    (void)fmuResourceLocation;
+    (void)visible;
+    if (!functions) return NULL;
+    probe.cb = *functions;
+    probe.name = (char *)(instanceName ? instanceName : "");
+    if (!instanceName) return fail(&probe, "fmi2Instantiate: instanceName is NULL"), NULL;
+    if (fmuType != fmi2CoSimulation)
+        return fail(&probe, "fmi2Instantiate: only co-simulation is supported"), NULL;
+    if (!fmuGUID || strcmp(fmuGUID, MGSTA_GUID) != 0)
+        return fail(&probe, "fmi2Instantiate: GUID %s does not match %s",
+                    fmuGUID ? fmuGUID : "(NULL)", MGSTA_GUID), NULL;
+    inst = (Instance *)calloc(1, sizeof(Instance));
+    if (inst) inst->name = (char *)malloc(strlen(instanceName) + 1);
+    if (!inst || !inst->name) {
+        free(inst);
+        return fail(&probe, "fmi2Instantiate: out of memory"), NULL;
+    }
+    strcpy(inst->name, instanceName);
+    inst->cb = *functions;
+    inst->logging_on = loggingOn;
+    reset_values(&inst->st);
+    inst->st.mode = MODE_INSTANTIATED;
+    return inst;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Instance *inst = (Instance *)c;
+    if (!inst) return;
+    free(inst->name);
+    free(inst);
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[]) {
+    INSTANCE("fmi2SetDebugLogging", ANY_MODE);
+    if (nCategories > 0 && !categories) return fail(inst, "fmi2SetDebugLogging: categories is NULL");
+    inst->logging_on = loggingOn;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined,
+                               fmi2Real stopTime) {
+    INSTANCE("fmi2SetupExperiment", MODE_INSTANTIATED);
+    (void)toleranceDefined;
+    (void)tolerance;
+    if (!isfinite(startTime)) return fail(inst, "start time %g is not finite", startTime);
+    if (stopTimeDefined && !(stopTime >= startTime))
+        return fail(inst, "stop time %g is before start time %g", stopTime, startTime);
+    return fmi2OK;
+}
+
+/* A life-cycle call allowed in `from` that moves the instance to mode `to`. */
+static fmi2Status transition(fmi2Component c, const char *function, int from, Mode to) {
+    INSTANCE(function, from);
+    if (to == MODE_INSTANTIATED) reset_values(&inst->st);
+    inst->st.mode = to;
+    inst->st.outputs_valid = 0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    return transition(c, "fmi2EnterInitializationMode", MODE_INSTANTIATED, MODE_INITIALIZATION);
+}
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    return transition(c, "fmi2ExitInitializationMode", MODE_INITIALIZATION, MODE_STEP);
+}
+fmi2Status fmi2Terminate(fmi2Component c) {
+    return transition(c, "fmi2Terminate", MODE_STEP, MODE_TERMINATED);
+}
+fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values */
+    return transition(c, "fmi2Reset", ANY_MODE, MODE_INSTANTIATED);
+}
+
+/* --- FMI 2.0: variables -------------------------------------------------- */
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    INSTANCE("fmi2GetReal", ANY_MODE);
+    if (nvr > 0 && (!vr || !value)) return fail(inst, "fmi2GetReal: vr or value is NULL");
+    for (size_t k = 0; k < nvr; k++)
+        if (vr[k] >= N_VARIABLES) return fail(inst, "no variable has value reference %u", vr[k]);
+    update_outputs(&inst->st);
+    for (size_t k = 0; k < nvr; k++) value[k] = inst->st.values[vr[k]];
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                       const fmi2Real value[]) {
+    fmi2Status status = fmi2OK;
+    INSTANCE("fmi2SetReal", SETTABLE);
+    if (nvr > 0 && (!vr || !value)) return fail(inst, "fmi2SetReal: vr or value is NULL");
+    for (size_t k = 0; k < nvr; k++)
+        if (set_value(inst, vr[k], value[k]) != fmi2OK) status = fmi2Error;
+    return status;
+}
+
+/* The model has Real variables only. */
+#define NO_VARIABLES_OF_TYPE(function, type)                                        \
+    INSTANCE(#function, ANY_MODE);                                                  \
+    (void)value;                                                                    \
+    if (nvr > 0) return fail(inst, #function ": the model has no " type " variables"); \
+    (void)vr;                                                                       \
+    return fmi2OK
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    NO_VARIABLES_OF_TYPE(fmi2GetInteger, "Integer");
+}
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    NO_VARIABLES_OF_TYPE(fmi2GetBoolean, "Boolean");
+}
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    NO_VARIABLES_OF_TYPE(fmi2GetString, "String");
+}
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    NO_VARIABLES_OF_TYPE(fmi2SetInteger, "Integer");
+}
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
+    NO_VARIABLES_OF_TYPE(fmi2SetBoolean, "Boolean");
+}
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+    NO_VARIABLES_OF_TYPE(fmi2SetString, "String");
+}
+
+/* --- FMI 2.0: FMU state (canGetAndSetFMUstate, canSerializeFMUstate) ---- */
+
+static int is_state(const ModelState *st) { return memcmp(st->magic, MAGIC, sizeof MAGIC) == 0; }
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    ModelState *copy;
+    INSTANCE("fmi2GetFMUstate", ANY_MODE);
+    if (!state) return fail(inst, "fmi2GetFMUstate: state is NULL");
+    copy = *state ? (ModelState *)*state : (ModelState *)malloc(sizeof(ModelState));
+    if (!copy) return fail(inst, "fmi2GetFMUstate: out of memory");
+    if (*state && !is_state(copy)) return fail(inst, "fmi2GetFMUstate: *state is not an FMU state of this model");
+    *copy = inst->st;
+    *state = copy;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    INSTANCE("fmi2SetFMUstate", ANY_MODE);
+    if (!state || !is_state((ModelState *)state))
+        return fail(inst, "fmi2SetFMUstate: not an FMU state of this model");
+    inst->st = *(ModelState *)state;
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    INSTANCE("fmi2FreeFMUstate", ANY_MODE);
+    if (!state) return fail(inst, "fmi2FreeFMUstate: state is NULL");
+    free(*state);
+    *state = NULL;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    INSTANCE("fmi2SerializedFMUstateSize", ANY_MODE);
+    if (!state || !size) return fail(inst, "fmi2SerializedFMUstateSize: state or size is NULL");
+    *size = sizeof(ModelState);
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+    INSTANCE("fmi2SerializeFMUstate", ANY_MODE);
+    if (!state || !bytes || !is_state((ModelState *)state))
+        return fail(inst, "fmi2SerializeFMUstate: state or bytes is NULL or not an FMU state");
+    if (size != sizeof(ModelState))
+        return fail(inst, "fmi2SerializeFMUstate: size %zu, expected %zu", size, sizeof(ModelState));
+    memcpy(bytes, state, sizeof(ModelState));
+    return fmi2OK;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
+                                   fmi2FMUstate *state) {
+    ModelState *copy;
+    INSTANCE("fmi2DeSerializeFMUstate", ANY_MODE);
+    if (!bytes || !state) return fail(inst, "fmi2DeSerializeFMUstate: bytes or state is NULL");
+    if (size != sizeof(ModelState) || memcmp(bytes, MAGIC, sizeof MAGIC) != 0)
+        return fail(inst, "fmi2DeSerializeFMUstate: %zu bytes are not a serialized state of this model", size);
+    copy = (ModelState *)malloc(sizeof(ModelState));
+    if (!copy) return fail(inst, "fmi2DeSerializeFMUstate: out of memory");
+    memcpy(copy, bytes, sizeof(ModelState));
+    *state = copy;
+    return fmi2OK;
+}
+
+/* --- FMI 2.0: co-simulation ---------------------------------------------- */
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
+                      fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    INSTANCE("fmi2DoStep", MODE_STEP);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (!isfinite(currentCommunicationPoint))
+        return fail(inst, "fmi2DoStep: communication point %g is not finite", currentCommunicationPoint);
+    if (!(communicationStepSize > 0.0 && isfinite(communicationStepSize)))
+        return fail(inst, "fmi2DoStep: step size %g must be > 0 and finite", communicationStepSize);
+    step_integrator(&inst->st, communicationStepSize);
+    return fmi2OK;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    INSTANCE("fmi2CancelStep", ANY_MODE);
+    return fail(inst, "fmi2CancelStep: fmi2DoStep is never asynchronous");
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[],
+                                        size_t nUnknown, const fmi2ValueReference vKnown_ref[],
+                                        size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
+    INSTANCE("fmi2GetDirectionalDerivative", ANY_MODE);
+    (void)vUnknown_ref; (void)nUnknown; (void)vKnown_ref; (void)nKnown; (void)dvKnown; (void)dvUnknown;
+    return fail(inst, "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=false)");
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    INSTANCE("fmi2SetRealInputDerivatives", ANY_MODE);
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return fail(inst, "fmi2SetRealInputDerivatives: inputs are not interpolated (canInterpolateInputs=false)");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    INSTANCE("fmi2GetRealOutputDerivatives", ANY_MODE);
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return fail(inst, "fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder=0)");
+}
+
+/* fmi2DoStep always completes, so no asynchronous status is available. */
+#define NO_STATUS(function, type)                                                   \
+    fmi2Status function(fmi2Component c, const fmi2StatusKind s, type *value) {     \
+        INSTANCE(#function, ANY_MODE);                                              \
+        (void)s;                                                                    \
+        (void)value;                                                                \
+        return fmi2Discard;                                                         \
+    }
+NO_STATUS(fmi2GetStatus, fmi2Status)
+NO_STATUS(fmi2GetRealStatus, fmi2Real)
+NO_STATUS(fmi2GetIntegerStatus, fmi2Integer)
+NO_STATUS(fmi2GetBooleanStatus, fmi2Boolean)
+NO_STATUS(fmi2GetStringStatus, fmi2String)

@@ -1,0 +1,49 @@
+/* The MGSTA equations for the omnidirectional robot (paper, "Problem
+ * Statement" and "The Motivation Example"): the C counterpart of
+ * mgsta_cosim/equations/mgsta.py, with no FMI in it.
+ *
+ *   s  = Theta (q - qd) + (dq - dqd)                 sliding variable
+ *   u  = -k1 phi1(s) + b G0(q)^-1 v                  (eq:GSTA)
+ *   v' = -k2 phi2(s)
+ *   phi1(x) = (alpha ||x||^-p + beta) x              (eq:ST1)
+ *   phi2(x) = c(x) phi1(x),
+ *   c(x) = alpha (1 - p) ||x||^-p + beta             (eq:ST2)
+ *   nu = E^+ u                                       armature voltages (V)
+ *
+ * ||x||^-p is taken as 0 at x = 0, so phi1(0) = phi2(0) = 0.
+ */
+#ifndef MGSTA_MODEL_H
+#define MGSTA_MODEL_H
+
+#include <stddef.h>
+
+typedef struct {
+    double k1, k2, alpha, beta, b, p;
+    double Theta[3];        /* diagonal of Theta (1/s) */
+    double Mn[3];           /* diagonal of the nominal inertia M_n */
+    double kan, ran, ren;   /* nominal torque constant, resistance, gear ratio */
+    double L, r;            /* centre-to-wheel distance, wheel radius (m) */
+} MgstaParameters;
+
+typedef struct {
+    double nu[4];   /* armature voltages E^+ u (V) */
+    double u[3];    /* MGSTA control (eq:GSTA) */
+    double s[3];    /* sliding variable */
+} MgstaOutputs;
+
+/* s, u and nu for configuration q = [x, y, theta], velocity dq, desired
+ * qd, dqd and integrator state v (the direct-feedthrough part). */
+void mgsta_outputs(const MgstaParameters *par, const double q[3], const double dq[3],
+                   const double qd[3], const double dqd[3], const double v[3],
+                   MgstaOutputs *out);
+
+/* v' = -k2 phi2(s) of (eq:GSTA). */
+void mgsta_integrator_rate(const MgstaParameters *par, const double s[3], double rate[3]);
+
+/* Admissibility of a value of parameter vector `vector` (e.g. "k1",
+ * "Theta") or of an input: NULL if admissible, otherwise the reason, to be
+ * printed after "<name> = <value> ". */
+const char *mgsta_check_parameter(const char *vector, double value);
+const char *mgsta_check_input(double value);
+
+#endif

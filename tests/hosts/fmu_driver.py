@@ -1,0 +1,104 @@
+"""Drive one FMU instance call by call through fmpy (no master): the tests
+of the native controller set inputs, read outputs, step and save states
+with it, and see every call's fmi2 status and the FMU's log messages."""
+from __future__ import annotations
+
+import ctypes
+import shutil
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException, calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+INPUTS = [f"{v}[{i}]" for v in ("q", "dq", "qd", "dqd") for i in (1, 2, 3)]
+OUTPUT_VECTORS = {"nu": 4, "u": 3, "s": 3, "v": 3}
+OUTPUTS = [f"{v}[{i}]" for v, n in OUTPUT_VECTORS.items() for i in range(1, n + 1)]
+
+
+class Driven:
+    """An instantiated FMU; `initialize()` brings it to step mode."""
+
+    def __init__(self, fmu, name: str = "controller"):
+        self.md = read_model_description(str(fmu))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.unzipdir = extract(str(fmu))
+        self.log: list[tuple[str, str]] = []
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        from fmpy.logging import addLoggerProxy
+        addLoggerProxy(ctypes.byref(self.callbacks))
+        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                               modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               instanceName=name)
+        self.slave.instantiate(callbacks=self.callbacks)
+
+    def _logger(self, env, instance_name, status, category, message):
+        self.log.append((STATUS[status], message.decode("utf-8", "replace") if message else ""))
+
+    def initialize(self, **parameters) -> "Driven":
+        self.slave.setupExperiment(startTime=0.0)
+        for name, value in parameters.items():
+            self.set([name], [value])
+        self.slave.enterInitializationMode()
+        self.slave.exitInitializationMode()
+        return self
+
+    def set(self, names, values) -> None:
+        self.slave.setReal([self.vr[n] for n in names], [float(x) for x in values])
+
+    def get(self, names) -> np.ndarray:
+        return np.array(self.slave.getReal([self.vr[n] for n in names]))
+
+    def step(self, k: int, h: float) -> None:
+        """Step from t_k = k h (time as k h, never summed)."""
+        self.slave.doStep(k * h, h)
+
+    def status_of(self, call, *args) -> str:
+        """Run `call` (a bound FMU2Slave method) and return its status name."""
+        try:
+            call(*args)
+        except FMICallException as exc:
+            return STATUS[exc.status]
+        return "ok"
+
+    def errors(self) -> list[str]:
+        return [text for status, text in self.log if status == "error"]
+
+    def close(self) -> None:
+        self.slave.freeInstance()
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+def drive(fmu, inputs: np.ndarray, h: float, parameters: dict | None = None) -> np.ndarray:
+    """Outputs (OUTPUTS order) at t_0..t_N of `fmu` fed row k of `inputs`
+    (INPUTS order) at t_k, stepped by h in between."""
+    fmu = Driven(fmu).initialize(**(parameters or {}))
+    rows = []
+    try:
+        for k, row in enumerate(inputs):
+            fmu.set(INPUTS, row)
+            rows.append(fmu.get(OUTPUTS))
+            if k < len(inputs) - 1:
+                fmu.step(k, h)
+    finally:
+        fmu.close()
+    return np.array(rows)
+
+
+def vector_relative_error(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
+    """Per output vector, the largest over steps of ||a_k - b_k||inf / ||b_k||inf
+    (0 where both are exactly equal)."""
+    errors, start = {}, 0
+    for name, n in OUTPUT_VECTORS.items():
+        da = np.max(np.abs(a[:, start:start + n] - b[:, start:start + n]), axis=1)
+        scale = np.max(np.abs(b[:, start:start + n]), axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = np.where(da == 0, 0.0, da / scale)
+        errors[name] = float(np.max(rel))
+        start += n
+    return errors
