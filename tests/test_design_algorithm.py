@@ -81,3 +81,14 @@ def test_q_matrix_reproduces_lyapunov_derivative():
     zeta = np.concatenate([xi, z], -1)
     expected = -0.5 * k.c * np.einsum("ni,nij,nj->n", zeta, qe, zeta)
     assert np.allclose(vdot, expected, rtol=1e-9, atol=1e-9 * np.abs(vdot).max())
+
+
+def test_best_q_certifies_designed_gains_but_not_tiny_ones():
+    """2Q11 >= g_m p1 k1 - 2 k2 - ... needs k1 p1 large: k1 = k2 = 0.01 is never
+    certified, the Algorithm-1 gains for gbar = 0.2 are."""
+    from mgsta_cosim.design.algorithm import best_q_for_gains
+    m, _, d = _design(0.2)
+    s = Sampling(directions=12, per_decade=1, seed=5)
+    assert best_q_for_gains(m, 0.01, 0.01, s, grid=6)[0] < 0
+    q, p2 = best_q_for_gains(m, d.k1, d.k2, s, grid=12)
+    assert q > 0

@@ -207,3 +207,17 @@ def gains_inside(c: Constants, b: float, k1: float, k2: float, grid: int = 400):
         if d.feasible and d.k1_low < k1 < d.k1_high:
             return d
     return None
+
+
+def best_q_for_gains(model: UncertaintyModel, k1: float, k2: float, s: Sampling,
+                     grid: int = 12):
+    """Largest (over p2 on a log grid with p1 = k2 p2 / b, p1 p2 > 1) smallest
+    eigenvalue of 2Q_exact for fixed gains: > 0 means the Lyapunov function
+    (eq:Lyap) certifies k1, k2 on the samples, whatever Algorithm 1 says.
+    Returns (min eig, p2)."""
+    lo = 0.5 * math.log10(model.b / k2) + 1e-3          # p1 p2 > 1
+    best = (-math.inf, math.nan)
+    for p2 in np.logspace(lo, lo + 4, grid):
+        d = Design(True, "fixed gains", p2=p2, p1=k2 * p2 / model.b, k1=k1, k2=k2)
+        best = max(best, (check_q(model, d, s).min_eig_exact, p2))
+    return best

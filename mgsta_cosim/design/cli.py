@@ -12,7 +12,7 @@ import math
 import sys
 
 from .academic_sim import initial_ring, reaching, simulate
-from .algorithm import (bisect_feasible, check_q, design_gains, feasibility_margin,
+from .algorithm import (best_q_for_gains, bisect_feasible, check_q, design_gains, feasibility_margin,
                         gains_inside)
 from .bounds import TERMS, Sampling, estimate_constants
 from .examples import (NOMINALS, PAPER_ROBOT, AcademicPlant, RobotBox, academic_model,
@@ -132,9 +132,13 @@ def cmd_robot(args) -> int:
     inside = gains_inside(c, model.b, 42.0, 13.0)
     out["paper_gains_42_13_inside"] = inside is not None
     out["paper_gains_design"] = inside.as_dict() if inside else None
+    q, p2 = best_q_for_gains(model, 42.0, 13.0, Sampling(directions=16, per_decade=1, seed=1))
+    out["paper_gains_best_q"] = {"min_eig_exact": q, "p2": p2}
     extra = ["paper gains k1 = 42, k2 = 13: " + (
         f"inside the Algorithm-1 interval for p2 = {inside.p2:.4g}, p1 = {inside.p1:.4g}"
-        if inside else "not inside the Algorithm-1 interval for any p2 (p1 = 13 p2 / b)")]
+        if inside else "not inside the Algorithm-1 interval for any p2 (p1 = 13 p2 / b)"),
+             f"  best min eig of 2Q for k1 = 42, k2 = 13 over p2 (p1 = 13 p2 / b): {q:.4g} "
+             f"at p2 = {p2:.4g} ({'certified' if q > 0 else 'not certified'} on the samples)"]
     _emit(out, args, extra, PAPER_ROBOT)
     return 0
 
