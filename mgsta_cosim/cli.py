@@ -1,4 +1,4 @@
-"""Command line: `mgsta-cosim build | run` (see README)."""
+"""Command line: `mgsta-cosim build | run | design` (see README)."""
 from __future__ import annotations
 
 import argparse
@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from . import build, study
+from .design.cli import register as register_design
 from .master import CoSimulationError
 
 
@@ -68,7 +69,11 @@ def cmd_run(args) -> int:
     for png in plots.figures(result.data, out, args.scenario):
         print(f"wrote {png}")
     values = metrics.summary(result.data, result.wall_time)
-    print(metrics.format_summary(values, f"Summary: scenario '{args.scenario}'"))
+    table = metrics.format_summary(values, f"Summary: scenario '{args.scenario}'")
+    summary = out / f"{args.scenario}_summary.txt"
+    summary.write_text(table + "\n")
+    print(f"wrote {summary}")
+    print(table)
     return 0
 
 
@@ -90,6 +95,8 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--set", type=_assignment, action="append", metavar="INSTANCE.VAR=VALUE",
                    help="set a parameter, e.g. controller.k1=40 (instances: robot, controller, reference)")
     r.set_defaults(func=cmd_run)
+
+    register_design(sub)
     return p
 
 

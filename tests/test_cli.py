@@ -35,6 +35,7 @@ def test_run_builds_missing_fmus_and_writes_outputs(tmp_path):
         png = out / f"paper_{name}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "reaching time" in done.stdout and "real-time factor" in done.stdout
+    assert "steady sup ||s||" in (out / "paper_summary.txt").read_text()
 
 
 def test_set_changes_a_parameter(models, tmp_path):
