@@ -23,7 +23,8 @@ def test_academic_infeasible_table_names_the_step(capsys):
 
 @pytest.mark.parametrize("argv", [["design", "academic", "--gbar", "1.5"],
                                   ["design", "robot", "--theta-max", "2"],
-                                  ["design", "academic", "--b", "-1"]])
+                                  ["design", "academic", "--b", "-1"],
+                                  ["design", "robot", "--grid", "1"]])
 def test_bad_option_is_one_clear_line(argv, capsys):
     with pytest.raises(SystemExit) as e:
         main(argv)

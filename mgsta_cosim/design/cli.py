@@ -26,6 +26,13 @@ def _positive(text):
     return v
 
 
+def _count(text):
+    v = int(text)
+    if v < 2:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 2, got {text}")
+    return v
+
+
 def _theta_max(text):
     v = _positive(text)
     if not v < math.pi / 2:
@@ -149,7 +156,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="design_command", required=True)
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    common.add_argument("--directions", type=int, default=64, help="state directions (default 64)")
+    common.add_argument("--directions", type=_count, default=64, help="state directions (default 64)")
 
     a = sub.add_parser("academic", parents=[common], help="section 'An Academic Example'")
     a.add_argument("--gbar", type=_gbar, default=0.2, help="coupling bound |g| <= gbar (default 0.2)")
@@ -168,7 +175,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--omega-max", type=_positive, default=box.omega_max, help="|theta'| bound (rad/s)")
     r.add_argument("--err-max", type=_positive, default=box.err_max, help="|x~|,|y~| bound (m)")
     r.add_argument("--speed-max", type=_positive, default=box.speed_max, help="|x'|,|y'| bound (m/s)")
-    r.add_argument("--grid", type=int, default=box.grid, help="grid points per box axis")
+    r.add_argument("--grid", type=_count, default=box.grid, help="grid points per box axis")
     r.add_argument("--nominal", choices=NOMINALS, default="paper",
                    help="nominal model for G0: paper (M_n = 7.7341 I, r_en = 57), table "
                         "(M_n = Table-I M, r_en = 57) or matched (Delta_M = 0)")
