@@ -186,4 +186,7 @@ def build_all(dest: Path | str = DEFAULT_MODELS, force: bool = True, log=print) 
         log(f"building {target}")
         build_native(dest, built[PYTHON])
     built[NATIVE] = target
+    from .study import write_closed_loop
+
+    built["ClosedLoop"] = write_closed_loop(dest, force, log)
     return built

@@ -1,14 +1,15 @@
-"""Command line: `mgsta-cosim build | run | design` (see README)."""
+"""Command line: `mgsta-cosim build | run | simulate | design` (see README)."""
 from __future__ import annotations
 
 import argparse
 import math
 import sys
+import warnings
 from pathlib import Path
 
 from . import build, study
 from .design.cli import register as register_design
-from .master import CoSimulationError
+from .master import ALGORITHMS, CoSimulationError, Interrupted
 
 
 def _assignment(text: str) -> tuple[str, float]:
@@ -50,18 +51,17 @@ def cmd_build(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from . import metrics, plots, results
+    from . import metrics, plots
 
     build.build_all(args.models, force=False)
     overrides = dict(args.set or [])
     n_steps = max(1, int(args.stop_time / args.step + 1e-9))
+    out = Path(args.out)
+    csv = out / f"{args.scenario}.csv"
     result = study.run(args.models, args.scenario, args.stop_time, args.step, overrides,
-                       progress=_progress_bar(n_steps))
+                       progress=_progress_bar(n_steps), output_file=csv)
     if result.error and len(result.data) == 0:
         raise CoSimulationError(result.error)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    csv = results.write_csv(result.data, out / f"{args.scenario}.csv")
     print(f"wrote {csv} ({len(result.data)} rows)")
     if result.error:
         print(f"error: the run stopped early: {result.error}", file=sys.stderr)
@@ -74,6 +74,24 @@ def cmd_run(args) -> int:
     summary.write_text(table + "\n")
     print(f"wrote {summary}")
     print(table)
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from .system import simulate_system
+
+    out = Path(args.out) if args.out else Path(Path(args.system).stem + ".csv")
+    try:
+        data = simulate_system(args.system, args.stop_time, args.step, algorithm=args.algorithm,
+                               parameter_set=args.parameter_set, input=args.input,
+                               record=args.record, output_file=out)
+    except CoSimulationError as exc:
+        if exc.result is None:
+            raise
+        print(f"wrote {out} ({len(exc.result)} rows; the run stopped early)")
+        print(f"error: {exc}", file=sys.stderr)
+        return 130 if isinstance(exc, Interrupted) else 1
+    print(f"wrote {out} ({len(data)} rows)")
     return 0
 
 
@@ -96,17 +114,37 @@ def parser() -> argparse.ArgumentParser:
                    help="set a parameter, e.g. controller.k1=40 (instances: robot, controller, reference)")
     r.set_defaults(func=cmd_run)
 
+    s = sub.add_parser("simulate", help="co-simulate an SSP system of FMI 2.0 co-simulation FMUs")
+    s.add_argument("system", help="SSP file (e.g. models/ClosedLoop.ssp)")
+    s.add_argument("--stop-time", type=_positive, default=None,
+                   help="s (default: the system's DefaultExperiment)")
+    s.add_argument("--step", type=_positive, default=1e-3, help="communication step, s (default 1e-3)")
+    s.add_argument("--algorithm", choices=ALGORITHMS, default="gauss-seidel")
+    s.add_argument("--parameter-set", default=None, help="named parameter set (default: the first)")
+    s.add_argument("--input", default=None, metavar="CSV",
+                   help="table driving unconnected inputs: time,instance.variable,...")
+    s.add_argument("--out", default=None, metavar="CSV", help="result file (default: SYSTEM.csv)")
+    s.add_argument("--record", nargs="+", metavar="INSTANCE.VAR",
+                   help="variables to record (default: every input and output)")
+    s.set_defaults(func=cmd_simulate)
+
     register_design(sub)
     return p
 
 
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
+    warnings.showwarning = _warning_line
     try:
         return args.func(args)
     except (CoSimulationError, build.BuildError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        for line in str(exc).splitlines():
+            print(f"error: {line}", file=sys.stderr)
         return 2
+
+
+def _warning_line(message, category, filename, lineno, file=None, line=None):
+    print(f"warning: {message}", file=sys.stderr)
 
 
 if __name__ == "__main__":

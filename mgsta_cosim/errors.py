@@ -19,6 +19,6 @@ class Interrupted(CoSimulationError):
     """The run was interrupted (Ctrl-C); `result` holds the rows completed."""
 
 
-class StoppedEarly(UserWarning):
-    """An FMU returned fmi2Discard: the run stopped cleanly before the stop
-    time; the result holds every completed step."""
+class StoppedEarly(CoSimulationError):
+    """An FMU returned fmi2Discard: the run stopped cleanly (every FMU
+    terminated) before the stop time; `result` holds every completed step."""

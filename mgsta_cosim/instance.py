@@ -12,7 +12,7 @@ from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import calloc, free
-from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
+from fmpy.fmi2 import (FMU2Slave, printLogMessage, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
                        fmi2Integer, fmi2Real, fmi2String, fmi2ValueReference)
 
@@ -38,18 +38,31 @@ def status_name(status: int) -> str:
     return STATUS[status] if 0 <= status < len(STATUS) else f"status {status}"
 
 
-def shared_callbacks(instances: dict) -> fmi2CallbackFunctions:
-    """One set of FMI callbacks for all instances of a run: fmpy's native
-    logger proxy (which formats the variadic message) keeps a single Python
-    target, so messages are routed to the instances by instance name."""
-    def logger(env, instance_name, status, category, message):
-        name = instance_name.decode("utf-8", "replace") if instance_name else ""
-        if name in instances:
-            text = message.decode("utf-8", "replace") if message else ""
-            instances[name].log.append((status_name(status), text))
+_LOGGING: dict[str, "FmuInstance"] = {}
+"""Instances whose log messages the master collects, by instance name."""
 
+
+def _route(env, instance_name, status, category, message):
+    name = instance_name.decode("utf-8", "replace") if instance_name else ""
+    inst = _LOGGING.get(name)
+    if inst is None:  # not one of ours: what fmpy does by default
+        printLogMessage(env, instance_name, status, category, message)
+        return
+    text = message.decode("utf-8", "replace") if message else ""
+    inst.log.append((status_name(status), text))
+
+
+_ROUTE = fmi2CallbackLoggerTYPE(_route)  # module-level: it must outlive every FMU
+
+
+def shared_callbacks(instances: dict) -> fmi2CallbackFunctions:
+    """FMI callbacks for the instances of a run. fmpy's native logger proxy
+    (which formats the variadic message) keeps a single, process-wide Python
+    target, so that target is one module-level function that routes the
+    messages to the instances by instance name (`release` ends that)."""
+    _LOGGING.update(instances)
     callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.logger = _ROUTE
     callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
     try:
@@ -58,6 +71,13 @@ def shared_callbacks(instances: dict) -> fmi2CallbackFunctions:
     except ImportError:  # pragma: no cover - fmpy without its logging extension
         pass
     return callbacks
+
+
+def release(instances: dict) -> None:
+    """Stop collecting the log messages of these instances."""
+    for name, inst in instances.items():
+        if _LOGGING.get(name) is inst:
+            del _LOGGING[name]
 
 
 class FmuInstance:

@@ -17,9 +17,9 @@ connections `"a.y" -> "b.u"` (Real, Integer or Boolean); `simulate` then
 - checks every value on a connection for NaN/infinity (`check_finite`);
 - checks every fmi2 status: fmi2Error/fmi2Fatal raise CoSimulationError
   naming instance, FMI function, time and the FMU's own log, with the rows
-  completed so far in `.result`; fmi2Discard stops cleanly (StoppedEarly
-  warning) and returns the rows completed; Ctrl-C stops after the current
-  step (Interrupted, with the rows completed);
+  completed so far in `.result`; fmi2Discard stops cleanly (every FMU
+  terminated) and raises StoppedEarly, also with the rows completed; Ctrl-C
+  stops after the current step (Interrupted, with the rows completed);
 - streams the rows to `output_file` (CSV) as it goes, closing it with a
   `# stopped ...` line if the run stopped early.
 
@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import signal
 import threading
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
@@ -41,7 +40,7 @@ from . import schedule
 from .errors import CoSimulationError, Interrupted, StoppedEarly
 from .exchange import Get, NonFiniteValue, Set
 from .inputs import InputTable
-from .instance import DISCARD, FmuFailure, FmuInstance, shared_callbacks, status_name
+from .instance import DISCARD, FmuFailure, FmuInstance, release, shared_callbacks, status_name
 from .results import CsvWriter
 from .schedule import split_name
 from .validate import check_system, communication_points
@@ -198,6 +197,7 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
     finally:
         for inst in instances.values():
             inst.free()
+        release(instances)
 
 
 def _execute(run: _Run, components, start_time, stop_time, step, n_steps,
@@ -283,9 +283,7 @@ def _execute(run: _Run, components, start_time, stop_time, step, n_steps,
                    f"{status_name(exc.status)}. FMU log: {inst.messages()}")
         if exc.status == DISCARD:
             _terminate_quietly(run)
-            result = stop(message)
-            warnings.warn(StoppedEarly(f"stopped early: {message}"), stacklevel=3)
-            return result
+            raise StoppedEarly(f"stopped early: {message}", result=stop(message), time=now) from None
         if exc.status >= 4:
             inst.instantiated = False  # after fmi2Fatal the instance must not be freed
         raise CoSimulationError(message, result=stop(message), time=now) from None

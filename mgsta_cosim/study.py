@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .master import Component, Connection, CoSimulationError, simulate
+from .master import Component, Connection, CoSimulationError
+from .system import System, simulate_system
 
 CONTROLLER_FMUS = {"python": "MGSTAController.fmu", "native": "MGSTAControllerNative.fmu"}
 """FMU file of each controller implementation, in the models folder."""
@@ -31,7 +32,7 @@ SCENARIOS: dict[str, dict] = {
         "robot.w_amp[3]": 0.05, "robot.w_freq[3]": 2.0,
     },
 }
-"""Parameter values (instance.variable -> value) on top of the FMU defaults."""
+"""Parameter values (instance.variable -> value) on top of the FMU defaults (the paper's)."""
 
 INSTANCES = ("robot", "controller", "reference")
 
@@ -48,25 +49,50 @@ def connections() -> list[Connection]:
     return links
 
 
-def components(models: Path, scenario: str = "paper", overrides: dict | None = None,
-               controller: str = "python") -> list[Component]:
-    """Components of a scenario; `overrides` maps instance.variable to a value."""
-    if scenario not in SCENARIOS:
-        raise CoSimulationError(f"unknown scenario '{scenario}' (choose from {', '.join(SCENARIOS)})")
+def system(models: Path, controller: str = "python") -> System:
+    """The closed loop as a System (the content of ClosedLoop.ssp): parameter
+    set `paper` holds every parameter's start value in the FMUs (the paper's
+    values), each other scenario's set those plus the scenario's values."""
+    from fmpy import read_model_description
+
     if controller not in CONTROLLER_FMUS:
         raise CoSimulationError(f"unknown controller '{controller}' "
                                 f"(choose from {', '.join(CONTROLLER_FMUS)})")
-    values = {**SCENARIOS[scenario], **(overrides or {})}
-    params: dict[str, dict] = {name: {} for name in INSTANCES}
-    for qualified, value in values.items():
-        instance, _, variable = qualified.partition(".")
-        if instance not in params or not variable:
-            raise CoSimulationError(f"--set {qualified}: instance must be one of "
-                                    f"{', '.join(INSTANCES)} (as instance.variable=value)")
-        params[instance][variable] = value
     files = {"robot": "OmniRobot.fmu", "controller": CONTROLLER_FMUS[controller],
              "reference": "Reference.fmu"}
-    return [Component(name, Path(models) / files[name], params[name]) for name in INSTANCES]
+    comps = [Component(name, Path(models) / files[name]) for name in INSTANCES]
+    paper = {}
+    for comp in comps:
+        if Path(comp.fmu).is_file():  # a missing FMU is reported by the run
+            paper.update({f"{comp.name}.{v.name}": _start_value(v)
+                          for v in read_model_description(str(comp.fmu)).modelVariables
+                          if v.causality == "parameter" and v.start is not None})
+    sets = {name: {**paper, **values} for name, values in SCENARIOS.items()}
+    return System("ClosedLoop", comps, connections(), sets, 0.0, 10.0)
+
+
+def write_closed_loop(models: Path, force: bool = True, log=print) -> Path:
+    """Write models/ClosedLoop.ssp (Python controller; parameter sets `paper`
+    and `disturbed`) if `force`, missing, or older than one of its FMUs."""
+    from .ssp import write_ssp
+
+    closed_loop = system(models)
+    target = Path(models) / "ClosedLoop.ssp"
+    if force or not target.is_file() or any(
+            target.stat().st_mtime < Path(c.fmu).stat().st_mtime for c in closed_loop.components):
+        log(f"writing {target}")
+        write_ssp(closed_loop, target)
+    return target
+
+
+def _start_value(var):
+    if var.type == "Real":
+        return float(var.start)
+    if var.type in ("Integer", "Enumeration"):
+        return int(var.start)
+    if var.type == "Boolean":
+        return var.start in ("true", "1", True)
+    return var.start
 
 
 @dataclass
@@ -81,15 +107,19 @@ class StudyRun:
 
 
 def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: float = 1e-3,
-        overrides: dict | None = None, controller: str = "python", progress=None) -> StudyRun:
-    """Co-simulate a scenario. On an FMU failure the partial table is kept
-    and the reason is in `error`."""
+        overrides: dict | None = None, controller: str = "python", progress=None,
+        output_file: Path | None = None) -> StudyRun:
+    """Co-simulate a scenario (rows streamed to `output_file` if given). On
+    an FMU failure the partial table is kept and the reason is in `error`."""
     import time
 
-    comps = components(models, scenario, overrides, controller)
+    if scenario not in SCENARIOS:
+        raise CoSimulationError(f"unknown scenario '{scenario}' (choose from {', '.join(SCENARIOS)})")
+    closed_loop = system(models, controller)
     start = time.perf_counter()
     try:
-        data = simulate(comps, connections(), stop_time, step, progress=progress)
+        data = simulate_system(closed_loop, stop_time, step, parameter_set=scenario,
+                               parameters=overrides, output_file=output_file, progress=progress)
         error = None
     except CoSimulationError as exc:
         if exc.result is None:

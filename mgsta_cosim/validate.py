@@ -33,7 +33,7 @@ def communication_points(start_time: float, stop_time: float, step: float) -> in
     if n < 1:
         raise CoSimulationError(f"step {step:g} s is longer than the simulated span {span:g} s")
     warnings.warn(f"step {step:g} s does not divide the span {span:g} s into whole steps: "
-                  f"the run stops at t = {start_time + n * step:.9g} s after {n} steps",
+                  f"the run stops at t = {start_time + n * step:.9g} s after {n} step(s)",
                   stacklevel=3)
     return n
 
