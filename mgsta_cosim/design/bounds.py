@@ -115,10 +115,15 @@ def sample_sets(model: UncertaintyModel, s: Sampling):
 def pair_blocks(model: UncertaintyModel, s: Sampling) -> Iterator[Block]:
     """All (context, x) pairs of `sample_sets`, in batches of at most
     `s.max_pairs` pairs."""
+    from tqdm import tqdm
+
     t, w, xs = sample_sets(model, s)
     per = max(1, s.max_pairs // len(xs))
     n = model.n
-    for start in range(0, len(t), per):
+    starts = range(0, len(t), per)
+    # a progress bar on a terminal only (long robot designs), never in logs
+    for start in tqdm(starts, desc=f"{model.name or 'model'}: {len(t) * len(xs)} pairs",
+                      unit="block", leave=False, disable=None if len(starts) > 2 else True):
         ci = np.repeat(np.arange(start, min(start + per, len(t))), len(xs))
         x = np.tile(xs, (len(ci) // len(xs), 1))
         tt, ww = t[ci], _take(w, ci)
