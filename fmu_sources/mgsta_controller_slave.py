@@ -60,6 +60,12 @@ class MGSTAController(VectorSlave):
         out = mgsta.control(d["q"], d["dq"], d["qd"], d["dqd"], self.v, self.parameters(), self._Epinv)
         return {"nu": out.nu, "u": out.u, "s": out.s, "v": self.v}
 
+    def internal_state(self):
+        return {"v": self.v.tolist()}
+
+    def set_internal_state(self, state):
+        self.v = np.array(state["v"], float)
+
     def do_step(self, current_time, step_size):
         s = self.current()["s"]
         self.v = self.v + step_size * mgsta.integrator_rate(s, self.parameters())

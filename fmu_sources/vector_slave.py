@@ -94,9 +94,32 @@ class VectorSlave(Fmi2Slave):
         """Every output vector, computed from the current inputs and state."""
         raise NotImplementedError
 
+    def internal_state(self) -> dict:
+        """Model state that is no registered variable (e.g. an integrator),
+        as JSON-able values; saved with the FMU state."""
+        return {}
+
+    def set_internal_state(self, state: dict):
+        """Restore what `internal_state` returned."""
+
     # --- FMI life cycle -------------------------------------------------
     def exit_initialization_mode(self):
         self.initialized = True
+        self._cache = None
+
+    # --- FMU state (canGetAndSetFMUstate, canSerializeFMUstate) ---------
+    # pythonfmu alone saves the registered variables through their getters
+    # and restores them through the checking setters: no internal state.
+    def _get_fmu_state(self):
+        return {"data": {name: value.tolist() for name, value in self.data.items()},
+                "initialized": self.initialized, "internal": self.internal_state()}
+
+    def _set_fmu_state(self, state):
+        self.initialized = state["initialized"]
+        for name, values in state["data"].items():
+            self.data[name][:] = values
+            self.changed(name)
+        self.set_internal_state(state["internal"])
         self._cache = None
 
 

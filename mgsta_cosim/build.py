@@ -41,12 +41,14 @@ class FmuSpec:
     name: str
     script: str
     feedthrough: dict = field(default_factory=dict)
+    options: dict = field(default_factory=dict)  # CoSimulation flags for pythonfmu
 
 
 FMU_SPECS = (
     FmuSpec("OmniRobot", "omnirobot_slave.py"),
     FmuSpec("MGSTAController", "mgsta_controller_slave.py",
-            {out: ("q", "dq", "qd", "dqd") for out in ("nu", "u", "s")}),
+            {out: ("q", "dq", "qd", "dqd") for out in ("nu", "u", "s")},
+            {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True}),
     FmuSpec("Reference", "reference_slave.py"),
 )
 
@@ -162,7 +164,8 @@ def build_fmu(spec: FmuSpec, dest: Path) -> Path:
         try:
             fmu = FmuBuilder.build_FMU(
                 stage / spec.script, dest=dest / f"{spec.name}.fmu",
-                project_files=[stage / "vector_slave.py", stage / "mgsta_equations"])
+                project_files=[stage / "vector_slave.py", stage / "mgsta_equations"],
+                **spec.options)
         except Exception as exc:  # pythonfmu raises bare exceptions
             raise BuildError(f"{spec.name}: pythonfmu failed: {exc}") from exc
         finish_fmu(Path(fmu), spec, stage)

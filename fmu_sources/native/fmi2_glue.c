@@ -46,15 +46,24 @@ typedef struct {
 
 /* --- logging and guards ------------------------------------------------ */
 
+/* Log the formatted reason with status fmi2Error and return fmi2Error. The
+ * text goes as the logger's message with any '%' doubled, so hosts that
+ * print it with or without formatting show the same. */
 static fmi2Status fail(Instance *inst, const char *format, ...) {
-    char text[512];
+    char text[512], message[1024];
+    size_t j = 0;
     va_list args;
     va_start(args, format);
     vsnprintf(text, sizeof text, format, args);
     va_end(args);
+    for (size_t i = 0; text[i] && j + 2 < sizeof message; i++) {
+        if (text[i] == '%') message[j++] = '%';
+        message[j++] = text[i];
+    }
+    message[j] = '\0';
     if (inst->cb.logger)
         inst->cb.logger(inst->cb.componentEnvironment, inst->name, fmi2Error, "logStatusError",
-                        "%s", text);
+                        message);
     return fmi2Error;
 }
 

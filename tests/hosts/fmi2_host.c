@@ -1,0 +1,115 @@
+/* A minimal FMI 2.0 co-simulation host with no Python in the process.
+ *
+ *   fmi2_host DIR ID GUID N H OUTPUTS [VR=VALUE ...]
+ *
+ * dlopens DIR/binaries/linux64/ID.so of the FMU extracted into the
+ * absolute folder DIR (ID its modelIdentifier), instantiates it with GUID
+ * and resources file://DIR/resources, sets each VR=VALUE (value reference = Real value)
+ * before initialization, and prints one CSV line per communication point
+ * t_k = k H, k = 0..N: "t_k,y_1,...,y_m" with y the Real values of the
+ * comma-separated value references OUTPUTS, read before stepping from t_k.
+ * Any fmi2 status other than fmi2OK ends it with exit code 1.
+ */
+#include <dlfcn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+#define MAX_VARIABLES 256
+
+static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
+                   fmi2String category, fmi2String message, ...) {
+    va_list args;
+    (void)env;
+    fprintf(stderr, "[%s] %s (status %d): ", category, instance, (int)status);
+    va_start(args, message);
+    vfprintf(stderr, message, args);
+    va_end(args);
+    fputc('\n', stderr);
+}
+
+static void *library;
+
+static void *symbol(const char *name) {
+    void *f = dlsym(library, name);
+    if (!f) {
+        fprintf(stderr, "missing %s: %s\n", name, dlerror());
+        exit(2);
+    }
+    return f;
+}
+
+#define CHECK(call)                                                   \
+    do {                                                              \
+        fmi2Status status_ = (call);                                  \
+        if (status_ != fmi2OK) {                                      \
+            fprintf(stderr, "%s returned status %d\n", #call, status_); \
+            exit(1);                                                  \
+        }                                                             \
+    } while (0)
+
+int main(int argc, char **argv) {
+    fmi2ValueReference out[MAX_VARIABLES];
+    fmi2Real y[MAX_VARIABLES];
+    size_t n_out = 0;
+    char *list, *item, binary[4096], resources[4096];
+    if (argc < 7) {
+        fprintf(stderr, "usage: %s DIR ID GUID N H OUTPUTS [VR=VALUE ...]\n", argv[0]);
+        return 2;
+    }
+    snprintf(binary, sizeof binary, "%s/binaries/linux64/%s.so", argv[1], argv[2]);
+    snprintf(resources, sizeof resources, "file://%s/resources", argv[1]);
+    long n = strtol(argv[4], NULL, 10);
+    double h = strtod(argv[5], NULL);
+    list = argv[6];
+    for (item = strtok(list, ","); item && n_out < MAX_VARIABLES; item = strtok(NULL, ","))
+        out[n_out++] = (fmi2ValueReference)strtoul(item, NULL, 10);
+
+    library = dlopen(binary, RTLD_NOW | RTLD_LOCAL);
+    if (!library) {
+        fprintf(stderr, "cannot load %s: %s\n", binary, dlerror());
+        return 2;
+    }
+    fmi2InstantiateTYPE *instantiate = (fmi2InstantiateTYPE *)symbol("fmi2Instantiate");
+    fmi2SetupExperimentTYPE *setup = (fmi2SetupExperimentTYPE *)symbol("fmi2SetupExperiment");
+    fmi2EnterInitializationModeTYPE *enter =
+        (fmi2EnterInitializationModeTYPE *)symbol("fmi2EnterInitializationMode");
+    fmi2ExitInitializationModeTYPE *leave =
+        (fmi2ExitInitializationModeTYPE *)symbol("fmi2ExitInitializationMode");
+    fmi2SetRealTYPE *set_real = (fmi2SetRealTYPE *)symbol("fmi2SetReal");
+    fmi2GetRealTYPE *get_real = (fmi2GetRealTYPE *)symbol("fmi2GetReal");
+    fmi2DoStepTYPE *do_step = (fmi2DoStepTYPE *)symbol("fmi2DoStep");
+    fmi2TerminateTYPE *terminate = (fmi2TerminateTYPE *)symbol("fmi2Terminate");
+    fmi2FreeInstanceTYPE *free_instance = (fmi2FreeInstanceTYPE *)symbol("fmi2FreeInstance");
+
+    fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+    fmi2Component c = instantiate("host", fmi2CoSimulation, argv[3], resources, &callbacks, fmi2False,
+                                  fmi2False);
+    if (!c) {
+        fprintf(stderr, "fmi2Instantiate failed\n");
+        return 1;
+    }
+    CHECK(setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    for (int i = 7; i < argc; i++) {
+        fmi2ValueReference vr = (fmi2ValueReference)strtoul(argv[i], &item, 10);
+        fmi2Real value = strtod(item + 1, NULL);
+        CHECK(set_real(c, &vr, 1, &value));
+    }
+    CHECK(enter(c));
+    CHECK(leave(c));
+    for (long k = 0; k <= n; k++) {
+        double t = (double)k * h; /* t_k = k h, never summed */
+        CHECK(get_real(c, out, n_out, y));
+        printf("%.17g", t);
+        for (size_t j = 0; j < n_out; j++) printf(",%.17g", y[j]);
+        putchar('\n');
+        if (k < n) CHECK(do_step(c, t, h, fmi2True));
+    }
+    CHECK(terminate(c));
+    free_instance(c);
+    dlclose(library);
+    return 0;
+}
