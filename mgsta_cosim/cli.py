@@ -58,8 +58,11 @@ def cmd_run(args) -> int:
     n_steps = max(1, int(args.stop_time / args.step + 1e-9))
     out = Path(args.out)
     csv = out / f"{args.scenario}.csv"
+    controller = args.controller or (
+        "native" if (args.models / study.CONTROLLER_FMUS["native"]).is_file() else "python")
+    print(f"controller: {controller} ({study.CONTROLLER_FMUS[controller]})")
     result = study.run(args.models, args.scenario, args.stop_time, args.step, overrides,
-                       progress=_progress_bar(n_steps), output_file=csv)
+                       controller=controller, progress=_progress_bar(n_steps), output_file=csv)
     if result.error and len(result.data) == 0:
         raise CoSimulationError(result.error)
     print(f"wrote {csv} ({len(result.data)} rows)")
@@ -112,6 +115,9 @@ def parser() -> argparse.ArgumentParser:
                    help="FMU folder, built there if missing (default: models)")
     r.add_argument("--set", type=_assignment, action="append", metavar="INSTANCE.VAR=VALUE",
                    help="set a parameter, e.g. controller.k1=40 (instances: robot, controller, reference)")
+    r.add_argument("--controller", choices=sorted(study.CONTROLLER_FMUS), default=None,
+                   help="MGSTA controller FMU: native (C) or python (pythonfmu); "
+                        "default: native when built")
     r.set_defaults(func=cmd_run)
 
     s = sub.add_parser("simulate", help="co-simulate an SSP system of FMI 2.0 co-simulation FMUs")
