@@ -73,66 +73,37 @@ fmi2Status fmi2Reset(fmi2Component c) { model_start((Model *)c); return fmi2OK; 
         if (s_ != fmi2OK) return s_;                 \
     } while (0)
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
-    Model *m = (Model *)c;
-    ACCESS(m, "fmi2GetReal");
-    model_outputs(m);
-    for (size_t k = 0; k < n; k++) {
-        if (vr[k] >= NR) return fmi2Error;
-        v[k] = m->r[vr[k]];
+/* fmi2Get<Type> and fmi2Set<Type> on the array `field` of N values; a
+ * get computes the outputs first, a set converts with `convert`. */
+#define ACCESSORS(Type, CType, field, N, convert)                                              \
+    fmi2Status fmi2Get##Type(fmi2Component c, const fmi2ValueReference vr[], size_t n,          \
+                             CType v[]) {                                                       \
+        Model *m = (Model *)c;                                                                  \
+        ACCESS(m, "fmi2Get" #Type);                                                             \
+        model_outputs(m);                                                                       \
+        for (size_t k = 0; k < n; k++) {                                                        \
+            if (vr[k] >= N) return fmi2Error;                                                   \
+            v[k] = m->field[vr[k]];                                                             \
+        }                                                                                       \
+        return fmi2OK;                                                                          \
+    }                                                                                           \
+    fmi2Status fmi2Set##Type(fmi2Component c, const fmi2ValueReference vr[], size_t n,          \
+                             const CType v[]) {                                                 \
+        Model *m = (Model *)c;                                                                  \
+        ACCESS(m, "fmi2Set" #Type);                                                             \
+        for (size_t k = 0; k < n; k++) {                                                        \
+            if (vr[k] >= N) return fmi2Error;                                                   \
+            m->field[vr[k]] = convert(v[k]);                                                    \
+        }                                                                                       \
+        return fmi2OK;                                                                          \
     }
-    return fmi2OK;
-}
 
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
-    Model *m = (Model *)c;
-    ACCESS(m, "fmi2SetReal");
-    for (size_t k = 0; k < n; k++) {
-        if (vr[k] >= NR) return fmi2Error;
-        m->r[vr[k]] = v[k];
-    }
-    return fmi2OK;
-}
+#define AS_IS(x) (x)
+#define AS_BOOL(x) ((x) ? 1 : 0)
+ACCESSORS(Real, fmi2Real, r, NR, AS_IS)
+ACCESSORS(Integer, fmi2Integer, i, NI, AS_IS)
+ACCESSORS(Boolean, fmi2Boolean, b, NB, AS_BOOL)
 
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
-    Model *m = (Model *)c;
-    ACCESS(m, "fmi2GetInteger");
-    model_outputs(m);
-    for (size_t k = 0; k < n; k++) {
-        if (vr[k] >= NI) return fmi2Error;
-        v[k] = m->i[vr[k]];
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
-    Model *m = (Model *)c;
-    ACCESS(m, "fmi2SetInteger");
-    for (size_t k = 0; k < n; k++) {
-        if (vr[k] >= NI) return fmi2Error;
-        m->i[vr[k]] = v[k];
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
-    Model *m = (Model *)c;
-    model_outputs(m);
-    for (size_t k = 0; k < n; k++) {
-        if (vr[k] >= NB) return fmi2Error;
-        v[k] = m->b[vr[k]];
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
-    Model *m = (Model *)c;
-    for (size_t k = 0; k < n; k++) {
-        if (vr[k] >= NB) return fmi2Error;
-        m->b[vr[k]] = v[k] ? 1 : 0;
-    }
-    return fmi2OK;
-}
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) { return n ? fmi2Error : fmi2OK; }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) { return n ? fmi2Error : fmi2OK; }
 
