@@ -176,19 +176,20 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
              stop_time: float, step: float = 1e-3, start_time: float = 0.0, *,
              algorithm: str = "gauss-seidel", inputs: InputTable | None = None,
              record: Sequence[str] | None = None, output_file: Path | str | None = None,
-             check_finite: bool = True,
-             progress: Callable[[int], None] | None = None) -> np.ndarray:
+             check_finite: bool = True, progress: Callable[[int], None] | None = None,
+             problems: Sequence[str] = ()) -> np.ndarray:
     """Co-simulate `components` coupled by `connections` with a fixed step.
 
     Records `record` (default: every input and output) at t_0 ... t_N.
     `progress(k)` is called now and then with the number of steps done.
+    `problems` (found reading a system file) are reported with the checks.
     """
     if algorithm not in ALGORITHMS:
         raise CoSimulationError(f"unknown algorithm '{algorithm}' (choose from {', '.join(ALGORITHMS)})")
     n_steps = communication_points(start_time, stop_time, step)
     instances: dict[str, FmuInstance] = {}
     try:
-        check_system(components, connections, instances, inputs, record)
+        check_system(components, connections, instances, inputs, record, problems)
         times = start_time + np.arange(n_steps + 1) * step
         run = _Run(instances, components, list(connections), algorithm, inputs,
                    list(record) if record is not None else None, check_finite, times)

@@ -3,9 +3,11 @@
 `read_ssp` turns a `.ssp` archive (or an unpacked folder) into a `System`:
 its FMU components, their connections and the named parameter sets bound
 to the components (ParameterBindings, from `.ssv` files or inline). What
-the master cannot run is refused with one line each: nested systems,
-connections to the system's own connectors, linear transformations on
-connections, connectors that do not match the FMU's variables.
+the master cannot run is noted in `System.problems`, one line each, and
+reported with the master's own checks before anything runs: missing FMUs,
+nested systems, connections to the system's own connectors, linear
+transformations on connections, connectors that do not match the FMU's
+variables.
 
 `write_ssp` writes a System as an archive: SystemStructure.ssd, the FMUs
 under resources/, one `.ssv` per parameter set and component under
@@ -131,8 +133,6 @@ def _connectors(comp: ET.Element) -> dict[str, tuple[str, str]]:
 
 def _check_connectors(name: str, fmu: Path, connectors: dict, problems: list) -> None:
     """Connectors declared in the SSD must match the FMU's variables."""
-    if not fmu.is_file():
-        return
     variables = {v.name: v for v in read_model_description(str(fmu)).modelVariables}
     for cname, (kind, type_) in connectors.items():
         var = variables.get(cname)
@@ -175,7 +175,9 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
         fmu = folder / source
         if not source or not fmu.is_file():
             problems.append(f"{name}: FMU file not found: {source or '(no source)'}")
-        _check_connectors(name, fmu, _connectors(element), problems)
+            fmu = None  # reported: the master skips it
+        else:
+            _check_connectors(name, fmu, _connectors(element), problems)
         for set_name, values in _bindings(element, folder, f"{label}: {name}").items():
             parameter_sets.setdefault(set_name, {}).update(
                 {f"{name}.{var}": value for var, value in values.items()})
@@ -192,13 +194,11 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
         else:
             connections.append(Connection(f"{start}.{c.get('startConnector')}",
                                           f"{end}.{c.get('endConnector')}"))
-    if problems:
-        raise CoSimulationError("\n".join(problems))
     experiment = root.find("ssd:DefaultExperiment", NS)
     start_time = float(experiment.get("startTime", 0.0)) if experiment is not None else 0.0
     stop = experiment.get("stopTime") if experiment is not None else None
     return System(system.get("name", label), components, connections, parameter_sets,
-                  start_time, float(stop) if stop is not None else None)
+                  start_time, float(stop) if stop is not None else None, problems)
 
 
 def _typed(parent: ET.Element, ns: str, type_: str, value=None) -> ET.Element:

@@ -20,7 +20,10 @@ from .errors import CoSimulationError
 @dataclass
 class System:
     """FMU components, connections and named parameter sets
-    (set name -> {"instance.variable": value}, in document order)."""
+    (set name -> {"instance.variable": value}, in document order).
+    `problems` are lines found while reading the system file (a component
+    whose FMU is missing has fmu None); they are reported with the
+    master's checks."""
 
     name: str
     components: list
@@ -28,6 +31,7 @@ class System:
     parameter_sets: dict = field(default_factory=dict)
     start_time: float = 0.0
     stop_time: float | None = None
+    problems: list = field(default_factory=list)
 
     def parameterized(self, parameter_set: str | None = None, parameters: dict | None = None) -> list:
         """The components with the values of `parameter_set` (default: the
@@ -89,4 +93,5 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
     table = InputTable.from_csv(input) if isinstance(input, (str, Path)) else input
     return simulate(system.parameterized(parameter_set, parameters), system.connections,
                     stop, step, start, algorithm=algorithm, inputs=table, record=record,
-                    output_file=output_file, check_finite=check_finite, progress=progress)
+                    output_file=output_file, check_finite=check_finite, progress=progress,
+                    problems=system.problems)

@@ -78,17 +78,23 @@ class _Checker:
         return var
 
 
-def check_system(components, connections, instances: dict, inputs=None, record=None) -> None:
+def check_system(components, connections, instances: dict, inputs=None, record=None,
+                 known=()) -> None:
     """Load the components' FMUs into `instances` and check everything;
-    raise CoSimulationError listing every problem, one per line."""
+    raise CoSimulationError listing every problem (after the `known` ones),
+    one per line. A component whose fmu is None is missing, already known."""
     check = _Checker(instances)
     problems = check.problems
+    problems += known
     seen = set()
     for comp in components:
         if comp.name in seen or "." in comp.name or not comp.name:
             problems.append(f"instance name '{comp.name}' is empty, holds a '.' or is used twice")
             continue
         seen.add(comp.name)
+        if comp.fmu is None:
+            check.missing.add(comp.name)
+            continue
         path = Path(comp.fmu)
         if not path.is_file():
             problems.append(f"{comp.name}: FMU file not found: {path}")
