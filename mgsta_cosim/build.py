@@ -173,7 +173,9 @@ def build_fmu(spec: FmuSpec, dest: Path) -> Path:
 
 
 def build_all(dest: Path | str = DEFAULT_MODELS, force: bool = True, log=print) -> dict[str, Path]:
-    """Build every FMU into `dest` (skip existing ones unless `force`)."""
+    """Build every FMU into `dest` (skip existing ones unless `force`): the
+    pythonfmu ones, then the native controller (native.py) with the Python
+    controller's interface."""
     dest = Path(dest)
     built = {}
     for spec in FMU_SPECS:
