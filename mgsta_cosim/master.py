@@ -6,6 +6,8 @@ connections `"a.y" -> "b.u"` (Real, Integer or Boolean); `simulate` then
 - checks the whole system before anything runs and reports every problem
   on a line of its own (see `validate`);
 - computes communication points as t_k = t0 + k*h (no drift, FMPy #887);
+  `clock="summed"` gives t_k = t_k-1 + h instead, the grid of engines that
+  add up the step (ecos), to reproduce their results bit for bit;
 - exchanges values with the algorithm asked for (`schedule`):
   "gauss-seidel" resolves direct feedthrough exactly at every t_k;
   "jacobi" is ecos's fixed-step algorithm, call for call: at t_0 ecos's
@@ -28,6 +30,7 @@ recorded variable, `instance.variable`: by default every input and output.
 """
 from __future__ import annotations
 
+import itertools
 import signal
 import threading
 from dataclasses import dataclass, field
@@ -49,6 +52,7 @@ __all__ = ["Component", "Connection", "CoSimulationError", "Interrupted", "Stopp
            "simulate", "split_name", "ALGORITHMS", "communication_points"]
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+CLOCKS = ("exact", "summed")
 CHUNK = 1000
 """Rows written to the output file at a time."""
 
@@ -177,7 +181,7 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
              algorithm: str = "gauss-seidel", inputs: InputTable | None = None,
              record: Sequence[str] | None = None, output_file: Path | str | None = None,
              check_finite: bool = True, progress: Callable[[int], None] | None = None,
-             problems: Sequence[str] = ()) -> np.ndarray:
+             clock: str = "exact", problems: Sequence[str] = ()) -> np.ndarray:
     """Co-simulate `components` coupled by `connections` with a fixed step.
 
     Records `record` (default: every input and output) at t_0 ... t_N.
@@ -186,11 +190,16 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
     """
     if algorithm not in ALGORITHMS:
         raise CoSimulationError(f"unknown algorithm '{algorithm}' (choose from {', '.join(ALGORITHMS)})")
+    if clock not in CLOCKS:
+        raise CoSimulationError(f"unknown clock '{clock}' (choose from {', '.join(CLOCKS)})")
     n_steps = communication_points(start_time, stop_time, step)
     instances: dict[str, FmuInstance] = {}
     try:
         check_system(components, connections, instances, inputs, record, problems)
-        times = start_time + np.arange(n_steps + 1) * step
+        if clock == "exact":
+            times = start_time + np.arange(n_steps + 1) * step
+        else:
+            times = np.array(list(itertools.accumulate([float(start_time)] + [step] * n_steps)))
         run = _Run(instances, components, list(connections), algorithm, inputs,
                    list(record) if record is not None else None, check_finite, times)
         return _execute(run, components, start_time, stop_time, step, n_steps,

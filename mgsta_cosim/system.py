@@ -63,7 +63,8 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
                     parameters: dict | None = None, input=None,
                     record: Sequence[str] | None = None,
                     output_file: Path | str | None = None, check_finite: bool = True,
-                    progress: Callable[[int], None] | None = None) -> np.ndarray:
+                    progress: Callable[[int], None] | None = None,
+                    clock: str = "exact") -> np.ndarray:
     """Co-simulate a System or an SSP file with a fixed communication step.
 
     stop_time / start_time default to the system's DefaultExperiment;
@@ -71,7 +72,8 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
     ("instance.variable" -> value) are set on top; `input` (CSV path or
     InputTable) drives unconnected inputs; `record` picks the recorded
     variables (default: every input and output); `output_file` receives the
-    rows as CSV while the run goes. Returns a structured array with `time`
+    rows as CSV while the run goes; `clock` is "exact" (t_k = t0 + k h) or
+    "summed" (t_k = t_k-1 + h, as ecos). Returns a structured array with `time`
     and one field per recorded variable. Raises CoSimulationError (with the
     completed rows in `.result`) on a bad system or an FMU failure.
     """
@@ -84,7 +86,7 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
             return simulate_system(loaded, stop_time, step, start_time, algorithm=algorithm,
                                    parameter_set=parameter_set, parameters=parameters,
                                    input=input, record=record, output_file=output_file,
-                                   check_finite=check_finite, progress=progress)
+                                   check_finite=check_finite, progress=progress, clock=clock)
     start = system.start_time if start_time is None else start_time
     stop = system.stop_time if stop_time is None else stop_time
     if stop is None:
@@ -94,4 +96,4 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
     return simulate(system.parameterized(parameter_set, parameters), system.connections,
                     stop, step, start, algorithm=algorithm, inputs=table, record=record,
                     output_file=output_file, check_finite=check_finite, progress=progress,
-                    problems=system.problems)
+                    clock=clock, problems=system.problems)
