@@ -41,8 +41,9 @@ def as_table(data: np.ndarray, names) -> np.ndarray:
 def test_closed_loop_agrees_with_ecos(models, scenario):
     """ClosedLoop.ssp, 10 s at 1 ms. ecos adds the step up (t += h) where
     the master computes t_k = k h: with ecos's clock the master's Jacobi is
-    bit for bit ecos; with its own clock the trajectories stay within 1e-9
-    (the disturbed scenario evaluates sin(t) at times some 1e-14 apart)."""
+    bit for bit ecos; with its own clock every variable of the paper run and
+    the trajectories of the disturbed run (which evaluates sin(t) at times
+    some 1e-14 apart) stay within 1e-9."""
     ssp = models / "ClosedLoop.ssp"
     ours = simulate_system(ssp, stop_time=10.0, step=1e-3, algorithm="jacobi",
                            parameter_set=scenario)
@@ -52,7 +53,8 @@ def test_closed_loop_agrees_with_ecos(models, scenario):
                              parameter_set=scenario, clock="summed")
     assert np.array_equal(theirs, as_table(summed, names))
     states = [n for n in names if n.startswith(("robot.q", "robot.dq", "controller.s", "controller.v"))]
-    assert np.abs(theirs - as_table(ours, names))[:, [names.index(n) for n in states]].max() <= 1e-9
+    checked = names if scenario == "paper" else states  # paper: no sin(t) anywhere
+    assert np.abs(theirs - as_table(ours, names))[:, [names.index(n) for n in checked]].max() <= 1e-9
     # not a loose match: Gauss-Seidel (exact feedthrough) differs from both
     gauss = simulate_system(ssp, stop_time=1.0, step=1e-3, parameter_set=scenario)
     assert np.abs(theirs[:1001] - as_table(gauss, names)).max() > 1e-4

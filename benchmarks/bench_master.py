@@ -1,0 +1,209 @@
+"""Benchmark of the co-simulation master, side by side in one run.
+
+    python benchmarks/bench_master.py [--repeat N] [--models DIR]
+
+1. The paper scenario (ClosedLoop.ssp, 10 s at 1 ms) through the master in
+   Gauss-Seidel and Jacobi mode and through ecos's Python API (the same
+   SSP and FMUs, stepped natively in one call, nothing read back).
+2. One native FMU (the native MGSTA controller, constant inputs): FMPy's
+   own `simulate_fmu` loop against the master, per step (the difference of
+   a 10 s and a 1 s run, so that loading and instantiation cancel out).
+3. The master's step split into the FMUs' own work and the master's
+   overhead: the same FMU calls (doStep, batched get/set) replayed in a
+   bare loop without the master's bookkeeping, and the time spent inside
+   the FMU calls summed by a timer around each call.
+
+Runs alternate between the contenders; best and median of N are printed.
+Goals: master <= 1.5x ecos; single-FMU step <= FMPy's; overhead < 25 %.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mgsta_cosim import build, master, study
+from mgsta_cosim.instance import FmuInstance, release, shared_callbacks
+from mgsta_cosim.ssp import open_ssp
+from mgsta_cosim.system import simulate_system
+
+STOP, STEP = 10.0, 1e-3
+
+
+def timed(fn) -> float:
+    start = time.perf_counter()
+    fn()
+    return time.perf_counter() - start
+
+
+def ecos_paper(ssp: Path) -> None:
+    from ecospy import EcosLib, EcosSimulation
+
+    EcosLib.set_log_level("warn")
+    sim = EcosSimulation(ssp_path=str(ssp), step_size=STEP)
+    try:
+        sim.init(parameter_set="paper")
+        sim.step(round(STOP / STEP))
+        sim.terminate()
+    finally:
+        sim.free()
+
+
+def fmpy_single(fmu: Path, stop: float):
+    from fmpy import simulate_fmu
+
+    return simulate_fmu(str(fmu), stop_time=stop, step_size=STEP, output_interval=STEP,
+                        fmi_type="CoSimulation", validate=False)
+
+
+def master_single(fmu: Path, stop: float, outputs: list[str]):
+    return master.simulate([master.Component("c", fmu)], [], stop, STEP,
+                           record=[f"c.{name}" for name in outputs])
+
+
+def best_median(samples: list[float]) -> str:
+    return f"best {min(samples):8.3f} s   median {statistics.median(samples):8.3f} s"
+
+
+def paper_cases(ssp: Path, repeat: int) -> dict[str, list[float]]:
+    cases = {
+        "master, Gauss-Seidel": lambda: simulate_system(ssp, STOP, STEP, parameter_set="paper"),
+        "master, Jacobi": lambda: simulate_system(ssp, STOP, STEP, algorithm="jacobi",
+                                                  parameter_set="paper"),
+        "ecos (Python API)": lambda: ecos_paper(ssp),
+    }
+    times = {name: [] for name in cases}
+    for _ in range(repeat):
+        for name, fn in cases.items():
+            times[name].append(timed(fn))
+    return times
+
+
+def single_cases(fmu: Path, repeat: int) -> dict[str, float]:
+    from fmpy import read_model_description
+
+    outputs = [v.name for v in read_model_description(str(fmu)).modelVariables
+               if v.causality == "output"]
+    per_step = {"FMPy simulate_fmu": [], "master": []}
+    runs = {"FMPy simulate_fmu": lambda stop: fmpy_single(fmu, stop),
+            "master": lambda stop: master_single(fmu, stop, outputs)}
+    long_steps = round(STOP / STEP) - round(1.0 / STEP)
+    for _ in range(repeat):
+        for name, run in runs.items():
+            per_step[name].append((timed(lambda: run(STOP)) - timed(lambda: run(1.0))) / long_steps)
+    return {name: min(values) for name, values in per_step.items()}
+
+
+class _Timed:
+    """A raw fmi2 function with the time spent inside it summed up."""
+
+    total = 0.0
+
+    def __init__(self, func):
+        self.func = func
+
+    def __call__(self, *args):
+        start = time.perf_counter()
+        status = self.func(*args)
+        _Timed.total += time.perf_counter() - start
+        return status
+
+
+def overhead_split(models: Path, repeat: int, steps: int = 3000) -> dict[str, float]:
+    """Per-step times (s, best of `repeat`, alternating) of the master
+    (Gauss-Seidel, no output file), of a bare replay of the same FMU calls,
+    and of the time inside the FMU calls (summed by a timer around each
+    call, which adds its own bit)."""
+    closed_loop = study.system(models)
+    comps = closed_loop.parameterized("paper")
+
+    def master_step() -> float:  # two runs' difference: loading and instantiation cancel out
+        runs = [timed(lambda n=n: master.simulate(comps, closed_loop.connections, n * STEP, STEP))
+                for n in (steps, steps // 5)]
+        return (runs[0] - runs[1]) / (steps - steps // 5)
+
+    instances = {c.name: FmuInstance(c.name, c.fmu) for c in comps}
+    try:
+        callbacks = shared_callbacks(instances)
+        for inst in instances.values():
+            inst.instantiate(callbacks)
+            inst.call("fmi2SetupExperiment", 0, 0.0, 0.0, 0, 0.0)
+            inst.call("fmi2EnterInitializationMode")
+            inst.call("fmi2ExitInitializationMode")
+        run = master._Run(instances, comps, closed_loop.connections, "gauss-seidel", None, None,
+                          True, np.arange(steps + 1) * STEP)
+        run.make_transfers()
+        calls = [(op.func, op.component, op.vr, op.n, op.buffer) for op in run.ops]
+        do_steps = [(inst.raw("fmi2DoStep"), inst.fmu.component) for inst in instances.values()]
+
+        def replay(wrap=lambda f: f) -> float:
+            plan = [(wrap(f), c, vr, n, buf) for f, c, vr, n, buf in calls]
+            steppers = [(wrap(f), c) for f, c in do_steps]
+            start = time.perf_counter()
+            for k in range(steps):
+                for f, c in steppers:
+                    f(c, k * STEP, STEP, 1)
+                for f, c, vr, n, buf in plan:
+                    f(c, vr, n, buf)
+            return (time.perf_counter() - start) / steps
+
+        def inside() -> float:
+            _Timed.total = 0.0
+            replay(_Timed)
+            return _Timed.total / steps
+
+        samples = {"master step": [], "bare replay of the FMU calls": [],
+                   "inside the FMU calls (timed)": []}
+        for _ in range(repeat):
+            samples["master step"].append(master_step())
+            samples["bare replay of the FMU calls"].append(replay())
+            samples["inside the FMU calls (timed)"].append(inside())
+    finally:
+        for inst in instances.values():
+            inst.free()
+        release(instances)
+    return {name: min(values) for name, values in samples.items()}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--models", type=Path, default=Path("models"))
+    args = ap.parse_args()
+    build.build_all(args.models, force=False, log=lambda *_: None)
+    ssp = args.models / "ClosedLoop.ssp"
+    with open_ssp(ssp):
+        pass  # fail early on a broken SSP
+
+    print(f"1. paper scenario, {STOP:g} s at {STEP:g} s ({round(STOP / STEP)} steps), "
+          f"{args.repeat} runs each")
+    times = paper_cases(ssp, args.repeat)
+    for name, samples in times.items():
+        print(f"   {name:24s} {best_median(samples)}")
+    ecos = min(times["ecos (Python API)"])
+    for name in ("master, Gauss-Seidel", "master, Jacobi"):
+        print(f"   {name} / ecos = {min(times[name]) / ecos:.2f} (goal <= 1.5)")
+
+    native = args.models / "MGSTAControllerNative.fmu"
+    print(f"2. one native FMU ({native.name}, constant inputs), per step")
+    single = single_cases(native, args.repeat)
+    for name, value in single.items():
+        print(f"   {name:24s} {value * 1e6:8.2f} us")
+    print(f"   master / FMPy = {single['master'] / single['FMPy simulate_fmu']:.2f} (goal <= 1)")
+
+    print("3. the master's paper-scenario step split (Gauss-Seidel), per step")
+    split = overhead_split(args.models, args.repeat)
+    for name, value in split.items():
+        print(f"   {name:32s} {value * 1e6:8.1f} us")
+    own = split["master step"] - split["bare replay of the FMU calls"]
+    print(f"   master's own overhead = {own * 1e6:.1f} us = "
+          f"{100 * own / split['master step']:.1f} % of a step (goal < 25 %); "
+          f"outside the FMU calls in all: "
+          f"{100 * (1 - split['inside the FMU calls (timed)'] / split['master step']):.1f} %")
+
+
+if __name__ == "__main__":
+    main()
