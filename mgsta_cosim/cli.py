@@ -140,13 +140,15 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
-    warnings.showwarning = _warning_line
+    previous, warnings.showwarning = warnings.showwarning, _warning_line
     try:
         return args.func(args)
     except (CoSimulationError, build.BuildError) as exc:
         for line in str(exc).splitlines():
             print(f"error: {line}", file=sys.stderr)
         return 2
+    finally:
+        warnings.showwarning = previous
 
 
 def _warning_line(message, category, filename, lineno, file=None, line=None):

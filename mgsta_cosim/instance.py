@@ -22,6 +22,13 @@ TYPES = ("Real", "Integer", "Boolean")
 """Variable types the master connects and records."""
 SETTABLE = ("parameter", "input")
 """Causalities whose value may be set before the run (start values)."""
+
+
+def value_type(var) -> str:
+    """The variable's type as connected and recorded (Enumeration = Integer)."""
+    return "Integer" if var.type == "Enumeration" else var.type
+
+
 CTYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
 CONVERT = {"Real": float, "Integer": int, "Boolean": int}
 
@@ -139,7 +146,7 @@ class FmuInstance:
         (the value was checked against the type beforehand)."""
         var = self.variables[name]
         vr = (fmi2ValueReference * 1)(var.valueReference)
-        kind = "Integer" if var.type == "Enumeration" else var.type
+        kind = value_type(var)
         if kind == "String":
             buf = (fmi2String * 1)(str(value).encode())
         else:

@@ -43,7 +43,8 @@ from . import schedule
 from .errors import CoSimulationError, Interrupted, StoppedEarly
 from .exchange import Get, NonFiniteValue, Set
 from .inputs import InputTable
-from .instance import DISCARD, FmuFailure, FmuInstance, release, shared_callbacks, status_name
+from .instance import (DISCARD, TYPES, FmuFailure, FmuInstance, release, shared_callbacks,
+                       status_name, value_type)
 from .results import CsvWriter
 from .schedule import split_name
 from .validate import check_system, communication_points
@@ -102,17 +103,17 @@ class _Run:
         else:
             self.batches = schedule.gauss_seidel(instances, self.sources)
         driven = inputs.names if inputs is not None else []
-        self.driven_batches = schedule._group([("set", *split_name(n)) for n in driven], instances)
+        self.driven_batches = schedule.group([("set", *split_name(n)) for n in driven], instances)
         handled = {f"{b.instance}.{v}" for b in self.batches + self.driven_batches
                    for v in b.variables}
         self.columns = record if record is not None else [
             f"{i.name}.{v.name}" for i in instances.values()
-            for v in i.of("input", "output") if schedule._type(v) in schedule.TYPES]
+            for v in i.of("input", "output") if value_type(v) in TYPES]
         rest = [split_name(c) for c in self.columns if c not in handled]
         fixed = [("get", i, v) for i, v in rest if instances[i].variables[v].causality == "input"]
         extra = [("get", i, v) for i, v in rest if instances[i].variables[v].causality != "input"]
-        self.fixed_batches = schedule._group(fixed, instances)   # read once after init
-        self.extra_batches = schedule._group(extra, instances)   # read at every record
+        self.fixed_batches = schedule.group(fixed, instances)   # read once after init
+        self.extra_batches = schedule.group(extra, instances)   # read at every record
         self.layout = _Layout()
         self.starts = [self.layout.claim(b.instance, b.variables)
                        for b in self.batches + self.driven_batches

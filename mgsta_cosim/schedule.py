@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .errors import CoSimulationError
-from .instance import TYPES
+from .instance import TYPES, value_type
 
 
 @dataclass
@@ -35,7 +35,7 @@ def split_name(qualified: str) -> tuple[str, str]:
     return instance, variable
 
 
-def _group(keys: list, instances: dict) -> list[Batch]:
+def group(keys: list, instances: dict) -> list[Batch]:
     """Batches for nodes (kind, instance, variable): gets before sets, one
     batch per instance and type."""
     batches = []
@@ -43,14 +43,10 @@ def _group(keys: list, instances: dict) -> list[Batch]:
         for name, inst in instances.items():
             for type_ in TYPES:
                 names = [v for k, i, v in keys if k == kind and i == name
-                         and _type(inst.variables[v]) == type_]
+                         and value_type(inst.variables[v]) == type_]
                 if names:
                     batches.append(Batch(kind, name, type_, names))
     return batches
-
-
-def _type(var) -> str:
-    return "Integer" if var.type == "Enumeration" else var.type
 
 
 def _cycle(pending: dict) -> str:
@@ -67,7 +63,8 @@ def _cycle(pending: dict) -> str:
 
 
 def outputs(inst) -> list:
-    return [v for v in inst.of("output") if _type(v) in TYPES]
+    """The instance's outputs of a type the master connects."""
+    return [v for v in inst.of("output") if value_type(v) in TYPES]
 
 
 def gauss_seidel(instances: dict, sources: dict) -> list[Batch]:
@@ -88,7 +85,7 @@ def gauss_seidel(instances: dict, sources: dict) -> list[Batch]:
         if not ready:
             raise CoSimulationError(f"algebraic loop of direct feedthrough, cannot be "
                                     f"ordered: {_cycle(deps)}")
-        order += _group(ready, instances)
+        order += group(ready, instances)
         done.update(ready)
         for k in ready:
             del deps[k]
@@ -99,4 +96,4 @@ def jacobi(instances: dict, sources: dict) -> tuple[list[Batch], list[Batch]]:
     """(gets of every output, sets of every connected input), per instance."""
     gets = [("get", i.name, v.name) for i in instances.values() for v in outputs(i)]
     sets = [("set", *split_name(target)) for target in sources]
-    return _group(gets, instances), _group(sets, instances)
+    return group(gets, instances), group(sets, instances)

@@ -26,6 +26,7 @@ from xml.etree import ElementTree as ET
 from fmpy import read_model_description
 
 from .errors import CoSimulationError
+from .instance import value_type
 from .master import Component, Connection
 from .system import System
 
@@ -139,7 +140,7 @@ def _check_connectors(name: str, fmu: Path, connectors: dict, problems: list) ->
         if var is None:
             problems.append(f"{name}: connector '{cname}' is no variable of {fmu.name}")
             continue
-        var_type = "Integer" if var.type == "Enumeration" else var.type
+        var_type = value_type(var)
         if kind and kind != var.causality:
             problems.append(f"{name}.{cname}: connector kind {kind}, but the FMU variable "
                             f"is {var.causality}")
@@ -231,7 +232,7 @@ def write_ssp(system: System, path: Path | str) -> Path:
     for comp in system.components:
         fmu = Path(comp.fmu)
         md = read_model_description(str(fmu))
-        types = {v.name: ("Integer" if v.type == "Enumeration" else v.type) for v in md.modelVariables}
+        types = {v.name: value_type(v) for v in md.modelVariables}
         source = f"resources/{fmu.name}"
         files[source] = fmu.read_bytes()
         node = ET.SubElement(elements, _q("ssd:Component"), name=comp.name, type=FMU_TYPE,

@@ -14,7 +14,7 @@ import warnings
 from pathlib import Path
 
 from .errors import CoSimulationError
-from .instance import SETTABLE, TYPES, FmuInstance
+from .instance import SETTABLE, TYPES, FmuInstance, value_type
 
 
 def communication_points(start_time: float, stop_time: float, step: float) -> int:
@@ -38,12 +38,8 @@ def communication_points(start_time: float, stop_time: float, step: float) -> in
     return n
 
 
-def _type(var) -> str:
-    return "Integer" if var.type == "Enumeration" else var.type
-
-
 def _value_fits(var, value) -> bool:
-    kind = _type(var)
+    kind = value_type(var)
     if kind == "String":
         return isinstance(value, str)
     if isinstance(value, str) or not isinstance(value, numbers.Real):
@@ -119,7 +115,7 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
                 what = "a constant" if var.variability == "constant" else _article(var.causality)
                 problems.append(f"{where} is {what}, not a parameter: its value cannot be set")
             elif not _value_fits(var, value):
-                problems.append(f"{where} is {_type(var)}, cannot be set to {value!r}")
+                problems.append(f"{where} is {value_type(var)}, cannot be set to {value!r}")
 
     sources: dict[str, str] = {}
     for c in connections:
@@ -131,11 +127,11 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
         if inp is not None and inp.causality != "input":
             problems.append(f"{context}: {c.target} is {_article(inp.causality)}, not an input")
         if out is not None and inp is not None:
-            if _type(out) not in TYPES or _type(inp) not in TYPES:
+            if value_type(out) not in TYPES or value_type(inp) not in TYPES:
                 problems.append(f"{context}: only Real, Integer and Boolean can be connected")
-            elif _type(out) != _type(inp):
-                problems.append(f"{context}: type mismatch, {c.source} is {_type(out)} "
-                                f"and {c.target} is {_type(inp)}")
+            elif value_type(out) != value_type(inp):
+                problems.append(f"{context}: type mismatch, {c.source} is {value_type(out)} "
+                                f"and {c.target} is {value_type(inp)}")
         if c.target in sources:
             problems.append(f"input {c.target} is fed twice ({sources[c.target]} and {c.source})")
         sources.setdefault(c.target, c.source)
@@ -145,7 +141,7 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
         var = check.variable(name, context)
         if var is None:
             continue
-        if var.causality != "input" or _type(var) not in TYPES:
+        if var.causality != "input" or value_type(var) not in TYPES:
             problems.append(f"{context}: {name} is not a Real, Integer or Boolean input")
         elif name in sources:
             problems.append(f"{context}: {name} is connected to {sources[name]}, "
@@ -156,8 +152,8 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
             problems.append("a recorded variable is named twice")
         for name in record:
             var = check.variable(name, "record")
-            if var is not None and _type(var) not in TYPES:
-                problems.append(f"record: {name} is {_type(var)}, only Real, Integer and "
+            if var is not None and value_type(var) not in TYPES:
+                problems.append(f"record: {name} is {value_type(var)}, only Real, Integer and "
                                 f"Boolean can be recorded")
     if problems:
         raise CoSimulationError("\n".join(problems))

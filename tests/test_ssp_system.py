@@ -75,14 +75,16 @@ def test_input_table_drives_the_disturbance(models, tmp_path):
     assert np.abs(vectors(driven, "controller.v", 3) - vectors(undisturbed, "controller.v", 3)).max() > 1e-2
 
 
-def test_run_is_simulate_of_the_ssp(models, tmp_path):
-    """`mgsta-cosim run` is a thin layer: its CSV equals `simulate` of ClosedLoop.ssp."""
-    done = cli("run", "--scenario", "disturbed", "--stop-time", "0.3", "--models", models,
-               "--out", tmp_path, "--controller", "python")
-    assert done.returncode == 0, done.stderr
-    done = cli("simulate", models / "ClosedLoop.ssp", "--parameter-set", "disturbed",
-               "--stop-time", "0.3", "--out", tmp_path / "ssp.csv")
-    assert done.returncode == 0, done.stderr
+def test_run_is_simulate_of_the_ssp(models, tmp_path, capsys):
+    """`mgsta-cosim run` is a thin layer: its CSV equals `simulate` of
+    ClosedLoop.ssp. (In-process: a separate `run` process has been seen to
+    abort at exit, in libgfortran's finalizer, after writing everything.)"""
+    from mgsta_cosim.cli import main
+
+    assert main(["run", "--scenario", "disturbed", "--stop-time", "0.3", "--models", str(models),
+                 "--out", str(tmp_path), "--controller", "python"]) == 0
+    assert main(["simulate", str(models / "ClosedLoop.ssp"), "--parameter-set", "disturbed",
+                 "--stop-time", "0.3", "--out", str(tmp_path / "ssp.csv")]) == 0
     assert np.array_equal(read_csv(tmp_path / "disturbed.csv"), read_csv(tmp_path / "ssp.csv"))
 
 
