@@ -9,9 +9,9 @@
    own `simulate_fmu` loop against the master, per step (the difference of
    a 10 s and a 1 s run, so that loading and instantiation cancel out).
 3. The master's step split into the FMUs' own work and the master's
-   overhead: the same FMU calls (doStep, batched get/set) replayed in a
-   bare loop without the master's bookkeeping, and the time spent inside
-   the FMU calls summed by a timer around each call.
+   overhead, two ways: against the same FMU calls (doStep, batched get/set)
+   replayed in a bare loop without the master's bookkeeping, and by a timer
+   around every fmi2 call of a master run (the time outside the calls).
 
 Runs alternate between the contenders; best and median of N are printed.
 Goals: master <= 1.5x ecos; single-FMU step <= FMPy's; overhead < 25 %.
@@ -104,6 +104,7 @@ class _Timed:
 
     def __init__(self, func):
         self.func = func
+        self.argtypes = getattr(func, "argtypes", None)
 
     def __call__(self, *args):
         start = time.perf_counter()
@@ -113,19 +114,53 @@ class _Timed:
 
 
 def overhead_split(models: Path, repeat: int, steps: int = 3000) -> dict[str, float]:
-    """Per-step times (s, best of `repeat`, alternating) of the master
-    (Gauss-Seidel, no output file), of a bare replay of the same FMU calls,
-    and of the time inside the FMU calls (summed by a timer around each
-    call, which adds its own bit)."""
+    """Per-step times (s, best of `repeat`, alternating; each the difference
+    of a run of `steps` and one of steps/5, so loading and instantiation
+    cancel out): the master (Gauss-Seidel, no output file); the same master
+    with a timer around every fmi2 call, and the time inside those calls (the
+    timer's own cost counts as the master's); a bare replay of the same FMU
+    calls without the master's bookkeeping."""
     closed_loop = study.system(models)
     comps = closed_loop.parameterized("paper")
+    short = steps // 5
 
-    def master_step() -> float:  # two runs' difference: loading and instantiation cancel out
-        runs = [timed(lambda n=n: master.simulate(comps, closed_loop.connections, n * STEP, STEP))
-                for n in (steps, steps // 5)]
-        return (runs[0] - runs[1]) / (steps - steps // 5)
+    def per_step(measure) -> float:
+        return (measure(steps) - measure(short)) / (steps - short)
 
+    def master_run(n: int) -> float:
+        return timed(lambda: master.simulate(comps, closed_loop.connections, n * STEP, STEP))
+
+    def timed_master_run(n: int) -> float:
+        raw = FmuInstance.raw
+        FmuInstance.raw = lambda self, function: _Timed(raw(self, function))
+        try:
+            _Timed.total = 0.0
+            wall = master_run(n)
+        finally:
+            FmuInstance.raw = raw
+        timed_master_run.inside[n] = _Timed.total
+        return wall
+    timed_master_run.inside = {}
+
+    def bare_run(n: int) -> float:
+        return _replay(comps, closed_loop.connections, n)
+
+    samples = {"master step": [], "master step, every fmi2 call timed": [],
+               "inside the fmi2 calls": [], "bare replay of the FMU calls": []}
+    for _ in range(repeat):
+        samples["master step"].append(per_step(master_run))
+        samples["master step, every fmi2 call timed"].append(per_step(timed_master_run))
+        inside = timed_master_run.inside
+        samples["inside the fmi2 calls"].append((inside[steps] - inside[short]) / (steps - short))
+        samples["bare replay of the FMU calls"].append(per_step(bare_run))
+    return {name: min(values) for name, values in samples.items()}
+
+
+def _replay(comps, connections, steps: int) -> float:
+    """Wall time of the master's FMU calls for `steps` steps, replayed in a
+    bare loop (same batches and buffers, no copying, checks or records)."""
     instances = {c.name: FmuInstance(c.name, c.fmu) for c in comps}
+    start = time.perf_counter()
     try:
         callbacks = shared_callbacks(instances)
         for inst in instances.values():
@@ -133,39 +168,23 @@ def overhead_split(models: Path, repeat: int, steps: int = 3000) -> dict[str, fl
             inst.call("fmi2SetupExperiment", 0, 0.0, 0.0, 0, 0.0)
             inst.call("fmi2EnterInitializationMode")
             inst.call("fmi2ExitInitializationMode")
-        run = master._Run(instances, comps, closed_loop.connections, "gauss-seidel", None, None,
-                          True, np.arange(steps + 1) * STEP)
+        run = master._Run(instances, comps, connections, "gauss-seidel", None, None, True,
+                          np.arange(steps + 1) * STEP)
         run.make_transfers()
-        calls = [(op.func, op.component, op.vr, op.n, op.buffer) for op in run.ops]
-        do_steps = [(inst.raw("fmi2DoStep"), inst.fmu.component) for inst in instances.values()]
-
-        def replay(wrap=lambda f: f) -> float:
-            plan = [(wrap(f), c, vr, n, buf) for f, c, vr, n, buf in calls]
-            steppers = [(wrap(f), c) for f, c in do_steps]
-            start = time.perf_counter()
-            for k in range(steps):
-                for f, c in steppers:
-                    f(c, k * STEP, STEP, 1)
-                for f, c, vr, n, buf in plan:
-                    f(c, vr, n, buf)
-            return (time.perf_counter() - start) / steps
-
-        def inside() -> float:
-            _Timed.total = 0.0
-            replay(_Timed)
-            return _Timed.total / steps
-
-        samples = {"master step": [], "bare replay of the FMU calls": [],
-                   "inside the FMU calls (timed)": []}
-        for _ in range(repeat):
-            samples["master step"].append(master_step())
-            samples["bare replay of the FMU calls"].append(replay())
-            samples["inside the FMU calls (timed)"].append(inside())
+        plan = [(op.func, op.component, op.vr, op.n, op.buffer) for op in run.ops]
+        steppers = [(inst.raw("fmi2DoStep"), inst.fmu.component) for inst in instances.values()]
+        for f, c, vr, n, buf in plan:
+            f(c, vr, n, buf)
+        for k in range(steps):
+            for f, c in steppers:
+                f(c, k * STEP, STEP, 1)
+            for f, c, vr, n, buf in plan:
+                f(c, vr, n, buf)
     finally:
         for inst in instances.values():
             inst.free()
         release(instances)
-    return {name: min(values) for name, values in samples.items()}
+    return time.perf_counter() - start
 
 
 def main() -> None:
@@ -197,13 +216,12 @@ def main() -> None:
     print("3. the master's paper-scenario step split (Gauss-Seidel), per step")
     split = overhead_split(args.models, args.repeat)
     for name, value in split.items():
-        print(f"   {name:32s} {value * 1e6:8.1f} us")
-    own = split["master step"] - split["bare replay of the FMU calls"]
-    print(f"   master's own overhead = {own * 1e6:.1f} us = "
-          f"{100 * own / split['master step']:.1f} % of a step (goal < 25 %); "
-          f"outside the FMU calls in all: "
-          f"{100 * (1 - split['inside the FMU calls (timed)'] / split['master step']):.1f} %")
-
+        print(f"   {name:36s} {value * 1e6:8.1f} us")
+    bare = split["master step"] - split["bare replay of the FMU calls"]
+    timed_out = 1 - split["inside the fmi2 calls"] / split["master step, every fmi2 call timed"]
+    print(f"   master's own overhead: {bare * 1e6:.1f} us = {100 * bare / split['master step']:.1f} % "
+          f"of a step against the bare replay; {100 * timed_out:.1f} % outside the fmi2 calls "
+          f"in the timed run (timer cost included) (goal < 25 %)")
 
 if __name__ == "__main__":
     main()
