@@ -50,6 +50,22 @@ static void shim_logger(fmi2ComponentEnvironment env, fmi2String instanceName,
                           category ? category : "", "%s", text);
 }
 
+/* pythonfmu 0.7 keeps its interpreter state in a static shared_ptr and
+ * resets it from a library destructor. Its library cannot be unloaded (C++
+ * unique symbols), so that destructor runs at process exit, after the
+ * shared_ptr's own static destructor freed the state: a use-after-free
+ * that valgrind shows and that now and then aborts the process at exit
+ * ("corrupted double-linked list"). Releasing the state through its
+ * exported finalizePythonInterpreter() first, from an exit handler that
+ * runs before pythonfmu's static destructors (or when the host unloads
+ * the shim), leaves the destructor nothing to free. */
+static void release_python_state(void) {
+    void (*finalize)(void);
+    if (!library) return;
+    finalize = (void (*)(void))dlsym(library, "finalizePythonInterpreter");
+    if (finalize) finalize();
+}
+
 static int load_inner(const fmi2CallbackFunctions *functions, fmi2String instanceName) {
     Dl_info info;
     char path[4096];
@@ -60,19 +76,13 @@ static int load_inner(const fmi2CallbackFunctions *functions, fmi2String instanc
     snprintf(path, sizeof path, "%.*s/%s", slash ? (int)(slash - info.dli_fname) : 1,
              slash ? info.dli_fname : ".", INNER_LIBRARY);
     library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (library) atexit(release_python_state); /* registered after pythonfmu's statics: runs first */
     if (!library && functions && functions->logger)
         functions->logger(functions->componentEnvironment, instanceName, fmi2Fatal, "",
                           "cannot load %s: %s", path, dlerror());
     return library != NULL;
 }
 
-/* Unload pythonfmu's library with the shim (when the host unloads the FMU),
- * as the host would have done without the shim; left to process exit, its
- * destructor would run after the Python interpreter is gone. */
-__attribute__((destructor)) static void unload_inner(void) {
-    if (library) dlclose(library);
-    library = NULL;
-}
 
 static fmi2Status verdict(Shim *shim, fmi2Status status) {
     if (shim->worst >= fmi2Error && status < fmi2Error) return fmi2Error;
