@@ -12,14 +12,11 @@ Also prints how far the two closed loops are apart.
 """
 from __future__ import annotations
 
-import argparse
-import statistics
-from pathlib import Path
 
 import numpy as np
-from bench_paper import timed
+from timing import benchmark_args, alternate, print_table
 
-from mgsta_cosim import build, study
+from mgsta_cosim import study
 from mgsta_cosim.master import Component, simulate
 
 STOP, STEP = 10.0, 1e-3
@@ -27,11 +24,7 @@ INPUTS = {"q[1]": 0.1, "q[3]": 0.3, "qd[1]": 1.0, "qd[2]": 1.0, "dqd[1]": 0.5}
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--models", type=Path, default=Path("models"))
-    args = ap.parse_args()
-    build.build_all(args.models, force=False)
+    args = benchmark_args(__doc__)
     runs = {}
 
     def closed_loop(controller):
@@ -45,14 +38,9 @@ def main() -> None:
 
     cases = {f"closed loop, {c} controller": closed_loop(c) for c in ("native", "python")}
     cases.update({f"{c} controller FMU alone": alone(c) for c in ("native", "python")})
-    times = {name: [] for name in cases}
-    for _ in range(args.repeat):
-        for name, fn in cases.items():  # alternate so load affects all alike
-            times[name].append(timed(fn))
+    times = alternate(cases, args.repeat)
     print(f"{STOP:g} s simulated at h = {STEP * 1e3:g} ms, {args.repeat} runs each")
-    print(f"{'case':<36}{'best (s)':>10}{'median (s)':>12}{'RTF (best)':>12}")
-    for name, t in times.items():
-        print(f"{name:<36}{min(t):>10.3f}{statistics.median(t):>12.3f}{STOP / min(t):>12.1f}")
+    print_table(times, STOP, width=36)
     for kind in ("closed loop, {} controller", "{} controller FMU alone"):
         ratio = min(times[kind.format("python")]) / min(times[kind.format("native")])
         print(f"{kind.format('python')} / native wall time: {ratio:.2f}")

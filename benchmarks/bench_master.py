@@ -18,25 +18,20 @@ Goals: master <= 1.5x ecos; single-FMU step <= FMPy's; overhead < 25 %.
 """
 from __future__ import annotations
 
-import argparse
 import statistics
 import time
 from pathlib import Path
 
 import numpy as np
 
-from mgsta_cosim import build, master, study
+from timing import benchmark_args, alternate, timed
+
+from mgsta_cosim import master, study
 from mgsta_cosim.instance import FmuInstance, release, shared_callbacks
 from mgsta_cosim.ssp import open_ssp
 from mgsta_cosim.system import simulate_system
 
 STOP, STEP = 10.0, 1e-3
-
-
-def timed(fn) -> float:
-    start = time.perf_counter()
-    fn()
-    return time.perf_counter() - start
 
 
 def ecos_paper(ssp: Path) -> None:
@@ -75,11 +70,7 @@ def paper_cases(ssp: Path, repeat: int) -> dict[str, list[float]]:
                                                   parameter_set="paper"),
         "ecos (Python API)": lambda: ecos_paper(ssp),
     }
-    times = {name: [] for name in cases}
-    for _ in range(repeat):
-        for name, fn in cases.items():
-            times[name].append(timed(fn))
-    return times
+    return alternate(cases, repeat)
 
 
 def single_cases(fmu: Path, repeat: int) -> dict[str, float]:
@@ -188,11 +179,7 @@ def _replay(comps, connections, steps: int) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--models", type=Path, default=Path("models"))
-    args = ap.parse_args()
-    build.build_all(args.models, force=False, log=lambda *_: None)
+    args = benchmark_args(__doc__)
     ssp = args.models / "ClosedLoop.ssp"
     with open_ssp(ssp):
         pass  # fail early on a broken SSP

@@ -8,40 +8,23 @@ and the co-simulation/monolithic ratio.
 """
 from __future__ import annotations
 
-import argparse
-import statistics
-import time
-from pathlib import Path
 
-from mgsta_cosim import build, monolithic, study
+from timing import benchmark_args, alternate, print_table
+
+from mgsta_cosim import monolithic, study
 
 STOP = 10.0
 
 
-def timed(fn) -> float:
-    start = time.perf_counter()
-    fn()
-    return time.perf_counter() - start
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--models", type=Path, default=Path("models"))
-    args = ap.parse_args()
-    build.build_all(args.models, force=False)
+    args = benchmark_args(__doc__)
     cases = {
-        "co-simulation (3 FMUs, fmpy master)": lambda: study.run(args.models, "paper", STOP),
+        "co-simulation (3 pythonfmu FMUs)": lambda: study.run(args.models, "paper", STOP),
         "monolithic NumPy loop": lambda: monolithic.simulate_closed_loop(STOP),
     }
-    times = {name: [] for name in cases}
-    for _ in range(args.repeat):
-        for name, fn in cases.items():  # alternate so load affects both alike
-            times[name].append(timed(fn))
+    times = alternate(cases, args.repeat)
     print(f"paper scenario, {STOP:g} s simulated at h = 1 ms, {args.repeat} runs each")
-    print(f"{'case':<38}{'best (s)':>10}{'median (s)':>12}{'RTF (best)':>12}")
-    for name, t in times.items():
-        print(f"{name:<38}{min(t):>10.3f}{statistics.median(t):>12.3f}{STOP / min(t):>12.2f}")
+    print_table(times, STOP)
     a, b = (min(t) for t in times.values())
     print(f"co-simulation / monolithic wall-time ratio (best): {a / b:.2f}")
 
