@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..equations.mgsta import ControllerParameters, nominal_input_matrix, phi1, phi2
-from ..equations.robot import B_MATRIX, RobotParameters, constants, rotation
+from ..equations.robot import B_MATRIX, RobotParameters, constants, coriolis_matrix, input_matrix
 from .bounds import UncertaintyModel
 
 SWAP = np.array([[0.0, 1.0], [1.0, 0.0]])
@@ -134,11 +134,6 @@ def robot_controller(nominal: str = "paper", plant: RobotParameters = RobotParam
     return replace(ctrl, Mn=Mn, ren=plant.re if nominal == "matched" else ctrl.ren)
 
 
-def _batch_coriolis(omega, k):
-    """C(q') = 4/r^2 (J2 + Jm r_e^2) tanh(theta') B for a batch of theta' (N, 3, 3)."""
-    return k.coriolis * np.tanh(omega)[:, None, None] * B_MATRIX
-
-
 def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = RobotParameters(),
                 ctrl: ControllerParameters = ControllerParameters()) -> UncertaintyModel:
     """x = s; G0 = M0(q), Delta_G = Delta_M = (Mbar - M0) M0^-1 with
@@ -154,7 +149,7 @@ def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = RobotParame
         return nominal_input_matrix(w["theta"], ctrl.Mn, ctrl.kan, ctrl.ran, ctrl.ren)
 
     def mbar(w):
-        return k.gain * k.Minv @ rotation(w["theta"]).swapaxes(-1, -2)
+        return input_matrix(w["theta"], k)
 
     def ig_inv_minv(w):
         """(I + Delta_M)^-1 M^-1 = M0 Mbar^-1 M^-1."""
@@ -164,10 +159,10 @@ def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = RobotParame
         return mbar(w) @ np.linalg.inv(m0(w)) - np.eye(3)
 
     def d1(t, x, w):
-        return Th - k.Minv @ (_batch_coriolis(w["omega"], k) + fv)
+        return Th - k.Minv @ (coriolis_matrix(w["dq"], k) + fv)
 
     def d2(t, x, w):
-        C = _batch_coriolis(w["omega"], k)
+        C = coriolis_matrix(w["dq"], k)
         return ig_inv_minv(w) @ (C @ Th + fv - k.M @ Th @ Th)
 
     def d3(t, x, w):

@@ -11,7 +11,6 @@ simulation and the design tool all call these.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields
 from typing import Callable, NamedTuple
 
@@ -99,8 +98,14 @@ def constants(par: RobotParameters) -> RobotConstants:
 
 
 def coriolis_matrix(dq, k: RobotConstants) -> np.ndarray:
-    """C(q') = 4/r^2 (J2 + Jm r_e^2) tanh(theta') B."""
-    return k.coriolis * math.tanh(dq[2]) * B_MATRIX
+    """C(q') = 4/r^2 (J2 + Jm r_e^2) tanh(theta') B; broadcasts over dq (..., 3)."""
+    return k.coriolis * np.tanh(np.asarray(dq, float)[..., 2])[..., None, None] * B_MATRIX
+
+
+def input_matrix(theta, k: RobotConstants) -> np.ndarray:
+    """Mbar(q) = (k_a r_e / r_a) M^-1 R(theta)^T, the input matrix of the
+    s-dynamics for u = E nu (section "Motivation Example"); broadcasts."""
+    return k.gain * k.Minv @ rotation(theta).swapaxes(-1, -2)
 
 
 def friction(dq, k: RobotConstants) -> np.ndarray:
