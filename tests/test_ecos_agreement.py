@@ -41,9 +41,10 @@ def as_table(data: np.ndarray, names) -> np.ndarray:
 def test_closed_loop_agrees_with_ecos(models, scenario):
     """ClosedLoop.ssp, 10 s at 1 ms. ecos adds the step up (t += h) where
     the master computes t_k = k h: with ecos's clock the master's Jacobi is
-    bit for bit ecos; with its own clock every variable of the paper run and
-    the trajectories of the disturbed run (which evaluates sin(t) at times
-    some 1e-14 apart) stay within 1e-9."""
+    bit for bit ecos; with its own clock (q_d(t) and sin(t) evaluated at
+    times some 1e-14 apart) the trajectories q, dq, s, v stay within 1e-9,
+    and every other variable within 1e-9 of its peak (the sliding-mode
+    control u amplifies those last-bit differences to ~1e-9 absolute)."""
     ssp = models / "ClosedLoop.ssp"
     ours = simulate_system(ssp, stop_time=10.0, step=1e-3, algorithm="jacobi",
                            parameter_set=scenario)
@@ -53,8 +54,9 @@ def test_closed_loop_agrees_with_ecos(models, scenario):
                              parameter_set=scenario, clock="summed")
     assert np.array_equal(theirs, as_table(summed, names))
     states = [n for n in names if n.startswith(("robot.q", "robot.dq", "controller.s", "controller.v"))]
-    checked = names if scenario == "paper" else states  # paper: no sin(t) anywhere
-    assert np.abs(theirs - as_table(ours, names))[:, [names.index(n) for n in checked]].max() <= 1e-9
+    diff = np.abs(theirs - as_table(ours, names)).max(axis=0)
+    assert diff[[names.index(n) for n in states]].max() <= 1e-9
+    assert np.all(diff <= 1e-9 * np.maximum(1.0, np.abs(theirs).max(axis=0)))
     # not a loose match: Gauss-Seidel (exact feedthrough) differs from both
     gauss = simulate_system(ssp, stop_time=1.0, step=1e-3, parameter_set=scenario)
     assert np.abs(theirs[:1001] - as_table(gauss, names)).max() > 1e-4
