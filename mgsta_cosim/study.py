@@ -102,7 +102,6 @@ class StudyRun:
     scenario: str
     data: np.ndarray
     wall_time: float
-    step: float
     error: str | None = None
 
 
@@ -125,7 +124,7 @@ def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: fl
         if exc.result is None:
             raise
         data, error = exc.result, str(exc)
-    return StudyRun(scenario, data, time.perf_counter() - start, step, error)
+    return StudyRun(scenario, data, time.perf_counter() - start, error)
 
 
 def vectors(data: np.ndarray, qualified: str, size: int) -> np.ndarray:

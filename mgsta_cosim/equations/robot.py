@@ -11,7 +11,7 @@ simulation and the design tool all call these.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Callable, NamedTuple
 
 import numpy as np
@@ -36,10 +36,6 @@ class RobotParameters:
     re: float = 58.0         # gear ratio (-)
     fv: tuple = field(default=(1e-4, 1e-4, 1e-4))  # viscous friction (kg/s, kg/s, kg m^2/s)
     fd: tuple = field(default=(1e-4, 1e-4, 1e-4))  # dry friction (N, N, N m)
-
-    @classmethod
-    def scalar_names(cls) -> list[str]:
-        return [f.name for f in fields(cls) if f.name not in ("fv", "fd")]
 
 
 class RobotConstants(NamedTuple):
