@@ -17,7 +17,7 @@ import numpy as np
 from timing import benchmark_args, alternate, print_table
 
 from mgsta_cosim import study
-from mgsta_cosim.master import Component, simulate
+from mgsta_cosim.cosim import Component, simulate
 
 STOP, STEP = 10.0, 1e-3
 INPUTS = {"q[1]": 0.1, "q[3]": 0.3, "qd[1]": 1.0, "qd[2]": 1.0, "dqd[1]": 0.5}

@@ -26,16 +26,19 @@ import numpy as np
 
 from timing import benchmark_args, alternate, timed
 
-from mgsta_cosim import master, study
-from mgsta_cosim.instance import FmuInstance, release, shared_callbacks
-from mgsta_cosim.ssp import open_ssp
-from mgsta_cosim.system import simulate_system
+from mgsta_cosim import study
+from mgsta_cosim.cosim import Component, GaussSeidel, open_ssp, simulate, simulate_system
+from mgsta_cosim.cosim.coupling import Coupling
+from mgsta_cosim.cosim.instance import FmuInstance, release, shared_callbacks
+from mgsta_cosim.cosim.system import with_start_values
+from mgsta_cosim.ecos_env import load_ecospy
 
 STOP, STEP = 10.0, 1e-3
 
 
 def ecos_paper(ssp: Path) -> None:
-    from ecospy import EcosLib, EcosSimulation
+    ecospy = load_ecospy()
+    EcosLib, EcosSimulation = ecospy.EcosLib, ecospy.EcosSimulation
 
     EcosLib.set_log_level("warn")
     sim = EcosSimulation(ssp_path=str(ssp), step_size=STEP)
@@ -55,7 +58,7 @@ def fmpy_single(fmu: Path, stop: float):
 
 
 def master_single(fmu: Path, stop: float, outputs: list[str]):
-    return master.simulate([master.Component("c", fmu)], [], stop, STEP,
+    return simulate([Component("c", fmu)], [], stop, STEP,
                            record=[f"c.{name}" for name in outputs])
 
 
@@ -112,14 +115,14 @@ def overhead_split(models: Path, repeat: int, steps: int = 3000) -> dict[str, fl
     timer's own cost counts as the master's); a bare replay of the same FMU
     calls without the master's bookkeeping."""
     closed_loop = study.system(models)
-    comps = closed_loop.parameterized("paper")
+    comps = with_start_values(closed_loop, "paper")
     short = steps // 5
 
     def per_step(measure) -> float:
         return (measure(steps) - measure(short)) / (steps - short)
 
     def master_run(n: int) -> float:
-        return timed(lambda: master.simulate(comps, closed_loop.connections, n * STEP, STEP))
+        return timed(lambda: simulate(comps, closed_loop.connections, n * STEP, STEP))
 
     def timed_master_run(n: int) -> float:
         raw = FmuInstance.raw
@@ -159,8 +162,8 @@ def _replay(comps, connections, steps: int) -> float:
             inst.call("fmi2SetupExperiment", 0, 0.0, 0.0, 0, 0.0)
             inst.call("fmi2EnterInitializationMode")
             inst.call("fmi2ExitInitializationMode")
-        run = master._Run(instances, comps, connections, "gauss-seidel", None, None, True,
-                          np.arange(steps + 1) * STEP)
+        run = Coupling(instances, comps, connections, GaussSeidel(), None, None, True,
+                       np.arange(steps + 1) * STEP)
         run.make_transfers()
         plan = [(op.func, op.component, op.vr, op.n, op.buffer) for op in run.ops]
         steppers = [(inst.raw("fmi2DoStep"), inst.fmu.component) for inst in instances.values()]

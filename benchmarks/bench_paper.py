@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from timing import benchmark_args, alternate, print_table
 
-from mgsta_cosim import monolithic, study
+from mgsta_cosim import study
+from mgsta_cosim.study import monolithic
 
 STOP = 10.0
 

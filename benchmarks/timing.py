@@ -7,16 +7,16 @@ import time
 from pathlib import Path
 from typing import Callable
 
+from mgsta_cosim import study
+
 
 def benchmark_args(doc: str) -> argparse.Namespace:
     """Parse --repeat N and --models DIR, and build the FMUs there if missing."""
-    from mgsta_cosim import build
-
     ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3, help="runs per case (default 3)")
     ap.add_argument("--models", type=Path, default=Path("models"), help="FMU folder")
     args = ap.parse_args()
-    build.build_all(args.models, force=False, log=lambda *_: None)
+    study.build_models(args.models, force=False, log=lambda *_: None)
     return args
 
 

@@ -1,6 +1,7 @@
-"""pythonfmu slave scripts, one distinct file name per FMU (pythonfmu #228).
+"""The FMUs' sources (the package `mgsta_cosim.fmus.sources`).
 
-They are not imported by mgsta_cosim: build_fmus.py stages each with
-`vector_slave.py` and a copy of mgsta_cosim.equations (as the package
-`mgsta_equations`) and packs them into an FMU.
+pythonfmu slave scripts, one distinct file name per FMU (pythonfmu #228),
+their shared glue `vector_slave.py` and the status shim `status_shim.c`;
+`native/` holds the C sources of the native FMUs. None of them is imported
+by mgsta_cosim: `mgsta_cosim.fmus` stages and packs them into FMUs.
 """

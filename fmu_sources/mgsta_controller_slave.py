@@ -25,9 +25,10 @@ class MGSTAController(VectorSlave):
                 "q": "robot configuration [x, y, theta] (m, m, rad)",
                 "dq": "robot velocity (m/s, m/s, rad/s)",
                 "qd": "desired configuration", "dqd": "desired velocity"}[name])
-        self.output("nu", 4, "armature voltages nu = E^+ u (V)")
-        self.output("u", 3, "MGSTA control u = -k1 phi1(s) + b G0^-1 v (eq:GSTA)")
-        self.output("s", 3, "sliding variable s = Theta (q - qd) + (dq - dqd)")
+        inputs = ("q", "dq", "qd", "dqd")  # nu, u and s feed them through
+        self.output("nu", 4, "armature voltages nu = E^+ u (V)", depends_on=inputs)
+        self.output("u", 3, "MGSTA control u = -k1 phi1(s) + b G0^-1 v (eq:GSTA)", depends_on=inputs)
+        self.output("s", 3, "sliding variable s = Theta (q - qd) + (dq - dqd)", depends_on=inputs)
         self.output("v", 3, "MGSTA integrator state, v' = -k2 phi2(s)")
         for name in POSITIVE:
             self.parameter(name, getattr(DEFAULTS, name), chk.positive, f"MGSTA parameter {name} (> 0)")

@@ -8,10 +8,16 @@ the call's fmi2Error. (Raising instead would make pythonfmu return
 fmi2Fatal and destroy the instance.) Outputs are computed on demand from the
 current inputs and state (cached until something is set or stepped), so
 they are right even when read straight after initialization.
+
+Each output declares the inputs it depends on directly (`depends_on`), and
+`to_xml` writes them into ModelStructure/Outputs with the InitialUnknowns:
+pythonfmu 0.7 writes neither (pythonfmu #131), which fails `fmpy
+validate` and hides direct feedthrough from masters.
 """
 from __future__ import annotations
 
 import math
+from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
@@ -26,6 +32,7 @@ class VectorSlave(Fmi2Slave):
         self.data: dict[str, np.ndarray] = {}
         self._cache: dict[str, np.ndarray] | None = None
         self.initialized = False
+        self.depends_on: dict[str, tuple] = {}  # output vector -> input vectors (feedthrough)
 
     # --- registration -------------------------------------------------
     def _add(self, name, start, causality, variability, check, description, kind=Real):
@@ -48,12 +55,41 @@ class VectorSlave(Fmi2Slave):
         self._add(name, start, Fmi2Causality.input, Fmi2Variability.continuous,
                   _finite_input, description)
 
-    def output(self, name, size, description):
+    def output(self, name, size, description, depends_on=()):
+        """Register output vector `name`[1..size]; `depends_on` names the
+        input vectors it depends on directly (direct feedthrough)."""
+        self.depends_on[name] = tuple(depends_on)
         for i in range(size):
             self.register_variable(Real(
                 f"{name}[{i + 1}]", causality=Fmi2Causality.output,
                 variability=Fmi2Variability.continuous, description=description,
                 getter=self._output_getter(name, i)))
+
+    def to_xml(self, model_options=None):
+        """pythonfmu's modelDescription with ModelStructure rewritten from
+        the declared feedthrough: Outputs with `dependencies` (1-based
+        indices of the inputs) and InitialUnknowns."""
+        root = super().to_xml(model_options or {})
+        indices: dict[str, list[int]] = {}
+        outputs = []
+        for index, var in enumerate(root.find("ModelVariables"), start=1):
+            vector = var.get("name").split("[", 1)[0]
+            if var.get("causality") == "input":
+                indices.setdefault(vector, []).append(index)
+            elif var.get("causality") == "output":
+                outputs.append((index, vector))
+        old = root.find("ModelStructure")
+        position = list(root).index(old)
+        root.remove(old)
+        structure = Element("ModelStructure")
+        root.insert(position, structure)
+        out_node = SubElement(structure, "Outputs")
+        init_node = SubElement(structure, "InitialUnknowns")
+        for index, vector in outputs:
+            deps = sorted(i for name in self.depends_on[vector] for i in indices[name])
+            SubElement(out_node, "Unknown", index=str(index), dependencies=" ".join(map(str, deps)))
+            SubElement(init_node, "Unknown", index=str(index))
+        return root
 
     # --- access ---------------------------------------------------------
     def _getter(self, name, i):

@@ -2,14 +2,18 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import warnings
 from pathlib import Path
 
-from . import build, study
+from . import study
+from .argtypes import positive
+from .cosim import ALGORITHMS, CoSimulationError, Interrupted, simulate_system
 from .design.cli import register as register_design
-from .master import ALGORITHMS, CoSimulationError, Interrupted
+from .fmus import BuildError
+from .study import metrics, plots
+
+__all__ = ["main", "parser"]
 
 
 def _assignment(text: str) -> tuple[str, float]:
@@ -20,16 +24,6 @@ def _assignment(text: str) -> tuple[str, float]:
         return name.strip(), float(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"'{text}': value '{value}' is not a number") from None
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
-    if not (value > 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"'{text}' must be a positive number")
-    return value
 
 
 def _progress_bar(total: int):
@@ -46,22 +40,20 @@ def _progress_bar(total: int):
 
 
 def cmd_build(args) -> int:
-    build.build_all(args.models, force=True)
+    study.build_models(args.models, force=True)
     return 0
 
 
 def cmd_run(args) -> int:
-    from . import metrics, plots
-
-    build.build_all(args.models, force=False)
-    overrides = dict(args.set or [])
+    study.build_models(args.models, force=False)
+    start_values = dict(args.set or [])
     n_steps = max(1, int(args.stop_time / args.step + 1e-9))
     out = Path(args.out)
     csv = out / f"{args.scenario}.csv"
     controller = args.controller or (
         "native" if (args.models / study.CONTROLLER_FMUS["native"]).is_file() else "python")
     print(f"controller: {controller} ({study.CONTROLLER_FMUS[controller]})")
-    result = study.run(args.models, args.scenario, args.stop_time, args.step, overrides,
+    result = study.run(args.models, args.scenario, args.stop_time, args.step, start_values,
                        controller=controller, progress=_progress_bar(n_steps), output_file=csv)
     if result.error and len(result.data) == 0:
         raise CoSimulationError(result.error)
@@ -81,8 +73,6 @@ def cmd_run(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from .system import simulate_system
-
     out = Path(args.out) if args.out else Path(Path(args.system).stem + ".csv")
     try:
         data = simulate_system(args.system, args.stop_time, args.step, algorithm=args.algorithm,
@@ -99,6 +89,7 @@ def cmd_simulate(args) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
+    """The `mgsta-cosim` argument parser with every subcommand."""
     p = argparse.ArgumentParser(prog="mgsta-cosim", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -108,13 +99,13 @@ def parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="co-simulate the paper's robot study")
     r.add_argument("--scenario", choices=sorted(study.SCENARIOS), default="paper")
-    r.add_argument("--stop-time", type=_positive, default=10.0, help="s (default 10)")
-    r.add_argument("--step", type=_positive, default=1e-3, help="communication step, s (default 1e-3)")
+    r.add_argument("--stop-time", type=positive, default=10.0, help="s (default 10)")
+    r.add_argument("--step", type=positive, default=1e-3, help="communication step, s (default 1e-3)")
     r.add_argument("--out", default="out", help="output folder (default: out)")
     r.add_argument("--models", type=Path, default=Path("models"),
                    help="FMU folder, built there if missing (default: models)")
     r.add_argument("--set", type=_assignment, action="append", metavar="INSTANCE.VAR=VALUE",
-                   help="set a parameter, e.g. controller.k1=40 (instances: robot, controller, reference)")
+                   help="set a start value, e.g. controller.k1=40 (instances: robot, controller, reference)")
     r.add_argument("--controller", choices=sorted(study.CONTROLLER_FMUS), default=None,
                    help="MGSTA controller FMU: native (C) or python (pythonfmu); "
                         "default: native when built")
@@ -122,10 +113,10 @@ def parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("simulate", help="co-simulate an SSP system of FMI 2.0 co-simulation FMUs")
     s.add_argument("system", help="SSP file (e.g. models/ClosedLoop.ssp)")
-    s.add_argument("--stop-time", type=_positive, default=None,
+    s.add_argument("--stop-time", type=positive, default=None,
                    help="s (default: the system's DefaultExperiment)")
-    s.add_argument("--step", type=_positive, default=1e-3, help="communication step, s (default 1e-3)")
-    s.add_argument("--algorithm", choices=ALGORITHMS, default="gauss-seidel")
+    s.add_argument("--step", type=positive, default=1e-3, help="communication step, s (default 1e-3)")
+    s.add_argument("--algorithm", choices=list(ALGORITHMS), default="gauss-seidel")
     s.add_argument("--parameter-set", default=None, help="named parameter set (default: the first)")
     s.add_argument("--input", default=None, metavar="CSV",
                    help="table driving unconnected inputs: time,instance.variable,...")
@@ -139,11 +130,13 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the command line `argv` (default: sys.argv[1:]); returns the exit
+    code: 0 done, 1 a run failed part-way, 2 a bad option or file, 130 Ctrl-C."""
     args = parser().parse_args(argv)
     previous, warnings.showwarning = warnings.showwarning, _warning_line
     try:
         return args.func(args)
-    except (CoSimulationError, build.BuildError) as exc:
+    except (CoSimulationError, BuildError) as exc:
         for line in str(exc).splitlines():
             print(f"error: {line}", file=sys.stderr)
         return 2

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import pytest
 
-from mgsta_cosim import build
+from mgsta_cosim import study
 
 
 @pytest.fixture(scope="session")
 def models(tmp_path_factory):
     """Folder holding freshly built OmniRobot, MGSTAController and Reference FMUs."""
     dest = tmp_path_factory.mktemp("models")
-    build.build_all(dest, force=True, log=lambda *_: None)
+    study.build_models(dest, force=True, log=lambda *_: None)
     return dest

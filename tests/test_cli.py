@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from mgsta_cosim.results import read_csv
+from mgsta_cosim.cosim import read_csv
 
 
 def cli(*args, cwd=None):

@@ -11,19 +11,13 @@ import json
 import math
 import sys
 
+from ..argtypes import positive
 from .academic_sim import initial_ring, reaching, simulate
 from .algorithm import (best_q_for_gains, bisect_feasible, check_q, design_gains, feasibility_margin,
                         gains_inside)
 from .bounds import TERMS, Sampling, estimate_constants
 from .examples import (NOMINALS, PAPER_ROBOT, AcademicPlant, RobotBox, academic_model,
                        robot_controller, robot_model)
-
-
-def _positive(text):
-    v = float(text)
-    if not v > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return v
 
 
 def _count(text):
@@ -34,7 +28,7 @@ def _count(text):
 
 
 def _theta_max(text):
-    v = _positive(text)
+    v = positive(text)
     if not v < math.pi / 2:
         raise argparse.ArgumentTypeError(f"must be < pi/2 (G + G^T is singular at pi/2), got {text}")
     return v
@@ -164,17 +158,17 @@ def register(subparsers) -> argparse.ArgumentParser:
     a.add_argument("--simulate", action="store_true", help="simulate the loop with the gains")
     a.add_argument("--d1", type=float, default=0.5, help="||Delta_1|| of the perturbation")
     a.add_argument("--h0", type=float, default=0.25, help="amplitude of h(t) in f2")
-    a.add_argument("--b", type=_positive, default=1.0, help="MGSTA gain b (default 1)")
-    a.add_argument("--h", type=_positive, default=1e-4, help="Euler step (s)")
-    a.add_argument("--T", type=_positive, default=4.0, help="simulated time (s)")
+    a.add_argument("--b", type=positive, default=1.0, help="MGSTA gain b (default 1)")
+    a.add_argument("--h", type=positive, default=1e-4, help="Euler step (s)")
+    a.add_argument("--T", type=positive, default=4.0, help="simulated time (s)")
     a.set_defaults(func=cmd_academic)
 
     r = sub.add_parser("robot", parents=[common], help="section 'The Motivation Example'")
     box = RobotBox()
     r.add_argument("--theta-max", type=_theta_max, default=box.theta_max, help="|theta| bound (rad)")
-    r.add_argument("--omega-max", type=_positive, default=box.omega_max, help="|theta'| bound (rad/s)")
-    r.add_argument("--err-max", type=_positive, default=box.err_max, help="|x~|,|y~| bound (m)")
-    r.add_argument("--speed-max", type=_positive, default=box.speed_max, help="|x'|,|y'| bound (m/s)")
+    r.add_argument("--omega-max", type=positive, default=box.omega_max, help="|theta'| bound (rad/s)")
+    r.add_argument("--err-max", type=positive, default=box.err_max, help="|x~|,|y~| bound (m)")
+    r.add_argument("--speed-max", type=positive, default=box.speed_max, help="|x'|,|y'| bound (m/s)")
     r.add_argument("--grid", type=_count, default=box.grid, help="grid points per box axis")
     r.add_argument("--nominal", choices=NOMINALS, default="paper",
                    help="nominal model for G0: paper (M_n = 7.7341 I, r_en = 57), table "

@@ -1,0 +1,128 @@
+"""The coupling of a loaded system: every get and set the master makes.
+
+A `Coupling` lays out the master's row of values (one float64 per
+variable it handles), turns the algorithm's batches into ctypes transfers
+on that row, drives unconnected inputs from an input table, and knows
+which slots hold the recorded columns. The algorithms (`algorithms`)
+decide in which order its transfers run.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import schedule
+from .exchange import Get, Set
+from .instance import TYPES, value_type
+from .schedule import split_name
+
+__all__ = ["Coupling"]
+
+
+class _Layout:
+    """Row slots: every batch gets a contiguous slice, in creation order."""
+
+    def __init__(self):
+        self.slot: dict[str, int] = {}
+
+    def claim(self, instance: str, names: list[str]) -> int:
+        start = len(self.slot)
+        for name in names:
+            self.slot[f"{instance}.{name}"] = len(self.slot)
+        return start
+
+
+class Coupling:
+    """Instances, their transfers in the algorithm's order, the row."""
+
+    def __init__(self, instances, components, connections, algorithm, inputs, record,
+                 check_finite, times):
+        """instances: name -> FmuInstance (loaded, checked); components: the
+        Component list (call order); connections: Connection list;
+        algorithm: an Algorithm (its `plan` orders the batches); inputs:
+        InputTable or None; record: recorded names (None: every input and
+        output); check_finite: check connected Real values for NaN/inf;
+        times: the communication points t_0 ... t_N (s)."""
+        self.instances, self.components = instances, components
+        self.times = times
+        self.sources = {c.target: c.source for c in connections}
+        self.batches = algorithm.plan(instances, self.sources)
+        driven = inputs.names if inputs is not None else []
+        self.driven_batches = schedule.group([("set", *split_name(n)) for n in driven], instances)
+        handled = {f"{b.instance}.{v}" for b in self.batches + self.driven_batches
+                   for v in b.variables}
+        self.columns = record if record is not None else [
+            f"{i.name}.{v.name}" for i in instances.values()
+            for v in i.of("input", "output") if value_type(v) in TYPES]
+        rest = [split_name(c) for c in self.columns if c not in handled]
+        fixed = [("get", i, v) for i, v in rest if instances[i].variables[v].causality == "input"]
+        extra = [("get", i, v) for i, v in rest if instances[i].variables[v].causality != "input"]
+        self.fixed_batches = schedule.group(fixed, instances)   # read once after init
+        self.extra_batches = schedule.group(extra, instances)   # read at every record
+        self.layout = _Layout()
+        self.starts = [self.layout.claim(b.instance, b.variables)
+                       for b in self.batches + self.driven_batches
+                       + self.fixed_batches + self.extra_batches]
+        self.row = np.zeros(len(self.layout.slot))
+        self.record_slots = np.array([self.layout.slot[c] for c in self.columns], dtype=np.intp)
+        self.inputs, self.check_finite = inputs, check_finite
+
+    def make_transfers(self) -> None:
+        """Build the ctypes transfers (after instantiation)."""
+        starts = iter(self.starts)
+        slot = self.layout.slot
+
+        def transfer(b, **kw):
+            inst = self.instances[b.instance]
+            vrs = [inst.variables[v].valueReference for v in b.variables]
+            cls = Get if b.kind == "get" else Set
+            return cls(inst, b.kind, b.type, vrs, self.row, next(starts), **kw)
+
+        ops = []
+        for b in self.batches:
+            if b.kind == "set":
+                targets = [f"{b.instance}.{v}" for v in b.variables]
+                ops.append(transfer(b, sources=[slot[self.sources[t]] for t in targets],
+                                    labels=[(self.sources[t], t) for t in targets],
+                                    check=self.check_finite))
+            else:
+                ops.append(transfer(b))
+        self.ops = ops
+        self.gets = [op for op in ops if isinstance(op, Get)]
+        self.sets = [op for op in ops if isinstance(op, Set)]
+        self.driven = []
+        for b in self.driven_batches:
+            op = transfer(b)
+            values = np.column_stack([
+                self.inputs.sample(f"{b.instance}.{v}", self.times, interpolate=b.type == "Real")
+                for v in b.variables])
+            self.driven.append((op, values))
+        self.fixed = [transfer(b) for b in self.fixed_batches]
+        self.extra = [transfer(b) for b in self.extra_batches]
+
+    def drive(self, k: int) -> None:
+        """Set the table-driven inputs to their values at t_k."""
+        for op, values in self.driven:
+            op.region[:] = values[k]
+            op()
+
+    def resolve(self) -> None:
+        """Every get and set in the planned order."""
+        for op in self.ops:
+            op()
+
+    def sweep(self) -> None:
+        """Read every output, then set every connected input from them."""
+        for op in self.gets:
+            op()
+        for op in self.sets:
+            op()
+
+    def read_extra(self) -> None:
+        """Read the recorded variables that no transfer reads already."""
+        for op in self.extra:
+            op()
+
+    def each(self, function: str, *args) -> None:
+        """Call fmi2 `function` with `args` on every instance, in component order."""
+        for comp in self.components:
+            self.instances[comp.name].call(function, *args)

@@ -1,0 +1,28 @@
+"""What the master reports: errors that stop a run, and an early stop."""
+from __future__ import annotations
+
+__all__ = ["CoSimulationError", "Interrupted", "StoppedEarly"]
+
+
+class CoSimulationError(RuntimeError):
+    """A co-simulation could not be set up, or stopped on a failure.
+
+    `result` holds the rows completed before the failure (None if nothing
+    ran), and `time` the communication point at which it happened.
+    """
+
+    def __init__(self, message: str, result=None, time: float | None = None):
+        """message: what happened; result: the rows completed (structured
+        array) or None; time: the communication point (s) or None."""
+        super().__init__(message)
+        self.result = result
+        self.time = time
+
+
+class Interrupted(CoSimulationError):
+    """The run was interrupted (Ctrl-C); `result` holds the rows completed."""
+
+
+class StoppedEarly(CoSimulationError):
+    """An FMU returned fmi2Discard: the run stopped cleanly (every FMU
+    terminated) before the stop time; `result` holds every completed step."""

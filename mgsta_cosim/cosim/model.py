@@ -1,0 +1,55 @@
+"""The system data model: components, connections, a system.
+
+Plain data, no behaviour of the engine: the SSP reader and writer
+(`ssp`), the checks (`validate`) and the run loop (`master`) all work on
+these three classes.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+__all__ = ["Component", "Connection", "System"]
+
+
+@dataclass
+class Component:
+    """An FMU instance in a system.
+
+    name: how connections, records and start values refer to it;
+    fmu: path of the FMU file (None: missing, reported by the checks);
+    start_values: variable name -> value set before initialization.
+    """
+
+    name: str
+    fmu: Path | str | None
+    start_values: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Connection:
+    """`source` ("instance.output") feeds `target` ("instance.input")."""
+
+    source: str
+    target: str
+
+
+@dataclass
+class System:
+    """FMU components, their connections and named parameter sets.
+
+    parameter_sets: set name -> {"instance.variable": value}, in document
+    order; start_time / stop_time (s): the DefaultExperiment (stop_time
+    None if the file has none); problems: lines found while reading the
+    system file, reported with the engine's checks before anything runs.
+    """
+
+    name: str
+    components: list
+    connections: list
+    parameter_sets: dict = field(default_factory=dict)
+    start_time: float = 0.0
+    stop_time: float | None = None
+    problems: list = field(default_factory=list)
+    unpacked: object = field(default=None, repr=False, compare=False)
+    """Keeps the folder an SSP archive was unpacked into alive (read_ssp)."""

@@ -1,0 +1,92 @@
+"""The one-call `simulate_system` (FMPy style) on a System or SSP file.
+
+    result = simulate_system("ClosedLoop.ssp", stop_time=10, step=1e-3)
+    result["robot.q[1]"]
+
+runs any SSP 1.0 whose components are FMI 2.0 co-simulation FMUs coupled by
+Real, Integer and Boolean connections, with the master (`master.simulate`).
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .errors import CoSimulationError
+from .inputs import InputTable
+from .master import simulate
+from .model import System
+from .ssp import open_ssp
+
+__all__ = ["simulate_system", "with_start_values"]
+
+
+def with_start_values(system: System, parameter_set: str | None = None,
+                      start_values: dict | None = None) -> list:
+    """The system's components with the values of `parameter_set` (default:
+    the first set, if any) and then `start_values` ("instance.variable" ->
+    value) as their start values. Returns a new Component list; raises
+    CoSimulationError for an unknown set or instance."""
+    if parameter_set is None:
+        chosen = next(iter(system.parameter_sets.values()), {})
+    elif parameter_set in system.parameter_sets:
+        chosen = system.parameter_sets[parameter_set]
+    else:
+        known = ", ".join(system.parameter_sets) or "none"
+        raise CoSimulationError(f"{system.name}: no parameter set '{parameter_set}' "
+                                f"(the system has: {known})")
+    values = {**chosen, **(start_values or {})}
+    names = {c.name for c in system.components}
+    per_instance: dict[str, dict] = {name: {} for name in names}
+    for qualified, value in values.items():
+        instance, sep, variable = qualified.partition(".")
+        if instance not in names or not variable:
+            raise CoSimulationError(f"parameter {qualified}: instance must be one of "
+                                    f"{', '.join(sorted(names))} (as instance.variable)")
+        per_instance[instance][variable] = value
+    return [replace(c, start_values={**c.start_values, **per_instance[c.name]})
+            for c in system.components]
+
+
+def simulate_system(system: System | Path | str, stop_time: float | None = None,
+                    step: float = 1e-3, start_time: float | None = None, *,
+                    algorithm: str = "gauss-seidel", parameter_set: str | None = None,
+                    start_values: dict | None = None, input=None,
+                    record: Sequence[str] | None = None,
+                    output_file: Path | str | None = None, check_finite: bool = True,
+                    progress: Callable[[int], None] | None = None,
+                    clock: str = "exact") -> np.ndarray:
+    """Co-simulate a System or an SSP file with a fixed communication step.
+
+    Parameters: system, a System or the path of an .ssp archive or folder;
+    stop_time / start_time (s), default the system's DefaultExperiment;
+    step, the communication step (s); algorithm, "gauss-seidel" or "jacobi";
+    parameter_set, a named set (default: the first); start_values,
+    "instance.variable" -> value set on top; input, a CSV path or
+    InputTable driving unconnected inputs; record, the recorded variables
+    (default: every input and output); output_file, a CSV receiving the
+    rows while the run goes; check_finite, stop on NaN/inf on a
+    connection; progress(k), called with the steps done; clock, "exact"
+    (t_k = t0 + k h) or "summed" (t_k = t_k-1 + h, as ecos).
+    Returns: a structured array with `time` and one field per recorded
+    variable. Raises CoSimulationError (with the completed rows in
+    `.result`) on a bad system or an FMU failure.
+    """
+    if not isinstance(system, System):
+        with open_ssp(system) as loaded:
+            return simulate_system(loaded, stop_time, step, start_time, algorithm=algorithm,
+                                   parameter_set=parameter_set, start_values=start_values,
+                                   input=input, record=record, output_file=output_file,
+                                   check_finite=check_finite, progress=progress, clock=clock)
+    start = system.start_time if start_time is None else start_time
+    stop = system.stop_time if stop_time is None else stop_time
+    if stop is None:
+        raise CoSimulationError(f"{system.name}: no stop time given and none in the "
+                                f"system's DefaultExperiment")
+    table = InputTable.from_csv(input) if isinstance(input, (str, Path)) else input
+    return simulate(with_start_values(system, parameter_set, start_values), system.connections,
+                    stop, step, start, algorithm=algorithm, inputs=table, record=record,
+                    output_file=output_file, check_finite=check_finite, progress=progress,
+                    clock=clock, problems=system.problems)

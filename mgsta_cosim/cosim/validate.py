@@ -1,0 +1,176 @@
+"""Checks of a system before anything runs: every problem is one line.
+
+Missing or unloadable FMU, unknown instance or variable, a connection from
+something that is not an output or into something that is not an input, a
+type mismatch, an input fed twice, a start value for a variable that is not
+a parameter (or input) or of the wrong type, input-table columns and
+recorded names that do not fit; and the time grid.
+"""
+from __future__ import annotations
+
+import math
+import numbers
+import warnings
+from pathlib import Path
+
+from .errors import CoSimulationError
+from .instance import SETTABLE, TYPES, FmuInstance, value_type
+
+__all__ = ["check_system", "step_count"]
+
+
+def step_count(start_time: float, stop_time: float, step: float) -> int:
+    """Number of communication steps of `step` from start_time to stop_time.
+
+    Parameters: start_time, stop_time and step in s. A step that does not
+    divide the span into whole steps gives a warning saying where the run
+    will stop (the last whole step before stop_time).
+    Returns: N, so that the communication points are t_0 ... t_N.
+    """
+    if not (isinstance(step, numbers.Real) and step > 0 and math.isfinite(step)):
+        raise CoSimulationError(f"communication step must be a positive number, got {step!r}")
+    span = stop_time - start_time
+    if not (span > 0 and math.isfinite(span)):
+        raise CoSimulationError(f"stop time {stop_time!r} must be after start time {start_time!r}")
+    n = round(span / step)
+    if n >= 1 and abs(n * step - span) <= 1e-9 * span:
+        return n
+    n = math.floor(span / step)
+    if n < 1:
+        raise CoSimulationError(f"step {step:g} s is longer than the simulated span {span:g} s")
+    warnings.warn(f"step {step:g} s does not divide the span {span:g} s into whole steps: "
+                  f"the run stops at t = {start_time + n * step:.9g} s after {n} step(s)",
+                  stacklevel=3)
+    return n
+
+
+def _value_fits(var, value) -> bool:
+    kind = value_type(var)
+    if kind == "String":
+        return isinstance(value, str)
+    if isinstance(value, str) or not isinstance(value, numbers.Real):
+        return False
+    if kind == "Integer":
+        return float(value) == int(value) and not isinstance(value, bool)
+    if kind == "Boolean":
+        return value in (0, 1)
+    return True
+
+
+class _Checker:
+    def __init__(self, instances: dict):
+        self.instances = instances
+        self.missing: set[str] = set()  # instances whose FMU could not be loaded
+        self.problems: list[str] = []
+
+    def variable(self, qualified: str, context: str):
+        """The variable named `instance.variable`, or None (problem noted)."""
+        instance, sep, name = qualified.partition(".")
+        if not sep or not name:
+            self.problems.append(f"{context}: '{qualified}' is not of the form instance.variable")
+            return None
+        inst = self.instances.get(instance)
+        if inst is None:
+            if instance not in self.missing:
+                self.problems.append(f"{context}: unknown instance '{instance}'")
+            return None
+        var = inst.variables.get(name)
+        if var is None:
+            self.problems.append(f"{context}: no variable '{name}' in {instance} ({inst.md.modelName})")
+        return var
+
+
+def check_system(components, connections, instances: dict, inputs=None, record=None,
+                 known=()) -> None:
+    """Load the components' FMUs into `instances` and check everything.
+
+    Parameters: components (Component list) and connections (Connection
+    list) of the system; instances, an empty dict filled with the loaded
+    FmuInstance by name; inputs, the InputTable (or None); record, the
+    recorded names (None: the default); known, problems found before (e.g.
+    reading the system file), reported first. A component whose fmu is
+    None is missing, already known.
+    Raises CoSimulationError listing every problem, one per line.
+    """
+    check = _Checker(instances)
+    problems = check.problems
+    problems += known
+    seen = set()
+    for comp in components:
+        if comp.name in seen or "." in comp.name or not comp.name:
+            problems.append(f"instance name '{comp.name}' is empty, holds a '.' or is used twice")
+            continue
+        seen.add(comp.name)
+        if comp.fmu is None:
+            check.missing.add(comp.name)
+            continue
+        path = Path(comp.fmu)
+        if not path.is_file():
+            problems.append(f"{comp.name}: FMU file not found: {path}")
+            check.missing.add(comp.name)
+            continue
+        try:
+            instances[comp.name] = FmuInstance(comp.name, path)
+        except Exception as exc:  # fmpy raises bare exceptions for broken FMUs
+            problems.append(f"{comp.name}: cannot load {path.name}: {exc}")
+            check.missing.add(comp.name)
+
+    for comp in components:
+        inst = instances.get(comp.name)
+        if inst is None:
+            continue
+        for name, value in comp.start_values.items():
+            var = inst.variables.get(name)
+            where = f"{comp.name}.{name}"
+            if var is None:
+                problems.append(f"{comp.name}: no variable '{name}' in {inst.md.modelName}")
+            elif var.causality not in SETTABLE or var.variability == "constant":
+                what = "a constant" if var.variability == "constant" else _article(var.causality)
+                problems.append(f"{where} is {what}, not a parameter: its value cannot be set")
+            elif not _value_fits(var, value):
+                problems.append(f"{where} is {value_type(var)}, cannot be set to {value!r}")
+
+    sources: dict[str, str] = {}
+    for c in connections:
+        context = f"connection {c.source} -> {c.target}"
+        out = check.variable(c.source, context)
+        inp = check.variable(c.target, context)
+        if out is not None and out.causality != "output":
+            problems.append(f"{context}: {c.source} is {_article(out.causality)}, not an output")
+        if inp is not None and inp.causality != "input":
+            problems.append(f"{context}: {c.target} is {_article(inp.causality)}, not an input")
+        if out is not None and inp is not None:
+            if value_type(out) not in TYPES or value_type(inp) not in TYPES:
+                problems.append(f"{context}: only Real, Integer and Boolean can be connected")
+            elif value_type(out) != value_type(inp):
+                problems.append(f"{context}: type mismatch, {c.source} is {value_type(out)} "
+                                f"and {c.target} is {value_type(inp)}")
+        if c.target in sources:
+            problems.append(f"input {c.target} is fed twice ({sources[c.target]} and {c.source})")
+        sources.setdefault(c.target, c.source)
+
+    for name in (inputs.names if inputs is not None else []):
+        context = f"{inputs.source}: column {name}"
+        var = check.variable(name, context)
+        if var is None:
+            continue
+        if var.causality != "input" or value_type(var) not in TYPES:
+            problems.append(f"{context}: {name} is not a Real, Integer or Boolean input")
+        elif name in sources:
+            problems.append(f"{context}: {name} is connected to {sources[name]}, "
+                            f"it cannot also be driven by the table")
+
+    if record is not None:
+        if len(set(record)) != len(record):
+            problems.append("a recorded variable is named twice")
+        for name in record:
+            var = check.variable(name, "record")
+            if var is not None and value_type(var) not in TYPES:
+                problems.append(f"record: {name} is {value_type(var)}, only Real, Integer and "
+                                f"Boolean can be recorded")
+    if problems:
+        raise CoSimulationError("\n".join(problems))
+
+
+def _article(causality: str) -> str:
+    return f"{'an' if causality[0] in 'aeiou' else 'a'} {causality}"

@@ -1,0 +1,50 @@
+"""The project's FMUs by name: one place for the names every module uses.
+
+Each pythonfmu FMU is a slave script in fmu_sources/ (one distinct file
+name per FMU, pythonfmu #228); its variables and each output's direct
+feedthrough are declared in the slave itself. A native twin is a C model
+in fmu_sources/native/ with exactly its Python twin's interface.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+__all__ = ["FmuSpec", "NativeSpec", "ROBOT", "CONTROLLER", "REFERENCE", "CONTROLLER_NATIVE",
+           "PYTHON_FMUS", "NATIVE_FMUS"]
+
+ROBOT = "OmniRobot"
+CONTROLLER = "MGSTAController"
+REFERENCE = "Reference"
+CONTROLLER_NATIVE = "MGSTAControllerNative"
+
+
+@dataclass(frozen=True)
+class FmuSpec:
+    """A pythonfmu FMU: its name (model identifier, file stem), its slave
+    script in fmu_sources/ and pythonfmu's CoSimulation options."""
+
+    name: str
+    script: str
+    options: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class NativeSpec:
+    """A native C FMU: its name, the pythonfmu FMU whose interface it takes,
+    its model folder in fmu_sources/native/ and its C sources there."""
+
+    name: str
+    twin: str
+    folder: str
+    sources: tuple
+
+
+PYTHON_FMUS = (
+    FmuSpec(ROBOT, "omnirobot_slave.py"),
+    FmuSpec(CONTROLLER, "mgsta_controller_slave.py",
+            {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True}),
+    FmuSpec(REFERENCE, "reference_slave.py"),
+)
+NATIVE_FMUS = (
+    NativeSpec(CONTROLLER_NATIVE, CONTROLLER, "mgsta", ("mgsta_model.c",)),
+)

@@ -1,0 +1,13 @@
+"""The paper's robot tracking study on the co-simulation engine.
+
+`closed_loop`: the three-FMU closed loop, its scenarios and ClosedLoop.ssp;
+`runner`: one call from the models folder to the recorded table;
+`metrics`: the run summary; `plots`: the paper's figures; `monolithic`:
+the independent NumPy simulation the tests compare with.
+"""
+from .closed_loop import (CONTROLLER_FMUS, INSTANCES, SCENARIOS, build_models, connections,
+                          system, vectors, write_closed_loop)
+from .runner import StudyRun, run
+
+__all__ = ["CONTROLLER_FMUS", "INSTANCES", "SCENARIOS", "build_models", "connections", "system",
+           "vectors", "write_closed_loop", "StudyRun", "run"]

@@ -1,0 +1,113 @@
+"""The paper's robot tracking study as a three-FMU system.
+
+Instances `robot` (OmniRobot.fmu), `controller` (MGSTAController.fmu) and
+`reference` (Reference.fmu), coupled as in the paper's closed loop:
+robot q, dq and reference qd, dqd feed the controller, whose armature
+voltages nu drive the robot. Scenarios (paper section "Examples"):
+
+- `paper`: Table I plant, the paper's gains, q_d(t) = [0.5t, 0.5t, pi/4],
+  explicit Euler with one substep at h = 1 ms, q(0) = dq(0) = 0, w = 0;
+- `disturbed`: the same plus w(t) = [0.5 sin t, 0.5 cos t, 0.05 sin 2t]
+  (N, N, N m) through the robot's built-in disturbance profile.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from fmpy import read_model_description
+
+from ..cosim import Component, Connection, CoSimulationError, System, write_ssp
+from ..fmus import CONTROLLER, CONTROLLER_NATIVE, REFERENCE, ROBOT, build_all
+
+__all__ = ["SCENARIOS", "INSTANCES", "CONTROLLER_FMUS", "connections", "system",
+           "write_closed_loop", "build_models", "vectors"]
+
+CONTROLLER_FMUS = {"python": f"{CONTROLLER}.fmu", "native": f"{CONTROLLER_NATIVE}.fmu"}
+"""FMU file of each controller implementation, in the models folder."""
+
+SCENARIOS: dict[str, dict] = {
+    "paper": {},
+    "disturbed": {
+        "robot.w_amp[1]": 0.5, "robot.w_freq[1]": 1.0,
+        "robot.w_amp[2]": 0.5, "robot.w_freq[2]": 1.0, "robot.w_phase[2]": math.pi / 2,
+        "robot.w_amp[3]": 0.05, "robot.w_freq[3]": 2.0,
+    },
+}
+"""Parameter values (instance.variable -> value) on top of the FMU defaults (the paper's)."""
+
+INSTANCES = ("robot", "controller", "reference")
+
+
+def connections() -> list[Connection]:
+    """The closed loop of the paper's study, as a Connection list."""
+    links = []
+    for i in range(1, 4):
+        links += [Connection(f"robot.q[{i}]", f"controller.q[{i}]"),
+                  Connection(f"robot.dq[{i}]", f"controller.dq[{i}]"),
+                  Connection(f"reference.qd[{i}]", f"controller.qd[{i}]"),
+                  Connection(f"reference.dqd[{i}]", f"controller.dqd[{i}]")]
+    links += [Connection(f"controller.nu[{j}]", f"robot.nu[{j}]") for j in range(1, 5)]
+    return links
+
+
+def system(models: Path, controller: str = "python") -> System:
+    """The closed loop of the FMUs in folder `models` as a System (the
+    content of ClosedLoop.ssp), with the `controller` implementation
+    ("python" or "native"): parameter set `paper` holds every parameter's
+    start value in the FMUs (the paper's values), each other scenario's
+    set those plus the scenario's values."""
+    if controller not in CONTROLLER_FMUS:
+        raise CoSimulationError(f"unknown controller '{controller}' "
+                                f"(choose from {', '.join(CONTROLLER_FMUS)})")
+    files = {"robot": f"{ROBOT}.fmu", "controller": CONTROLLER_FMUS[controller],
+             "reference": f"{REFERENCE}.fmu"}
+    comps = [Component(name, Path(models) / files[name]) for name in INSTANCES]
+    paper = {}
+    for comp in comps:
+        if Path(comp.fmu).is_file():  # a missing FMU is reported by the run
+            paper.update({f"{comp.name}.{v.name}": _start_value(v)
+                          for v in read_model_description(str(comp.fmu)).modelVariables
+                          if v.causality == "parameter" and v.start is not None})
+    sets = {name: {**paper, **values} for name, values in SCENARIOS.items()}
+    return System("ClosedLoop", comps, connections(), sets, 0.0, 10.0)
+
+
+def write_closed_loop(models: Path, force: bool = True, log=print) -> Path:
+    """Write `models`/ClosedLoop.ssp (Python controller; parameter sets
+    `paper` and `disturbed`) if `force`, missing, or older than one of its
+    FMUs; `log(text)` says so. Returns the SSP's path."""
+    closed_loop = system(models)
+    target = Path(models) / "ClosedLoop.ssp"
+    if force or not target.is_file() or any(
+            target.stat().st_mtime < Path(c.fmu).stat().st_mtime for c in closed_loop.components):
+        log(f"writing {target}")
+        write_ssp(closed_loop, target)
+    return target
+
+
+def build_models(models: Path | str | None = None, force: bool = True, log=print) -> dict:
+    """Build every FMU (fmus.build_all) and ClosedLoop.ssp into `models`
+    (default: ./models at call time), skipping existing ones unless
+    `force`; `log(text)` reports each file. Returns name -> path."""
+    models = Path("models") if models is None else Path(models)
+    built = build_all(models, force, log)
+    built["ClosedLoop"] = write_closed_loop(models, force, log)
+    return built
+
+
+def _start_value(var):
+    if var.type == "Real":
+        return float(var.start)
+    if var.type in ("Integer", "Enumeration"):
+        return int(var.start)
+    if var.type == "Boolean":
+        return var.start in ("true", "1", True)
+    return var.start
+
+
+def vectors(data: np.ndarray, qualified: str, size: int) -> np.ndarray:
+    """Columns `qualified`[1..size] of the structured array `data` (e.g.
+    qualified "robot.q", size 3) as an (N, size) array."""
+    return np.stack([data[f"{qualified}[{i}]"] for i in range(1, size + 1)], axis=1)

@@ -1,0 +1,67 @@
+"""The paper's three figures (sliding variables, configuration variables
+against the reference, armature voltages) as PNG files."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .closed_loop import vectors
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
+    """Write <scenario>_sliding.png, _configuration.png, _voltages.png."""
+    plt = _pyplot()
+    out = Path(out)
+    t = data["time"]
+    paths = []
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for i, label in enumerate(("$s_1$", "$s_2$", "$s_3$")):
+        ax.plot(t, vectors(data, "controller.s", 3)[:, i], label=label)
+    ax.set(xlabel="time (s)", ylabel="s", title=f"Sliding variables ({scenario})")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    inset = ax.inset_axes([0.45, 0.3, 0.5, 0.4])
+    inset.semilogy(t, np.linalg.norm(vectors(data, "controller.s", 3), axis=1), "k", lw=0.8)
+    inset.set_title("$\\|s\\|$", fontsize=8)
+    inset.tick_params(labelsize=7)
+    paths.append(_save(fig, out / f"{scenario}_sliding.png"))
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    q, qd = vectors(data, "robot.q", 3), vectors(data, "reference.qd", 3)
+    for i, (ax, name, unit) in enumerate(zip(axes, ("x", "y", "\\theta"), ("m", "m", "rad"))):
+        ax.plot(t, q[:, i], label=f"${name}$")
+        ax.plot(t, qd[:, i], "--", label=f"${name}_d$")
+        ax.set_ylabel(f"${name}$ ({unit})")
+        ax.legend(loc="lower right")
+        ax.grid(alpha=0.3)
+    axes[0].set_title(f"Configuration variables ({scenario})")
+    axes[-1].set_xlabel("time (s)")
+    paths.append(_save(fig, out / f"{scenario}_configuration.png"))
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    nu = vectors(data, "controller.nu", 4)
+    for j in range(4):
+        ax.plot(t, nu[:, j], label=f"$\\nu_{j + 1}$")
+    ax.set(xlabel="time (s)", ylabel="voltage (V)", title=f"Armature voltages ({scenario})")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    paths.append(_save(fig, out / f"{scenario}_voltages.png"))
+    return paths
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _pyplot().close(fig)
+    return path

@@ -1,0 +1,50 @@
+"""Running the paper's scenarios: one call from models folder to table."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..cosim import CoSimulationError, simulate_system
+from .closed_loop import SCENARIOS, system
+
+__all__ = ["StudyRun", "run"]
+
+
+@dataclass
+class StudyRun:
+    """A finished (or partial) run: the recorded table and its wall time (s)."""
+
+    scenario: str
+    data: np.ndarray
+    wall_time: float
+    error: str | None = None
+
+
+def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: float = 1e-3,
+        start_values: dict | None = None, controller: str = "python", progress=None,
+        output_file: Path | None = None) -> StudyRun:
+    """Co-simulate a scenario of the closed loop.
+
+    Parameters: models, the folder of the built FMUs; scenario, a key of
+    SCENARIOS; stop_time and step in s; start_values, "instance.variable"
+    -> value on top of the scenario's; controller, "python" or "native";
+    progress(k), called with the steps done; output_file, a CSV the rows
+    stream to. Returns a StudyRun; on an FMU failure the partial table is
+    kept and the reason is in `error`.
+    """
+    if scenario not in SCENARIOS:
+        raise CoSimulationError(f"unknown scenario '{scenario}' (choose from {', '.join(SCENARIOS)})")
+    closed_loop = system(models, controller)
+    start = time.perf_counter()
+    try:
+        data = simulate_system(closed_loop, stop_time, step, parameter_set=scenario,
+                               start_values=start_values, output_file=output_file, progress=progress)
+        error = None
+    except CoSimulationError as exc:
+        if exc.result is None:
+            raise
+        data, error = exc.result, str(exc)
+    return StudyRun(scenario, data, time.perf_counter() - start, error)

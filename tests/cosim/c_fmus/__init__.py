@@ -1,0 +1,102 @@
+"""Small native FMI 2.0 co-simulation FMUs written only for the master's
+tests, compiled from the C files beside this one (see fmu_core.h):
+
+- Gain: y = k u, y depends on u;
+- Integrator: x' = u by explicit Euler, x(0) = x0, no direct feedthrough;
+- Split: y1 = u1 + c depends on u1 only, y2 = z with z' = u2 depends on
+  nothing; SplitUndeclared is the same binary without declared
+  dependencies (so every output depends on every input);
+- Faulty: y = t (NaN from nan_at on); from fail_at on, the call chosen by
+  fail_in (1 doStep, 2 getReal, 3 setReal) returns fail_status;
+- Logic: Integer count of steps and Boolean odd (no feedthrough), Integer
+  twice = 2 k and Boolean negated = not flag (direct feedthrough).
+"""
+from __future__ import annotations
+
+import atexit
+import functools
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from mgsta_cosim.fmus.toolchain import compile_shared, fmi_headers
+
+HERE = Path(__file__).parent
+
+# name -> (C file, [(variable, type, causality, start)], {output: inputs it depends on})
+SPECS = {
+    "Gain": ("gain.c", [("u", "Real", "input", 0.0), ("y", "Real", "output", None),
+                        ("k", "Real", "parameter", 1.0)], {"y": ["u"]}),
+    "Integrator": ("integrator.c", [("u", "Real", "input", 0.0), ("x", "Real", "output", None),
+                                    ("x0", "Real", "parameter", 0.0)], {"x": []}),
+    "Split": ("split.c", [("u1", "Real", "input", 0.0), ("u2", "Real", "input", 0.0),
+                          ("y1", "Real", "output", None), ("y2", "Real", "output", None),
+                          ("c", "Real", "parameter", 0.0)], {"y1": ["u1"], "y2": []}),
+    "Faulty": ("faulty.c", [("u", "Real", "input", 0.0), ("y", "Real", "output", None),
+                            ("fail_at", "Real", "parameter", 1e300),
+                            ("nan_at", "Real", "parameter", 1e300),
+                            ("fail_status", "Integer", "parameter", 3),
+                            ("fail_in", "Integer", "parameter", 1)], {"y": []}),
+}
+SPECS["Logic"] = ("logic.c", [("k", "Integer", "input", 0), ("count", "Integer", "output", None),
+                             ("twice", "Integer", "output", None),
+                             ("flag", "Boolean", "input", False), ("odd", "Boolean", "output", None),
+                             ("negated", "Boolean", "output", None)],
+                  {"count": [], "twice": ["k"], "odd": [], "negated": ["flag"]})
+SPECS["SplitUndeclared"] = (*SPECS["Split"][:2], None)
+
+
+def model_description(name: str, variables, dependencies) -> bytes:
+    root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=name,
+                      guid=f"{{test-{name}}}", variableNamingConvention="flat",
+                      numberOfEventIndicators="0")
+    ET.SubElement(root, "CoSimulation", modelIdentifier=name,
+                  canHandleVariableCommunicationStepSize="true")
+    mv = ET.SubElement(root, "ModelVariables")
+    counts = {"Real": 0, "Integer": 0, "Boolean": 0}
+    index = {}
+    for position, (var, type_, causality, start) in enumerate(variables, start=1):
+        attrs = {"name": var, "valueReference": str(counts[type_]), "causality": causality,
+                 "variability": "fixed" if causality == "parameter"
+                 else "continuous" if type_ == "Real" else "discrete"}
+        counts[type_] += 1
+        index[var] = position
+        if causality == "output":
+            attrs["initial"] = "calculated"
+        sv = ET.SubElement(mv, "ScalarVariable", **attrs)
+        typed = ET.SubElement(sv, type_)
+        if start is not None:
+            typed.set("start", str(start).lower() if type_ == "Boolean" else repr(start))
+    ms = ET.SubElement(root, "ModelStructure")
+    outputs, initial = ET.SubElement(ms, "Outputs"), ET.SubElement(ms, "InitialUnknowns")
+    for var, _, causality, _ in variables:
+        if causality == "output":
+            node = ET.SubElement(outputs, "Unknown", index=str(index[var]))
+            if dependencies is not None:
+                node.set("dependencies", " ".join(str(index[d]) for d in dependencies[var]))
+            ET.SubElement(initial, "Unknown", index=str(index[var]))
+    ET.indent(root)
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def build(dest: Path) -> dict[str, Path]:
+    """Compile every test FMU into `dest`; returns name -> FMU path."""
+    built = {}
+    for name, (source, variables, dependencies) in SPECS.items():
+        library = compile_shared([HERE / source], dest / f"{name}.so", [fmi_headers(), HERE])
+        fmu = dest / f"{name}.fmu"
+        with zipfile.ZipFile(fmu, "w") as z:
+            z.writestr("modelDescription.xml", model_description(name, variables, dependencies))
+            z.write(library, f"binaries/linux64/{name}.so")
+        built[name] = fmu
+    return built
+
+
+@functools.cache
+def built_fmus() -> dict[str, Path]:
+    """The test FMUs, built once per process into a temporary folder."""
+    folder = Path(tempfile.mkdtemp(prefix="mgsta_test_fmus_"))
+    atexit.register(shutil.rmtree, folder, True)
+    return build(folder)

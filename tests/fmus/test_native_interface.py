@@ -1,0 +1,97 @@
+"""MGSTAControllerNative.fmu has exactly MGSTAController.fmu's interface
+(variables, start values, ModelStructure, parameter checks), is valid for
+fmpy and needs no execution tool."""
+import math
+import zipfile
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from hosts.fmu_driver import Driven
+from mgsta_cosim.fmus.native_build import C_SOURCES
+
+PYTHON, NATIVE = "MGSTAController.fmu", "MGSTAControllerNative.fmu"
+
+
+def _variables(md):
+    return [(v.name, v.valueReference, v.type, v.causality, v.variability, v.initial,
+             v.start, v.description) for v in md.modelVariables]
+
+
+def _structure(unknowns):
+    return [(u.variable.name, None if u.dependencies is None else [d.name for d in u.dependencies])
+            for u in unknowns]
+
+
+@pytest.fixture(scope="module")
+def descriptions(models):
+    return read_model_description(str(models / PYTHON)), read_model_description(str(models / NATIVE))
+
+
+def test_same_variables_and_model_structure(descriptions):
+    py, native = descriptions
+    assert len(native.modelVariables) == 45
+    assert _variables(native) == _variables(py)
+    assert _structure(native.outputs) == _structure(py.outputs)
+    assert _structure(native.initialUnknowns) == _structure(py.initialUnknowns)
+    feedthrough = dict(_structure(native.outputs))
+    assert feedthrough["nu[1]"] == [f"{v}[{i}]" for v in ("q", "dq", "qd", "dqd") for i in (1, 2, 3)]
+    assert feedthrough["v[1]"] == []
+
+
+def test_fmpy_validate_finds_no_problem(models):
+    assert validate_fmu(str(models / NATIVE)) == []
+
+
+def test_no_execution_tool_and_shipped_sources(models, descriptions):
+    native = descriptions[1]
+    cs = native.coSimulation
+    assert (cs.modelIdentifier, cs.needsExecutionTool) == ("MGSTAControllerNative", False)
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    [sources] = native.buildConfigurations[0].sourceFileSets
+    assert sources.sourceFiles == list(C_SOURCES)
+    names = zipfile.ZipFile(models / NATIVE).namelist()
+    assert {f"sources/{n}" for n in C_SOURCES} <= set(names)
+    assert not [n for n in names if n.endswith(".py") or "pythonfmu" in n]
+
+
+def test_start_values_read_back_equal(models, descriptions):
+    """Every variable after initialization, inputs at their starts: the C
+    table against the Python slave's own defaults."""
+    names = [v.name for v in descriptions[0].modelVariables]
+    values = {}
+    for fmu in (PYTHON, NATIVE):
+        inst = Driven(models / fmu).initialize()
+        values[fmu] = list(inst.get(names))
+        inst.close()
+    assert values[NATIVE] == values[PYTHON]
+
+
+BAD = [("k1", 0.0), ("k2", -1.0), ("alpha", math.nan), ("beta", math.inf), ("b", 0.0),
+       ("kan", -0.013), ("ran", 0.0), ("ren", math.nan), ("L", 0.0), ("r", -0.042),
+       ("p", 0.0), ("p", 0.5000001), ("p", math.nan), ("Theta[2]", 0.0), ("Mn[3]", -7.0),
+       ("v0[1]", math.inf), ("q[1]", math.nan), ("dqd[3]", -math.inf)]
+
+
+@pytest.mark.parametrize("name,value", BAD)
+def test_bad_value_is_refused_like_python(models, name, value):
+    """fmi2Error with a logged reason naming the variable, the old value kept."""
+    outcome = {}
+    for fmu in (PYTHON, NATIVE):
+        inst = Driven(models / fmu)
+        before = inst.get([name])
+        status = inst.status_of(inst.set, [name], [value])
+        outcome[fmu] = (status, list(inst.get([name])) == list(before),
+                        any(name in text for text in inst.errors()))
+        inst.close()
+    assert outcome[NATIVE] == outcome[PYTHON] == ("error", True, True)
+
+
+@pytest.mark.parametrize("name,value", [("p", 0.5), ("p", 1e-3), ("v0[2]", -3.0), ("k1", 1e-300)])
+def test_admissible_edge_values_are_accepted(models, name, value):
+    for fmu in (PYTHON, NATIVE):
+        inst = Driven(models / fmu)
+        assert inst.status_of(inst.set, [name], [value]) == "ok", fmu
+        assert inst.get([name])[0] == value
+        inst.close()
