@@ -100,7 +100,7 @@ class Coupling:
         self.extra = [transfer(b) for b in self.extra_batches]
 
     def drive(self, k: int) -> None:
-        """Set the table-driven inputs to their values at t_k."""
+        """Set the table-driven inputs to their values at t_k (k: step index)."""
         for op, values in self.driven:
             op.region[:] = values[k]
             op()

@@ -20,15 +20,18 @@ __all__ = ["Transfer", "Get", "Set", "NonFiniteValue"]
 
 
 class NonFiniteValue(Exception):
-    """A connection carries NaN or infinity."""
+    """A connection carries NaN or infinity: `value` from output `source`
+    to input `target` (instance.variable names)."""
 
     def __init__(self, source: str, target: str, value: float):
         super().__init__(f"non-finite value {value!r} on connection {source} -> {target}")
 
 
 class Transfer:
-    """One batched fmi2Get<Type> or fmi2Set<Type> of one instance on the
-    row slice [start, start + n)."""
+    """One batched fmi2Get<Type> or fmi2Set<Type> of instance `inst` (an
+    FmuInstance) on the row slice [start, start + n): `kind` "get" or
+    "set", `type_` "Real", "Integer" or "Boolean", `vrs` the n value
+    references, `row` the master's row of values."""
 
     def __init__(self, inst, kind: str, type_: str, vrs, row: np.ndarray, start: int):
         n = len(vrs)
@@ -60,7 +63,9 @@ class Get(Transfer):
 
 class Set(Transfer):
     """A set; with `sources` (row slots of the connected outputs) it first
-    copies the connected values into its slice, checking them if `check`."""
+    copies the connected values into its slice, checking them if `check`;
+    `labels` are the (source, target) names for reports; `args` are
+    Transfer's."""
 
     def __init__(self, *args, sources=None, labels=(), check=True):
         super().__init__(*args)

@@ -19,7 +19,9 @@ __all__ = ["InputTable"]
 
 
 class InputTable:
-    """Time series of input values, by `instance.variable` name."""
+    """Time series of input values, by `instance.variable` name: `data` is
+    a structured array with a `time` field (s) and one field per input;
+    `source` names the table in messages."""
 
     def __init__(self, data: np.ndarray, source: str = "input table"):
         names = data.dtype.names or ()
@@ -56,7 +58,8 @@ class InputTable:
         return list(self.columns)
 
     def sample(self, name: str, times: np.ndarray, interpolate: bool = True) -> np.ndarray:
-        """Values of column `name` at `times` (linear or last-row, held outside)."""
+        """Values of column `name` at `times` (s): linear interpolation if
+        `interpolate`, else the last row at or before t; held outside."""
         values = self.columns[name]
         if interpolate:
             return np.interp(times, self.time, values)

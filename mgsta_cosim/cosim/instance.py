@@ -41,7 +41,8 @@ CONVERT = {"Real": float, "Integer": int, "Boolean": int}
 
 
 class FmuFailure(Exception):
-    """An fmi2 call returned a status worse than fmi2Warning."""
+    """An fmi2 call (`function`) of `instance` returned `status`, worse
+    than fmi2Warning."""
 
     def __init__(self, instance: "FmuInstance", function: str, status: int):
         super().__init__(f"{function} returned {status_name(status)}")
@@ -98,7 +99,8 @@ def release(instances: dict) -> None:
 
 
 class FmuInstance:
-    """A loaded (not yet instantiated) FMU, named `name` in the system."""
+    """A loaded (not yet instantiated) FMU from file `fmu`, named `name` in
+    the system."""
 
     def __init__(self, name: str, fmu: Path | str):
         self.name = name
@@ -123,12 +125,14 @@ class FmuInstance:
         return getattr(self.fmu.dll, function)
 
     def call(self, function: str, *args) -> None:
-        """Call fmi2 `function` on this instance; raise FmuFailure on a bad status."""
+        """Call fmi2 `function` on this instance with `args` after the
+        component; raise FmuFailure on a bad status."""
         status = self.raw(function)(self.fmu.component, *args)
         if failed(status):
             raise FmuFailure(self, function, status)
 
     def of(self, *causalities: str) -> list:
+        """The model variables whose causality is one of `causalities`."""
         return [v for v in self.md.modelVariables if v.causality in causalities]
 
     def feedthrough(self, output) -> list:
@@ -141,6 +145,7 @@ class FmuInstance:
         return self.of("input")
 
     def instantiate(self, callbacks) -> None:
+        """fmi2Instantiate as co-simulation with `callbacks` (shared_callbacks)."""
         fmu = self.fmu
         fmu.callbacks = callbacks
         fmu.component = self.raw("fmi2Instantiate")(
@@ -152,8 +157,8 @@ class FmuInstance:
         self.instantiated = True
 
     def set_start(self, name: str, value) -> None:
-        """Set a parameter's (or input's) start value, converted to its type
-        (the value was checked against the type beforehand)."""
+        """Set the start value of variable `name` (a parameter or input) to
+        `value`, converted to its type (checked against it beforehand)."""
         var = self.variables[name]
         vr = (fmi2ValueReference * 1)(var.valueReference)
         kind = value_type(var)
@@ -166,6 +171,7 @@ class FmuInstance:
             raise FmuFailure(self, f"set {name}", status)
 
     def free(self) -> None:
+        """fmi2FreeInstance (if instantiated) and remove the unpacked folder."""
         try:
             if self.instantiated:
                 self.instantiated = False

@@ -41,7 +41,9 @@ class System:
     parameter_sets: set name -> {"instance.variable": value}, in document
     order; start_time / stop_time (s): the DefaultExperiment (stop_time
     None if the file has none); problems: lines found while reading the
-    system file, reported with the engine's checks before anything runs.
+    system file, reported with the engine's checks before anything runs;
+    unpacked: keeps the folder an SSP archive was unpacked into alive
+    (read_ssp), None otherwise.
     """
 
     name: str
@@ -52,4 +54,3 @@ class System:
     stop_time: float | None = None
     problems: list = field(default_factory=list)
     unpacked: object = field(default=None, repr=False, compare=False)
-    """Keeps the folder an SSP archive was unpacked into alive (read_ssp)."""

@@ -61,7 +61,7 @@ class Recorder:
 
 
 def as_structured(data: np.ndarray, columns: list[str]) -> np.ndarray:
-    """A 2-D float array (time first, then `columns`) as a structured array
+    """`data`, a 2-D float array (time first, then `columns`), as a structured array
     with fields `time` and the column names (a view, no copy when contiguous)."""
     dtype = np.dtype([("time", "f8")] + [(c, "f8") for c in columns])
     return np.ascontiguousarray(data).view(dtype).reshape(-1)

@@ -21,7 +21,8 @@ __all__ = ["Batch", "split_name", "group", "outputs", "gauss_seidel", "jacobi"]
 
 @dataclass
 class Batch:
-    """One fmi2Get*/fmi2Set* call: `variables` of one type of one instance."""
+    """One fmi2Get*/fmi2Set* call: `kind` "get" or "set", of `variables`
+    (names) of one `type` of one `instance`."""
 
     kind: str  # "get" or "set"
     instance: str
@@ -30,7 +31,7 @@ class Batch:
 
 
 def split_name(qualified: str) -> tuple[str, str]:
-    """'robot.q[1]' -> ('robot', 'q[1]')."""
+    """Split `qualified`, e.g. 'robot.q[1]', into ('robot', 'q[1]')."""
     instance, sep, variable = qualified.partition(".")
     if not sep or not variable:
         raise CoSimulationError(f"'{qualified}' is not of the form instance.variable")
@@ -38,8 +39,8 @@ def split_name(qualified: str) -> tuple[str, str]:
 
 
 def group(keys: list, instances: dict) -> list[Batch]:
-    """Batches for nodes (kind, instance, variable): gets before sets, one
-    batch per instance and type."""
+    """Batches for `keys`, nodes (kind, instance, variable): gets before
+    sets, one batch per instance (of `instances`, name -> FmuInstance) and type."""
     batches = []
     for kind in ("get", "set"):
         for name, inst in instances.items():
@@ -65,13 +66,14 @@ def _cycle(pending: dict) -> str:
 
 
 def outputs(inst) -> list:
-    """The instance's outputs of a type the master connects."""
+    """The outputs of `inst` (an FmuInstance) of a type the master connects."""
     return [v for v in inst.of("output") if value_type(v) in TYPES]
 
 
 def gauss_seidel(instances: dict, sources: dict) -> list[Batch]:
-    """Gets and sets in dependency order; `sources` maps each connected
-    input ("instance.input") to its source output."""
+    """Gets and sets in dependency order, as batches; `instances` maps
+    names to FmuInstance, `sources` each connected input
+    ("instance.input") to its source output."""
     deps: dict = {}
     for inst in instances.values():
         for out in outputs(inst):
@@ -95,7 +97,8 @@ def gauss_seidel(instances: dict, sources: dict) -> list[Batch]:
 
 
 def jacobi(instances: dict, sources: dict) -> tuple[list[Batch], list[Batch]]:
-    """(gets of every output, sets of every connected input), per instance."""
+    """(gets of every output, sets of every connected input), per instance
+    of `instances` (name -> FmuInstance); `sources`: input -> output."""
     gets = [("get", i.name, v.name) for i in instances.values() for v in outputs(i)]
     sets = [("set", *split_name(target)) for target in sources]
     return group(gets, instances), group(sets, instances)

@@ -11,23 +11,34 @@ import numpy as np
 from ..equations.mgsta import phi1, phi2
 from .examples import AcademicPlant
 
+__all__ = ["SimResult", "initial_ring", "reaching", "simulate"]
+
 
 @dataclass(frozen=True)
 class SimResult:
+    """Result of `simulate`: t the time grid (s), (steps+1,); xnorm the
+    ||x|| of each initial state, (steps+1, m); h the Euler step (s)."""
+
     t: np.ndarray        # (steps+1,) s
     xnorm: np.ndarray    # (steps+1, m) ||x|| of each initial state
     h: float
 
 
 def initial_ring(radius: float = 2.0, count: int = 8) -> np.ndarray:
-    """`count` initial states on a circle of the given radius."""
+    """`count` initial states on a circle of the given radius about 0.
+
+    Returns x0 of shape (count, 2)."""
     a = 2.0 * np.pi * np.arange(count) / count
     return radius * np.stack([np.cos(a), np.sin(a)], -1)
 
 
 def simulate(plant: AcademicPlant, k1: float, k2: float, x0: np.ndarray,
              T: float = 8.0, h: float = 1e-4) -> SimResult:
-    """Euler integration of (eq:sys)-(eq:GSTA) from x0 (m, 2), v(0) = 0."""
+    """Euler integration of (eq:sys)-(eq:GSTA) from x0 (m, 2), v(0) = 0.
+
+    plant: the AcademicPlant (alpha, beta, p, b and the worst-case g(t));
+    k1, k2: MGSTA gains; T: simulated time (s); h: Euler step (s).
+    Returns a SimResult."""
     a, b_, p = plant.alpha, plant.beta, plant.p
     x = np.array(x0, float)
     v = np.zeros_like(x)
@@ -46,9 +57,10 @@ def simulate(plant: AcademicPlant, k1: float, k2: float, x0: np.ndarray,
 
 
 def reaching(r: SimResult, tail: float = 0.25, factor: float = 2.0):
-    """(reaching time (s), floor): floor = max ||x|| over the last `tail` of the
-    run (all initial states); reaching time = first t after which every
-    ||x|| stays <= factor * floor."""
+    """(reaching time (s), floor) of the SimResult r: floor = max ||x|| over
+    the last `tail` (fraction) of the run (all initial states); reaching time
+    = first t after which every ||x|| stays <= factor * floor. Returns the
+    tuple (t_reach, floor)."""
     n0 = int(len(r.t) * (1.0 - tail))
     floor = float(r.xnorm[n0:].max())
     above = np.nonzero(r.xnorm.max(axis=1) > factor * floor)[0]

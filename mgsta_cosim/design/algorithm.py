@@ -18,15 +18,28 @@ import numpy as np
 from .bounds import (FEASIBILITY_TERMS, Constants, Sampling, UncertaintyModel,
                      estimate_constants, pair_blocks, sym2)
 
+__all__ = ["Design", "QCheck", "alphas", "best_q_for_gains", "bisect_feasible", "check_q",
+           "design_gains", "feasibility_margin", "gains_inside", "q_matrices", "steps_2_3"]
+
 
 def feasibility_margin(c: Constants) -> float:
-    """gamma1 g_m - gamma4 - 2 sqrt(gamma3 gamma5): > 0 iff (eq:FeasibCond) holds."""
+    """gamma1 g_m - gamma4 - 2 sqrt(gamma3 gamma5) of the Constants c.
+
+    Returns the margin: > 0 iff (eq:FeasibCond) holds."""
     return c["gamma1"] * c["g_m"] - c["gamma4"] - 2.0 * math.sqrt(c["gamma3"] * c["gamma5"])
 
 
 @dataclass(frozen=True)
 class Design:
-    """Outcome of Algorithm 1; `failed_step` is None when gains were found."""
+    """Outcome of Algorithm 1; `failed_step` is None when gains were found.
+
+    feasible: gains were found; message: why not (or "gains found");
+    failed_step: first failing step of Algorithm 1; p2, p1: the chosen
+    Lyapunov weights, p1_star and p1_sharp: p1* (eq:IneqPModb) and p1#
+    (eq:IneqPMod); k2: (eq:Selectionk2); k1_low, k1_high: the interval
+    (eq:Selectionk1), k1 its midpoint; alpha0, alpha1, alpha2: the
+    coefficients (eq:DefAlphas) of (eq:Polyk1).
+    """
 
     feasible: bool
     message: str
@@ -44,6 +57,7 @@ class Design:
     alpha2: float = math.nan
 
     def as_dict(self):
+        """Returns the fields as a plain dict (for JSON)."""
         return asdict(self)
 
 
@@ -57,7 +71,8 @@ def _xis(c: Constants, b, p1, p2):
 
 
 def alphas(c: Constants, b, p1, p2):
-    """(alpha2, alpha1, alpha0) of (eq:DefAlphas)."""
+    """Coefficients of (eq:Polyk1) for the Constants c, MGSTA gain b and
+    weights p1, p2. Returns (alpha2, alpha1, alpha0) of (eq:DefAlphas)."""
     xi1, xi2, xi3 = _xis(c, b, p1, p2)
     g1t = c["gamma1"] - p2 * c["mu4"]
     a2 = xi3 / g1t
@@ -68,7 +83,10 @@ def alphas(c: Constants, b, p1, p2):
 
 
 def steps_2_3(c: Constants, b, p2):
-    """(p1*, p1#) for this p2, or (step, reason) of the first failing step."""
+    """Algorithm 1 steps 2-3 for the Constants c, MGSTA gain b and weight p2.
+
+    Returns (p1*, p1#) for this p2 (eq:IneqPModb), (eq:IneqPMod), or
+    (step, reason) of the first failing step."""
     g1t = c["gamma1"] - p2 * c["mu4"]
     if g1t <= 0:
         return 2, f"(eq:Cond1p2) gamma1 > p2 mu4 fails: {c['gamma1']:.4g} <= {p2 * c['mu4']:.4g}"
@@ -97,7 +115,11 @@ def design_gains(c: Constants, b: float, p2: float | None = None,
     midpoint of (eq:Selectionk1) (the vertex of (eq:Polyk1)).
 
     With p2 = None, p2 runs over a log grid of `grid` values 1e-8..1e4 and
-    the feasible one with the smallest max(k1, k2) is returned."""
+    the feasible one with the smallest max(k1, k2) is returned.
+
+    c: the Constants; b: MGSTA gain; margin: factor (> 1) on p1; grid:
+    number of p2 values. Returns a Design (infeasible with the reason and
+    failed_step if no p2 works)."""
     if c["gamma1"] <= 0 or c["g_m"] <= 0:
         return Design(False, "Assumption 1 fails: g_m or gamma1 is not positive "
                       f"(g_m = {c['g_m']:.4g}, gamma1 = {c['gamma1']:.4g})", failed_step=1)
@@ -139,7 +161,10 @@ def q_matrices(k, b, k1, k2, p1, p2):
     """(2Q_exact, Q_paper) for a pair block: V' = -(c/2) zeta^T (2Q_exact) zeta
     along (eq:m1)-(eq:m2) for zeta1 = phi1(x), and Q_paper = (eq:DefQ) as printed.
 
-    The blocks are 2Q11, Q21 (eq:DefQ21), 2Q22; (eq:DefQ) prints Q11, Q21, Q22."""
+    The blocks are 2Q11, Q21 (eq:DefQ21), 2Q22; (eq:DefQ) prints Q11, Q21, Q22.
+
+    k: a bounds.Block of samples; b: MGSTA gain; k1, k2: gains; p1, p2:
+    Lyapunov weights. Returns (2Q_exact, Q_paper), each (N, 2n, 2n)."""
     n = k.x.shape[-1]
     eye = np.eye(n)
     GK1 = k1 * k.G - k.D1                     # G K~1 with K~1 = k1 I - G^-1 Delta_1
@@ -158,7 +183,11 @@ def q_matrices(k, b, k1, k2, p1, p2):
 
 @dataclass(frozen=True)
 class QCheck:
-    """Smallest eigenvalues of Q over the sampled pairs."""
+    """Smallest eigenvalues of Q over the sampled pairs (from `check_q`).
+
+    min_eig_exact: of 2Q_exact (what V' < 0 needs); min_eig_paper: of
+    (eq:DefQ) as printed; pairs: number of (context, x) pairs.
+    """
 
     min_eig_exact: float   # of 2Q_exact (what V' < 0 needs)
     min_eig_paper: float   # of (eq:DefQ) as printed
@@ -167,7 +196,10 @@ class QCheck:
 
 def check_q(model: UncertaintyModel, d: Design, s: Sampling = Sampling(seed=1)) -> QCheck:
     """Evaluate Q for the gains of `d` on fresh samples (default seed 1,
-    independent of the seed-0 samples the constants came from)."""
+    independent of the seed-0 samples the constants came from).
+
+    model: the UncertaintyModel; d: a feasible Design; s: the Sampling.
+    Returns a QCheck."""
     lo_e, lo_p, pairs = math.inf, math.inf, 0
     for k in pair_blocks(model, s):
         qe, qp = q_matrices(k, model.b, d.k1, d.k2, d.p1, d.p2)
@@ -180,7 +212,11 @@ def check_q(model: UncertaintyModel, d: Design, s: Sampling = Sampling(seed=1)) 
 def bisect_feasible(make_model, lo: float, hi: float, s: Sampling = Sampling(),
                     tol: float = 1e-4) -> float:
     """Largest u in [lo, hi] with (eq:FeasibCond) true for make_model(u),
-    by bisection (assumes feasibility is monotone in u; lo must be feasible)."""
+    by bisection (assumes feasibility is monotone in u; lo must be feasible).
+
+    make_model: u -> UncertaintyModel; lo, hi: the search interval; s: the
+    Sampling of the constants; tol: bisection tolerance. Returns u; raises
+    ValueError if lo is infeasible."""
     def ok(u):
         return feasibility_margin(estimate_constants(make_model(u), s, FEASIBILITY_TERMS)) > 0
 
@@ -197,7 +233,10 @@ def bisect_feasible(make_model, lo: float, hi: float, s: Sampling = Sampling(),
 def gains_inside(c: Constants, b: float, k1: float, k2: float, grid: int = 400):
     """Is there a p2 (log grid 1e-8..1e4) with p1 = k2 p2 / b (eq:Selectionk2),
     p1 >= p1#, p1 p2 > 1 and k1 inside (eq:Selectionk1)? Returns the first such
-    Design, or None."""
+    Design, or None.
+
+    c: the Constants; b: MGSTA gain; k1, k2: the gains to check; grid:
+    number of p2 values."""
     for p2 in np.logspace(-8, 4, grid):
         r = steps_2_3(c, b, p2)
         p1 = k2 * p2 / b
@@ -214,7 +253,8 @@ def best_q_for_gains(model: UncertaintyModel, k1: float, k2: float, s: Sampling,
     """Largest (over p2 on a log grid with p1 = k2 p2 / b, p1 p2 > 1) smallest
     eigenvalue of 2Q_exact for fixed gains: > 0 means the Lyapunov function
     (eq:Lyap) certifies k1, k2 on the samples, whatever Algorithm 1 says.
-    Returns (min eig, p2)."""
+    model: the UncertaintyModel; k1, k2: the gains; s: the Sampling; grid:
+    number of p2 values. Returns (min eig, p2)."""
     lo = 0.5 * math.log10(model.b / k2) + 1e-3          # p1 p2 > 1
     best = (-math.inf, math.nan)
     for p2 in np.logspace(lo, lo + 4, grid):

@@ -29,6 +29,10 @@ import numpy as np
 
 from ..equations.mgsta import c_scalar, scaled_jacobian
 
+__all__ = ["FEASIBILITY_TERMS", "TERMS", "Block", "Constants", "MatrixFn", "Sampling",
+           "UncertaintyModel", "eig_extremes", "estimate_constants", "gram", "pair_blocks",
+           "reduce_term", "sample_sets", "state_samples", "sym2", "unit_directions"]
+
 MatrixFn = Callable[[np.ndarray, np.ndarray, dict], np.ndarray]
 """(t (N,), x (N, n), w dict of (N, ...) arrays) -> (N, n, n) or broadcastable."""
 
@@ -36,7 +40,13 @@ MatrixFn = Callable[[np.ndarray, np.ndarray, dict], np.ndarray]
 @dataclass(frozen=True)
 class UncertaintyModel:
     """System (eq:sys) with G = (I + Delta_G) G0 (eq:GMatrix) and f as in
-    (eq:f), (eq:df2), plus the designer's MGSTA parameters."""
+    (eq:f), (eq:df2), plus the designer's MGSTA parameters.
+
+    n: state dimension; G0, DG (Delta_G), D1, D2, D3 (Delta_1..3): MatrixFn;
+    contexts: rng -> (t (K,), w dict of (K, ...) arrays), the uncertainty
+    contexts; alpha, beta, p, b: MGSTA parameters (eq:GSTA); name: label
+    for output; notes: extra parameters to report.
+    """
 
     n: int
     G0: MatrixFn
@@ -56,7 +66,11 @@ class UncertaintyModel:
 @dataclass(frozen=True)
 class Sampling:
     """State sampling: `directions` unit vectors times `per_decade` radii per
-    decade over 10^decades[0] .. 10^decades[1]."""
+    decade over 10^decades[0] .. 10^decades[1].
+
+    seed: of the random generator (directions for n > 2, contexts);
+    max_pairs: (context, x) pairs evaluated at once (memory bound).
+    """
 
     directions: int = 64
     decades: tuple = (-12, 12)
@@ -67,7 +81,10 @@ class Sampling:
 
 def unit_directions(n: int, count: int, rng: np.random.Generator) -> np.ndarray:
     """Unit vectors: a uniform angle grid on the circle for n = 2; otherwise
-    the +-coordinate axes, the +-diagonals and random Gaussian directions."""
+    the +-coordinate axes, the +-diagonals and random Gaussian directions.
+
+    n: dimension; count: number wanted (at least 2n + 2 for n > 2); rng: the
+    random generator. Returns unit vectors (count, n)."""
     if n == 2:
         a = 2.0 * np.pi * np.arange(count) / count
         return np.stack([np.cos(a), np.sin(a)], -1)
@@ -79,7 +96,8 @@ def unit_directions(n: int, count: int, rng: np.random.Generator) -> np.ndarray:
 
 
 def state_samples(n: int, s: Sampling, rng: np.random.Generator) -> np.ndarray:
-    """x samples (N, n): every direction at every radius."""
+    """x samples: every direction at every radius of the Sampling s, for
+    dimension n, using the random generator rng. Returns x (N, n)."""
     lo, hi = s.decades
     r = np.logspace(lo, hi, (hi - lo) * s.per_decade + 1)
     d = unit_directions(n, s.directions, rng)
@@ -87,7 +105,12 @@ def state_samples(n: int, s: Sampling, rng: np.random.Generator) -> np.ndarray:
 
 
 class Block(NamedTuple):
-    """Matrices of one batch of (context, x) pairs, each (N, n, n) except x, c."""
+    """Matrices of one batch of (context, x) pairs, each (N, n, n) except x, c.
+
+    x: states (N, n); c: c(x) (eq:c), (N,); J: scaled Jacobian J/c (Remark
+    1); A: Delta_3 / c; DG: Delta_G; IG: I + Delta_G; G: (I + Delta_G) G0
+    (eq:GMatrix); D1, D2, D3: Delta_1..3.
+    """
 
     x: np.ndarray
     c: np.ndarray
@@ -106,15 +129,16 @@ def _take(w: dict, idx) -> dict:
 
 
 def sample_sets(model: UncertaintyModel, s: Sampling):
-    """The model's contexts (t, w) and the state samples x, from seed s.seed."""
+    """The contexts (t, w) of the UncertaintyModel model and the state
+    samples x of the Sampling s, from seed s.seed. Returns (t, w, x)."""
     rng = np.random.default_rng(s.seed)
     t, w = model.contexts(rng)
     return np.asarray(t, float), w, state_samples(model.n, s, rng)
 
 
 def pair_blocks(model: UncertaintyModel, s: Sampling) -> Iterator[Block]:
-    """All (context, x) pairs of `sample_sets`, in batches of at most
-    `s.max_pairs` pairs."""
+    """All (context, x) pairs of `sample_sets`(model, s), in batches of at most
+    `s.max_pairs` pairs. Yields a Block per batch."""
     from tqdm import tqdm
 
     t, w, xs = sample_sets(model, s)
@@ -141,12 +165,12 @@ def pair_blocks(model: UncertaintyModel, s: Sampling) -> Iterator[Block]:
 
 
 def sym2(X):
-    """2 Sym{X} = X + X^T (batched)."""
+    """2 Sym{X} = X + X^T of the (batched) matrix X. Returns it, shaped like X."""
     return X + X.swapaxes(-1, -2)
 
 
 def gram(X):
-    """Gram{X} = X^T X (batched)."""
+    """Gram{X} = X^T X of the (batched) matrix X. Returns it, (..., m, m)."""
     return X.swapaxes(-1, -2) @ X
 
 
@@ -198,7 +222,9 @@ TERMS: dict[str, tuple[str, Callable]] = {
 
 def eig_extremes(S: np.ndarray):
     """(lambda_min, lambda_max) of a batch of symmetric matrices; closed form
-    for 2x2, numpy.linalg.eigvalsh otherwise."""
+    for 2x2, numpy.linalg.eigvalsh otherwise.
+
+    S: symmetric matrices (N, n, n). Returns two arrays (N,)."""
     if S.shape[-1] == 2:
         m = 0.5 * (S[:, 0, 0] + S[:, 1, 1])
         r = np.hypot(0.5 * (S[:, 0, 0] - S[:, 1, 1]), S[:, 0, 1])
@@ -208,7 +234,8 @@ def eig_extremes(S: np.ndarray):
 
 
 def reduce_term(kind: str, X: np.ndarray) -> float:
-    """Extreme over the batch of the eigenvalue/norm named by `kind`."""
+    """Extreme over the batch X (N, n, n) of the eigenvalue/norm named by `kind`
+    ("min", "max", "-max" or "norm", see TERMS). Returns a float."""
     if kind == "norm":
         return float(np.sqrt(max(eig_extremes(gram(X))[1].max(), 0.0)))
     if kind == "min":
@@ -220,7 +247,11 @@ def reduce_term(kind: str, X: np.ndarray) -> float:
 
 @dataclass(frozen=True)
 class Constants:
-    """Estimated constants (same symbols as the paper) and the sample count."""
+    """Estimated constants (same symbols as the paper) and the sample count.
+
+    values: name -> estimate; pairs: number of (context, x) pairs; contexts,
+    states: number of contexts and of state samples. c["gamma1"] reads values.
+    """
 
     values: dict
     pairs: int
@@ -228,6 +259,7 @@ class Constants:
     states: int
 
     def __getitem__(self, name):
+        """The estimate of the constant `name`."""
         return self.values[name]
 
 
@@ -237,7 +269,9 @@ FEASIBILITY_TERMS = ("g_m", "gamma1", "gamma3", "gamma4", "gamma5")
 
 def estimate_constants(model: UncertaintyModel, s: Sampling = Sampling(),
                        names=tuple(TERMS)) -> Constants:
-    """Estimate the constants `names` of TERMS over the (context, x) pairs."""
+    """Estimate the constants `names` of TERMS over the (context, x) pairs.
+
+    model: the UncertaintyModel; s: the Sampling. Returns the Constants."""
     best: dict[str, float] = {}
     pairs = 0
     for k in pair_blocks(model, s):

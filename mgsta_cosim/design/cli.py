@@ -19,6 +19,8 @@ from .bounds import TERMS, Sampling, estimate_constants
 from .examples import (NOMINALS, PAPER_ROBOT, AcademicPlant, RobotBox, academic_model,
                        robot_controller, robot_model)
 
+__all__ = ["cmd_academic", "cmd_robot", "main", "register", "render", "run_design"]
+
 
 def _count(text):
     v = int(text)
@@ -42,7 +44,11 @@ def _gbar(text):
 
 
 def run_design(model, sampling: Sampling, q_sampling: Sampling):
-    """(dict of constants, (eq:FeasibCond), Algorithm 1 and the Q check; Constants)."""
+    """Constants, (eq:FeasibCond), Algorithm 1 and the Q check for one model.
+
+    model: the UncertaintyModel; sampling: Sampling of the constants;
+    q_sampling: fresh Sampling of the Q check. Returns (dict of the
+    results, Constants)."""
     c = estimate_constants(model, sampling)
     d = design_gains(c, model.b)
     out = {"model": model.name, "parameters": dict(alpha=model.alpha, beta=model.beta,
@@ -63,7 +69,8 @@ def _fmt(v):
 
 
 def render(out: dict, paper: dict | None = None) -> str:
-    """Human-readable table of `run_design`'s dict."""
+    """Human-readable table of `run_design`'s dict `out`, with a column of
+    the paper's values `paper` (name -> value) if given. Returns the text."""
     s = out["samples"]
     lines = [f"model: {out['model']}   parameters: {out['parameters']}",
              f"samples: {s['pairs']} (context, x) pairs = {s['contexts']} contexts x "
@@ -102,6 +109,7 @@ def _sampling(args, seed=0):
 
 
 def cmd_academic(args) -> int:
+    """`design academic`: run the design for the parsed args. Returns the exit code."""
     plant = AcademicPlant(gbar=args.gbar, d1=args.d1, h0=args.h0, b=args.b)
     extra = []
     out, _ = run_design(academic_model(plant), _sampling(args), _sampling(args, seed=1))
@@ -126,6 +134,7 @@ def cmd_academic(args) -> int:
 
 
 def cmd_robot(args) -> int:
+    """`design robot`: run the design for the parsed args. Returns the exit code."""
     box = RobotBox(theta_max=args.theta_max, omega_max=args.omega_max, err_max=args.err_max,
                    speed_max=args.speed_max, grid=args.grid)
     model = robot_model(box, ctrl=robot_controller(args.nominal))
@@ -145,7 +154,8 @@ def cmd_robot(args) -> int:
 
 
 def register(subparsers) -> argparse.ArgumentParser:
-    """Add `design` with `academic` and `robot` to an argparse subparsers object."""
+    """Add `design` with `academic` and `robot` to an argparse `subparsers`
+    object. Returns the `design` parser."""
     p = subparsers.add_parser("design", help="MGSTA gain design (Theorem 1, Algorithm 1)")
     sub = p.add_subparsers(dest="design_command", required=True)
     common = argparse.ArgumentParser(add_help=False)
@@ -178,6 +188,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Stand-alone entry: parse argv (default sys.argv[1:]), run. Returns the exit code."""
     parser = argparse.ArgumentParser(prog="mgsta-cosim")
     register(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(argv)

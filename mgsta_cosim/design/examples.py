@@ -17,6 +17,9 @@ from ..equations.mgsta import ControllerParameters, nominal_input_matrix, phi1, 
 from ..equations.robot import B_MATRIX, RobotParameters, constants, coriolis_matrix, input_matrix
 from .bounds import UncertaintyModel
 
+__all__ = ["NOMINALS", "PAPER_ROBOT", "SWAP", "AcademicPlant", "RobotBox", "academic_model",
+           "robot_controller", "robot_model"]
+
 SWAP = np.array([[0.0, 1.0], [1.0, 0.0]])
 
 
@@ -34,6 +37,10 @@ class AcademicPlant:
     h(t) = h0 [sin t, cos t], so d/dt[(I+Delta_G)^-1 f2] = h'(t) = Delta_2 phi2(x)
     with the rank-one Delta_2 = h' phi2^T / ||phi2||^2 and Delta_3 = 0.
     For p = 1/2, ||phi2(x)|| >= alpha^2 (1-p), so ||Delta_2|| <= h0 / (alpha^2 (1-p)).
+
+    gbar: bound |g| <= gbar of the coupling; d1: ||Delta_1||; h0: amplitude
+    of h(t); alpha, beta, p, b: MGSTA parameters (eq:GSTA); omega_g: rate
+    (rad/s) of the worst-case switching g(t) = gbar sign(sin omega_g t).
     """
 
     gbar: float = 0.2
@@ -46,27 +53,34 @@ class AcademicPlant:
     omega_g: float = 5.0   # worst-case switching g(t) = gbar sign(sin omega_g t)
 
     def delta_g(self, g):
+        """Delta_G = [[0, g], [g, 0]] for the coupling g (broadcasts). Returns (..., 2, 2)."""
         return np.asarray(g, float)[..., None, None] * SWAP
 
     def delta1(self, t):
+        """Delta_1(t) = d1 R(t) at time t. Returns (..., 2, 2)."""
         return self.d1 * _rot2(np.asarray(t, float))
 
     def h(self, t):
+        """h(t) = h0 [sin t, cos t] at time t. Returns (..., 2)."""
         return self.h0 * np.stack([np.sin(t), np.cos(t)], -1)
 
     def hdot(self, t):
+        """h'(t) = h0 [cos t, -sin t] at time t. Returns (..., 2)."""
         return self.h0 * np.stack([np.cos(t), -np.sin(t)], -1)
 
     def delta2(self, t, x):
+        """Rank-one Delta_2 = h'(t) phi2(x)^T / ||phi2(x)||^2 at time t, state x (x != 0).
+        Returns (..., 2, 2)."""
         f = phi2(x, self.alpha, self.beta, self.p)
         return self.hdot(t)[..., :, None] * f[..., None, :] / np.sum(f * f, -1)[..., None, None]
 
     def g_worst(self, t):
-        """The switching coupling gbar sign(sin omega_g t) of the simulation."""
+        """The switching coupling gbar sign(sin omega_g t) of the simulation at time t."""
         return self.gbar * np.sign(np.sin(self.omega_g * t))
 
     def f(self, t, x, g):
-        """f(t, x) = Delta_1 phi1(x) + (I + Delta_G) h(t)  (eq:f)."""
+        """f(t, x) = Delta_1 phi1(x) + (I + Delta_G) h(t)  (eq:f) at time t, state x
+        (..., 2) and coupling g. Returns f, shaped like x."""
         ig = np.eye(2) + self.delta_g(g)
         return (np.einsum("...ij,...j->...i", self.delta1(t), phi1(x, self.alpha, self.beta, self.p))
                 + ig @ self.h(t))
@@ -74,7 +88,10 @@ class AcademicPlant:
 
 def academic_model(plant: AcademicPlant, n_t: int = 24, g_levels: int = 5) -> UncertaintyModel:
     """Contexts: t on a grid over one period 2 pi times g in gbar*linspace(-1, 1)
-    (the corners +-gbar included: the extremes are convex in g)."""
+    (the corners +-gbar included: the extremes are convex in g).
+
+    plant: the AcademicPlant; n_t: number of times; g_levels: number of g
+    values. Returns the UncertaintyModel."""
 
     def contexts(rng):
         t = 2.0 * np.pi * np.arange(n_t) / n_t
@@ -99,6 +116,7 @@ class RobotBox:
     |theta| <= theta_max < pi/2 (rad), |theta'| <= omega_max (rad/s),
     |q~_x|, |q~_y| <= err_max (m) (only the planar error enters Delta_3),
     |x'|, |y'| <= speed_max (m/s), and q_d' = qd_dot constant (paper: q_d = [0.5t, 0.5t, pi/4]).
+    grid: points per box axis (corners included).
     """
 
     theta_max: float = 1.0472    # pi/3: the reference heading pi/4 plus a 15 deg transient
@@ -124,7 +142,10 @@ def robot_controller(nominal: str = "paper", plant: RobotParameters = RobotParam
     """ControllerParameters with the nominal model used for G0 = M0(q):
     "paper": M_n = 7.7341 I, r_en = 57 (section "The Motivation Example");
     "table": M_n = diag M of Table I, r_en = 57 (only the gear-ratio mismatch);
-    "matched": M_n = diag M, r_en = r_e = 58 (Delta_M = 0)."""
+    "matched": M_n = diag M, r_en = r_e = 58 (Delta_M = 0).
+
+    nominal: one of NOMINALS; plant: the true RobotParameters. Returns the
+    ControllerParameters; raises ValueError for an unknown nominal."""
     if nominal not in NOMINALS:
         raise ValueError(f"nominal must be one of {NOMINALS}, got {nominal!r}")
     ctrl = ControllerParameters()
@@ -138,7 +159,11 @@ def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = RobotParame
                 ctrl: ControllerParameters = ControllerParameters()) -> UncertaintyModel:
     """x = s; G0 = M0(q), Delta_G = Delta_M = (Mbar - M0) M0^-1 with
     Mbar = (k_a r_e / r_a) M^-1 R^T (Table I); Delta_1..3 of section
-    "The Motivation Example" (Delta_3 with q'' replaced by s', as the paper does)."""
+    "The Motivation Example" (Delta_3 with q'' replaced by s', as the paper does).
+
+    box: the RobotBox operating box; plant: the true RobotParameters (eq:rob);
+    ctrl: the ControllerParameters (nominal model and MGSTA parameters).
+    Returns the UncertaintyModel."""
     k = constants(plant)
     Th = np.diag(ctrl.Theta)
     fv, fd = np.diag(k.fv), np.diag(k.fd)

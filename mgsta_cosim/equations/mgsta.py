@@ -24,6 +24,10 @@ import numpy as np
 
 from .robot import rotation, wheel_pinv
 
+__all__ = ["ControlOutputs", "ControllerParameters", "c_scalar", "control", "integrator_rate",
+           "jacobian_phi1", "nominal_input_matrix", "nominal_input_matrix_inv", "phi1", "phi2",
+           "scaled_jacobian", "sliding_variable"]
+
 
 def _norm_pow(x, p):
     """||x||^-p over the last axis, with 0 where x = 0 (keepdims)."""
@@ -32,25 +36,34 @@ def _norm_pow(x, p):
 
 
 def phi1(x, alpha, beta, p):
-    """(eq:ST1): (alpha ||x||^-p + beta) x, continuous, phi1(0) = 0."""
+    """(eq:ST1): phi1(x) = (alpha ||x||^-p + beta) x, continuous, phi1(0) = 0.
+
+    x: array (..., n); alpha, beta > 0 and p in (0, 1/2]: the MGSTA
+    parameters. Returns phi1(x), shaped like x."""
     x = np.asarray(x, float)
     return (alpha * _norm_pow(x, p) + beta) * x
 
 
 def c_scalar(x, alpha, beta, p):
-    """(eq:c): alpha (1-p) ||x||^-p + beta (shape (..., 1)); beta at x = 0."""
+    """(eq:c): c(x) = alpha (1-p) ||x||^-p + beta; beta at x = 0.
+
+    x, alpha, beta, p as in `phi1`. Returns c(x), shape (..., 1)."""
     return alpha * (1.0 - p) * _norm_pow(np.asarray(x, float), p) + beta
 
 
 def phi2(x, alpha, beta, p):
-    """(eq:ST2): c(x) phi1(x); phi2(0) = 0."""
+    """(eq:ST2): phi2(x) = c(x) phi1(x); phi2(0) = 0.
+
+    x, alpha, beta, p as in `phi1`. Returns phi2(x), shaped like x."""
     x = np.asarray(x, float)
     r = _norm_pow(x, p)
     return (alpha * (1.0 - p) * r + beta) * (alpha * r + beta) * x
 
 
 def jacobian_phi1(x, alpha, beta, p):
-    """(eq:J): (alpha||x||^-p + beta) I - alpha p ||x||^-p xx^T/||x||^2 (x != 0)."""
+    """(eq:J): J(x) = (alpha||x||^-p + beta) I - alpha p ||x||^-p xx^T/||x||^2 (x != 0).
+
+    x, alpha, beta, p as in `phi1`. Returns J(x), shape (..., n, n)."""
     x = np.asarray(x, float)
     n2 = np.sum(x * x, axis=-1)[..., None, None]
     r = _norm_pow(x, p)[..., None]
@@ -59,30 +72,51 @@ def jacobian_phi1(x, alpha, beta, p):
 
 
 def scaled_jacobian(x, alpha, beta, p):
-    """Remark 1: J(x)/c(x), symmetric with I <= J/c < I/(1-p) (x != 0)."""
+    """Remark 1: J(x)/c(x), symmetric with I <= J/c < I/(1-p) (x != 0).
+
+    x, alpha, beta, p as in `phi1`. Returns J(x)/c(x), shape (..., n, n)."""
     return jacobian_phi1(x, alpha, beta, p) / c_scalar(x, alpha, beta, p)[..., None]
 
 
 def sliding_variable(q, dq, qd, dqd, theta_diag):
-    """s = Theta (q - q_d) + (q' - q_d') with diagonal Theta (1/s, m/s...)."""
+    """Sliding variable s = Theta (q - q_d) + (q' - q_d') with diagonal Theta.
+
+    q, qd: configuration and reference (m, m, rad); dq, dqd: their rates
+    (m/s, m/s, rad/s); theta_diag: diagonal of Theta (1/s). Returns s
+    (m/s, m/s, rad/s), shaped like q."""
     return (np.asarray(theta_diag, float) * (np.asarray(q, float) - qd)
             + (np.asarray(dq, float) - dqd))
 
 
 def nominal_input_matrix(theta, Mn_diag, kan, ran, ren):
-    """G0(q) = M0(q) = (k_an r_en / r_an) M_n^-1 R(theta)^T."""
+    """G0(q) = M0(q) = (k_an r_en / r_an) M_n^-1 R(theta)^T, the nominal input matrix.
+
+    theta: heading (rad), broadcasts; Mn_diag: diagonal of M_n (kg, kg, kg m^2);
+    kan: torque constant (N m/A); ran: armature resistance (Ohm); ren: gear
+    ratio (-). Returns G0, shape (..., 3, 3)."""
     return (kan * ren / ran) * (rotation(theta).swapaxes(-1, -2)
                                 / np.asarray(Mn_diag, float)[:, None])
 
 
 def nominal_input_matrix_inv(theta, Mn_diag, kan, ran, ren):
-    """G0(q)^-1 = (r_an / (k_an r_en)) R(theta) M_n (closed form)."""
+    """G0(q)^-1 = (r_an / (k_an r_en)) R(theta) M_n (closed form).
+
+    theta, Mn_diag, kan, ran, ren as in `nominal_input_matrix`. Returns G0^-1,
+    shape (..., 3, 3)."""
     return (ran / (kan * ren)) * rotation(theta) * np.asarray(Mn_diag, float)
 
 
 @dataclass(frozen=True)
 class ControllerParameters:
-    """MGSTA parameters; defaults are the paper's robot study."""
+    """MGSTA parameters (eq:GSTA); defaults are the paper's robot study.
+
+    k1, k2: gains; alpha, beta, p: shape of phi1 (eq:ST1), p in (0, 1/2];
+    b: gain of the integral term; Theta: diagonal of Theta (1/s); Mn:
+    diagonal of the nominal inertia M_n (kg, kg, kg m^2); kan (N m/A), ran
+    (Ohm), ren (-): nominal torque constant, armature resistance and gear
+    ratio of G0; L: centre-to-wheel distance (m) and r: wheel radius (m) of
+    E^+; v0: initial integrator state v(0).
+    """
 
     k1: float = 42.0
     k2: float = 13.0
@@ -101,13 +135,19 @@ class ControllerParameters:
 
 
 class ControlOutputs(NamedTuple):
+    """Outputs of `control`: nu (armature voltages, V), u (MGSTA control), s (sliding variable)."""
+
     nu: np.ndarray   # armature voltages E^+ u (V), (4,)
     u: np.ndarray    # MGSTA control (eq:GSTA), (3,)
     s: np.ndarray    # sliding variable, (3,)
 
 
 def control(q, dq, qd, dqd, v, par: ControllerParameters, Epinv=None) -> ControlOutputs:
-    """Direct-feedthrough part of the controller: s, u (eq:GSTA), nu = E^+ u."""
+    """Direct-feedthrough part of the controller: s, u (eq:GSTA), nu = E^+ u.
+
+    q, dq, qd, dqd as in `sliding_variable`; v: integrator state (3,); par:
+    the ControllerParameters; Epinv: precomputed E^+ (4x3), default
+    wheel_pinv(par.L, par.r). Returns ControlOutputs(nu, u, s)."""
     s = sliding_variable(q, dq, qd, dqd, par.Theta)
     G0inv = nominal_input_matrix_inv(q[2], par.Mn, par.kan, par.ran, par.ren)
     u = -par.k1 * phi1(s, par.alpha, par.beta, par.p) + par.b * (G0inv @ np.asarray(v, float))
@@ -117,5 +157,6 @@ def control(q, dq, qd, dqd, v, par: ControllerParameters, Epinv=None) -> Control
 
 
 def integrator_rate(s, par: ControllerParameters):
-    """v' = -k2 phi2(s) of (eq:GSTA)."""
+    """v' = -k2 phi2(s) of (eq:GSTA) for the sliding variable s (3,) and the
+    ControllerParameters par. Returns v' (3,)."""
     return -par.k2 * phi2(s, par.alpha, par.beta, par.p)

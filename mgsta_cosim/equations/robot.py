@@ -16,10 +16,24 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
+__all__ = ["B_MATRIX", "INTEGRATORS", "Disturbance", "RobotConstants", "RobotParameters",
+           "acceleration", "advance", "constants", "coriolis_matrix", "disturbance_profile",
+           "friction", "inertia_matrix", "input_matrix", "rotation", "step_euler", "step_rk4",
+           "wheel_matrix", "wheel_pinv"]
+
 
 @dataclass(frozen=True)
 class RobotParameters:
-    """Table I of the paper (the *true* plant). Units: kg, kg m^2, m, V, A."""
+    """Table I of the paper (the *true* plant of (eq:rob)).
+
+    m1: body mass (kg); m2: wheel mass (kg); J1: body inertia (kg m^2); J2,
+    J3: wheel inertia about and perpendicular to the motor shaft (kg m^2);
+    L: centre-to-wheel distance (m); l1, l2: centre-to-front and
+    centre-to-side length (m); r: wheel radius (m); Jm: motor-shaft inertia
+    (kg m^2); ka: torque constant (N m/A); ra: armature resistance (Ohm);
+    re: gear ratio (-); fv: viscous friction (kg/s, kg/s, kg m^2/s); fd: dry
+    friction (N, N, N m).
+    """
 
     m1: float = 2.8          # body mass (kg)
     m2: float = 0.38         # wheel mass (kg)
@@ -39,7 +53,12 @@ class RobotParameters:
 
 
 class RobotConstants(NamedTuple):
-    """Quantities of (eq:rob) that do not depend on the state."""
+    """Quantities of (eq:rob) that do not depend on the state (see `constants`).
+
+    M, Minv: inertia matrix and its inverse (3x3); E: transpose of the wheel
+    Jacobian (3x4, 1/m); gain: k_a r_e / r_a (N m/V); coriolis:
+    4 (J2 + Jm r_e^2) / r^2 (kg); fv, fd: viscous and dry coefficients (3,).
+    """
 
     M: np.ndarray        # inertia matrix (3x3)
     Minv: np.ndarray     # its inverse
@@ -54,20 +73,26 @@ B_MATRIX = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 
 
 def wheel_matrix(L: float, r: float) -> np.ndarray:
-    """E = (1/r) [[1,1,1,1],[1,-1,1,-1],[L,-L,-L,L]] (3x4, 1/m)."""
+    """E = (1/r) [[1,1,1,1],[1,-1,1,-1],[L,-L,-L,L]] of (eq:rob).
+
+    L: centre-to-wheel distance (m); r: wheel radius (m). Returns E (3x4, 1/m)."""
     return np.array([[1.0, 1.0, 1.0, 1.0],
                      [1.0, -1.0, 1.0, -1.0],
                      [L, -L, -L, L]]) / r
 
 
 def wheel_pinv(L: float, r: float) -> np.ndarray:
-    """Right pseudo-inverse E^+ = E^T (E E^T)^-1 (4x3), so that E E^+ = I."""
+    """Right pseudo-inverse E^+ = E^T (E E^T)^-1, so that E E^+ = I.
+
+    L, r (m) as in `wheel_matrix`. Returns E^+ (4x3, m)."""
     E = wheel_matrix(L, r)
     return E.T @ np.linalg.inv(E @ E.T)
 
 
 def rotation(theta):
-    """Planar rotation R(theta) of (eq:rob); broadcasts over theta (...,3,3)."""
+    """Planar rotation R(theta) of (eq:rob) for the heading theta (rad).
+
+    Returns R, shape (..., 3, 3) (broadcasts over theta)."""
     c, s = np.cos(theta), np.sin(theta)
     z, o = np.zeros_like(c), np.ones_like(c)
     return np.stack([np.stack([c, s, z], -1),
@@ -76,7 +101,9 @@ def rotation(theta):
 
 
 def inertia_matrix(par: RobotParameters) -> np.ndarray:
-    """M = diag{M1, M2, M3} + (J2 + Jm r_e^2) E E^T (kg, kg, kg m^2)."""
+    """M = diag{M1, M2, M3} + (J2 + Jm r_e^2) E E^T of (eq:rob).
+
+    par: the RobotParameters. Returns M (3x3; kg, kg, kg m^2)."""
     M12 = par.m1 + 4.0 * par.m2
     M3 = 4.0 * par.m2 * (par.l1 ** 2 + par.l2 ** 2) + par.J1 + 4.0 * par.J3
     E = wheel_matrix(par.L, par.r)
@@ -84,7 +111,8 @@ def inertia_matrix(par: RobotParameters) -> np.ndarray:
 
 
 def constants(par: RobotParameters) -> RobotConstants:
-    """Precompute the state-independent part of (eq:rob)."""
+    """Precompute the state-independent part of (eq:rob) from the
+    RobotParameters par. Returns the RobotConstants."""
     M = inertia_matrix(par)
     return RobotConstants(
         M=M, Minv=np.linalg.inv(M), E=wheel_matrix(par.L, par.r),
@@ -94,24 +122,37 @@ def constants(par: RobotParameters) -> RobotConstants:
 
 
 def coriolis_matrix(dq, k: RobotConstants) -> np.ndarray:
-    """C(q') = 4/r^2 (J2 + Jm r_e^2) tanh(theta') B; broadcasts over dq (..., 3)."""
+    """C(q') = 4/r^2 (J2 + Jm r_e^2) tanh(theta') B of (eq:rob).
+
+    dq: velocity q' (m/s, m/s, rad/s), shape (..., 3); k: the RobotConstants.
+    Returns C, shape (..., 3, 3)."""
     return k.coriolis * np.tanh(np.asarray(dq, float)[..., 2])[..., None, None] * B_MATRIX
 
 
 def input_matrix(theta, k: RobotConstants) -> np.ndarray:
     """Mbar(q) = (k_a r_e / r_a) M^-1 R(theta)^T, the input matrix of the
-    s-dynamics for u = E nu (section "Motivation Example"); broadcasts."""
+    s-dynamics (eq:S_dynamics) for u = E nu (section "Motivation Example").
+
+    theta: heading (rad), broadcasts; k: the RobotConstants. Returns Mbar,
+    shape (..., 3, 3)."""
     return k.gain * k.Minv @ rotation(theta).swapaxes(-1, -2)
 
 
 def friction(dq, k: RobotConstants) -> np.ndarray:
-    """f_r(q') = f_v q' + f_d tanh(q') (viscous plus dry, elementwise)."""
+    """f_r(q') = f_v q' + f_d tanh(q') (viscous plus dry, elementwise).
+
+    dq: velocity (m/s, m/s, rad/s); k: the RobotConstants. Returns f_r
+    (N, N, N m), shaped like dq."""
     dq = np.asarray(dq, float)
     return k.fv * dq + k.fd * np.tanh(dq)
 
 
 def acceleration(q, dq, nu, w, k: RobotConstants) -> np.ndarray:
-    """q'' of (eq:rob) for configuration q, velocity dq, voltages nu, disturbance w."""
+    """q'' of (eq:rob).
+
+    q: configuration (m, m, rad); dq: velocity (m/s, m/s, rad/s); nu:
+    armature voltages (V), (4,); w: disturbance (N, N, N m); k: the
+    RobotConstants. Returns q'' (m/s^2, m/s^2, rad/s^2)."""
     dq = np.asarray(dq, float)
     force = (k.gain * (rotation(q[2]).T @ (k.E @ np.asarray(nu, float)))
              - coriolis_matrix(dq, k) @ dq - friction(dq, k) + np.asarray(w, float))
@@ -119,7 +160,10 @@ def acceleration(q, dq, nu, w, k: RobotConstants) -> np.ndarray:
 
 
 def disturbance_profile(t: float, amp, freq, phase) -> np.ndarray:
-    """Built-in disturbance w_i(t) = amp_i sin(freq_i t + phase_i) (N, N, N m)."""
+    """Built-in disturbance w_i(t) = amp_i sin(freq_i t + phase_i).
+
+    t: time (s); amp (N, N, N m), freq (rad/s), phase (rad): arrays (3,).
+    Returns w(t) (N, N, N m), (3,)."""
     return np.asarray(amp, float) * np.sin(np.asarray(freq, float) * t + np.asarray(phase, float))
 
 
@@ -127,13 +171,20 @@ Disturbance = Callable[[float], np.ndarray]
 
 
 def step_euler(q, dq, nu, w: Disturbance, t: float, h: float, k: RobotConstants):
-    """One explicit-Euler step of length h from time t (the paper's method)."""
+    """One explicit-Euler step of length h (s) from time t (s) (the paper's method).
+
+    q, dq, nu, k as in `acceleration`; w: the Disturbance, t -> w(t).
+    Returns the new (q, dq)."""
     a = acceleration(q, dq, nu, w(t), k)
     return q + h * dq, dq + h * a
 
 
 def step_rk4(q, dq, nu, w: Disturbance, t: float, h: float, k: RobotConstants):
-    """One classical Runge-Kutta step; nu is held over the step (zero-order hold)."""
+    """One classical Runge-Kutta step of length h (s) from time t (s); nu is
+    held over the step (zero-order hold).
+
+    q, dq, nu, k as in `acceleration`; w: the Disturbance, t -> w(t).
+    Returns the new (q, dq)."""
     def f(tt, qq, vv):
         return vv, acceleration(qq, vv, nu, w(tt), k)
 
@@ -151,8 +202,12 @@ INTEGRATORS = {1: step_euler, 2: step_rk4}
 
 def advance(q, dq, nu, w: Disturbance, t: float, h: float, substeps: int,
             integrator: int, k: RobotConstants):
-    """Advance the plant over one communication step h in `substeps` equal
-    substeps, sub-time computed as t + j*h/n (never by accumulation)."""
+    """Advance the plant over one communication step h (s) from time t (s) in
+    `substeps` equal substeps, sub-time computed as t + j*h/n (never by
+    accumulation).
+
+    integrator: code of INTEGRATORS (1 Euler, 2 RK4); q, dq, nu, w, k as in
+    `step_euler`. Returns (q, dq) at t + h."""
     step = INTEGRATORS[integrator]
     hs = h / substeps
     for j in range(substeps):

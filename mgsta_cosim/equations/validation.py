@@ -7,32 +7,43 @@ from __future__ import annotations
 
 import math
 
+__all__ = ["at_least_one", "exponent", "finite", "nonnegative", "one_of", "positive"]
+
 
 def finite(name: str, value: float):
+    """None if value is finite, else the reason, naming the parameter `name`."""
     if not math.isfinite(value):
         return f"{name} = {value!r} is not finite"
     return None
 
 
 def positive(name: str, value: float):
+    """None if value is finite and > 0, else the reason, naming the parameter `name`."""
     return finite(name, value) or (None if value > 0 else f"{name} = {value!r} must be > 0")
 
 
 def nonnegative(name: str, value: float):
+    """None if value is finite and >= 0, else the reason, naming the parameter `name`."""
     return finite(name, value) or (None if value >= 0 else f"{name} = {value!r} must be >= 0")
 
 
 def exponent(name: str, value: float):
-    """The MGSTA power p must lie in (0, 1/2] (Problem Statement)."""
+    """The MGSTA power p must lie in (0, 1/2] (Problem Statement).
+
+    Returns None if value does, else the reason, naming the parameter `name`."""
     return finite(name, value) or (
         None if 0.0 < value <= 0.5 else f"{name} = {value!r} must lie in (0, 0.5]")
 
 
 def at_least_one(name: str, value: int):
+    """None if the integer value is >= 1 (e.g. substeps), else the reason,
+    naming the parameter `name`."""
     return None if value >= 1 else f"{name} = {value!r} must be >= 1"
 
 
 def one_of(choices: dict):
+    """A check(name, value) admitting the keys of `choices` (code -> description),
+    which lists them in its reason. Returns that check."""
     def check(name: str, value: int):
         if value in choices:
             return None

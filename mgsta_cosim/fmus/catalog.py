@@ -30,8 +30,9 @@ class FmuSpec:
 
 @dataclass(frozen=True)
 class NativeSpec:
-    """A native C FMU: its name, the pythonfmu FMU whose interface it takes,
-    its model folder in fmu_sources/native/ and its C sources there."""
+    """A native C FMU: its name, its `twin` (the pythonfmu FMU whose
+    interface it takes), its model folder in fmu_sources/native/ and its
+    C sources there."""
 
     name: str
     twin: str

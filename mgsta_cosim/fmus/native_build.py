@@ -63,8 +63,8 @@ def _variables(root: ET.Element) -> list[ET.Element]:
 
 
 def model_description(python_root: ET.Element, guid: str) -> ET.Element:
-    """The native FMU's modelDescription: the Python controller's with its
-    own name, GUID, tool and co-simulation capabilities."""
+    """The native FMU's modelDescription: `python_root`, the twin's root
+    element, with its own name, `guid`, tool and co-simulation capabilities."""
     root = copy.deepcopy(python_root)
     _variables(root)
     root.set("modelName", NATIVE)
@@ -94,8 +94,9 @@ def _c_string(text: str) -> str:
 
 
 def variables_header(root: ET.Element) -> str:
-    """mgsta_variables.h: GUID, one VR_<vector> per vector (its first value
-    reference) and the table of every variable with its start value."""
+    """The C header of the modelDescription `root`: GUID, one VR_<vector>
+    per vector (its first value reference) and the table of every
+    variable with its start value."""
     rows, first = [], {}
     for vr, var in enumerate(_variables(root)):
         name = var.get("name")

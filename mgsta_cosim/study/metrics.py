@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["REACHED", "reaching_time", "summary", "format_summary"]
+
 from .closed_loop import vectors
 
 REACHED = 1e-2

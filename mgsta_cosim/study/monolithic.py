@@ -11,6 +11,8 @@ import numpy as np
 
 from ..equations import mgsta, reference, robot
 
+__all__ = ["simulate_closed_loop"]
+
 
 def simulate_closed_loop(stop_time: float = 10.0, step: float = 1e-3,
                          plant: robot.RobotParameters = robot.RobotParameters(),
@@ -21,7 +23,11 @@ def simulate_closed_loop(stop_time: float = 10.0, step: float = 1e-3,
                          substeps: int = 1, integrator: int = 1) -> np.ndarray:
     """Closed loop (eq:rob) + (eq:GSTA) tracking the line reference.
 
-    disturbance = (amplitudes, frequencies, phases) of the built-in profile.
+    Parameters: stop_time and step (s); plant (Table I) and controller
+    parameters; disturbance = (amplitudes, frequencies, phases) of the
+    built-in profile; q0, dq0, the initial state; ref_start, ref_velocity,
+    the line q_d(t) = ref_start + ref_velocity t; substeps and integrator
+    (1 explicit Euler, 2 RK4) of the plant.
     Returns a structured array with time and the recorded vectors.
     """
     n = int(np.floor(stop_time / step + 1e-9))

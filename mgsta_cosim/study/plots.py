@@ -8,6 +8,8 @@ import numpy as np
 
 from .closed_loop import vectors
 
+__all__ = ["figures"]
+
 
 def _pyplot():
     import matplotlib
@@ -19,7 +21,8 @@ def _pyplot():
 
 
 def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
-    """Write <scenario>_sliding.png, _configuration.png, _voltages.png."""
+    """Write the figures of run table `data` into folder `out`:
+    <scenario>_sliding.png, _configuration.png, _voltages.png. Returns their paths."""
     plt = _pyplot()
     out = Path(out)
     t = data["time"]

@@ -15,7 +15,8 @@ __all__ = ["StudyRun", "run"]
 
 @dataclass
 class StudyRun:
-    """A finished (or partial) run: the recorded table and its wall time (s)."""
+    """A finished (or partial) run of `scenario`: `data`, the recorded
+    table; `wall_time` (s); `error`, why it stopped early (None if it did not)."""
 
     scenario: str
     data: np.ndarray
