@@ -31,7 +31,7 @@ def public_functions(module):
         if getattr(obj, "__module__", None) != module.__name__:
             continue  # re-exported: checked where it is defined
         if inspect.isfunction(obj):
-            yield name, obj, inspect.getdoc(obj)
+            yield name, obj, inspect.getdoc(obj) or ""
         elif inspect.isclass(obj):
             for attr, member in vars(obj).items():
                 if inspect.isfunction(member) and (not attr.startswith("_") or attr == "__init__"):

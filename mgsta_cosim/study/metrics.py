@@ -3,16 +3,17 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["REACHED", "reaching_time", "summary", "format_summary"]
-
 from .closed_loop import vectors
+
+__all__ = ["REACHED", "reaching_time", "summary", "format_summary"]
 
 REACHED = 1e-2
 """Threshold on ||s|| for the reaching time (first t after which ||s|| < 1e-2 for good)."""
 
 
 def reaching_time(t: np.ndarray, s_norm: np.ndarray, threshold: float = REACHED) -> float:
-    """First time after which ||s|| stays below `threshold`; nan if never."""
+    """First time of `t` (s) after which `s_norm` (||s|| at those times)
+    stays below `threshold`; nan if never."""
     above = np.nonzero(s_norm >= threshold)[0]
     if above.size == 0:
         return float(t[0])
@@ -21,9 +22,10 @@ def reaching_time(t: np.ndarray, s_norm: np.ndarray, threshold: float = REACHED)
 
 
 def summary(data: np.ndarray, wall_time: float) -> dict[str, float]:
-    """Reaching time (s), steady sup||s|| and max |q - q_d| over the last
-    half, max |nu| (V), chattering index (total variation of nu per second
-    over the last half, V/s), wall time (s) and real-time factor."""
+    """The summary of run table `data`: reaching time (s), steady sup||s||
+    and max |q - q_d| over the last half, max |nu| (V), chattering index
+    (total variation of nu per second over the last half, V/s), the run's
+    `wall_time` (s) and the real-time factor. Returns name -> value."""
     t = data["time"]
     s = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
     nu = vectors(data, "controller.nu", 4)
@@ -44,6 +46,7 @@ def summary(data: np.ndarray, wall_time: float) -> dict[str, float]:
 
 
 def format_summary(values: dict[str, float], title: str) -> str:
+    """`values` (summary's) as a text table under `title`."""
     width = max(map(len, values))
     lines = [title, "-" * (width + 16)]
     lines += [f"{k:<{width}}  {v:>13.6g}" for k, v in values.items()]
