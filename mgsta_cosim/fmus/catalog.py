@@ -31,13 +31,12 @@ class FmuSpec:
 @dataclass(frozen=True)
 class NativeSpec:
     """A native C FMU: its name, its `twin` (the pythonfmu FMU whose
-    interface it takes), its model folder in fmu_sources/native/ and its
-    C sources there."""
+    interface it takes) and its model folder in fmu_sources/native/ (its
+    equations and the hooks of the generic FMI core, native/core/)."""
 
     name: str
     twin: str
     folder: str
-    sources: tuple
 
 
 PYTHON_FMUS = (
@@ -47,5 +46,5 @@ PYTHON_FMUS = (
     FmuSpec(REFERENCE, "reference_slave.py"),
 )
 NATIVE_FMUS = (
-    NativeSpec(CONTROLLER_NATIVE, CONTROLLER, "mgsta", ("mgsta_model.c",)),
+    NativeSpec(CONTROLLER_NATIVE, CONTROLLER, "mgsta"),
 )

@@ -1,14 +1,15 @@
-"""Build MGSTAControllerNative.fmu: the MGSTA controller in C, an FMU that
-loads in any FMI 2.0 host (no Python in the process).
+"""Build a native C FMU: an FMU that loads in any FMI 2.0 host (no Python
+in the process), with exactly the interface of its pythonfmu twin.
 
-Its interface is MGSTAController's, taken from that FMU's
-modelDescription.xml: the same variables (names, value references,
-causality, variability, start values, descriptions) and the same
-ModelStructure, so one can replace the other. From that XML this module
-generates the C variable table `mgsta_variables.h` (value references and
-start values, the GUID), compiles it with the equations (`mgsta_model.c`)
-and the FMI glue (`fmi2_glue.c`) into binaries/linux64, and ships all the C
-sources plus the FMI 2.0 headers in sources/ (listed in SourceFiles) so
+The interface is taken from the twin's modelDescription.xml: the same
+variables (names, value references, causality, variability, start values,
+descriptions) and the same ModelStructure, so one can replace the other.
+From that XML this module generates the C variable table
+`model_variables.h` (value references, types, start values, the GUID),
+compiles it with the model's files (fmu_sources/native/<model>/: its
+equations and its hooks) and the generic FMI 2.0 layer
+(fmu_sources/native/core/) into binaries/linux64, and ships every C source
+plus the FMI 2.0 headers flat in sources/ (listed in SourceFiles), so that
 another tool or platform can compile the FMU itself.
 """
 from __future__ import annotations
@@ -22,26 +23,33 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from .catalog import CONTROLLER, CONTROLLER_NATIVE, NativeSpec
+from .catalog import NativeSpec
 from .toolchain import BuildError, compile_shared, fmi_headers, source_dir
 
 __all__ = ["build_native", "model_description", "variables_header", "description_root",
-           "C_SOURCES"]
+           "native_sources", "CORE"]
 
-NATIVE = CONTROLLER_NATIVE
-PYTHON = CONTROLLER
-C_SOURCES = ("mgsta_model.c", "fmi2_glue.c")
-HEADERS = ("mgsta_model.h",)
+CORE = "core"
+"""Folder of the generic FMI 2.0 layer in fmu_sources/native/."""
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-GENERATED_HEADER = "mgsta_variables.h"
+GENERATED_HEADER = "model_variables.h"
 
 CAUSALITIES = {"input": "CAUSALITY_INPUT", "output": "CAUSALITY_OUTPUT",
                "parameter": "CAUSALITY_PARAMETER"}
+TYPES = {"Real": "TYPE_REAL", "Integer": "TYPE_INTEGER"}
 
 
-def native_source_dir() -> Path:
-    """Folder of the hand-written C sources (fmu_sources/native/)."""
-    return source_dir() / "native"
+def native_sources(spec: NativeSpec) -> list[Path]:
+    """The hand-written C files of the native FMU `spec`: its model folder's
+    and the core's (*.c and *.h), sorted by name within each folder."""
+    native = source_dir() / "native"
+    files = []
+    for folder in (native / spec.folder, native / CORE):
+        found = sorted([*folder.glob("*.c"), *folder.glob("*.h")])
+        if not found:
+            raise BuildError(f"{spec.name}: no C sources in {folder}")
+        files += found
+    return files
 
 
 def description_root(fmu: Path) -> ET.Element:
@@ -50,24 +58,32 @@ def description_root(fmu: Path) -> ET.Element:
         return ET.fromstring(z.read("modelDescription.xml"))
 
 
+def _type(var: ET.Element) -> ET.Element | None:
+    """The Real or Integer element of a ScalarVariable."""
+    return next((e for e in var if e.tag in TYPES), None)
+
+
 def _variables(root: ET.Element) -> list[ET.Element]:
+    model = root.get("modelName")
     variables = root.find("ModelVariables").findall("ScalarVariable")
     for index, var in enumerate(variables):
-        if var.get("valueReference") != str(index) or var.find("Real") is None:
-            raise BuildError(f"{PYTHON}: variable {var.get('name')} is not the Real with value "
-                             f"reference {index}; the native table needs 0..n-1 in order")
+        if var.get("valueReference") != str(index) or _type(var) is None:
+            raise BuildError(f"{model}: variable {var.get('name')} is not a Real or Integer with "
+                             f"value reference {index}; the native table needs 0..n-1 in order")
         if var.get("causality") not in CAUSALITIES:
-            raise BuildError(f"{PYTHON}: causality {var.get('causality')} of "
+            raise BuildError(f"{model}: causality {var.get('causality')} of "
                              f"{var.get('name')} is not supported")
     return variables
 
 
-def model_description(python_root: ET.Element, guid: str) -> ET.Element:
+def model_description(python_root: ET.Element, guid: str, name: str,
+                      sources: list[str]) -> ET.Element:
     """The native FMU's modelDescription: `python_root`, the twin's root
-    element, with its own name, `guid`, tool and co-simulation capabilities."""
+    element, with the native model's `name`, `guid`, tool, co-simulation
+    capabilities and SourceFiles (`sources`, the C file names)."""
     root = copy.deepcopy(python_root)
     _variables(root)
-    root.set("modelName", NATIVE)
+    root.set("modelName", name)
     root.set("guid", guid)
     root.set("generationTool", "mgsta-cosim native C build")
     root.set("generationDateAndTime",
@@ -76,15 +92,15 @@ def model_description(python_root: ET.Element, guid: str) -> ET.Element:
     cs = root.find("CoSimulation")
     cs.attrib.clear()
     cs.attrib.update({
-        "modelIdentifier": NATIVE, "needsExecutionTool": "false",
+        "modelIdentifier": name, "needsExecutionTool": "false",
         "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
         "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
         "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true"})
     for child in list(cs):
         cs.remove(child)
     files = ET.SubElement(cs, "SourceFiles")
-    for name in C_SOURCES:
-        ET.SubElement(files, "File", name=name)
+    for source in sources:
+        ET.SubElement(files, "File", name=source)
     ET.indent(root)
     return root
 
@@ -94,49 +110,48 @@ def _c_string(text: str) -> str:
 
 
 def variables_header(root: ET.Element) -> str:
-    """The C header of the modelDescription `root`: GUID, one VR_<vector>
-    per vector (its first value reference) and the table of every
-    variable with its start value."""
+    """model_variables.h of the modelDescription `root` (the core includes
+    it by this name): GUID, one VR_<vector> per vector (its first value
+    reference) and the table of every variable with its type and start."""
     rows, first = [], {}
     for vr, var in enumerate(_variables(root)):
-        name = var.get("name")
+        name, value = var.get("name"), _type(var)
         vector = name.split("[", 1)[0]
         first.setdefault(vector, vr)
-        start = float(var.find("Real").get("start", "0"))
+        start = float(value.get("start", "0"))
         rows.append(f"    {{{_c_string(name)}, {_c_string(vector)}, "
-                    f"{CAUSALITIES[var.get('causality')]}, {start!r}}},")
+                    f"{CAUSALITIES[var.get('causality')]}, {TYPES[value.tag]}, {start!r}}},")
     defines = [f"#define VR_{vector} {vr}" for vector, vr in first.items()]
     return "\n".join([
-        f"/* Generated by mgsta_cosim/native.py from {PYTHON}'s modelDescription.xml:",
-        " * do not edit. Value references are the indices of VARIABLES. */",
-        "#ifndef MGSTA_VARIABLES_H", "#define MGSTA_VARIABLES_H", "",
-        f"#define MGSTA_GUID {_c_string(root.get('guid'))}",
+        f"/* Generated by mgsta_cosim/fmus/native_build.py from {root.get('modelName')}'s "
+        "modelDescription.xml:",
+        " * do not edit. Value references are the indices of VARIABLES, defined",
+        " * where MODEL_VARIABLES_TABLE is (the FMI core only). */",
+        "#ifndef MODEL_VARIABLES_H", "#define MODEL_VARIABLES_H", "",
+        f"#define MODEL_GUID {_c_string(root.get('guid'))}",
         f"#define N_VARIABLES {len(rows)}", "", *defines, "",
-        "typedef enum { CAUSALITY_INPUT, CAUSALITY_OUTPUT, CAUSALITY_PARAMETER } Causality;", "",
+        "typedef enum { CAUSALITY_INPUT, CAUSALITY_OUTPUT, CAUSALITY_PARAMETER } Causality;",
+        "typedef enum { TYPE_REAL, TYPE_INTEGER } VariableType;", "",
         "typedef struct {",
         "    const char *name;     /* e.g. \"Theta[2]\" */",
         "    const char *vector;   /* e.g. \"Theta\" */",
         "    Causality causality;",
+        "    VariableType type;    /* its value is a double either way (Integers exactly) */",
         "    double start;         /* outputs: 0 (computed) */",
         "} Variable;", "",
-        "static const Variable VARIABLES[N_VARIABLES] = {", *rows, "};", "",
+        "#ifdef MODEL_VARIABLES_TABLE",
+        "static const Variable VARIABLES[N_VARIABLES] = {", *rows, "};",
+        "#endif", "",
         "#endif", ""])
 
 
-def stage_sources(root: ET.Element, folder: Path) -> list[Path]:
+def _stage(spec: NativeSpec, root: ET.Element, folder: Path) -> list[Path]:
     """Write every file of sources/ into `folder`; returns their paths."""
-    src = native_source_dir()
-    paths = []
-    for name in C_SOURCES + HEADERS:
-        if not (src / name).is_file():
-            raise BuildError(f"native source not found: {src / name}")
-        paths.append(Path(shutil.copy2(src / name, folder / name)))
-    for name in FMI_HEADERS:
-        paths.append(Path(shutil.copy2(fmi_headers() / name, folder / name)))
+    paths = [Path(shutil.copy2(path, folder / path.name)) for path in native_sources(spec)]
+    paths += [Path(shutil.copy2(fmi_headers() / name, folder / name)) for name in FMI_HEADERS]
     generated = folder / GENERATED_HEADER
     generated.write_text(variables_header(root))
-    paths.append(generated)
-    return paths
+    return paths + [generated]
 
 
 def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str) -> Path:
@@ -144,19 +159,21 @@ def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str) -> 
     its twin, the FMU file `python_fmu`. Returns its path; raises BuildError."""
     dest, python_fmu = Path(dest), Path(python_fmu)
     if not python_fmu.is_file():
-        raise BuildError(f"{NATIVE} takes its interface from {python_fmu}, which does not exist")
-    root = model_description(description_root(python_fmu), "{" + str(uuid.uuid4()) + "}")
+        raise BuildError(f"{spec.name} takes its interface from {python_fmu}, which does not exist")
+    c_files = [p.name for p in native_sources(spec) if p.suffix == ".c"]
+    root = model_description(description_root(python_fmu), "{" + str(uuid.uuid4()) + "}",
+                             spec.name, c_files)
     dest.mkdir(parents=True, exist_ok=True)
-    target = dest / f"{NATIVE}.fmu"
-    with tempfile.TemporaryDirectory(prefix="mgsta_native_") as tmp:
+    target = dest / f"{spec.name}.fmu"
+    with tempfile.TemporaryDirectory(prefix=f"mgsta_{spec.name}_") as tmp:
         stage = Path(tmp)
-        sources = stage_sources(root, stage)
-        binary = compile_shared([stage / name for name in C_SOURCES], stage / f"{NATIVE}.so",
+        sources = _stage(spec, root, stage)
+        binary = compile_shared([stage / name for name in c_files], stage / f"{spec.name}.so",
                                 [stage], ["-lm"])
         with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml",
                        ET.tostring(root, encoding="UTF-8", xml_declaration=True))
-            z.write(binary, f"binaries/linux64/{NATIVE}.so")
+            z.write(binary, f"binaries/linux64/{spec.name}.so")
             for path in sources:
                 z.write(path, f"sources/{path.name}")
     return target

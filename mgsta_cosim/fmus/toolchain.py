@@ -16,7 +16,13 @@ class BuildError(RuntimeError):
 
 
 def source_dir() -> Path:
-    """Folder of the FMU sources (fmu_sources/: slave scripts, C sources)."""
+    """Folder of the FMU sources (fmu_sources/: slave scripts, C sources):
+    the one beside the imported package in a source tree (so that a
+    checkout on PYTHONPATH builds its own sources even while another one
+    is installed editable), else the installed package's."""
+    checkout = Path(__file__).resolve().parents[2] / "fmu_sources"
+    if (checkout / "__init__.py").is_file():
+        return checkout
     return Path(str(resources.files("mgsta_cosim.fmus.sources")))
 
 

@@ -9,7 +9,8 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from hosts.fmu_driver import Driven
-from mgsta_cosim.fmus.native_build import C_SOURCES
+from mgsta_cosim.fmus import NATIVE_FMUS
+from mgsta_cosim.fmus.native_build import native_sources
 
 PYTHON, NATIVE = "MGSTAController.fmu", "MGSTAControllerNative.fmu"
 
@@ -50,9 +51,12 @@ def test_no_execution_tool_and_shipped_sources(models, descriptions):
     assert (cs.modelIdentifier, cs.needsExecutionTool) == ("MGSTAControllerNative", False)
     assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
     [sources] = native.buildConfigurations[0].sourceFileSets
-    assert sources.sourceFiles == list(C_SOURCES)
+    [spec] = [s for s in NATIVE_FMUS if s.name == "MGSTAControllerNative"]
+    shipped = [p.name for p in native_sources(spec)]
+    assert sources.sourceFiles == [n for n in shipped if n.endswith(".c")]
+    assert {"mgsta_model.c", "mgsta_fmu.c", "fmi2_core.c"} <= set(sources.sourceFiles)
     names = zipfile.ZipFile(models / NATIVE).namelist()
-    assert {f"sources/{n}" for n in C_SOURCES} <= set(names)
+    assert {f"sources/{n}" for n in shipped + ["model_variables.h"]} <= set(names)
     assert not [n for n in names if n.endswith(".py") or "pythonfmu" in n]
 
 

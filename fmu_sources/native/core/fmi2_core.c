@@ -1,12 +1,10 @@
-/* FMI 2.0 co-simulation glue of MGSTAControllerNative (no equations here:
- * those are in mgsta_model.c; the variable table is mgsta_variables.h,
- * generated from MGSTAController's modelDescription.xml).
+/* The generic FMI 2.0 co-simulation layer (see fmi2_core.h): creation,
+ * life cycle, Get/Set of Real and Integer variables, FMU states and the
+ * status functions, for any model that provides its variable table, its
+ * config and the model_* hooks. No equations here.
  *
- * Every Real variable is kept in values[] at its value reference; the
- * integrator state v is the output v[1..3]. Outputs nu, u, s are computed
- * on demand from the current inputs and v. A bad parameter or input value,
- * a NULL pointer or a call in the wrong mode returns fmi2Error with a
- * logged reason and changes nothing, as in the Python controller.
+ * A bad value, a NULL pointer or a call in the wrong mode returns
+ * fmi2Error with a logged reason and changes nothing.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -14,28 +12,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
-#include "mgsta_model.h"
-#include "mgsta_variables.h"
+#define MODEL_VARIABLES_TABLE  /* VARIABLES[] is defined here only */
+#include "fmi2_core.h"
 
-typedef enum {
-    MODE_INSTANTIATED = 1,
-    MODE_INITIALIZATION = 2,
-    MODE_STEP = 4,        /* slave initialized / step complete */
-    MODE_TERMINATED = 8,
-} Mode;
 #define ANY_MODE (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_TERMINATED)
 #define SETTABLE (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP)
 
-/* Everything an FMU state saves and restores. */
-typedef struct {
-    char magic[8];
-    Mode mode;
-    int outputs_valid;
-    double values[N_VARIABLES];
-} ModelState;
-
-static const char MAGIC[8] = "MGSTA1";
+static const char MAGIC[8] = MODEL_STATE_MAGIC;
+static const char *const TYPE_NAMES[] = {"Real", "Integer"};
 
 typedef struct {
     char *name;
@@ -82,69 +66,57 @@ static const char *mode_name(Mode mode) {
     }
 }
 
-/* --- the model ----------------------------------------------------------- */
+/* --- values -------------------------------------------------------------- */
 
+/* Start values, time 0, extra state 0, then the model's derived state. */
 static void reset_values(ModelState *st) {
     memcpy(st->magic, MAGIC, sizeof MAGIC);
     for (int vr = 0; vr < N_VARIABLES; vr++) st->values[vr] = VARIABLES[vr].start;
-    for (int i = 0; i < 3; i++) st->values[VR_v + i] = st->values[VR_v0 + i];
+    for (int i = 0; i < N_EXTRA; i++) st->extra[i] = 0.0;
+    st->start_time = st->time = 0.0;
     st->outputs_valid = 0;
-}
-
-static void parameters(const double *x, MgstaParameters *par) {
-    par->k1 = x[VR_k1]; par->k2 = x[VR_k2]; par->alpha = x[VR_alpha]; par->beta = x[VR_beta];
-    par->b = x[VR_b]; par->p = x[VR_p]; par->kan = x[VR_kan]; par->ran = x[VR_ran];
-    par->ren = x[VR_ren]; par->L = x[VR_L]; par->r = x[VR_r];
-    for (int i = 0; i < 3; i++) {
-        par->Theta[i] = x[VR_Theta + i];
-        par->Mn[i] = x[VR_Mn + i];
-    }
+    model_reset(st);
 }
 
 static void update_outputs(ModelState *st) {
-    MgstaParameters par;
-    MgstaOutputs out;
-    double *x = st->values;
     if (st->outputs_valid) return;
-    parameters(x, &par);
-    mgsta_outputs(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_v], &out);
-    memcpy(&x[VR_nu], out.nu, sizeof out.nu);
-    memcpy(&x[VR_u], out.u, sizeof out.u);
-    memcpy(&x[VR_s], out.s, sizeof out.s);
+    model_outputs(st);
     st->outputs_valid = 1;
 }
 
-/* Explicit Euler over the communication step: v <- v + h (-k2 phi2(s)). */
-static void step_integrator(ModelState *st, double h) {
-    MgstaParameters par;
-    double rate[3];
-    update_outputs(st);
-    parameters(st->values, &par);
-    mgsta_integrator_rate(&par, &st->values[VR_s], rate);
-    for (int i = 0; i < 3; i++) st->values[VR_v + i] = st->values[VR_v + i] + h * rate[i];
-    st->outputs_valid = 0;
+static int has_type(VariableType type) {
+    for (int vr = 0; vr < N_VARIABLES; vr++)
+        if (VARIABLES[vr].type == type) return 1;
+    return 0;
 }
 
-static fmi2Status set_value(Instance *inst, fmi2ValueReference vr, double value) {
+/* fmi2OK if vr names a variable of `type`, else the logged fmi2Error. */
+static fmi2Status check_reference(Instance *inst, const char *function, fmi2ValueReference vr,
+                                  VariableType type) {
+    if (vr >= N_VARIABLES) return fail(inst, "no variable has value reference %u", vr);
+    if (VARIABLES[vr].type != type)
+        return fail(inst, "%s: %s is not a%s %s variable", function, VARIABLES[vr].name,
+                    type == TYPE_INTEGER ? "n" : "", TYPE_NAMES[type]);
+    return fmi2OK;
+}
+
+static fmi2Status set_value(Instance *inst, const char *function, fmi2ValueReference vr,
+                            VariableType type, double value) {
     const Variable *var;
     const char *reason;
-    if (vr >= N_VARIABLES) return fail(inst, "no variable has value reference %u", vr);
+    if (check_reference(inst, function, vr, type) != fmi2OK) return fmi2Error;
     var = &VARIABLES[vr];
     if (var->causality == CAUSALITY_OUTPUT)
         return fail(inst, "%s is an output and cannot be set", var->name);
-    if (var->causality == CAUSALITY_PARAMETER) {
-        if (inst->st.mode == MODE_STEP)
-            return fail(inst, "%s is a fixed parameter: set it before fmi2ExitInitializationMode",
-                        var->name);
-        reason = mgsta_check_parameter(var->vector, value);
-    } else {
-        reason = mgsta_check_input(value);
-    }
+    if (var->causality == CAUSALITY_PARAMETER && inst->st.mode == MODE_STEP)
+        return fail(inst, "%s is a fixed parameter: set it before fmi2ExitInitializationMode",
+                    var->name);
+    reason = model_check(var, value);
     if (reason)
         return fail(inst, "%s%s = %.17g %s", var->causality == CAUSALITY_INPUT ? "input " : "",
                     var->name, value, reason);
     inst->st.values[vr] = value;
-    if (vr >= VR_v0 && vr < VR_v0 + 3) inst->st.values[VR_v + (vr - VR_v0)] = value;
+    model_value_set(&inst->st, vr);
     inst->st.outputs_valid = 0;
     return fmi2OK;
 }
@@ -167,9 +139,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!instanceName) return fail(&probe, "fmi2Instantiate: instanceName is NULL"), NULL;
     if (fmuType != fmi2CoSimulation)
         return fail(&probe, "fmi2Instantiate: only co-simulation is supported"), NULL;
-    if (!fmuGUID || strcmp(fmuGUID, MGSTA_GUID) != 0)
+    if (!fmuGUID || strcmp(fmuGUID, MODEL_GUID) != 0)
         return fail(&probe, "fmi2Instantiate: GUID %s does not match %s",
-                    fmuGUID ? fmuGUID : "(NULL)", MGSTA_GUID), NULL;
+                    fmuGUID ? fmuGUID : "(NULL)", MODEL_GUID), NULL;
     inst = (Instance *)calloc(1, sizeof(Instance));
     if (inst) inst->name = (char *)malloc(strlen(instanceName) + 1);
     if (!inst || !inst->name) {
@@ -208,6 +180,8 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
     if (!isfinite(startTime)) return fail(inst, "start time %g is not finite", startTime);
     if (stopTimeDefined && !(stopTime >= startTime))
         return fail(inst, "stop time %g is before start time %g", stopTime, startTime);
+    inst->st.start_time = inst->st.time = startTime;
+    inst->st.outputs_valid = 0;
     return fmi2OK;
 }
 
@@ -235,27 +209,49 @@ fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values */
 
 /* --- FMI 2.0: variables -------------------------------------------------- */
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    INSTANCE("fmi2GetReal", ANY_MODE);
-    if (nvr > 0 && (!vr || !value)) return fail(inst, "fmi2GetReal: vr or value is NULL");
-    for (size_t k = 0; k < nvr; k++)
-        if (vr[k] >= N_VARIABLES) return fail(inst, "no variable has value reference %u", vr[k]);
-    update_outputs(&inst->st);
-    for (size_t k = 0; k < nvr; k++) value[k] = inst->st.values[vr[k]];
-    return fmi2OK;
-}
+/* The body of fmi2Get<Type>: every reference checked first, then the
+ * outputs brought up to date, then the values copied. */
+#define GET_VALUES(function, type, ctype)                                           \
+    INSTANCE(#function, ANY_MODE);                                                  \
+    if (nvr > 0 && !has_type(type))                                                 \
+        return fail(inst, #function ": the model has no %s variables", TYPE_NAMES[type]); \
+    if (nvr > 0 && (!vr || !value)) return fail(inst, #function ": vr or value is NULL"); \
+    for (size_t k = 0; k < nvr; k++)                                                \
+        if (check_reference(inst, #function, vr[k], type) != fmi2OK) return fmi2Error; \
+    update_outputs(&inst->st);                                                      \
+    for (size_t k = 0; k < nvr; k++) value[k] = (ctype)inst->st.values[vr[k]];      \
+    return fmi2OK
 
+/* The body of fmi2Set<Type>: each value checked and set on its own; any
+ * refused one makes the call fmi2Error. (Without variables of the type,
+ * only the empty call succeeds, in any mode.) */
+#define SET_VALUES(function, type)                                                  \
+    fmi2Status status = fmi2OK;                                                     \
+    INSTANCE(#function, has_type(type) ? SETTABLE : ANY_MODE);                      \
+    if (nvr > 0 && !has_type(type))                                                 \
+        return fail(inst, #function ": the model has no %s variables", TYPE_NAMES[type]); \
+    if (nvr > 0 && (!vr || !value)) return fail(inst, #function ": vr or value is NULL"); \
+    for (size_t k = 0; k < nvr; k++)                                                \
+        if (set_value(inst, #function, vr[k], type, (double)value[k]) != fmi2OK)    \
+            status = fmi2Error;                                                     \
+    return status
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    GET_VALUES(fmi2GetReal, TYPE_REAL, fmi2Real);
+}
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    GET_VALUES(fmi2GetInteger, TYPE_INTEGER, fmi2Integer);
+}
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[]) {
-    fmi2Status status = fmi2OK;
-    INSTANCE("fmi2SetReal", SETTABLE);
-    if (nvr > 0 && (!vr || !value)) return fail(inst, "fmi2SetReal: vr or value is NULL");
-    for (size_t k = 0; k < nvr; k++)
-        if (set_value(inst, vr[k], value[k]) != fmi2OK) status = fmi2Error;
-    return status;
+    SET_VALUES(fmi2SetReal, TYPE_REAL);
+}
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Integer value[]) {
+    SET_VALUES(fmi2SetInteger, TYPE_INTEGER);
 }
 
-/* The model has Real variables only. */
+/* No model has Boolean or String variables. */
 #define NO_VARIABLES_OF_TYPE(function, type)                                        \
     INSTANCE(#function, ANY_MODE);                                                  \
     (void)value;                                                                    \
@@ -263,17 +259,11 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     (void)vr;                                                                       \
     return fmi2OK
 
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-    NO_VARIABLES_OF_TYPE(fmi2GetInteger, "Integer");
-}
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
     NO_VARIABLES_OF_TYPE(fmi2GetBoolean, "Boolean");
 }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
     NO_VARIABLES_OF_TYPE(fmi2GetString, "String");
-}
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-    NO_VARIABLES_OF_TYPE(fmi2SetInteger, "Integer");
 }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
     NO_VARIABLES_OF_TYPE(fmi2SetBoolean, "Boolean");
@@ -349,13 +339,23 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    ModelState before;
+    const char *reason;
     INSTANCE("fmi2DoStep", MODE_STEP);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!isfinite(currentCommunicationPoint))
         return fail(inst, "fmi2DoStep: communication point %g is not finite", currentCommunicationPoint);
     if (!(communicationStepSize > 0.0 && isfinite(communicationStepSize)))
         return fail(inst, "fmi2DoStep: step size %g must be > 0 and finite", communicationStepSize);
-    step_integrator(&inst->st, communicationStepSize);
+    update_outputs(&inst->st);
+    before = inst->st;
+    reason = model_step(&inst->st, currentCommunicationPoint, communicationStepSize);
+    if (reason) {
+        inst->st = before;
+        return fail(inst, "fmi2DoStep: %s", reason);
+    }
+    inst->st.time = currentCommunicationPoint + communicationStepSize;
+    inst->st.outputs_valid = 0;
     return fmi2OK;
 }
 

@@ -1,0 +1,76 @@
+/* A generic FMI 2.0 co-simulation layer (fmi2_core.c), written once for
+ * every native FMU of the project. A model supplies three things:
+ *
+ *   model_variables.h   its variable table, generated from its
+ *                       modelDescription.xml by the build (native_build.py,
+ *                       variables_header): MODEL_GUID, N_VARIABLES,
+ *                       VR_<vector> (first value reference of each
+ *                       vector), and VARIABLES[] (name, vector, causality,
+ *                       type, start) where MODEL_VARIABLES_TABLE is
+ *                       defined (the core only);
+ *   model_config.h      MODEL_STATE_MAGIC (at most 7 characters, tags its
+ *                       FMU states) and N_EXTRA (>= 1, doubles of
+ *                       model-specific state in ModelState.extra);
+ *   the hooks below     its equations.
+ *
+ * The core keeps every variable's value as a double in values[vr] at its
+ * value reference (Integers exactly), checks the life-cycle mode and the
+ * arguments of every call, logs the reason of every fmi2Error, and saves
+ * and restores the whole ModelState as the FMU state. A refused call
+ * changes nothing. Parameters are fixed: settable before
+ * fmi2ExitInitializationMode only; inputs in every mode but Terminated.
+ */
+#ifndef FMI2_CORE_H
+#define FMI2_CORE_H
+
+#include "fmi2Functions.h"
+#include "model_config.h"
+#include "model_variables.h"
+
+typedef enum {
+    MODE_INSTANTIATED = 1,
+    MODE_INITIALIZATION = 2,
+    MODE_STEP = 4,        /* slave initialized / step complete */
+    MODE_TERMINATED = 8,
+} Mode;
+
+/* Everything an FMU state saves and restores (and serializes). */
+typedef struct {
+    char magic[8];              /* MODEL_STATE_MAGIC */
+    Mode mode;
+    int outputs_valid;          /* values[] of the outputs are up to date */
+    double start_time;          /* t_0 of fmi2SetupExperiment (s), 0 before */
+    double time;                /* current time t (s): t_0, then t_k + h after a step */
+    double values[N_VARIABLES]; /* every variable at its value reference */
+    double extra[N_EXTRA];      /* model-specific state, 0 after a reset */
+} ModelState;
+
+/* --- hooks: implemented by the model, called by the core ---------------- */
+
+/* Admissibility of `value` for the parameter or input `var` (the core
+ * refuses to set outputs, and parameters after initialization, itself):
+ * NULL if admissible, else the reason, logged as
+ * "[input ]<name> = <value> <reason>". */
+const char *model_check(const Variable *var, double value);
+
+/* The derived initial state: called when the core has set every values[vr]
+ * to its start value and extra[] to 0 (fmi2Instantiate, fmi2Reset). */
+void model_reset(ModelState *st);
+
+/* Called after values[vr] was set to an admissible value (in modes
+ * Instantiated and InitializationMode for parameters, also StepComplete
+ * for inputs), e.g. to carry a start parameter over to its state. */
+void model_value_set(ModelState *st, fmi2ValueReference vr);
+
+/* Compute every output values[VR_<output>] from the parameters, inputs,
+ * state and st->time. The core calls it before outputs are read and
+ * before a step when a set or a step has made them stale. */
+void model_outputs(ModelState *st);
+
+/* Advance the state over the communication step [t, t + h] (s); the
+ * outputs at t are up to date on entry. NULL on success (the core then
+ * sets st->time = t + h and marks the outputs stale), else the reason:
+ * fmi2DoStep logs it, returns fmi2Error and restores the state. */
+const char *model_step(ModelState *st, double t, double h);
+
+#endif

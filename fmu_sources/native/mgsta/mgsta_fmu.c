@@ -1,0 +1,75 @@
+/* MGSTAControllerNative: the MGSTA controller (mgsta_model.h) on the
+ * generic FMI 2.0 co-simulation core (fmi2_core.h). This file is the
+ * model's part only: its hooks, on the variable table model_variables.h
+ * generated from MGSTAController's modelDescription.xml.
+ *
+ *   inputs      q, dq (configuration [x, y, theta] in m, m, rad, and its
+ *               rate), qd, dqd (desired ones)
+ *   parameters  k1, k2, alpha, beta, b, p, Theta, Mn, kan, ran, ren, L, r
+ *               (see MgstaParameters), v0 (initial v)
+ *   outputs     nu (armature voltages, V), u (eq:GSTA), s (sliding
+ *               variable), v (the integrator state of (eq:GSTA))
+ *
+ * nu, u and s are direct feedthrough of the inputs and v; v is the state,
+ * v = v0 until the first step, then advanced by explicit Euler over each
+ * communication step: v <- v + h (-k2 phi2(s)), (eq:GSTA) and (eq:ST2).
+ */
+#include <string.h>
+
+#include "fmi2_core.h"
+#include "mgsta_model.h"
+
+#define N_AXES 3  /* x, y, theta */
+
+/* The parameter values of values[] as the equations take them. */
+static void parameters(const double *x, MgstaParameters *par) {
+    par->k1 = x[VR_k1]; par->k2 = x[VR_k2]; par->alpha = x[VR_alpha]; par->beta = x[VR_beta];
+    par->b = x[VR_b]; par->p = x[VR_p]; par->kan = x[VR_kan]; par->ran = x[VR_ran];
+    par->ren = x[VR_ren]; par->L = x[VR_L]; par->r = x[VR_r];
+    for (int i = 0; i < N_AXES; i++) {
+        par->Theta[i] = x[VR_Theta + i];
+        par->Mn[i] = x[VR_Mn + i];
+    }
+}
+
+static int is_v0(fmi2ValueReference vr) { return vr >= VR_v0 && vr < VR_v0 + N_AXES; }
+
+/* v0 is free; k1, k2, alpha, beta, b, Theta, Mn, kan, ran, ren, L, r must
+ * be > 0, p in (0, 0.5]; every input finite. */
+const char *model_check(const Variable *var, double value) {
+    if (var->causality == CAUSALITY_PARAMETER) return mgsta_check_parameter(var->vector, value);
+    return mgsta_check_input(value);
+}
+
+/* The integrator starts at v = v0. */
+void model_reset(ModelState *st) {
+    for (int i = 0; i < N_AXES; i++) st->values[VR_v + i] = st->values[VR_v0 + i];
+}
+
+/* Setting v0 (possible before fmi2ExitInitializationMode only) sets v. */
+void model_value_set(ModelState *st, fmi2ValueReference vr) {
+    if (is_v0(vr)) st->values[VR_v + (vr - VR_v0)] = st->values[vr];
+}
+
+/* s = Theta (q - qd) + (dq - dqd), u of (eq:GSTA), nu = E^+ u. */
+void model_outputs(ModelState *st) {
+    MgstaParameters par;
+    MgstaOutputs out;
+    double *x = st->values;
+    parameters(x, &par);
+    mgsta_outputs(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_v], &out);
+    memcpy(&x[VR_nu], out.nu, sizeof out.nu);
+    memcpy(&x[VR_u], out.u, sizeof out.u);
+    memcpy(&x[VR_s], out.s, sizeof out.s);
+}
+
+/* Explicit Euler over [t, t + h]: v <- v + h (-k2 phi2(s)), s at t. */
+const char *model_step(ModelState *st, double t, double h) {
+    MgstaParameters par;
+    double rate[N_AXES];
+    (void)t;
+    parameters(st->values, &par);
+    mgsta_integrator_rate(&par, &st->values[VR_s], rate);
+    for (int i = 0; i < N_AXES; i++) st->values[VR_v + i] = st->values[VR_v + i] + h * rate[i];
+    return NULL;
+}

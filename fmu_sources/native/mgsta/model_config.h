@@ -1,0 +1,9 @@
+/* MGSTAControllerNative's settings for the generic FMI 2.0 core
+ * (core/fmi2_core.h). */
+#ifndef MODEL_CONFIG_H
+#define MODEL_CONFIG_H
+
+#define MODEL_STATE_MAGIC "MGSTA2"  /* tags its FMU states (2: with time and extra) */
+#define N_EXTRA 1                   /* no extra state: v is the output v[1..3] */
+
+#endif
