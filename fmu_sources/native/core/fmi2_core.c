@@ -4,8 +4,11 @@
  * config and the model_* hooks. No equations here.
  *
  * A bad value, a NULL pointer or a call in the wrong mode returns
- * fmi2Error with a logged reason and changes nothing.
+ * fmi2Error with a logged reason and changes nothing: a set call checks
+ * its whole batch before it sets anything, and a state to restore passes
+ * the setters' checks (state_refused) before it replaces the instance's.
  */
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -17,6 +20,7 @@
 
 #define ANY_MODE (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_TERMINATED)
 #define SETTABLE (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP)
+#define REASON_SIZE 512  /* bytes of a refusal's reason */
 
 static const char MAGIC[8] = MODEL_STATE_MAGIC;
 static const char *const TYPE_NAMES[] = {"Real", "Integer"};
@@ -51,9 +55,14 @@ static fmi2Status fail(Instance *inst, const char *format, ...) {
     return fmi2Error;
 }
 
-#define INSTANCE(function, modes)                                                  \
+/* The instance of a call allowed in every mode, whatever st.mode holds
+ * (fmi2Reset, fmi2FreeFMUstate). */
+#define COMPONENT()                                                                \
     Instance *inst = (Instance *)c;                                                \
-    if (!inst) return fmi2Error;                                                   \
+    if (!inst) return fmi2Error
+
+#define INSTANCE(function, modes)                                                  \
+    COMPONENT();                                                                   \
     if (!(inst->st.mode & (modes)))                                                \
         return fail(inst, "%s is not allowed in mode %s", function, mode_name(inst->st.mode))
 
@@ -90,35 +99,110 @@ static int has_type(VariableType type) {
     return 0;
 }
 
+/* 0 if vr names a variable of `type`, else 1 with the reason in why[]. */
+static int reference_refused(const char *function, fmi2ValueReference vr, VariableType type,
+                             char why[REASON_SIZE]) {
+    if (vr >= N_VARIABLES) {
+        snprintf(why, REASON_SIZE, "no variable has value reference %u", vr);
+        return 1;
+    }
+    if (VARIABLES[vr].type != type) {
+        snprintf(why, REASON_SIZE, "%s: %s is not a%s %s variable", function, VARIABLES[vr].name,
+                 type == TYPE_INTEGER ? "n" : "", TYPE_NAMES[type]);
+        return 1;
+    }
+    return 0;
+}
+
 /* fmi2OK if vr names a variable of `type`, else the logged fmi2Error. */
 static fmi2Status check_reference(Instance *inst, const char *function, fmi2ValueReference vr,
                                   VariableType type) {
-    if (vr >= N_VARIABLES) return fail(inst, "no variable has value reference %u", vr);
-    if (VARIABLES[vr].type != type)
-        return fail(inst, "%s: %s is not a%s %s variable", function, VARIABLES[vr].name,
-                    type == TYPE_INTEGER ? "n" : "", TYPE_NAMES[type]);
-    return fmi2OK;
+    char why[REASON_SIZE];
+    return reference_refused(function, vr, type, why) ? fail(inst, "%s", why) : fmi2OK;
 }
 
-static fmi2Status set_value(Instance *inst, const char *function, fmi2ValueReference vr,
-                            VariableType type, double value) {
+/* NULL if values[vr] = `value` is possible for a variable of `type`: an
+ * Integer is integral and within fmi2Integer (fmi2GetInteger converts it). */
+static const char *type_problem(VariableType type, double value) {
+    if (type == TYPE_INTEGER && !(value >= INT_MIN && value <= INT_MAX && value == floor(value)))
+        return "is not an fmi2Integer (an integer in [-2147483648, 2147483647])";
+    return NULL;
+}
+
+/* 0 if `value` is admissible for `var`, else 1 with the reason in why[]:
+ * type_problem for any variable, then model_check for a parameter or an
+ * input. The setters and the FMU-state checks share it. */
+static int value_refused(const Variable *var, double value, char why[REASON_SIZE]) {
+    const char *reason = type_problem(var->type, value);
+    if (!reason && var->causality != CAUSALITY_OUTPUT) reason = model_check(var, value);
+    if (!reason) return 0;
+    snprintf(why, REASON_SIZE, "%s%s = %.17g %s", var->causality == CAUSALITY_INPUT ? "input " : "",
+             var->name, value, reason);
+    return 1;
+}
+
+/* 0 if `value` may be set into vr of `type` now, else 1 with the reason. */
+static int set_refused(const ModelState *st, const char *function, fmi2ValueReference vr,
+                       VariableType type, double value, char why[REASON_SIZE]) {
     const Variable *var;
-    const char *reason;
-    if (check_reference(inst, function, vr, type) != fmi2OK) return fmi2Error;
+    if (reference_refused(function, vr, type, why)) return 1;
     var = &VARIABLES[vr];
-    if (var->causality == CAUSALITY_OUTPUT)
-        return fail(inst, "%s is an output and cannot be set", var->name);
-    if (var->causality == CAUSALITY_PARAMETER && inst->st.mode == MODE_STEP)
-        return fail(inst, "%s is a fixed parameter: set it before fmi2ExitInitializationMode",
-                    var->name);
-    reason = model_check(var, value);
-    if (reason)
-        return fail(inst, "%s%s = %.17g %s", var->causality == CAUSALITY_INPUT ? "input " : "",
-                    var->name, value, reason);
-    inst->st.values[vr] = value;
-    model_value_set(&inst->st, vr);
-    inst->st.outputs_valid = 0;
-    return fmi2OK;
+    if (var->causality == CAUSALITY_OUTPUT) {
+        snprintf(why, REASON_SIZE, "%s is an output and cannot be set", var->name);
+        return 1;
+    }
+    if (var->causality == CAUSALITY_PARAMETER && st->mode == MODE_STEP) {
+        snprintf(why, REASON_SIZE,
+                 "%s is a fixed parameter: set it before fmi2ExitInitializationMode", var->name);
+        return 1;
+    }
+    return value_refused(var, value, why);
+}
+
+/* Set an admissible value (set_refused said 0). */
+static void apply_value(ModelState *st, fmi2ValueReference vr, double value) {
+    st->values[vr] = value;
+    model_value_set(st, vr);
+    st->outputs_valid = 0;
+}
+
+/* The legal FMI modes; a state holds exactly one. */
+static int is_mode(Mode mode) {
+    return mode == MODE_INSTANTIATED || mode == MODE_INITIALIZATION || mode == MODE_STEP ||
+           mode == MODE_TERMINATED;
+}
+
+/* 0 if the instance could have reached ModelState `st` through its own
+ * calls, else 1 with the reason in why[]: the mode is one FMI state, the
+ * times are finite, every parameter and input passes value_refused (the
+ * setters' checks; outputs its type check only), extra[] is finite and
+ * the model accepts the rest (model_check_state). Computed outputs need
+ * no more: a restore recomputes them. */
+static int state_refused(const ModelState *st, char why[REASON_SIZE]) {
+    const char *reason;
+    if (!is_mode(st->mode)) {
+        snprintf(why, REASON_SIZE, "mode %u is not one of the FMI states Instantiated (1), "
+                 "InitializationMode (2), StepComplete (4), Terminated (8)", (unsigned)st->mode);
+        return 1;
+    }
+    if (!isfinite(st->start_time)) {
+        snprintf(why, REASON_SIZE, "start time %g is not finite", st->start_time);
+        return 1;
+    }
+    if (!isfinite(st->time)) {
+        snprintf(why, REASON_SIZE, "time %g is not finite", st->time);
+        return 1;
+    }
+    for (int vr = 0; vr < N_VARIABLES; vr++)
+        if (value_refused(&VARIABLES[vr], st->values[vr], why)) return 1;
+    for (int i = 0; i < N_EXTRA; i++)
+        if (!isfinite(st->extra[i])) {
+            snprintf(why, REASON_SIZE, "extra[%d] = %g is not finite", i, st->extra[i]);
+            return 1;
+        }
+    reason = model_check_state(st);
+    if (reason) snprintf(why, REASON_SIZE, "%s", reason);
+    return reason != NULL;
 }
 
 /* --- FMI 2.0: inquiry, creation, life cycle ------------------------------ */
@@ -188,7 +272,6 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
 /* A life-cycle call allowed in `from` that moves the instance to mode `to`. */
 static fmi2Status transition(fmi2Component c, const char *function, int from, Mode to) {
     INSTANCE(function, from);
-    if (to == MODE_INSTANTIATED) reset_values(&inst->st);
     inst->st.mode = to;
     inst->st.outputs_valid = 0;
     return fmi2OK;
@@ -203,8 +286,11 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
 fmi2Status fmi2Terminate(fmi2Component c) {
     return transition(c, "fmi2Terminate", MODE_STEP, MODE_TERMINATED);
 }
-fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values */
-    return transition(c, "fmi2Reset", ANY_MODE, MODE_INSTANTIATED);
+fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values, from any mode */
+    COMPONENT();
+    reset_values(&inst->st);
+    inst->st.mode = MODE_INSTANTIATED;
+    return fmi2OK;
 }
 
 /* --- FMI 2.0: variables -------------------------------------------------- */
@@ -222,19 +308,22 @@ fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values */
     for (size_t k = 0; k < nvr; k++) value[k] = (ctype)inst->st.values[vr[k]];      \
     return fmi2OK
 
-/* The body of fmi2Set<Type>: each value checked and set on its own; any
- * refused one makes the call fmi2Error. (Without variables of the type,
- * only the empty call succeeds, in any mode.) */
+/* The body of fmi2Set<Type>: every reference and value checked first;
+ * one refused makes the call fmi2Error and sets nothing, else all are set
+ * in order. (Without variables of the type, only the empty call succeeds,
+ * in any mode.) */
 #define SET_VALUES(function, type)                                                  \
-    fmi2Status status = fmi2OK;                                                     \
+    char why[REASON_SIZE];                                                          \
     INSTANCE(#function, has_type(type) ? SETTABLE : ANY_MODE);                      \
     if (nvr > 0 && !has_type(type))                                                 \
         return fail(inst, #function ": the model has no %s variables", TYPE_NAMES[type]); \
     if (nvr > 0 && (!vr || !value)) return fail(inst, #function ": vr or value is NULL"); \
     for (size_t k = 0; k < nvr; k++)                                                \
-        if (set_value(inst, #function, vr[k], type, (double)value[k]) != fmi2OK)    \
-            status = fmi2Error;                                                     \
-    return status
+        if (set_refused(&inst->st, #function, vr[k], type, (double)value[k], why))  \
+            return nvr == 1 ? fail(inst, "%s", why)                                 \
+                : fail(inst, "%s; none of the %zu values of this call was set", why, nvr); \
+    for (size_t k = 0; k < nvr; k++) apply_value(&inst->st, vr[k], (double)value[k]); \
+    return fmi2OK
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     GET_VALUES(fmi2GetReal, TYPE_REAL, fmi2Real);
@@ -289,15 +378,18 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    char why[REASON_SIZE];
     INSTANCE("fmi2SetFMUstate", ANY_MODE);
     if (!state || !is_state((ModelState *)state))
         return fail(inst, "fmi2SetFMUstate: not an FMU state of this model");
+    if (state_refused((ModelState *)state, why)) return fail(inst, "fmi2SetFMUstate: %s", why);
     inst->st = *(ModelState *)state;
+    inst->st.outputs_valid = 0;  /* computed outputs: recomputed, never taken from the state */
     return fmi2OK;
 }
 
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    INSTANCE("fmi2FreeFMUstate", ANY_MODE);
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {  /* in any mode */
+    COMPONENT();
     if (!state) return fail(inst, "fmi2FreeFMUstate: state is NULL");
     free(*state);
     *state = NULL;
@@ -324,6 +416,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte b
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
     ModelState *copy;
+    char why[REASON_SIZE];
     INSTANCE("fmi2DeSerializeFMUstate", ANY_MODE);
     if (!bytes || !state) return fail(inst, "fmi2DeSerializeFMUstate: bytes or state is NULL");
     if (size != sizeof(ModelState) || memcmp(bytes, MAGIC, sizeof MAGIC) != 0)
@@ -331,6 +424,10 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     copy = (ModelState *)malloc(sizeof(ModelState));
     if (!copy) return fail(inst, "fmi2DeSerializeFMUstate: out of memory");
     memcpy(copy, bytes, sizeof(ModelState));
+    if (state_refused(copy, why)) {
+        free(copy);
+        return fail(inst, "fmi2DeSerializeFMUstate: %s", why);
+    }
     *state = copy;
     return fmi2OK;
 }

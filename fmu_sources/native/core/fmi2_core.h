@@ -17,8 +17,18 @@
  * value reference (Integers exactly), checks the life-cycle mode and the
  * arguments of every call, logs the reason of every fmi2Error, and saves
  * and restores the whole ModelState as the FMU state. A refused call
- * changes nothing. Parameters are fixed: settable before
+ * changes nothing: an fmi2Set<Type> call checks every reference and value
+ * of its batch before it sets any. Parameters are fixed: settable before
  * fmi2ExitInitializationMode only; inputs in every mode but Terminated.
+ *
+ * A state to restore (fmi2SetFMUstate, fmi2DeSerializeFMUstate) must be
+ * one the instance could have reached by its own calls: the magic and
+ * size of this model, exactly one legal Mode, finite times, every
+ * parameter and input admissible to the setters, every Integer an
+ * fmi2Integer, finite extra[], and model_check_state's approval; else it
+ * is refused with the reason logged and the instance is unchanged. The
+ * outputs are recomputed after a restore, never taken from the state.
+ * fmi2FreeInstance, fmi2Reset and fmi2FreeFMUstate work in every mode.
  */
 #ifndef FMI2_CORE_H
 #define FMI2_CORE_H
@@ -52,6 +62,16 @@ typedef struct {
  * NULL if admissible, else the reason, logged as
  * "[input ]<name> = <value> <reason>". */
 const char *model_check(const Variable *var, double value);
+
+/* Admissibility of a restored FMU state (fmi2SetFMUstate,
+ * fmi2DeSerializeFMUstate) beyond what the core checks itself: the core
+ * has already refused an illegal mode, non-finite times, any parameter or
+ * input that model_check refuses, a non-integral or out-of-range Integer
+ * and non-finite extra[]. The model checks the rest of its state, e.g. a
+ * state kept in an output. NULL if the model can continue from `st`, else
+ * the reason, logged after "<function>: ". The core recomputes the
+ * outputs afterwards (model_outputs), so those it computes need no check. */
+const char *model_check_state(const ModelState *st);
 
 /* The derived initial state: called when the core has set every values[vr]
  * to its start value and extra[] to 0 (fmi2Instantiate, fmi2Reset). */

@@ -14,6 +14,7 @@
  * v = v0 until the first step, then advanced by explicit Euler over each
  * communication step: v <- v + h (-k2 phi2(s)), (eq:GSTA) and (eq:ST2).
  */
+#include <math.h>
 #include <string.h>
 
 #include "fmi2_core.h"
@@ -39,6 +40,17 @@ static int is_v0(fmi2ValueReference vr) { return vr >= VR_v0 && vr < VR_v0 + N_A
 const char *model_check(const Variable *var, double value) {
     if (var->causality == CAUSALITY_PARAMETER) return mgsta_check_parameter(var->vector, value);
     return mgsta_check_input(value);
+}
+
+/* A restored state's integrator v (kept in the outputs v[1..3]) must be
+ * finite: a non-finite v would make u and nu NaN from then on. */
+const char *model_check_state(const ModelState *st) {
+    static const char *const NOT_FINITE[N_AXES] = {"integrator state v[1] is not finite",
+                                                   "integrator state v[2] is not finite",
+                                                   "integrator state v[3] is not finite"};
+    for (int i = 0; i < N_AXES; i++)
+        if (!isfinite(st->values[VR_v + i])) return NOT_FINITE[i];
+    return NULL;
 }
 
 /* The integrator starts at v = v0. */
