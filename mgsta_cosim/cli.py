@@ -11,6 +11,7 @@ from .argtypes import positive
 from .cosim import ALGORITHMS, CoSimulationError, Interrupted, simulate_system
 from .design.cli import register as register_design
 from .fmus import BuildError
+from .outputs import OutputError, OutputFiles
 from .study import metrics, plots
 
 __all__ = ["main", "parser"]
@@ -45,46 +46,86 @@ def cmd_build(args) -> int:
 
 
 def cmd_run(args) -> int:
+    out = Path(args.out)
+    files = OutputFiles(out / f"{args.scenario}.csv",
+                        [*plots.figure_names(args.scenario), f"{args.scenario}_summary.txt"])
+    with files:  # checked and locked before anything is built or loaded
+        return _run_study(args, files)
+
+
+def _run_study(args, files: OutputFiles) -> int:
+    """`run` into `files` (checked and locked): the CSV, figures and summary
+    are written in the staging folder and moved into place together; a run
+    that stopped before its first row leaves the output folder as it was."""
     study.build_models(args.models, force=False)
     start_values = dict(args.set or [])
     n_steps = max(1, int(args.stop_time / args.step + 1e-9))
-    out = Path(args.out)
-    csv = out / f"{args.scenario}.csv"
     controller = args.controller or (
         "native" if (args.models / study.CONTROLLER_FMUS["native"]).is_file() else "python")
     print(f"controller: {controller} ({study.CONTROLLER_FMUS[controller]})")
     result = study.run(args.models, args.scenario, args.stop_time, args.step, start_values,
-                       controller=controller, progress=_progress_bar(n_steps), output_file=csv)
+                       controller=controller, progress=_progress_bar(n_steps),
+                       output_file=files.staged_csv)
     if result.error and len(result.data) == 0:
         raise CoSimulationError(result.error)
-    print(f"wrote {csv} ({len(result.data)} rows)")
+    rows = f"({len(result.data)} rows)"
     if result.error:
+        files.commit([files.csv.name])
+        print(f"wrote {files.csv} {rows}")
         print(f"error: the run stopped early: {result.error}", file=sys.stderr)
         return 1
-    for png in plots.figures(result.data, out, args.scenario):
-        print(f"wrote {png}")
-    values = metrics.summary(result.data, result.wall_time)
-    table = metrics.format_summary(values, f"Summary: scenario '{args.scenario}'")
-    summary = out / f"{args.scenario}_summary.txt"
-    summary.write_text(table + "\n")
-    print(f"wrote {summary}")
+    try:
+        table = _figures_and_summary(result, files)
+    except OSError as exc:
+        files.commit([files.csv.name])
+        print(f"wrote {files.csv} {rows}")
+        where = files.final(exc.filename) if exc.filename else f"the figures and summary in {files.folder}"
+        print(f"error: cannot write {where}: {exc.strerror or exc} "
+              f"(the CSV is in place, without figures and summary)", file=sys.stderr)
+        return 1
+    for path in files.commit():
+        print(f"wrote {path}" + (f" {rows}" if path == files.csv else ""))
     print(table)
     return 0
 
 
+def _figures_and_summary(result: study.StudyRun, files: OutputFiles) -> str:
+    """Write the figures and the summary of `result` (a finished StudyRun)
+    into the staging folder of `files`; returns the summary table."""
+    plots.figures(result.data, files.staging, result.scenario)
+    values = metrics.summary(result.data, result.wall_time)
+    table = metrics.format_summary(values, f"Summary: scenario '{result.scenario}'")
+    files.staged(f"{result.scenario}_summary.txt").write_text(table + "\n")
+    return table
+
+
 def cmd_simulate(args) -> int:
     out = Path(args.out) if args.out else Path(Path(args.system).stem + ".csv")
+    with OutputFiles(out) as files:  # checked and locked before any FMU is loaded
+        return _simulate_into(args, files)
+
+
+def _simulate_into(args, files: OutputFiles) -> int:
+    """`simulate` into `files` (checked and locked): the CSV is written in
+    the staging folder and moved into place at the end, also after an early
+    stop with rows; a run that stopped before its first row leaves it as it was."""
     try:
         data = simulate_system(args.system, args.stop_time, args.step, algorithm=args.algorithm,
                                parameter_set=args.parameter_set, input=args.input,
-                               record=args.record, output_file=out)
+                               record=args.record, output_file=files.staged_csv)
     except CoSimulationError as exc:
         if exc.result is None:
             raise
-        print(f"wrote {out} ({len(exc.result)} rows; the run stopped early)")
+        code = 130 if isinstance(exc, Interrupted) else 1
+        if len(exc.result) == 0:
+            print(f"left {files.csv} as it was (the run stopped before its first step)")
+        else:
+            files.commit()
+            print(f"wrote {files.csv} ({len(exc.result)} rows; the run stopped early)")
         print(f"error: {exc}", file=sys.stderr)
-        return 130 if isinstance(exc, Interrupted) else 1
-    print(f"wrote {out} ({len(data)} rows)")
+        return code
+    files.commit()
+    print(f"wrote {files.csv} ({len(data)} rows)")
     return 0
 
 
@@ -136,7 +177,7 @@ def main(argv=None) -> int:
     previous, warnings.showwarning = warnings.showwarning, _warning_line
     try:
         return args.func(args)
-    except (CoSimulationError, BuildError) as exc:
+    except (CoSimulationError, BuildError, OutputError) as exc:
         for line in str(exc).splitlines():
             print(f"error: {line}", file=sys.stderr)
         return 2

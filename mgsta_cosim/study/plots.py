@@ -8,7 +8,10 @@ import numpy as np
 
 from .closed_loop import vectors
 
-__all__ = ["figures"]
+__all__ = ["figures", "figure_names", "FIGURES"]
+
+FIGURES = ("sliding", "configuration", "voltages")
+"""The figures, in the order `figures` writes them."""
 
 
 def _pyplot():
@@ -20,12 +23,18 @@ def _pyplot():
     return plt
 
 
+def figure_names(scenario: str) -> list[str]:
+    """The file names of the figures `figures` writes for `scenario`."""
+    return [f"{scenario}_{kind}.png" for kind in FIGURES]
+
+
 def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
     """Write the figures of run table `data` into folder `out`:
     <scenario>_sliding.png, _configuration.png, _voltages.png. Returns their paths."""
     plt = _pyplot()
     out = Path(out)
     t = data["time"]
+    names = figure_names(scenario)
     paths = []
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -38,7 +47,7 @@ def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
     inset.semilogy(t, np.linalg.norm(vectors(data, "controller.s", 3), axis=1), "k", lw=0.8)
     inset.set_title("$\\|s\\|$", fontsize=8)
     inset.tick_params(labelsize=7)
-    paths.append(_save(fig, out / f"{scenario}_sliding.png"))
+    paths.append(_save(fig, out / names[0]))
 
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     q, qd = vectors(data, "robot.q", 3), vectors(data, "reference.qd", 3)
@@ -50,7 +59,7 @@ def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
         ax.grid(alpha=0.3)
     axes[0].set_title(f"Configuration variables ({scenario})")
     axes[-1].set_xlabel("time (s)")
-    paths.append(_save(fig, out / f"{scenario}_configuration.png"))
+    paths.append(_save(fig, out / names[1]))
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
     nu = vectors(data, "controller.nu", 4)
@@ -59,7 +68,7 @@ def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
     ax.set(xlabel="time (s)", ylabel="voltage (V)", title=f"Armature voltages ({scenario})")
     ax.legend()
     ax.grid(alpha=0.3)
-    paths.append(_save(fig, out / f"{scenario}_voltages.png"))
+    paths.append(_save(fig, out / names[2]))
     return paths
 
 

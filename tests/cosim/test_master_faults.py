@@ -12,6 +12,7 @@ import pytest
 from c_fmus import built_fmus
 from mgsta_cosim.cosim import (Component, Connection, CoSimulationError, StoppedEarly, System,
                                read_csv, simulate, write_ssp)
+from mgsta_cosim.outputs import staging_folder
 
 H = 0.1
 STATUS = {2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal"}
@@ -89,7 +90,8 @@ def interrupt_cli(system, tmp_path, stop_time, rows_before):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None:
-        if out.is_file() and out.read_text().count("\n") > rows_before:
+        partial = staging_folder(out) / out.name  # where the CSV grows while the run goes
+        if partial.is_file() and partial.read_text().count("\n") > rows_before:
             break
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
