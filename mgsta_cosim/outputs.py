@@ -107,9 +107,10 @@ class OutputFiles:
         return self
 
     def __exit__(self, *exc) -> bool:
-        shutil.rmtree(self.staging, ignore_errors=True)
-        if self.locked and _read_lock(self.lock) == self.token:
-            self.lock.unlink()
+        if self.locked:  # the staging folder is ours only while we hold the lock
+            shutil.rmtree(self.staging, ignore_errors=True)
+            if _read_lock(self.lock) == self.token:
+                self.lock.unlink()
         self.locked = False
         if not self.committed:
             for folder in self.created:
@@ -185,7 +186,8 @@ def _make_folder(folder: Path, made: list[Path]) -> None:
         missing.append(existing)
         existing = existing.parent
     if not existing.is_dir():
-        raise OutputError(f"cannot write in {folder}: {existing} is a file, not a folder")
+        what = "it" if existing == folder else str(existing)
+        raise OutputError(f"cannot write in {folder}: {what} is a file, not a folder")
     for path in reversed(missing):
         path.mkdir()
         made.insert(0, path)
