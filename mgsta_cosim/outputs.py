@@ -75,6 +75,7 @@ class OutputFiles:
         self.token = f"{os.getpid()}\n"
         self.created: list[Path] = []   # folders made for the output, innermost first
         self.locked = self.committed = False
+        self.kept = False   # a commit failed: the staging folder stays for the user
 
     @property
     def staged_csv(self) -> Path:
@@ -108,7 +109,8 @@ class OutputFiles:
 
     def __exit__(self, *exc) -> bool:
         if self.locked:  # the staging folder is ours only while we hold the lock
-            shutil.rmtree(self.staging, ignore_errors=True)
+            if not self.kept:
+                shutil.rmtree(self.staging, ignore_errors=True)
             if _read_lock(self.lock) == self.token:
                 self.lock.unlink()
         self.locked = False
@@ -132,15 +134,15 @@ class OutputFiles:
                 elif final.is_file() or final.is_symlink():
                     final.unlink()
         except OSError as exc:
-            raise OutputError(f"cannot move the results into {self.folder}: {_reason(exc)}") from None
+            self.kept = True
+            raise OutputError(f"cannot move the results into {self.folder}: {_reason(exc)}; "
+                              f"they are kept in {self.staging}") from None
         self.committed = True
         return moved
 
     def _check_names(self) -> None:
         """Refuse output names that are the lock's or the staging folder's,
         and output paths that exist but are not regular files."""
-        if self.csv.is_dir():
-            raise OutputError(f"cannot write {self.csv}: it is a folder, not a file")
         if self.csv.name.endswith((LOCK_SUFFIX, PART_SUFFIX)):
             raise OutputError(f"cannot write {self.csv}: names ending in {LOCK_SUFFIX} or "
                               f"{PART_SUFFIX} are kept for the lock and unfinished files")

@@ -162,12 +162,6 @@ def test_read_only_folder_is_refused(ssps, tmp_path):
     assert list(out.iterdir()) == []
 
 
-@pytest.mark.skip(reason="a read-only file system needs a mount (root); the kernel's answer, "
-                         "EROFS, is tested as injected in test_write_refused_by_the_file_system")
-def test_read_only_file_system_is_refused():
-    """Placeholder naming the case that cannot be made here."""
-
-
 def limit_file_size(size):
     """preexec_fn: the kernel refuses writes beyond `size` bytes in any file
     (RLIMIT_FSIZE, EFBIG 'File too large'), as a full disk refuses them."""
@@ -185,8 +179,9 @@ def test_no_room_for_the_lock_is_refused_and_keeps_the_old_result(ssps, tmp_path
 
 @pytest.mark.parametrize("failing,code", [("open", errno.EROFS), ("fsync", errno.ENOSPC)])
 def test_write_refused_by_the_file_system(ssps, tmp_path, capsys, monkeypatch, failing, code):
-    """Injected: the lock's create answered EROFS (read-only file system),
-    its flush ENOSPC (full file system). One line, the folder as it was."""
+    """Injected (a read-only or a small full file system of its own needs a
+    mount, i.e. root): the lock's create answers EROFS, its flush ENOSPC.
+    One line, the folder as it was."""
     out = tmp_path / "r.csv"
     real = getattr(os, failing)
 

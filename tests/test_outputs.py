@@ -73,3 +73,16 @@ def test_without_commit_the_folder_is_as_it_was(tmp_path):
     with OutputFiles(csv) as files:
         files.staged_csv.write_text("time\n")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_results_that_cannot_be_moved_in_are_kept(tmp_path):
+    """The CSV's place became a folder during the run: the rows stay in the
+    staging folder, and the message says where."""
+    csv = tmp_path / "r.csv"
+    with pytest.raises(OutputError, match=f"Is a directory; they are kept in {staging_folder(csv)}"):
+        with OutputFiles(csv) as files:
+            files.staged_csv.write_text("time\n0.0\n")
+            csv.mkdir()
+            files.commit()
+    assert (staging_folder(csv) / "r.csv").read_text() == "time\n0.0\n"
+    assert not lock_path(csv).exists()
