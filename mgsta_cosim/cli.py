@@ -2,13 +2,16 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 
 from . import study
 from .argtypes import positive
 from .cosim import ALGORITHMS, CoSimulationError, Interrupted, simulate_system
+from .cosim.validate import step_count
 from .design.cli import register as register_design
 from .fmus import BuildError
 from .study import metrics, plots
@@ -45,9 +48,11 @@ def cmd_build(args) -> int:
 
 
 def cmd_run(args) -> int:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the run itself warns about the step
+        n_steps = step_count(0.0, args.stop_time, args.step)
     study.build_models(args.models, force=False)
     start_values = dict(args.set or [])
-    n_steps = max(1, int(args.stop_time / args.step + 1e-9))
     out = Path(args.out)
     csv = out / f"{args.scenario}.csv"
     controller = args.controller or (
@@ -60,7 +65,10 @@ def cmd_run(args) -> int:
     print(f"wrote {csv} ({len(result.data)} rows)")
     if result.error:
         print(f"error: the run stopped early: {result.error}", file=sys.stderr)
-        return 1
+        return _exit_code(result.failure)
+    diverged = metrics.divergence(result.data)
+    if diverged:
+        print(f"warning: {diverged} (try a smaller --step)", file=sys.stderr)
     for png in plots.figures(result.data, out, args.scenario):
         print(f"wrote {png}")
     values = metrics.summary(result.data, result.wall_time)
@@ -83,9 +91,25 @@ def cmd_simulate(args) -> int:
             raise
         print(f"wrote {out} ({len(exc.result)} rows; the run stopped early)")
         print(f"error: {exc}", file=sys.stderr)
-        return 130 if isinstance(exc, Interrupted) else 1
+        return _exit_code(exc)
     print(f"wrote {out} ({len(data)} rows)")
     return 0
+
+
+def _exit_code(failure: CoSimulationError) -> int:
+    """Exit code of a run stopped part-way by `failure`: 128 + the signal
+    (130 Ctrl-C, 143 SIGTERM) if it was interrupted, else 1."""
+    return 128 + failure.signum if isinstance(failure, Interrupted) else 1
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM outside a run's steps (inside them the master handles it)."""
+
+    signum = signal.SIGTERM
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated
 
 
 def parser() -> argparse.ArgumentParser:
@@ -131,17 +155,26 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Run the command line `argv` (default: sys.argv[1:]); returns the exit
-    code: 0 done, 1 a run failed part-way, 2 a bad option or file, 130 Ctrl-C."""
+    code: 0 done, 1 a run failed part-way, 2 a bad option or file, 130
+    Ctrl-C, 143 SIGTERM."""
     args = parser().parse_args(argv)
     previous, warnings.showwarning = warnings.showwarning, _warning_line
+    in_main = threading.current_thread() is threading.main_thread()
+    previous_term = signal.signal(signal.SIGTERM, _on_sigterm) if in_main else None
     try:
         return args.func(args)
     except (CoSimulationError, BuildError) as exc:
         for line in str(exc).splitlines():
             print(f"error: {line}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        print(f"error: interrupted ({signal.Signals(signum).name})", file=sys.stderr)
+        return 128 + signum
     finally:
         warnings.showwarning = previous
+        if in_main:
+            signal.signal(signal.SIGTERM, previous_term or signal.SIG_DFL)
 
 
 def _warning_line(message, category, filename, lineno, file=None, line=None):

@@ -15,7 +15,25 @@ from .exchange import Get, Set
 from .instance import TYPES, value_type
 from .schedule import split_name
 
-__all__ = ["Coupling"]
+__all__ = ["Coupling", "WINDOW", "interpolated"]
+
+WINDOW = 1000
+"""Communication points whose table-driven input values are computed at a time."""
+
+
+def interpolated(var) -> bool:
+    """Whether a table-driven input is interpolated linearly between rows:
+    a continuous Real. Every other (a discrete Real, an Integer, a Boolean)
+    takes the last row at or before t.
+
+    Parameters: var, the input's fmpy ScalarVariable.
+    """
+    return var.type == "Real" and var.variability in (None, "continuous")
+
+
+def _skipped(*args) -> int:
+    """Stands for a set call that is not made; returns fmi2OK."""
+    return 0
 
 
 class _Layout:
@@ -35,15 +53,15 @@ class Coupling:
     """Instances, their transfers in the algorithm's order, the row."""
 
     def __init__(self, instances, components, connections, algorithm, inputs, record,
-                 check_finite, times):
+                 check_finite, clock):
         """instances: name -> FmuInstance (loaded, checked); components: the
         Component list (call order); connections: Connection list;
         algorithm: an Algorithm (its `plan` orders the batches); inputs:
         InputTable or None; record: recorded names (None: every input and
         output); check_finite: check connected Real values for NaN/inf;
-        times: the communication points t_0 ... t_N (s)."""
+        clock: the Clock of the communication points t_0 ... t_N."""
         self.instances, self.components = instances, components
-        self.times = times
+        self.clock = clock
         self.sources = {c.target: c.source for c in connections}
         self.batches = algorithm.plan(instances, self.sources)
         driven = inputs.names if inputs is not None else []
@@ -89,21 +107,37 @@ class Coupling:
         self.ops = ops
         self.gets = [op for op in ops if isinstance(op, Get)]
         self.sets = [op for op in ops if isinstance(op, Set)]
-        self.driven = []
-        for b in self.driven_batches:
-            op = transfer(b)
-            values = np.column_stack([
-                self.inputs.sample(f"{b.instance}.{v}", self.times, interpolate=b.type == "Real")
-                for v in b.variables])
-            self.driven.append((op, values))
+        self.driven = [(transfer(b), b) for b in self.driven_batches]
+        self.window, self.window_values = range(0), []
         self.fixed = [transfer(b) for b in self.fixed_batches]
         self.extra = [transfer(b) for b in self.extra_batches]
 
+    def _sample(self, k: int) -> None:
+        """The table-driven inputs' values at t_k ... t_k+WINDOW-1 (k: step index)."""
+        times = self.clock.times(k, k + WINDOW)
+        self.window = range(k, k + len(times))
+        self.window_values = [np.column_stack([
+            self.inputs.sample(f"{b.instance}.{v}", times, interpolate=interpolated(
+                self.instances[b.instance].variables[v])) for v in b.variables])
+            for _, b in self.driven]
+
     def drive(self, k: int) -> None:
         """Set the table-driven inputs to their values at t_k (k: step index)."""
-        for op, values in self.driven:
-            op.region[:] = values[k]
+        if not self.driven:
+            return
+        if k not in self.window:
+            self._sample(k)
+        row = k - self.window.start
+        for (op, _), values in zip(self.driven, self.window_values):
+            op.region[:] = values[row]
             op()
+
+    def mute(self, instance: str) -> None:
+        """From now on, skip every set call to `instance` (an FMU that asked
+        to stop: the standard allows no set after its doStep discarded)."""
+        for op in self.ops + [op for op, _ in self.driven]:
+            if isinstance(op, Set) and op.inst.name == instance:
+                op.func = _skipped
 
     def resolve(self) -> None:
         """Every get and set in the planned order."""

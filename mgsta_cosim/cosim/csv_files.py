@@ -1,41 +1,118 @@
-"""Writing recorded tables as CSV, at once or row by row as a run goes."""
+"""Writing recorded tables as CSV, at once or row by row as a run goes.
+
+Names are quoted per RFC 4180 when they need it (FMI allows `m[1,2]`: a
+name holding a comma, a double quote, a line break or `#` is written in
+double quotes, an inner quote doubled), and `read_csv` reads them back.
+Rows are written as whole lines with plain `os.write` calls: a write that
+fails part-way (a full or read-only file system, a file size limit) is cut
+back to the last complete row, so the file never ends in half a line.
+"""
 from __future__ import annotations
 
+import csv
+import os
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["CsvWriter", "write_csv", "read_csv", "table"]
+from .errors import CoSimulationError
+
+__all__ = ["CsvWriter", "OutputError", "write_csv", "read_csv", "table", "quote"]
+
+_SPECIAL = (",", '"', "\r", "\n", "#")
+
+
+class OutputError(CoSimulationError):
+    """The output file could not be written: `reason` (the system's word,
+    e.g. 'No space left on device'); `rows` of the rows handed to the
+    failed write did reach the file, complete."""
+
+    def __init__(self, path: Path, reason: str, rows: int = 0):
+        """path: the file; reason: why it could not be written; rows:
+        complete rows of the failed write kept in the file."""
+        super().__init__(f"cannot write {path}: {reason}")
+        self.reason, self.rows = reason, rows
+
+
+def quote(name: str) -> str:
+    """`name` as a CSV field (RFC 4180): in double quotes, inner quotes
+    doubled, if it holds a comma, a quote, a line break or `#`, or begins
+    or ends with a space; as it is otherwise.
+
+    Parameters: name, a column name.
+    Returns: the field as written in the header.
+    """
+    if any(c in name for c in _SPECIAL) or name != name.strip():
+        return '"' + name.replace('"', '""') + '"'
+    return name
 
 
 class CsvWriter:
     """A CSV file written as a run goes: the header of column names first,
-    then rows appended and flushed chunk by chunk (every value as Python's
-    shortest round-trip repr, so reading it back is exact), and, if the run
-    stopped early, a closing `# ...` line that says where and why."""
+    then rows appended as whole lines (every value as Python's shortest
+    round-trip repr, so reading it back is exact), and, if the run stopped
+    early, a closing `# ...` line that says where and why."""
 
     def __init__(self, path: Path | str, names: list[str]):
-        """Create `path` (and its folder) and write the header of `names`."""
+        """Create `path` (and its folder) and write the header of `names`;
+        raises OutputError (one line) if that fails."""
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.file = open(self.path, "w", encoding="utf-8", newline="")
-        self.file.write(",".join(names) + "\n")
-        self.file.flush()
+        self.size = 0          # bytes of complete lines in the file
+        self.failed = False    # a write failed: nothing more is written but the note
+        self.fd = None
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+        except OSError as exc:
+            raise OutputError(self.path, exc.strerror or str(exc)) from None
+        try:
+            self._append((",".join(quote(n) for n in names) + "\n").encode("utf-8"))
+        except OutputError:
+            self.close()
+            raise
+
+    def _append(self, data: bytes) -> None:
+        """Write `data` (whole lines) at the end; on failure cut the file back
+        to its last complete line and raise OutputError."""
+        done = 0
+        view = memoryview(data)
+        try:
+            while done < len(data):
+                done += os.write(self.fd, view[done:])
+        except OSError as exc:
+            keep = data.rfind(b"\n", 0, done) + 1
+            try:
+                os.ftruncate(self.fd, self.size + keep)
+            except OSError:
+                pass  # not a regular file: nothing to cut
+            self.size += keep
+            self.failed = True
+            raise OutputError(self.path, exc.strerror or str(exc),
+                              rows=data.count(b"\n", 0, keep)) from None
+        self.size += len(data)
 
     def write(self, rows: np.ndarray) -> None:
-        """Append `rows`, a 2-D float array with one column per name."""
-        if len(rows):
-            self.file.write("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist()))
-            self.file.flush()
+        """Append `rows`, a 2-D float array with one column per name (nothing
+        once a write failed); raises OutputError if the file cannot take them."""
+        if len(rows) and not self.failed:
+            self._append("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist())
+                         .encode("utf-8"))
 
     def note(self, text: str) -> None:
-        """Append `text` as a comment line `# ...` (skipped by read_csv)."""
-        self.file.write("# " + " ".join(text.split()) + "\n")
-        self.file.flush()
+        """Append `text` as a comment line `# ...` (skipped by read_csv), only
+        where there is room (never part of it: the note
+        closes a run that stopped, so its own failure is not raised)."""
+        try:
+            self._append(("# " + " ".join(text.split()) + "\n").encode("utf-8"))
+        except OutputError:
+            pass
 
     def close(self) -> None:
         """Close the file."""
-        self.file.close()
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
 
 
 def table(data: np.ndarray) -> np.ndarray:
@@ -47,12 +124,23 @@ def write_csv(data: np.ndarray, path: Path) -> Path:
     """Write `data`, a structured array, to `path` as CSV with a header of
     its field names. Returns the path written."""
     writer = CsvWriter(path, list(data.dtype.names))
-    writer.write(table(data))
-    writer.close()
+    try:
+        writer.write(table(data))
+    finally:
+        writer.close()
     return writer.path
 
 
 def read_csv(path: Path) -> np.ndarray:
     """Read the CSV at `path` (written by write_csv or CsvWriter) back into
-    a structured array, one float64 field per column."""
-    return np.genfromtxt(path, delimiter=",", names=True, deletechars="", ndmin=1)
+    a structured array, one float64 field per column; the header's names
+    are taken verbatim (RFC 4180 quoting undone), `#` lines are skipped."""
+    with open(path, encoding="utf-8", newline="") as file:
+        names = next(csv.reader(file), None)
+        if not names:
+            raise CoSimulationError(f"{path}: no header of column names")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # a header without rows
+            rows = np.loadtxt((line for line in file), delimiter=",", comments="#", ndmin=2)
+    dtype = np.dtype([(name, "f8") for name in names])
+    return np.ascontiguousarray(rows.reshape(-1, len(names))).view(dtype).reshape(-1)

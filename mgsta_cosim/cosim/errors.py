@@ -20,7 +20,14 @@ class CoSimulationError(RuntimeError):
 
 
 class Interrupted(CoSimulationError):
-    """The run was interrupted (Ctrl-C); `result` holds the rows completed."""
+    """The run was interrupted (Ctrl-C or SIGTERM); `result` holds the rows
+    completed, `signum` the signal (signal.SIGINT or signal.SIGTERM)."""
+
+    def __init__(self, message: str, result=None, time: float | None = None, signum: int = 2):
+        """message, result and time as CoSimulationError's; signum: the
+        signal that stopped the run (2 SIGINT, 15 SIGTERM)."""
+        super().__init__(message, result, time)
+        self.signum = signum
 
 
 class StoppedEarly(CoSimulationError):

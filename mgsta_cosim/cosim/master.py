@@ -16,39 +16,49 @@ connections `"a.y" -> "b.u"` (Real, Integer or Boolean); `simulate` then
 - checks every fmi2 status: fmi2Error/fmi2Fatal raise CoSimulationError
   naming instance, FMI function, time and the FMU's own log, with the rows
   completed so far in `.result`; fmi2Discard stops cleanly (every FMU
-  terminated) and raises StoppedEarly, also with the rows completed; Ctrl-C
-  stops after the current step (Interrupted, with the rows completed);
-- streams the rows to `output_file` (CSV) as it goes (`recorder`), closing
-  it with a `# stopped ...` line if the run stopped early.
+  terminated) and raises StoppedEarly, also with the rows completed, unless
+  the FMU asked to stop (fmi2Terminated): that is a normal end, the row of
+  a step it completed is kept and a warning says who ended the run and
+  when; Ctrl-C or SIGTERM stops after the current step (Interrupted, with
+  the rows completed);
+- streams the rows to `output_file` (CSV) as it goes (`recorder`: one
+  chunk in memory), closing it with a `# stopped ...` line if the run
+  stopped early; a write that fails stops the run the same way.
 
+Row k holds every output read at t_k after the inputs at t_k were set
+(FMPy's `simulate_fmu` records right after doStep instead: a direct
+feedthrough output there shows the input of t_k-1, one row later).
 It returns a NumPy structured array with a `time` field and one field per
-recorded variable, `instance.variable`: by default every input and output.
+recorded variable, `instance.variable`: by default every input and output
+(with an output file, the file read back).
 """
 from __future__ import annotations
 
-import itertools
+import ctypes
+import math
 import signal
 import threading
+import warnings
 from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
+from fmpy.fmi2 import fmi2Boolean, fmi2LastSuccessfulTime, fmi2Real, fmi2Terminated
 
 from .algorithms import ALGORITHMS, algorithm_named
+from .clock import CLOCKS, Clock
 from .coupling import Coupling
+from .csv_files import OutputError
 from .errors import CoSimulationError, Interrupted, StoppedEarly
 from .exchange import NonFiniteValue
 from .inputs import InputTable
 from .instance import FmuFailure, FmuInstance, release, shared_callbacks
 from .model import Component, Connection
-from .recorder import Recorder
+from .recorder import CHUNK, Recorder
 from .status import Status, status_name
 from .validate import check_system, step_count
 
 __all__ = ["simulate", "CLOCKS"]
-
-CLOCKS = ("exact", "summed")
-"""exact: t_k = t0 + k h; summed: t_k = t_k-1 + h (ecos)."""
 
 
 def simulate(components: Sequence[Component], connections: Sequence[Connection],
@@ -69,8 +79,10 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
     with the number of steps done; clock, "exact" or "summed"; problems,
     lines found reading a system file, reported with the checks.
     Returns: a structured array, `time` and one field per recorded name,
-    rows t_0 ... t_N. Raises CoSimulationError (StoppedEarly, Interrupted)
-    with the completed rows in `.result`.
+    rows t_0 ... t_N (fewer if an FMU asked to stop); with an output_file,
+    the rows read back from it (see `recorder`). Raises CoSimulationError
+    (StoppedEarly, Interrupted) with the completed rows in `.result`; a
+    table too large for memory without an output file is refused up front.
     """
     chosen = algorithm_named(algorithm)
     if chosen is None:
@@ -81,13 +93,10 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
     instances: dict[str, FmuInstance] = {}
     try:
         check_system(components, connections, instances, inputs, record, problems)
-        if clock == "exact":
-            times = start_time + np.arange(n_steps + 1) * step
-        else:
-            times = np.array(list(itertools.accumulate([float(start_time)] + [step] * n_steps)))
         coupling = Coupling(instances, components, list(connections), chosen, inputs,
-                            list(record) if record is not None else None, check_finite, times)
-        recorder = Recorder(times, coupling.columns, coupling.record_slots, output_file)
+                            list(record) if record is not None else None, check_finite,
+                            Clock(start_time, step, n_steps, clock))
+        recorder = Recorder(n_steps + 1, coupling.columns, coupling.record_slots, output_file)
         return _execute(coupling, chosen, recorder, start_time, stop_time, step, n_steps,
                         progress)
     finally:
@@ -102,9 +111,9 @@ def _execute(coupling: Coupling, algorithm, recorder: Recorder, start_time, stop
     one of the master's exceptions carrying the rows recorded."""
     now = start_time
 
-    def record(k: int) -> None:
+    def record(k: int, t: float) -> None:
         coupling.read_extra()
-        recorder.record(k, coupling.row)
+        recorder.record(k, t, coupling.row)
 
     interrupt = _Interrupt()
     callbacks = shared_callbacks(coupling.instances)
@@ -123,23 +132,27 @@ def _execute(coupling: Coupling, algorithm, recorder: Recorder, start_time, stop
             algorithm.initialize(coupling)
             for op in coupling.fixed:
                 op()
-            record(0)
+            record(0, coupling.clock.times(0, 1)[0])
             do_step = [(inst, inst.raw("fmi2DoStep"), inst.fmu.component)
                        for inst in (coupling.instances[c.name] for c in components)]
-            times, worst_ok = coupling.times, Status.WARNING
-            for k in range(1, n_steps + 1):
-                now = times[k - 1]
-                for inst, func, component in do_step:
-                    status = func(component, now, step, 1)
-                    if status > worst_ok:
-                        raise FmuFailure(inst, "fmi2DoStep", status)
-                now = times[k]
-                algorithm.exchange(coupling, k)
-                record(k)
-                if interrupt.requested:
-                    raise KeyboardInterrupt
-                if progress is not None and k % 250 == 0:
-                    progress(k)
+            ended = []
+            for first in range(1, n_steps + 1, CHUNK):
+                window = coupling.clock.times(first - 1, first + CHUNK).tolist()
+                for k in range(first, first + len(window) - 1):
+                    now = window[k - first]
+                    ended = _step(do_step, now, step)
+                    now = window[k - first + 1]
+                    if ended:
+                        break
+                    algorithm.exchange(coupling, k)
+                    record(k, now)
+                    if interrupt.requested:
+                        raise KeyboardInterrupt
+                    if progress is not None and k % 250 == 0:
+                        progress(k)
+                if ended:
+                    return _end(coupling, algorithm, recorder, ended, k, now, step)
+            recorder.flush()
             if progress is not None:
                 progress(n_steps)
             coupling.each("fmi2Terminate")
@@ -159,14 +172,76 @@ def _execute(coupling: Coupling, algorithm, recorder: Recorder, start_time, stop
         message = f"{exc} at t = {now:.6g} s"
         raise CoSimulationError(message, result=recorder.finish(message, start_time),
                                 time=now) from None
+    except OutputError as exc:
+        _terminate_quietly(coupling)
+        message = f"{exc} at t = {now:.6g} s"
+        raise CoSimulationError(message, result=recorder.finish(
+            f"writing the file failed: {exc.reason}", start_time), time=now) from None
     except KeyboardInterrupt:
-        message = f"interrupted at t = {now:.6g} s"
-        raise Interrupted(message, result=recorder.finish("interrupted", start_time),
-                          time=now) from None
+        name = signal.Signals(interrupt.signum).name
+        reason = "interrupted" if interrupt.signum == signal.SIGINT else f"interrupted by {name}"
+        raise Interrupted(f"{reason} at t = {now:.6g} s",
+                          result=recorder.finish(reason, start_time), time=now,
+                          signum=interrupt.signum) from None
     except BaseException:
         recorder.finish("the master failed", start_time)
         raise
     return recorder.finish(None, start_time)
+
+
+def _step(do_step: list, t: float, step: float) -> list:
+    """fmi2DoStep of every FMU from t over step (s); do_step holds (instance,
+    its fmi2DoStep, its component). Returns [(instance, last successful
+    time)] of the FMUs that asked to stop (fmi2Discard with fmi2Terminated);
+    raises FmuFailure for any other status worse than fmi2Warning."""
+    ended = []
+    for inst, func, component in do_step:
+        status = func(component, t, step, 1)
+        if status > Status.WARNING:
+            reached = _asked_to_stop(inst, t) if status == Status.DISCARD else None
+            if reached is None:
+                raise FmuFailure(inst, "fmi2DoStep", status)
+            ended.append((inst, reached))
+    return ended
+
+
+def _asked_to_stop(inst: FmuInstance, t: float) -> float | None:
+    """After a discarded doStep from t (s): the time the FMU reached if it
+    asked to stop (fmi2GetBooleanStatus(fmi2Terminated) true), None if it did
+    not or cannot say (the status query not implemented: not terminated).
+    The time is fmi2LastSuccessfulTime, or t if the FMU cannot say."""
+    flag = fmi2Boolean(0)
+    status = inst.raw("fmi2GetBooleanStatus")(inst.fmu.component, fmi2Terminated,
+                                              ctypes.byref(flag))
+    if status > Status.WARNING or not flag.value:
+        return None
+    reached = fmi2Real(t)
+    status = inst.raw("fmi2GetRealStatus")(inst.fmu.component, fmi2LastSuccessfulTime,
+                                           ctypes.byref(reached))
+    return reached.value if status <= Status.WARNING and math.isfinite(reached.value) else t
+
+
+def _end(coupling: Coupling, algorithm, recorder: Recorder, ended: list, k: int, t_k: float,
+         step: float) -> np.ndarray:
+    """The run ends because the FMUs in `ended` ([(instance, time reached)])
+    asked to stop during the step to t_k (k: step index; step, s): if every
+    one of them reached t_k, the row at t_k is completed (their inputs are
+    not set any more) and kept; then every FMU is terminated. Says who ended
+    the run and when (a warning). Returns the rows recorded."""
+    reached = min(t for _, t in ended)
+    if reached >= t_k - 1e-9 * step:
+        for inst, _ in ended:
+            coupling.mute(inst.name)
+        algorithm.exchange(coupling, k)
+        coupling.read_extra()
+        recorder.record(k, t_k, coupling.row)
+    recorder.flush()
+    _terminate_quietly(coupling)
+    who = ", ".join(inst.name for inst, _ in ended)
+    text = (f"{who} asked to stop at t = {reached:.9g} s (fmi2Terminated): the run ended "
+            f"there, last row at t = {recorder.last_time(coupling.clock.start):.9g} s")
+    warnings.warn(text, stacklevel=4)
+    return recorder.finish(f"ended: {text}", coupling.clock.start, stopped=False)
 
 
 def _terminate_quietly(coupling: Coupling) -> None:
@@ -177,25 +252,28 @@ def _terminate_quietly(coupling: Coupling) -> None:
 
 
 class _Interrupt:
-    """While active (main thread only), Ctrl-C asks the run to stop after
-    the current step instead of raising inside an FMU; a second Ctrl-C
-    raises at once."""
+    """While active (main thread only), Ctrl-C (SIGINT) or SIGTERM asks the
+    run to stop after the current step instead of raising inside an FMU; a
+    second one raises at once. `signum` is the signal received."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
     def __init__(self):
         self.requested = False
-        self.previous = None
+        self.signum = signal.SIGINT
+        self.previous: dict = {}
 
     def _handler(self, signum, frame):
         if self.requested:
             raise KeyboardInterrupt
-        self.requested = True
+        self.requested, self.signum = True, signum
 
     def __enter__(self):
         if threading.current_thread() is threading.main_thread():
-            self.previous = signal.signal(signal.SIGINT, self._handler)
+            self.previous = {s: signal.signal(s, self._handler) for s in self.SIGNALS}
         return self
 
     def __exit__(self, *exc):
-        if self.previous is not None:
-            signal.signal(signal.SIGINT, self.previous)
+        for signum, previous in self.previous.items():
+            signal.signal(signum, previous if previous is not None else signal.SIG_DFL)
         return False

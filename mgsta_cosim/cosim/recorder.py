@@ -1,63 +1,144 @@
-"""Recording a run: the table of rows in memory and its CSV stream.
+"""Recording a run: the table of rows in memory, or its CSV stream.
 
 The run loop hands the recorder the master's row of values at every
-communication point; the recorder keeps the recorded columns in a table
-and, with an output file, appends complete rows to it every CHUNK rows,
-ending it with a `# stopped ...` note when the run stops early.
+communication point. Without an output file the recorder keeps the whole
+table in memory, allocated up front; a table larger than MEMORY_LIMIT is
+refused before anything runs, with the size it would need. With an output
+file it holds one chunk only (CHUNK rows, whatever the number of steps),
+appends complete rows to the file every CHUNK rows and at least every
+FLUSH_SECONDS, and ends the file with a `# stopped ...` note when the run
+stops early; the table it returns is then the file read back (exact: the
+values are written as round-trip reprs) plus any row the file could not
+take.
 """
 from __future__ import annotations
 
+import time
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from .csv_files import CsvWriter
+from .csv_files import CsvWriter, OutputError, read_csv, table
+from .errors import CoSimulationError
 
-__all__ = ["Recorder", "CHUNK", "as_structured"]
+__all__ = ["Recorder", "CHUNK", "FLUSH_SECONDS", "MEMORY_LIMIT", "as_structured", "table_size"]
 
 CHUNK = 1000
-"""Rows written to the output file at a time."""
+"""Rows held and written to the output file at a time."""
+FLUSH_SECONDS = 1.0
+"""The output file receives the rows recorded at least this often (s)."""
+MEMORY_LIMIT = 4 * 2**30
+"""Largest table (bytes) held in memory: a bigger one is refused up front
+(without an output file) or not read back (with one)."""
+
+
+def table_size(rows: int, columns: int) -> int:
+    """Bytes of a table of `rows` rows and `columns` float64 columns.
+
+    Parameters: rows, the number of rows; columns, the number of columns
+    (time included).
+    Returns: rows * columns * 8.
+    """
+    return rows * columns * 8
+
+
+def _bytes(n: int) -> str:
+    """`n` bytes, readably (e.g. '480 GB')."""
+    for unit in ("bytes", "kB", "MB", "GB", "TB", "PB"):
+        if n < 1000 or unit == "PB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return ""  # pragma: no cover - the loop returns
 
 
 class Recorder:
-    """Rows t_0 ... t_N of the recorded columns, streamed to CSV if asked."""
+    """Rows t_0 ... t_N of the recorded columns, in memory or streamed to CSV."""
 
-    def __init__(self, times: np.ndarray, columns: list[str], slots: np.ndarray,
+    def __init__(self, n_rows: int, columns: list[str], slots: np.ndarray,
                  output_file: Path | str | None = None):
-        """times: the communication points (s); columns: the recorded names;
-        slots: where each column's value sits in the master's row;
-        output_file: CSV file to stream to (None: memory only)."""
+        """n_rows: the rows the run will record (N + 1); columns: the recorded
+        names; slots: where each column's value sits in the master's row;
+        output_file: CSV file to stream to (None: the whole table in memory).
+        Raises CoSimulationError if the table cannot be held or the file
+        cannot be written."""
         self.columns, self.slots = columns, slots
-        self.data = np.empty((len(times), len(columns) + 1))
-        self.data[:, 0] = times
-        self.done = 0      # rows recorded
-        self.written = 0   # rows written to the file
-        self.writer = CsvWriter(output_file, ["time", *columns]) if output_file is not None else None
+        width = len(columns) + 1
+        if output_file is None:
+            need = table_size(n_rows, width)
+            if need > MEMORY_LIMIT:
+                raise CoSimulationError(
+                    f"the result table would need {_bytes(need)} in memory ({n_rows} rows x "
+                    f"{width} columns x 8 bytes), more than the limit of {_bytes(MEMORY_LIMIT)}: "
+                    f"give an output file to stream the rows to, or fewer steps or variables")
+            self.writer = None
+        else:
+            self.writer = CsvWriter(output_file, ["time", *columns])
+        self.data = np.empty((n_rows if output_file is None else min(CHUNK, n_rows), width))
+        self.done = 0       # rows recorded
+        self.base = 0       # row index of data[0] (streaming: the first row not yet written)
+        self.last_t = None  # time of the last row recorded (s)
+        self.unwritten = np.empty((0, width))  # rows a failed write did not take
+        self.flushed_at = time.monotonic()
 
-    def record(self, k: int, row: np.ndarray) -> None:
-        """Take row k (at t_k) from the master's `row` of values."""
-        np.take(row, self.slots, out=self.data[k, 1:])
-        self.done = k + 1
-        if self.writer is not None and self.done - self.written >= CHUNK:
-            self.writer.write(self.data[self.written:self.done])
-            self.written = self.done
+    def record(self, k: int, t: float, row: np.ndarray) -> None:
+        """Take row k, at time t (s), from the master's `row` of values;
+        raises OutputError if the output file cannot take the rows."""
+        line = self.data[k - self.base]
+        line[0] = t
+        np.take(row, self.slots, out=line[1:])
+        self.done, self.last_t = k + 1, t
+        if self.writer is not None and (self.done - self.base == len(self.data)
+                                        or time.monotonic() - self.flushed_at >= FLUSH_SECONDS):
+            self.flush()
+
+    def flush(self) -> None:
+        """Append the rows not yet written to the output file (if any);
+        raises OutputError if it cannot take them (the rows it did not take
+        are kept for the result)."""
+        if self.writer is None:
+            return
+        pending = self.data[:self.done - self.base]
+        try:
+            self.writer.write(pending)
+        except OutputError as exc:
+            self.unwritten = pending[exc.rows:].copy()
+            raise
+        finally:
+            self.base, self.flushed_at = self.done, time.monotonic()
 
     def last_time(self, default: float) -> float:
         """Time of the last recorded row (s), `default` if none was."""
-        return float(self.data[self.done - 1, 0]) if self.done else default
+        return float(self.last_t) if self.done else default
 
-    def finish(self, note: str | None, start_time: float) -> np.ndarray:
+    def finish(self, note: str | None, start_time: float, stopped: bool = True) -> np.ndarray:
         """Write what is left and close the file, with `note` as the closing
-        `# stopped after t = ... s: note` line if the run stopped early
-        (start_time, s, is the time named when no row was recorded).
-        Returns the rows recorded, as a structured array."""
-        if self.writer is not None:
-            self.writer.write(self.data[self.written:self.done])
-            self.written = self.done
-            if note is not None:
-                self.writer.note(f"stopped after t = {self.last_time(start_time):.9g} s: {note}")
-            self.writer.close()
-        return as_structured(self.data[:self.done], self.columns)
+        comment line if given: `# stopped after t = ... s: note` if `stopped`
+        (start_time, s, is the time named when no row was recorded), else
+        `# note`. Returns the rows recorded, as a structured array."""
+        if self.writer is None:
+            return as_structured(self.data[:self.done], self.columns)
+        try:
+            self.flush()
+        except OutputError:
+            pass  # the run is over; the rows not taken are in the result
+        if note is not None:
+            text = f"stopped after t = {self.last_time(start_time):.9g} s: {note}" if stopped else note
+            self.writer.note(text)
+        self.writer.close()
+        return as_structured(np.concatenate([self._read_back(), self.unwritten]), self.columns)
+
+    def _read_back(self) -> np.ndarray:
+        """The rows in the output file, as a 2-D array (none, with a warning,
+        if the file is no regular file or its table would exceed MEMORY_LIMIT)."""
+        path, width = self.writer.path, len(self.columns) + 1
+        need = table_size(self.done, width)
+        if need > MEMORY_LIMIT or not path.is_file():
+            why = "not a regular file" if need <= MEMORY_LIMIT else f"{_bytes(need)} as a table"
+            warnings.warn(f"the rows are in {path} only, the result holds none of them ({why})",
+                          stacklevel=4)
+            return np.empty((0, width))
+        return table(read_csv(path))
 
 
 def as_structured(data: np.ndarray, columns: list[str]) -> np.ndarray:

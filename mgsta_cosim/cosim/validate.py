@@ -16,7 +16,10 @@ from pathlib import Path
 from .errors import CoSimulationError
 from .instance import SETTABLE, TYPES, FmuInstance, value_type
 
-__all__ = ["check_system", "step_count"]
+__all__ = ["check_system", "step_count", "MAX_STEPS"]
+
+MAX_STEPS = 2**53
+"""Most communication steps of a run (k h is exact for integers k up to 2**53)."""
 
 
 def step_count(start_time: float, stop_time: float, step: float) -> int:
@@ -32,6 +35,9 @@ def step_count(start_time: float, stop_time: float, step: float) -> int:
     span = stop_time - start_time
     if not (span > 0 and math.isfinite(span)):
         raise CoSimulationError(f"stop time {stop_time!r} must be after start time {start_time!r}")
+    if not span / step <= MAX_STEPS:
+        raise CoSimulationError(f"step {step:g} s is too small for the span {span:g} s: more than "
+                                f"{MAX_STEPS:.3g} steps (the most t_k = t0 + k h counts exactly)")
     n = round(span / step)
     if n >= 1 and abs(n * step - span) <= 1e-9 * span:
         return n

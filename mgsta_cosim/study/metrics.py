@@ -5,10 +5,13 @@ import numpy as np
 
 from .closed_loop import vectors
 
-__all__ = ["REACHED", "reaching_time", "summary", "format_summary"]
+__all__ = ["REACHED", "DIVERGED", "reaching_time", "summary", "format_summary", "divergence"]
 
 REACHED = 1e-2
 """Threshold on ||s|| for the reaching time (first t after which ||s|| < 1e-2 for good)."""
+DIVERGED = 10.0
+"""A run diverged if its last ||s|| exceeds DIVERGED times its first (or REACHED)."""
+REACHING = "reaching time (s)"
 
 
 def reaching_time(t: np.ndarray, s_norm: np.ndarray, threshold: float = REACHED) -> float:
@@ -34,7 +37,7 @@ def summary(data: np.ndarray, wall_time: float) -> dict[str, float]:
     duration = float(t[half][-1] - t[half][0]) if half.sum() > 1 else float("nan")
     simulated = float(t[-1] - t[0])
     return {
-        "reaching time (s)": reaching_time(t, s),
+        REACHING: reaching_time(t, s),
         "steady sup ||s||": float(s[half].max()),
         "max |q - q_d| last half": float(np.abs(err[half]).max()),
         "max |nu| (V)": float(np.abs(nu).max()),
@@ -46,8 +49,23 @@ def summary(data: np.ndarray, wall_time: float) -> dict[str, float]:
 
 
 def format_summary(values: dict[str, float], title: str) -> str:
-    """`values` (summary's) as a text table under `title`."""
+    """`values` (summary's) as a text table under `title`; a reaching time
+    that was never reached (nan) shows as 'not reached'."""
     width = max(map(len, values))
     lines = [title, "-" * (width + 16)]
-    lines += [f"{k:<{width}}  {v:>13.6g}" for k, v in values.items()]
+    lines += [f"{k:<{width}}  {'not reached':>13}" if k == REACHING and np.isnan(v)
+              else f"{k:<{width}}  {v:>13.6g}" for k, v in values.items()]
     return "\n".join(lines)
+
+
+def divergence(data: np.ndarray) -> str | None:
+    """Whether run table `data` diverged: its last ||s|| is not finite or
+    exceeds DIVERGED times the larger of its first ||s|| and REACHED.
+    Returns a line saying so (||s|| first and last, with their times), or
+    None if the run did not diverge."""
+    t = data["time"]
+    s = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
+    if np.isfinite(s[-1]) and s[-1] <= DIVERGED * max(s[0], REACHED):
+        return None
+    return (f"the run diverged: ||s|| went from {s[0]:.3g} at t = {t[0]:.6g} s "
+            f"to {s[-1]:.3g} at t = {t[-1]:.6g} s")

@@ -16,12 +16,14 @@ __all__ = ["StudyRun", "run"]
 @dataclass
 class StudyRun:
     """A finished (or partial) run of `scenario`: `data`, the recorded
-    table; `wall_time` (s); `error`, why it stopped early (None if it did not)."""
+    table; `wall_time` (s); `error`, why it stopped early (None if it did
+    not); `failure`, the exception that stopped it (None if none did)."""
 
     scenario: str
     data: np.ndarray
     wall_time: float
     error: str | None = None
+    failure: CoSimulationError | None = None
 
 
 def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: float = 1e-3,
@@ -43,9 +45,8 @@ def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: fl
     try:
         data = simulate_system(closed_loop, stop_time, step, parameter_set=scenario,
                                start_values=start_values, output_file=output_file, progress=progress)
-        error = None
     except CoSimulationError as exc:
         if exc.result is None:
             raise
-        data, error = exc.result, str(exc)
-    return StudyRun(scenario, data, time.perf_counter() - start, error)
+        return StudyRun(scenario, exc.result, time.perf_counter() - start, str(exc), exc)
+    return StudyRun(scenario, data, time.perf_counter() - start)

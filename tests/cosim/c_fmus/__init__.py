@@ -9,7 +9,17 @@ tests, compiled from the C files beside this one (see fmu_core.h):
 - Faulty: y = t (NaN from nan_at on); from fail_at on, the call chosen by
   fail_in (1 doStep, 2 getReal, 3 setReal) returns fail_status;
 - Logic: Integer count of steps and Boolean odd (no feedthrough), Integer
-  twice = 2 k and Boolean negated = not flag (direct feedthrough).
+  twice = 2 k and Boolean negated = not flag (direct feedthrough);
+- GainDiscrete: the Gain binary with u and y declared discrete Reals;
+- Stopper: y = t; the doStep that reaches end_at asks to stop (fmi2Discard
+  with fmi2Terminated, fmi2LastSuccessfulTime = end_at); with answers = 0
+  it does not answer those status queries (fmi2Discard, as the native
+  controller); a set after it asked to stop is an fmi2Error;
+- Slow: y = t, every doStep sleeps `delay` s.
+
+A variable is (name, type, causality, start[, variability]); the default
+variability is fixed for parameters, continuous for other Reals, discrete
+otherwise.
 """
 from __future__ import annotations
 
@@ -46,6 +56,14 @@ SPECS["Logic"] = ("logic.c", [("k", "Integer", "input", 0), ("count", "Integer",
                              ("negated", "Boolean", "output", None)],
                   {"count": [], "twice": ["k"], "odd": [], "negated": ["flag"]})
 SPECS["SplitUndeclared"] = (*SPECS["Split"][:2], None)
+SPECS["GainDiscrete"] = ("gain.c", [("u", "Real", "input", 0.0, "discrete"),
+                                    ("y", "Real", "output", None, "discrete"),
+                                    ("k", "Real", "parameter", 1.0)], {"y": ["u"]})
+SPECS["Stopper"] = ("stopper.c", [("u", "Real", "input", 0.0), ("y", "Real", "output", None),
+                                  ("end_at", "Real", "parameter", 1e300),
+                                  ("answers", "Integer", "parameter", 1)], {"y": []})
+SPECS["Slow"] = ("slow.c", [("y", "Real", "output", None), ("delay", "Real", "parameter", 0.0)],
+                 {"y": []})
 
 
 def model_description(name: str, variables, dependencies) -> bytes:
@@ -57,9 +75,9 @@ def model_description(name: str, variables, dependencies) -> bytes:
     mv = ET.SubElement(root, "ModelVariables")
     counts = {"Real": 0, "Integer": 0, "Boolean": 0}
     index = {}
-    for position, (var, type_, causality, start) in enumerate(variables, start=1):
+    for position, (var, type_, causality, start, *given) in enumerate(variables, start=1):
         attrs = {"name": var, "valueReference": str(counts[type_]), "causality": causality,
-                 "variability": "fixed" if causality == "parameter"
+                 "variability": given[0] if given else "fixed" if causality == "parameter"
                  else "continuous" if type_ == "Real" else "discrete"}
         counts[type_] += 1
         index[var] = position
@@ -71,7 +89,7 @@ def model_description(name: str, variables, dependencies) -> bytes:
             typed.set("start", str(start).lower() if type_ == "Boolean" else repr(start))
     ms = ET.SubElement(root, "ModelStructure")
     outputs, initial = ET.SubElement(ms, "Outputs"), ET.SubElement(ms, "InitialUnknowns")
-    for var, _, causality, _ in variables:
+    for var, _, causality, *_ in variables:
         if causality == "output":
             node = ET.SubElement(outputs, "Unknown", index=str(index[var]))
             if dependencies is not None:

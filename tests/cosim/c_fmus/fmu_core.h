@@ -6,7 +6,9 @@
  *   static void model_outputs(Model *m);                    outputs from inputs and state
  *   static fmi2Status model_step(Model *m, double t, double h);
  *   static fmi2Status model_access(Model *m, const char *function);
- * then includes this file. model_access is asked before every get and set
+ * then includes this file. A model defining MODEL_STATUS defines
+ * fmi2GetRealStatus and fmi2GetBooleanStatus itself (the others say
+ * fmi2Error to them). model_access is asked before every get and set
  * (the faulty model uses it to fail on demand).
  */
 #include <math.h>
@@ -22,6 +24,7 @@ typedef struct Model {
     int i[NI + 1];
     int b[NB + 1];
     double time;
+    double state[4]; /* the model's own values, not variables */
     char name[256];
     fmi2CallbackFunctions cb;
 } Model;
@@ -132,7 +135,9 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
                                         const fmi2Integer order[], fmi2Real v[]) { return fmi2Error; }
 fmi2Status fmi2CancelStep(fmi2Component c) { return fmi2Error; }
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *v) { return fmi2Error; }
+#ifndef MODEL_STATUS /* a model that answers fmi2GetRealStatus/fmi2GetBooleanStatus itself */
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v) { return fmi2Error; }
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v) { return fmi2Error; }
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v) { return fmi2Error; }
+#endif
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v) { return fmi2Error; }
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *v) { return fmi2Error; }
