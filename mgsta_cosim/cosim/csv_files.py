@@ -84,6 +84,7 @@ class CsvWriter:
             keep = data.rfind(b"\n", 0, done) + 1
             try:
                 os.ftruncate(self.fd, self.size + keep)
+                os.lseek(self.fd, self.size + keep, os.SEEK_SET)
             except OSError:
                 pass  # not a regular file: nothing to cut
             self.size += keep

@@ -78,6 +78,7 @@ class Recorder:
         self.done = 0       # rows recorded
         self.base = 0       # row index of data[0] (streaming: the first row not yet written)
         self.last_t = None  # time of the last row recorded (s)
+        self.file_t = None  # time of the last row in the output file (s)
         self.unwritten = np.empty((0, width))  # rows a failed write did not take
         self.flushed_at = time.monotonic()
 
@@ -99,16 +100,25 @@ class Recorder:
         if self.writer is None:
             return
         pending = self.data[:self.done - self.base]
+        self.base, self.flushed_at = self.done, time.monotonic()
         try:
             self.writer.write(pending)
         except OutputError as exc:
+            self._taken(pending[:exc.rows])
             self.unwritten = pending[exc.rows:].copy()
             raise
-        finally:
-            self.base, self.flushed_at = self.done, time.monotonic()
+        self._taken(pending)
+
+    def _taken(self, rows: np.ndarray) -> None:
+        """Note that `rows` reached the output file (its last time, s)."""
+        if len(rows):
+            self.file_t = float(rows[-1, 0])
 
     def last_time(self, default: float) -> float:
-        """Time of the last recorded row (s), `default` if none was."""
+        """Time of the last recorded row (s), `default` if none was; with an
+        output file, of the last row in the file."""
+        if self.writer is not None:
+            return default if self.file_t is None else self.file_t
         return float(self.last_t) if self.done else default
 
     def finish(self, note: str | None, start_time: float, stopped: bool = True) -> np.ndarray:
