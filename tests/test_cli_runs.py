@@ -185,3 +185,15 @@ def test_a_diverging_run_says_so(models, tmp_path):
     summary = (tmp_path / "paper_summary.txt").read_text()
     assert "reaching time (s)" in summary and "not reached" in summary
     assert "nan" not in summary and "not reached" in done.stdout
+
+
+@pytest.mark.parametrize("command", ["run", "simulate"])
+def test_a_step_too_small_to_count_is_one_line(fmus, tmp_path, command):
+    """--step 1e-320 over 10 s is 1e321 steps (today an OverflowError)."""
+    target = ["--models", tmp_path / "models"] if command == "run" else [loop_ssp(fmus, tmp_path)]
+    done = cli(command, *target, "--stop-time", 10, "--step", 1e-320,
+               "--out", tmp_path / ("out" if command == "run" else "run.csv"))
+    assert done.returncode == 2
+    assert done.stderr.startswith("error: step ") and "is too small for the span 10 s" in done.stderr
+    assert len(done.stderr.splitlines()) == 1
+    assert not (tmp_path / "models").exists()  # refused before building anything

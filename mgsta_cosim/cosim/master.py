@@ -109,12 +109,7 @@ def _execute(coupling: Coupling, algorithm, recorder: Recorder, start_time, stop
              n_steps, progress) -> np.ndarray:
     """Instantiate, initialize, step to the stop time; every failure ends in
     one of the master's exceptions carrying the rows recorded."""
-    now = start_time
-
-    def record(k: int, t: float) -> None:
-        coupling.read_extra()
-        recorder.record(k, t, coupling.row)
-
+    at = _At(start_time)
     interrupt = _Interrupt()
     callbacks = shared_callbacks(coupling.instances)
     components = coupling.components
@@ -132,61 +127,84 @@ def _execute(coupling: Coupling, algorithm, recorder: Recorder, start_time, stop
             algorithm.initialize(coupling)
             for op in coupling.fixed:
                 op()
-            record(0, coupling.clock.times(0, 1)[0])
-            do_step = [(inst, inst.raw("fmi2DoStep"), inst.fmu.component)
-                       for inst in (coupling.instances[c.name] for c in components)]
-            ended = []
-            for first in range(1, n_steps + 1, CHUNK):
-                window = coupling.clock.times(first - 1, first + CHUNK).tolist()
-                for k in range(first, first + len(window) - 1):
-                    now = window[k - first]
-                    ended = _step(do_step, now, step)
-                    now = window[k - first + 1]
-                    if ended:
-                        break
-                    algorithm.exchange(coupling, k)
-                    record(k, now)
-                    if interrupt.requested:
-                        raise KeyboardInterrupt
-                    if progress is not None and k % 250 == 0:
-                        progress(k)
-                if ended:
-                    return _end(coupling, algorithm, recorder, ended, k, now, step)
+            _record(coupling, recorder, 0, coupling.clock.times(0, 1)[0])
+            ended = _steps(coupling, algorithm, recorder, step, n_steps, interrupt, progress, at)
+            if ended:
+                return _end(coupling, algorithm, recorder, ended, at.k, at.t, step)
             recorder.flush()
             if progress is not None:
                 progress(n_steps)
             coupling.each("fmi2Terminate")
     except FmuFailure as exc:
         inst = exc.instance
-        message = (f"{inst.name}: {exc.function} at t = {now:.6g} s returned "
+        message = (f"{inst.name}: {exc.function} at t = {at.t:.6g} s returned "
                    f"{status_name(exc.status)}. FMU log: {inst.messages()}")
         if exc.status == Status.DISCARD:
             _terminate_quietly(coupling)
             raise StoppedEarly(f"stopped early: {message}", result=recorder.finish(message, start_time),
-                               time=now) from None
+                               time=at.t) from None
         if exc.status >= Status.FATAL:
             inst.instantiated = False  # after fmi2Fatal the instance must not be freed
         raise CoSimulationError(message, result=recorder.finish(message, start_time),
-                                time=now) from None
+                                time=at.t) from None
     except NonFiniteValue as exc:
-        message = f"{exc} at t = {now:.6g} s"
+        message = f"{exc} at t = {at.t:.6g} s"
         raise CoSimulationError(message, result=recorder.finish(message, start_time),
-                                time=now) from None
+                                time=at.t) from None
     except OutputError as exc:
         _terminate_quietly(coupling)
-        message = f"{exc} at t = {now:.6g} s"
+        message = f"{exc} at t = {at.t:.6g} s"
         raise CoSimulationError(message, result=recorder.finish(
-            f"writing the file failed: {exc.reason}", start_time), time=now) from None
+            f"writing the file failed: {exc.reason}", start_time), time=at.t) from None
     except KeyboardInterrupt:
         name = signal.Signals(interrupt.signum).name
         reason = "interrupted" if interrupt.signum == signal.SIGINT else f"interrupted by {name}"
-        raise Interrupted(f"{reason} at t = {now:.6g} s",
-                          result=recorder.finish(reason, start_time), time=now,
+        raise Interrupted(f"{reason} at t = {at.t:.6g} s",
+                          result=recorder.finish(reason, start_time), time=at.t,
                           signum=interrupt.signum) from None
     except BaseException:
         recorder.finish("the master failed", start_time)
         raise
     return recorder.finish(None, start_time)
+
+
+class _At:
+    """Where a run is: step index k and the communication point t (s) that
+    reports name (the start of a doStep, the end of an exchange)."""
+
+    def __init__(self, t: float):
+        self.k, self.t = 0, t
+
+
+def _record(coupling: Coupling, recorder: Recorder, k: int, t: float) -> None:
+    """Record row k at t (s): read what no transfer reads, hand the row over."""
+    coupling.read_extra()
+    recorder.record(k, t, coupling.row)
+
+
+def _steps(coupling: Coupling, algorithm, recorder: Recorder, step: float, n_steps: int,
+           interrupt: "_Interrupt", progress, at: _At) -> list:
+    """Steps 1 ... n_steps of `step` (s), a window of CHUNK points at a
+    time: every doStep, the algorithm's exchange, the row; `at` follows
+    where the run is, `interrupt` and `progress` as in simulate. Returns
+    the FMUs that asked to stop (see `_step`) if one did, else []."""
+    do_step = [(inst, inst.raw("fmi2DoStep"), inst.fmu.component)
+               for inst in (coupling.instances[c.name] for c in coupling.components)]
+    for first in range(1, n_steps + 1, CHUNK):
+        window = coupling.clock.times(first - 1, first + CHUNK).tolist()
+        for k in range(first, first + len(window) - 1):
+            at.k, at.t = k, window[k - first]
+            ended = _step(do_step, at.t, step)
+            at.t = window[k - first + 1]
+            if ended:
+                return ended
+            algorithm.exchange(coupling, k)
+            _record(coupling, recorder, k, at.t)
+            if interrupt.requested:
+                raise KeyboardInterrupt
+            if progress is not None and k % 250 == 0:
+                progress(k)
+    return []
 
 
 def _step(do_step: list, t: float, step: float) -> list:
@@ -233,8 +251,7 @@ def _end(coupling: Coupling, algorithm, recorder: Recorder, ended: list, k: int,
         for inst, _ in ended:
             coupling.mute(inst.name)
         algorithm.exchange(coupling, k)
-        coupling.read_extra()
-        recorder.record(k, t_k, coupling.row)
+        _record(coupling, recorder, k, t_k)
     recorder.flush()
     _terminate_quietly(coupling)
     who = ", ".join(inst.name for inst, _ in ended)
