@@ -2,8 +2,9 @@
 
 A table is a CSV file with a `time` column (non-decreasing) and one column
 per driven input, named `instance.variable`. At a communication time t a
-Real input takes the linear interpolation between the rows around t; an
-Integer or Boolean input takes the value of the last row at or before t.
+continuous Real input takes the linear interpolation between the rows
+around t; a discrete Real, an Integer or a Boolean input takes the value
+of the last row at or before t (`coupling.interpolated` decides).
 Outside the table's time range the first (before) or last (after) row's
 value is held: constant extrapolation.
 """
