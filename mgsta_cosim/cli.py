@@ -109,6 +109,7 @@ class _Terminated(KeyboardInterrupt):
 
 
 def _on_sigterm(signum, frame):
+    """SIGTERM handler while a command runs: stop it like Ctrl-C."""
     raise _Terminated
 
 
