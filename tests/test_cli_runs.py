@@ -3,6 +3,7 @@ an FMU that asks to stop is exit 0 with a line; a write that fails
 mid-run keeps every complete row and exits 1; SIGTERM is exit 143 and
 Ctrl-C 130 for both commands, with complete rows and a `# stopped` note;
 the CSV is flushed at least every second; a diverging run says so."""
+import os
 import resource
 import signal
 import subprocess
@@ -151,9 +152,12 @@ def test_the_csv_is_flushed_every_second_so_kill_9_loses_at_most_that(fmus, tmp_
     about a second; after kill -9 every line in it is complete."""
     system = System("Slow", [Component("slow", fmus["Slow"])], [], {"base": {"slow.delay": 0.005}})
     out = tmp_path / "run.csv"
+    unpacked = tmp_path / "tmp"  # what kill -9 leaves unpacked stays in tmp_path
+    unpacked.mkdir()
     proc = subprocess.Popen([*CLI, "simulate", str(write_ssp(system, tmp_path / "Slow.ssp")),
                              "--stop-time", "100", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "TMPDIR": str(unpacked)})
     try:
         deadline = time.monotonic() + 60
         while not out.is_file() and time.monotonic() < deadline:
