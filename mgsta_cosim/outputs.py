@@ -92,6 +92,14 @@ class OutputFiles:
         path = Path(path)
         return self.folder / path.name if path.parent == self.staging else path
 
+    def public(self, text: str) -> str:
+        """`text` (e.g. an error message) with the staged paths of the set
+        named by their final paths: the staging folder is no business of
+        the user's."""
+        for name in self.names:
+            text = text.replace(str(self.staged(name)), str(self.folder / name))
+        return text
+
     def __enter__(self) -> "OutputFiles":
         try:
             self._check_names()
