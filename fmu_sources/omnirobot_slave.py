@@ -12,6 +12,8 @@ from mgsta_equations import robot, validation as chk
 from vector_slave import Integer, VectorSlave
 
 DEFAULTS = robot.RobotParameters()
+MAX_SUBSTEPS = 10000
+"""Beyond this one communication step would take minutes of Python work."""
 POSITIVE = ("m1", "m2", "J1", "L", "r", "ka", "ra", "re")
 NONNEGATIVE = ("J2", "J3", "Jm", "l1", "l2")
 
@@ -39,8 +41,9 @@ class OmniRobot(VectorSlave):
         self.parameter("w_phase", [0.0] * 3, chk.finite, "built-in disturbance phase (rad)")
         self.parameter("integrator", 1, chk.one_of({1: "explicit Euler", 2: "RK4"}),
                        "1 = explicit Euler (the paper's), 2 = classical RK4", kind=Integer)
-        self.parameter("substeps", 1, chk.at_least_one,
-                       "integrator substeps per communication step (>= 1)", kind=Integer)
+        self.parameter("substeps", 1, chk.integer_range(1, MAX_SUBSTEPS),
+                       f"integrator substeps per communication step (1 to {MAX_SUBSTEPS})",
+                       kind=Integer)
         self.state = (np.zeros(3), np.zeros(3))
         self._k = None
 

@@ -9,6 +9,8 @@ from pathlib import Path
 from . import study
 from .argtypes import positive
 from .cosim import ALGORITHMS, CoSimulationError, Interrupted, simulate_system
+from .cosim.instance import MAX_UNPACKED_SIZE
+from .cosim.values import parse_number
 from .design.cli import register as register_design
 from .fmus import BuildError
 from .study import metrics, plots
@@ -16,14 +18,28 @@ from .study import metrics, plots
 __all__ = ["main", "parser"]
 
 
-def _assignment(text: str) -> tuple[str, float]:
+def _assignment(text: str) -> tuple[str, int | float]:
+    """`instance.variable=value` as (name, value): an int for a whole
+    decimal literal (kept exact, so the checks see 4294967297 as it is),
+    else a float."""
     name, sep, value = text.partition("=")
     if not sep or "." not in name:
         raise argparse.ArgumentTypeError(f"'{text}' is not instance.variable=value")
     try:
-        return name.strip(), float(value)
+        return name.strip(), parse_number(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"'{text}': value '{value}' is not a number") from None
+
+
+def _byte_count(text: str) -> int:
+    """A positive whole number of bytes."""
+    try:
+        count = parse_number(text)
+    except ValueError:
+        count = None
+    if not isinstance(count, int) or count <= 0:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a positive whole number of bytes")
+    return count
 
 
 def _progress_bar(total: int):
@@ -77,7 +93,8 @@ def cmd_simulate(args) -> int:
     try:
         data = simulate_system(args.system, args.stop_time, args.step, algorithm=args.algorithm,
                                parameter_set=args.parameter_set, input=args.input,
-                               record=args.record, output_file=out)
+                               record=args.record, output_file=out,
+                               max_unpacked_size=args.max_unpacked_size)
     except CoSimulationError as exc:
         if exc.result is None:
             raise
@@ -123,6 +140,9 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--out", default=None, metavar="CSV", help="result file (default: SYSTEM.csv)")
     s.add_argument("--record", nargs="+", metavar="INSTANCE.VAR",
                    help="variables to record (default: every input and output)")
+    s.add_argument("--max-unpacked-size", type=_byte_count, default=MAX_UNPACKED_SIZE,
+                   metavar="BYTES", help="refuse an SSP archive whose files would unpack to more "
+                                         f"(default: {MAX_UNPACKED_SIZE}, 2 GiB)")
     s.set_defaults(func=cmd_simulate)
 
     register_design(sub)

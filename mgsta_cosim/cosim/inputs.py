@@ -6,14 +6,21 @@ Real input takes the linear interpolation between the rows around t; an
 Integer or Boolean input takes the value of the last row at or before t.
 Outside the table's time range the first (before) or last (after) row's
 value is held: constant extrapolation.
+
+A CSV file gets one clear line for what is wrong with it: empty, a row of
+the wrong length, a name twice, a cell that is not a number (`#` lines,
+such as a run's closing note, are skipped).
 """
 from __future__ import annotations
 
+import csv
+import io
 from pathlib import Path
 
 import numpy as np
 
 from .errors import CoSimulationError
+from .values import parse_number
 
 __all__ = ["InputTable"]
 
@@ -44,13 +51,26 @@ class InputTable:
 
     @classmethod
     def from_csv(cls, path: Path | str) -> "InputTable":
+        """The table in the CSV file at `path`: a header of names, then rows
+        of numbers. Raises CoSimulationError (one line) for a bad file."""
         path = Path(path)
         if not path.is_file():
             raise CoSimulationError(f"input table not found: {path}")
         try:
-            data = np.genfromtxt(path, delimiter=",", names=True, deletechars="", ndmin=1)
-        except ValueError as exc:
-            raise CoSimulationError(f"{path}: not a CSV table of numbers ({exc})") from None
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            raise CoSimulationError(f"{path}: cannot be read as a UTF-8 text file") from None
+        lines = _rows(text, str(path))
+        if not lines:
+            raise CoSimulationError(f"{path}: empty file (a header line "
+                                    f"time,instance.variable,... is needed)")
+        names = [name.strip() for name in lines[0][1]]
+        twice = sorted({name for name in names if names.count(name) > 1})
+        if twice:
+            raise CoSimulationError(f"{path}: column {twice[0]} appears more than once")
+        data = np.empty(len(lines) - 1, dtype=[(name, float) for name in names])
+        for k, (line, row) in enumerate(lines[1:]):
+            data[k] = _numbers(row, names, f"{path}: line {line}")
         return cls(data, str(path))
 
     @property
@@ -65,3 +85,35 @@ class InputTable:
             return np.interp(times, self.time, values)
         rows = np.searchsorted(self.time, times, side="right") - 1
         return values[np.clip(rows, 0, len(values) - 1)]
+
+
+def _rows(text: str, source: str) -> list[tuple[int, list[str]]]:
+    """(line number, cells) of each CSV row of `text` that is neither empty
+    nor a `#` comment; `source` names the file in the one-line error."""
+    reader = csv.reader(io.StringIO(text))
+    rows = []
+    try:
+        for row in reader:
+            if row and not row[0].lstrip().startswith("#"):
+                rows.append((reader.line_num, row))
+    except csv.Error as exc:
+        raise CoSimulationError(f"{source}: line {reader.line_num} is not valid CSV ({exc})") from None
+    return rows
+
+
+def _numbers(row: list[str], names: list[str], context: str) -> tuple:
+    """The cells of CSV `row` (under header `names`) as numbers; `context`
+    (file and line) starts the one-line CoSimulationError for a bad row."""
+    if len(row) != len(names):
+        raise CoSimulationError(f"{context} has {len(row)} fields, the header {len(names)}")
+    values = []
+    for name, cell in zip(names, row):
+        try:
+            values.append(float(parse_number(cell)))
+        except ValueError:
+            raise CoSimulationError(f"{context}, column {name}: '{cell.strip()}' is not a "
+                                    f"number") from None
+        except OverflowError:
+            raise CoSimulationError(f"{context}, column {name}: {cell.strip()[:20]}... is too "
+                                    f"large for a double") from None
+    return tuple(values)

@@ -3,23 +3,39 @@
 It holds the model description, the fmpy wrapper, the FMU's raw fmi2
 functions (called without fmpy's per-call Python wrapper; the master checks
 the returned status itself) and the FMU's own log messages.
+
+`read_description` checks an FMU file before anything of it is unpacked or
+loaded (a zip, not truncated, within MAX_UNPACKED_SIZE, one valid FMI 2.0
+co-simulation modelDescription.xml, a modelIdentifier that is a plain C
+identifier, a binary for this platform) and says in one line what is wrong.
 """
 from __future__ import annotations
 
 import ctypes
+import re
 import shutil
+import tempfile
+import zipfile
+from collections import Counter
 from pathlib import Path
 
-from fmpy import extract, read_model_description
+from fmpy import extract, platform, read_model_description, sharedLibraryExtension
+from fmpy.model_description import ValidationError
 from fmpy.fmi1 import calloc, free
 from fmpy.fmi2 import (FMU2Slave, printLogMessage, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
                        fmi2Integer, fmi2Real, fmi2String, fmi2ValueReference)
 
+from .errors import CoSimulationError
 from .status import Status, failed, status_name
 
-__all__ = ["FmuInstance", "FmuFailure", "TYPES", "SETTABLE", "value_type", "shared_callbacks",
-           "release"]
+__all__ = ["FmuInstance", "FmuFailure", "TYPES", "SETTABLE", "MAX_UNPACKED_SIZE", "value_type",
+           "shared_callbacks", "release", "read_description", "one_line"]
+
+MAX_UNPACKED_SIZE = 2 * 1024**3
+"""Default limit (bytes) on the declared uncompressed size of an archive
+(FMU or SSP) the master unpacks."""
+_C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 TYPES = ("Real", "Integer", "Boolean")
 """Variable types the master connects and records."""
@@ -38,6 +54,82 @@ def value_type(var) -> str:
 
 CTYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
 CONVERT = {"Real": float, "Integer": int, "Boolean": int}
+
+
+def one_line(text: str) -> str:
+    """`text` with its lines joined by "; " (messages are one line each)."""
+    return "; ".join(line.strip(" -") for line in str(text).splitlines() if line.strip(" -"))
+
+
+def _archive_problem(z: zipfile.ZipFile, limit: int) -> str | None:
+    """Why the open FMU archive `z` is refused before reading its model
+    description (None: it is not): duplicate entries, the declared
+    uncompressed size above `limit` (bytes), no modelDescription.xml."""
+    names = z.namelist()
+    twice = sorted(name for name, n in Counter(names).items() if n > 1)
+    if twice:
+        return f"the archive holds {twice[0]} more than once"
+    size = sum(info.file_size for info in z.infolist())
+    if size > limit:
+        return f"it would unpack to {size} bytes, more than the limit of {limit} bytes"
+    if "modelDescription.xml" not in names:
+        return "no modelDescription.xml in the archive"
+    return None
+
+
+def _description_problem(md, names: list[str]) -> str | None:
+    """Why the model description `md` of an FMU whose archive holds
+    `names` cannot be run (None: it can)."""
+    if md.fmiVersion != "2.0":
+        return f"it is an FMI {md.fmiVersion} FMU, only FMI 2.0 is supported"
+    if md.coSimulation is None:
+        return "it is a Model Exchange FMU, the master needs co-simulation"
+    identifier = md.coSimulation.modelIdentifier or ""
+    if not _C_IDENTIFIER.fullmatch(identifier):
+        return f"modelIdentifier {identifier!r} is not a plain C identifier"
+    binary = f"binaries/{platform}/{identifier}{sharedLibraryExtension}"
+    if binary not in names:
+        others = sorted({n.split("/")[1] for n in names
+                         if n.startswith("binaries/") and n.count("/") >= 2 and n.split("/")[1]})
+        return (f"no binary for {platform} ({binary}); it has binaries for: "
+                f"{', '.join(others) or 'none'}")
+    return None
+
+
+def read_description(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
+    """The model description of the FMU file `fmu`, checked so that the
+    master can unpack and load it (see the module's docstring).
+
+    Parameters: fmu, the FMU's path; limit, the largest declared
+    uncompressed size of its archive (bytes).
+    Returns: fmpy's ModelDescription. Raises CoSimulationError with one
+    line saying what is wrong (without the file's name).
+    """
+    path = Path(fmu)
+    if not zipfile.is_zipfile(path):
+        raise CoSimulationError("not a zip archive (or a truncated one)")
+    try:
+        with zipfile.ZipFile(path) as z:
+            problem = _archive_problem(z, limit)
+            broken = None if problem else z.testzip()
+            names = z.namelist()
+    except (zipfile.BadZipFile, OSError, EOFError, RuntimeError, ValueError) as exc:
+        raise CoSimulationError(f"a damaged zip archive ({one_line(exc)})") from None
+    if broken is not None:
+        problem = f"a damaged zip archive (entry {broken} fails its check)"
+    if problem:
+        raise CoSimulationError(problem)
+    try:
+        md = read_model_description(str(path))
+    except ValidationError as exc:
+        more = f" (and {len(exc.problems) - 1} more)" if len(exc.problems) > 1 else ""
+        raise CoSimulationError(f"invalid modelDescription.xml: {one_line(exc.problems[0])}{more}")
+    except Exception as exc:  # fmpy raises bare exceptions (XML, versions, attributes)
+        raise CoSimulationError(f"invalid modelDescription.xml: {one_line(exc)}") from None
+    problem = _description_problem(md, names)
+    if problem:
+        raise CoSimulationError(problem)
+    return md
 
 
 class FmuFailure(Exception):
@@ -100,21 +192,28 @@ def release(instances: dict) -> None:
 
 class FmuInstance:
     """A loaded (not yet instantiated) FMU from file `fmu`, named `name` in
-    the system."""
+    the system. Raises CoSimulationError (one line, see read_description)
+    for a file the master cannot load; then nothing of it is left unpacked."""
 
     def __init__(self, name: str, fmu: Path | str):
         self.name = name
         self.path = Path(fmu)
-        self.md = read_model_description(str(self.path))
-        if self.md.coSimulation is None or self.md.fmiVersion != "2.0":
-            raise ValueError(f"{name}: {self.path.name} is not an FMI 2.0 co-simulation FMU")
+        self.md = read_description(self.path)
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.log: list[tuple[str, str]] = []
-        self.unzipdir = extract(str(self.path))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=name)
         self.instantiated = False
+        self.unzipdir = tempfile.mkdtemp(prefix="mgsta_fmu_")
+        step = "it cannot be unpacked"
+        try:
+            extract(str(self.path), self.unzipdir)
+            step = "its binary cannot be loaded"
+            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
+                                 instanceName=name)
+        except Exception as exc:  # fmpy, zipfile and ctypes raise bare exceptions
+            shutil.rmtree(self.unzipdir, ignore_errors=True)
+            reason = one_line(exc).replace(f"{self.unzipdir}/", "")
+            raise CoSimulationError(f"{step} ({reason})") from None
 
     def messages(self) -> str:
         """The FMU's last log messages, for error reports."""

@@ -4,10 +4,17 @@
 its FMU components, their connections and the named parameter sets bound
 to the components (ParameterBindings, from `.ssv` files or inline). What
 the master cannot run is noted in `System.problems`, one line each, and
-reported with the master's own checks before anything runs: missing FMUs,
-nested systems, connections to the system's own connectors, linear
-transformations on connections, connectors that do not match the FMU's
-variables.
+reported with the master's own checks before anything runs: missing,
+unloadable or outside FMUs, nested systems, connections to the system's own
+connectors, transformations on connections, connectors that do not match
+the FMU's variables. What it reads but does not apply (units,
+ParameterMappings) is a warning.
+
+The file is not trusted: every source must lie inside the archive (or the
+folder); of an archive only the .ssd and the files it references are
+unpacked, and only if the archive's declared uncompressed size is within
+`max_unpacked_size`. Values are read by their XML Schema grammar
+(xs:double, xs:int; an ssv:Enumeration value is read like an Integer).
 
 `write_ssp` writes a System as an archive: SystemStructure.ssd, the FMUs
 under resources/, one `.ssv` per parameter set and component under
@@ -16,8 +23,13 @@ component by component).
 """
 from __future__ import annotations
 
+import posixpath
+import re
+import shutil
 import tempfile
+import warnings
 import zipfile
+from collections import Counter
 from contextlib import contextmanager
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -25,8 +37,9 @@ from xml.etree import ElementTree as ET
 from fmpy import read_model_description
 
 from .errors import CoSimulationError
-from .instance import value_type
+from .instance import MAX_UNPACKED_SIZE, one_line, read_description, value_type
 from .model import Component, Connection, System
+from .values import parse_double, parse_int
 
 __all__ = ["read_ssp", "open_ssp", "read_ssd", "write_ssp"]
 
@@ -37,6 +50,8 @@ for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 TYPES = ("Real", "Integer", "Boolean", "String")
+SSD = "SystemStructure.ssd"
+_SCHEME = re.compile(r"[A-Za-z][A-Za-z0-9+.-]*:")
 
 
 def _q(tag: str) -> str:
@@ -45,10 +60,11 @@ def _q(tag: str) -> str:
 
 
 @contextmanager
-def open_ssp(path: Path | str):
-    """Yield the System of the SSP archive or folder at `path`; an archive
-    is unpacked into a temporary folder, removed on leaving the block."""
-    system = read_ssp(path)
+def open_ssp(path: Path | str, max_unpacked_size: int = MAX_UNPACKED_SIZE):
+    """Yield the System of the SSP archive or folder at `path` (see
+    read_ssp, also for `max_unpacked_size`); an archive is unpacked into a
+    temporary folder, removed on leaving the block."""
+    system = read_ssp(path, max_unpacked_size)
     try:
         yield system
     finally:
@@ -56,12 +72,15 @@ def open_ssp(path: Path | str):
             system.unpacked.cleanup()
 
 
-def read_ssp(path: Path | str) -> System:
+def read_ssp(path: Path | str, max_unpacked_size: int = MAX_UNPACKED_SIZE) -> System:
     """The System of the SSP archive or unpacked folder at `path`.
 
-    An archive is unpacked into a temporary folder that lives as long as
-    the returned System (its `unpacked` attribute); the FMU paths point
-    into it. Raises CoSimulationError for a missing or unreadable file.
+    Of an archive, SystemStructure.ssd and the files it references are
+    unpacked into a temporary folder that lives as long as the returned
+    System (its `unpacked` attribute); the FMU paths point into it. An
+    archive whose entries declare more than `max_unpacked_size` bytes
+    uncompressed in all is refused. Raises CoSimulationError (one line) for
+    a missing, unreadable or refused file.
     """
     path = Path(path)
     if path.is_dir():
@@ -72,14 +91,71 @@ def read_ssp(path: Path | str) -> System:
         raise CoSimulationError(f"{path}: not an SSP archive (zip)")
     unpacked = tempfile.TemporaryDirectory(prefix="mgsta_ssp_")
     try:
-        with zipfile.ZipFile(path) as z:
-            z.extractall(unpacked.name)
+        _unpack(path, Path(unpacked.name), max_unpacked_size)
         system = read_ssd(Path(unpacked.name), label=path.name)
     except BaseException:
         unpacked.cleanup()
         raise
     system.unpacked = unpacked
     return system
+
+
+def _unpack(archive: Path, folder: Path, limit: int) -> None:
+    """Unpack SystemStructure.ssd of `archive` and the files it references
+    (inside the archive) into `folder`; refuse (CoSimulationError) an
+    archive of more than `limit` bytes declared uncompressed size."""
+    try:
+        with zipfile.ZipFile(archive) as z:
+            infos = z.infolist()
+            twice = sorted(n for n, count in Counter(i.filename for i in infos).items() if count > 1)
+            if twice:
+                raise CoSimulationError(f"{archive.name}: the archive holds {twice[0]} more than once")
+            size = sum(info.file_size for info in infos)
+            if size > limit:
+                raise CoSimulationError(f"{archive.name}: the archive would unpack to {size} bytes, "
+                                        f"more than the limit of {limit} bytes")
+            entries = {posixpath.normpath(i.filename): i for i in infos if not i.is_dir()}
+            if SSD not in entries:
+                raise CoSimulationError(f"{archive.name}: {SSD} not found")
+            _extract(z, entries[SSD], folder / SSD)
+            root = _parse(folder / SSD, archive.name)
+            for name in sorted(set(_references(root, folder)) & set(entries)):
+                _extract(z, entries[name], folder / name)
+    except (zipfile.BadZipFile, EOFError, ValueError, RuntimeError) as exc:
+        raise CoSimulationError(f"{archive.name}: a damaged zip archive ({one_line(exc)})") from None
+
+
+def _extract(z: zipfile.ZipFile, info: zipfile.ZipInfo, target: Path) -> None:
+    """Write entry `info` of the open archive `z` to `target` (a path built
+    from a contained, normalized name; never the entry's own name)."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with z.open(info) as source, open(target, "wb") as sink:
+        shutil.copyfileobj(source, sink)
+
+
+def _references(root: ET.Element, folder: Path) -> list[str]:
+    """The normalized names, relative to `folder`, of the files the SSD
+    `root` references that lie inside it: component sources, ParameterBinding
+    sources."""
+    sources = [element.get("source", "") for element in root.iter(_q("ssd:Component"))]
+    sources += [b.get("source", "") for b in root.iter(_q("ssd:ParameterBinding"))]
+    return [str(inside.relative_to(folder.resolve())) for inside in
+            (_inside(folder, source) for source in sources if source) if inside is not None]
+
+
+def _inside(folder: Path, source: str) -> Path | None:
+    """The resolved path of the relative reference `source` in `folder`,
+    or None if it lies outside (absolute, a URI scheme or drive, a `..` or
+    a symbolic link that leaves the folder). Decided from the name and
+    `folder` alone, so the answer says nothing about files outside."""
+    if _SCHEME.match(source) or source.startswith("/") or "\\" in source:
+        return None
+    normal = posixpath.normpath(source)
+    if normal == ".." or normal.startswith("../"):
+        return None
+    base = folder.resolve()
+    resolved = (base / normal).resolve()
+    return resolved if resolved.is_relative_to(base) else None
 
 
 def _parse(file: Path, label: str) -> ET.Element:
@@ -92,29 +168,35 @@ def _parse(file: Path, label: str) -> ET.Element:
 
 
 def _value(node: ET.Element, context: str):
-    """The typed value of an ssv:Parameter."""
-    for kind in TYPES:
+    """The typed value of an ssv:Parameter (xs:double, xs:int; an
+    ssv:Enumeration value is read like an Integer)."""
+    for kind in TYPES + ("Enumeration",):
         typed = node.find(f"ssv:{kind}", NS)
         if typed is not None:
             text = typed.get("value")
             try:
                 if kind == "Real":
-                    return float(text)
-                if kind == "Integer":
-                    return int(text)
+                    return parse_double(text)
+                if kind in ("Integer", "Enumeration"):
+                    return parse_int(text)
                 if kind == "Boolean":
                     if text not in ("true", "false", "1", "0"):
                         raise ValueError(text)
                     return text in ("true", "1")
                 return text or ""
             except (TypeError, ValueError):
-                raise CoSimulationError(f"{context}: '{text}' is not a valid {kind}") from None
-    raise CoSimulationError(f"{context}: no Real, Integer, Boolean or String value")
+                what = ("an Integer (a whole number in [-2147483648, 2147483647])"
+                        if kind in ("Integer", "Enumeration") else f"a valid {kind}")
+                raise CoSimulationError(f"{context}: '{text}' is not {what}") from None
+    raise CoSimulationError(f"{context}: no Real, Integer, Enumeration, Boolean or String value")
 
 
 def _parameter_set(node: ET.Element, prefix: str, context: str) -> tuple[str, dict]:
     if node is None or node.tag != _q("ssv:ParameterSet"):
         raise CoSimulationError(f"{context}: no ssv:ParameterSet")
+    if _has_units(node):
+        warnings.warn(f"{context}: units are not supported (ignored): the values are used as "
+                      f"written, without conversion", stacklevel=2)
     values = {}
     for p in node.iterfind("ssv:Parameters/ssv:Parameter", NS):
         name = p.get("name", "")
@@ -126,6 +208,13 @@ def _parameter_set(node: ET.Element, prefix: str, context: str) -> tuple[str, di
     return node.get("name", ""), values
 
 
+def _has_units(node: ET.Element) -> bool:
+    """Whether `node` (an SSD or a ParameterSet) declares units or gives a
+    value or connector a unit."""
+    return (any(e.tag in (_q("ssd:Units"), _q("ssv:Units")) for e in node.iter())
+            or any(e.get("unit") for e in node.iter()))
+
+
 def _bindings(comp: ET.Element, root: Path, context: str) -> dict[str, dict]:
     sets: dict[str, dict] = {}
     for binding in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
@@ -133,7 +222,17 @@ def _bindings(comp: ET.Element, root: Path, context: str) -> dict[str, dict]:
         source = binding.get("source")
         if inline is None and not source:
             raise CoSimulationError(f"{context}: a ParameterBinding has neither source nor values")
-        node = inline if inline is not None else _parse(root / source, context)
+        if binding.find("ssd:ParameterMapping", NS) is not None:
+            warnings.warn(f"{context} ({source or 'inline'}): ssd:ParameterMapping is not "
+                          f"supported (ignored): the values are applied by their own names",
+                          stacklevel=2)
+        if inline is not None:
+            node = inline
+        elif _inside(root, source) is None:
+            raise CoSimulationError(f"{context}: parameter file '{source}' is not a path inside "
+                                    f"the SSP: refused")
+        else:
+            node = _parse(root / source, context)
         name, values = _parameter_set(node, binding.get("prefix", ""), f"{context} ({source or 'inline'})")
         sets.setdefault(name, {}).update(values)
     return sets
@@ -150,9 +249,10 @@ def _connectors(comp: ET.Element) -> dict[str, tuple[str, str]]:
     return found
 
 
-def _check_connectors(name: str, fmu: Path, connectors: dict, problems: list) -> None:
-    """Connectors declared in the SSD must match the FMU's variables."""
-    variables = {v.name: v for v in read_model_description(str(fmu)).modelVariables}
+def _check_connectors(name: str, md, fmu: Path, connectors: dict, problems: list) -> None:
+    """Connectors declared in the SSD must match the variables of the
+    FMU `fmu` (model description `md`)."""
+    variables = {v.name: v for v in md.modelVariables}
     for cname, (kind, type_) in connectors.items():
         var = variables.get(cname)
         if var is None:
@@ -167,11 +267,66 @@ def _check_connectors(name: str, fmu: Path, connectors: dict, problems: list) ->
                             f"is {var_type}")
 
 
+def _component_fmu(element: ET.Element, folder: Path, problems: list) -> Path | None:
+    """The FMU file of the SSD component `element` in `folder`, checked
+    (loadable, connectors matching); None with the reason in `problems`."""
+    name, source = element.get("name", ""), element.get("source", "")
+    fmu = _inside(folder, source) if source else None
+    if source and fmu is None:
+        problems.append(f"{name}: FMU source '{source}' is not a path inside the SSP: refused")
+        return None
+    if fmu is None or not fmu.is_file():
+        problems.append(f"{name}: FMU file not found: {source or '(no source)'}")
+        return None
+    try:
+        md = read_description(fmu)
+    except CoSimulationError as exc:
+        problems.append(f"{name}: cannot load {Path(source).name}: {exc}")
+        return None
+    _check_connectors(name, md, fmu, _connectors(element), problems)
+    return fmu
+
+
+def _connections(system: ET.Element, label: str, problems: list) -> list[Connection]:
+    """The Connections of the SSD `system` element the master can run;
+    the others are noted in `problems`."""
+    connections = []
+    system_name = system.get("name", label)
+    for c in system.iterfind("ssd:Connections/ssd:Connection", NS):
+        start, end = c.get("startElement"), c.get("endElement")
+        text = (f"{start or system_name}.{c.get('startConnector')} -> "
+                f"{end or system_name}.{c.get('endConnector')}")
+        if not start or not end:
+            problems.append(f"{label}: connection {text} uses the connectors of the system "
+                            f"{system_name} itself; drive unconnected inputs with an input "
+                            f"table instead")
+        elif any(child.tag.endswith("Transformation") for child in c):
+            problems.append(f"{label}: connection {text} has a transformation, not supported")
+        else:  # ssd:ConnectionGeometry, ssc:Annotations: valid, nothing to run
+            connections.append(Connection(f"{start}.{c.get('startConnector')}",
+                                          f"{end}.{c.get('endConnector')}"))
+    return connections
+
+
+def _experiment(root: ET.Element, label: str) -> tuple[float, float | None]:
+    """Start and stop time (s; stop None if absent) of the SSD's DefaultExperiment."""
+    experiment = root.find("ssd:DefaultExperiment", NS)
+    times = []
+    for attribute, default in (("startTime", "0"), ("stopTime", None)):
+        text = experiment.get(attribute, default) if experiment is not None else default
+        try:
+            times.append(None if text is None else parse_double(text))
+        except ValueError:
+            raise CoSimulationError(f"{label}: DefaultExperiment {attribute} '{text}' is not a "
+                                    f"number") from None
+    return times[0], times[1]
+
+
 def read_ssd(folder: Path, label: str | None = None) -> System:
     """Read SystemStructure.ssd (and its .ssv files) in `folder`, an
     unpacked SSP; `label` names the file in messages (default: the folder)."""
     label = label or folder.name
-    root = _parse(folder / "SystemStructure.ssd", label)
+    root = _parse(folder / SSD, label)
     if root.tag != _q("ssd:SystemStructureDescription"):
         raise CoSimulationError(f"{label}: SystemStructure.ssd is no ssd:SystemStructureDescription")
     if root.get("version") != "1.0":
@@ -179,6 +334,9 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
     system = root.find("ssd:System", NS)
     if system is None:
         raise CoSimulationError(f"{label}: no ssd:System")
+    if _has_units(root):
+        warnings.warn(f"{label}: units are not supported (ignored): values and connections are "
+                      f"used as written, without conversion", stacklevel=2)
     problems: list[str] = []
     components, parameter_sets = [], {}
     elements = system.find("ssd:Elements", NS)
@@ -191,34 +349,15 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
         if element.get("type", FMU_TYPE) != FMU_TYPE:
             problems.append(f"{label}: component '{name}' is of type {element.get('type')}, not an FMU")
             continue
-        source = element.get("source", "")
-        fmu = folder / source
-        if not source or not fmu.is_file():
-            problems.append(f"{name}: FMU file not found: {source or '(no source)'}")
-            fmu = None  # reported: the master skips it
-        else:
-            _check_connectors(name, fmu, _connectors(element), problems)
+        fmu = _component_fmu(element, folder, problems)  # None: reported, the master skips it
         for set_name, values in _bindings(element, folder, f"{label}: {name}").items():
             parameter_sets.setdefault(set_name, {}).update(
                 {f"{name}.{var}": value for var, value in values.items()})
         components.append(Component(name, fmu))
-    connections = []
-    for c in system.iterfind("ssd:Connections/ssd:Connection", NS):
-        start, end = c.get("startElement"), c.get("endElement")
-        text = f"{start}.{c.get('startConnector')} -> {end}.{c.get('endConnector')}"
-        if not start or not end:
-            problems.append(f"{label}: connection {text} uses the system's own connectors; "
-                            f"drive unconnected inputs with an input table instead")
-        elif c.find("ssc:LinearTransformation", NS) is not None or len(c):
-            problems.append(f"{label}: connection {text} has a transformation, not supported")
-        else:
-            connections.append(Connection(f"{start}.{c.get('startConnector')}",
-                                          f"{end}.{c.get('endConnector')}"))
-    experiment = root.find("ssd:DefaultExperiment", NS)
-    start_time = float(experiment.get("startTime", 0.0)) if experiment is not None else 0.0
-    stop = experiment.get("stopTime") if experiment is not None else None
+    connections = _connections(system, label, problems)
+    start_time, stop_time = _experiment(root, label)
     return System(system.get("name", label), components, connections, parameter_sets,
-                  start_time, float(stop) if stop is not None else None, problems)
+                  start_time, stop_time, problems)
 
 
 def _typed(parent: ET.Element, ns: str, type_: str, value=None) -> ET.Element:

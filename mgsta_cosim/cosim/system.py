@@ -8,6 +8,7 @@ Real, Integer and Boolean connections, with the master (`master.simulate`).
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import replace
 from pathlib import Path
 from typing import Callable, Sequence
@@ -16,6 +17,7 @@ import numpy as np
 
 from .errors import CoSimulationError
 from .inputs import InputTable
+from .instance import MAX_UNPACKED_SIZE
 from .master import simulate
 from .model import System
 from .ssp import open_ssp
@@ -27,16 +29,17 @@ def with_start_values(system: System, parameter_set: str | None = None,
                       start_values: dict | None = None) -> list:
     """The system's components with the values of `parameter_set` (default:
     the first set, if any) and then `start_values` ("instance.variable" ->
-    value) as their start values. Returns a new Component list; raises
-    CoSimulationError for an unknown set or instance."""
+    value) as their start values. A component that has bindings only in
+    other sets gets a warning naming those sets. Returns a new Component
+    list; raises CoSimulationError for an unknown set or instance."""
     if parameter_set is None:
-        chosen = next(iter(system.parameter_sets.values()), {})
-    elif parameter_set in system.parameter_sets:
-        chosen = system.parameter_sets[parameter_set]
-    else:
+        parameter_set = next(iter(system.parameter_sets), None)
+    elif parameter_set not in system.parameter_sets:
         known = ", ".join(system.parameter_sets) or "none"
         raise CoSimulationError(f"{system.name}: no parameter set '{parameter_set}' "
                                 f"(the system has: {known})")
+    chosen = system.parameter_sets.get(parameter_set, {})
+    _warn_unapplied(system, parameter_set)
     values = {**chosen, **(start_values or {})}
     names = {c.name for c in system.components}
     per_instance: dict[str, dict] = {name: {} for name in names}
@@ -50,6 +53,18 @@ def with_start_values(system: System, parameter_set: str | None = None,
             for c in system.components]
 
 
+def _warn_unapplied(system: System, chosen: str | None) -> None:
+    """Warn, per component, about parameter bindings that are not applied
+    because none of them is in the set `chosen` of `system`."""
+    for comp in system.components:
+        mine = [name for name, values in system.parameter_sets.items()
+                if any(q.partition(".")[0] == comp.name for q in values)]
+        if mine and chosen not in mine:
+            listed = ", ".join(f"'{name}'" for name in mine)
+            warnings.warn(f"{comp.name}: its parameter bindings are not applied: they are in "
+                          f"set(s) {listed}, and set '{chosen}' is selected", stacklevel=3)
+
+
 def simulate_system(system: System | Path | str, stop_time: float | None = None,
                     step: float = 1e-3, start_time: float | None = None, *,
                     algorithm: str = "gauss-seidel", parameter_set: str | None = None,
@@ -57,7 +72,8 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
                     record: Sequence[str] | None = None,
                     output_file: Path | str | None = None, check_finite: bool = True,
                     progress: Callable[[int], None] | None = None,
-                    clock: str = "exact") -> np.ndarray:
+                    clock: str = "exact",
+                    max_unpacked_size: int = MAX_UNPACKED_SIZE) -> np.ndarray:
     """Co-simulate a System or an SSP file with a fixed communication step.
 
     Parameters: system, a System or the path of an .ssp archive or folder;
@@ -69,13 +85,15 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
     (default: every input and output); output_file, a CSV receiving the
     rows while the run goes; check_finite, stop on NaN/inf on a
     connection; progress(k), called with the steps done; clock, "exact"
-    (t_k = t0 + k h) or "summed" (t_k = t_k-1 + h, as ecos).
+    (t_k = t0 + k h) or "summed" (t_k = t_k-1 + h, as ecos);
+    max_unpacked_size, the largest declared uncompressed size (bytes) of
+    an SSP archive it unpacks (see read_ssp).
     Returns: a structured array with `time` and one field per recorded
     variable. Raises CoSimulationError (with the completed rows in
     `.result`) on a bad system or an FMU failure.
     """
     if not isinstance(system, System):
-        with open_ssp(system) as loaded:
+        with open_ssp(system, max_unpacked_size) as loaded:
             return simulate_system(loaded, stop_time, step, start_time, algorithm=algorithm,
                                    parameter_set=parameter_set, start_values=start_values,
                                    input=input, record=record, output_file=output_file,

@@ -3,8 +3,9 @@
 Missing or unloadable FMU, unknown instance or variable, a connection from
 something that is not an output or into something that is not an input, a
 type mismatch, an input fed twice, a start value for a variable that is not
-a parameter (or input) or of the wrong type, input-table columns and
-recorded names that do not fit; and the time grid.
+a parameter (or input), for an input that is connected, or of the wrong
+type (an Integer must be whole and fit an fmi2Integer), input-table columns
+and cells and recorded names that do not fit; and the time grid.
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from pathlib import Path
 
 from .errors import CoSimulationError
 from .instance import SETTABLE, TYPES, FmuInstance, value_type
+from .values import INT32, is_int32
 
 __all__ = ["check_system", "step_count"]
 
@@ -44,6 +46,18 @@ def step_count(start_time: float, stop_time: float, step: float) -> int:
     return n
 
 
+INTEGER_RANGE = f"a whole number in [{INT32[0]}, {INT32[1]}]"
+
+
+def _is_double(value) -> bool:
+    """Whether the real number `value` converts to a double (a huge int does not)."""
+    try:
+        float(value)
+    except OverflowError:
+        return False
+    return True
+
+
 def _value_fits(var, value) -> bool:
     kind = value_type(var)
     if kind == "String":
@@ -51,10 +65,10 @@ def _value_fits(var, value) -> bool:
     if isinstance(value, str) or not isinstance(value, numbers.Real):
         return False
     if kind == "Integer":
-        return float(value) == int(value) and not isinstance(value, bool)
+        return is_int32(value)
     if kind == "Boolean":
         return value in (0, 1)
-    return True
+    return _is_double(value)
 
 
 class _Checker:
@@ -111,24 +125,9 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
             continue
         try:
             instances[comp.name] = FmuInstance(comp.name, path)
-        except Exception as exc:  # fmpy raises bare exceptions for broken FMUs
+        except CoSimulationError as exc:
             problems.append(f"{comp.name}: cannot load {path.name}: {exc}")
             check.missing.add(comp.name)
-
-    for comp in components:
-        inst = instances.get(comp.name)
-        if inst is None:
-            continue
-        for name, value in comp.start_values.items():
-            var = inst.variables.get(name)
-            where = f"{comp.name}.{name}"
-            if var is None:
-                problems.append(f"{comp.name}: no variable '{name}' in {inst.md.modelName}")
-            elif var.causality not in SETTABLE or var.variability == "constant":
-                what = "a constant" if var.variability == "constant" else _article(var.causality)
-                problems.append(f"{where} is {what}, not a parameter: its value cannot be set")
-            elif not _value_fits(var, value):
-                problems.append(f"{where} is {value_type(var)}, cannot be set to {value!r}")
 
     sources: dict[str, str] = {}
     for c in connections:
@@ -148,17 +147,25 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
         if c.target in sources:
             problems.append(f"input {c.target} is fed twice ({sources[c.target]} and {c.source})")
         sources.setdefault(c.target, c.source)
+    for comp in components:
+        if comp.name in instances:
+            _check_start_values(comp, instances[comp.name], sources, problems)
 
     for name in (inputs.names if inputs is not None else []):
         context = f"{inputs.source}: column {name}"
         var = check.variable(name, context)
         if var is None:
             continue
-        if var.causality != "input" or value_type(var) not in TYPES:
-            problems.append(f"{context}: {name} is not a Real, Integer or Boolean input")
+        if var.causality != "input":
+            problems.append(f"{context}: {name} is {_article(var.causality)}, not an input")
+        elif value_type(var) not in TYPES:
+            problems.append(f"{context}: {value_type(var)} inputs are not supported "
+                            f"(only Real, Integer and Boolean)")
         elif name in sources:
             problems.append(f"{context}: {name} is connected to {sources[name]}, "
                             f"it cannot also be driven by the table")
+        else:
+            problems += _bad_cells(inputs, name, value_type(var), context)
 
     if record is not None:
         if len(set(record)) != len(record):
@@ -170,6 +177,41 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
                                 f"Boolean can be recorded")
     if problems:
         raise CoSimulationError("\n".join(problems))
+
+
+def _check_start_values(comp, inst, sources: dict, problems: list) -> None:
+    """Note in `problems` each start value of `comp` (Component) that its
+    FmuInstance `inst` cannot take; `sources` maps connected inputs to
+    their source."""
+    for name, value in comp.start_values.items():
+        var = inst.variables.get(name)
+        where = f"{comp.name}.{name}"
+        if var is None:
+            problems.append(f"{comp.name}: no variable '{name}' in {inst.md.modelName}")
+        elif var.causality not in SETTABLE or var.variability == "constant":
+            what = "a constant" if var.variability == "constant" else _article(var.causality)
+            problems.append(f"{where} is {what}, not a parameter: its value cannot be set")
+        elif where in sources:
+            problems.append(f"{where} is connected to {sources[where]}: its value comes from "
+                            f"there and cannot be set")
+        elif not _value_fits(var, value):
+            need = f" (it must be {INTEGER_RANGE})" if value_type(var) == "Integer" else ""
+            problems.append(f"{where} is {value_type(var)}, cannot be set to {value!r}{need}")
+
+
+def _bad_cells(inputs, name: str, kind: str, context: str) -> list[str]:
+    """The first cell of table column `name` that an input of type `kind`
+    cannot take (an Integer must be whole and fit an fmi2Integer, a Boolean
+    0 or 1), as a one-item list of problems (empty if every cell fits)."""
+    if kind == "Real":
+        return []
+    for row, value in enumerate(inputs.columns[name]):
+        fits = is_int32(float(value)) if kind == "Integer" else value in (0.0, 1.0)
+        if not fits:
+            need = INTEGER_RANGE if kind == "Integer" else "0 or 1"
+            return [f"{context}: data row {row + 1} holds {float(value)!r}, but {name} is {kind} "
+                    f"(it must be {need})"]
+    return []
 
 
 def _article(causality: str) -> str:

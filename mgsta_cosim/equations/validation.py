@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["at_least_one", "exponent", "finite", "nonnegative", "one_of", "positive"]
+__all__ = ["exponent", "finite", "integer_range", "nonnegative", "one_of", "positive"]
 
 
 def finite(name: str, value: float):
@@ -35,10 +35,16 @@ def exponent(name: str, value: float):
         None if 0.0 < value <= 0.5 else f"{name} = {value!r} must lie in (0, 0.5]")
 
 
-def at_least_one(name: str, value: int):
-    """None if the integer value is >= 1 (e.g. substeps), else the reason,
-    naming the parameter `name`."""
-    return None if value >= 1 else f"{name} = {value!r} must be >= 1"
+def integer_range(low: int, high: int):
+    """A check(name, value) admitting the integers low <= value <= high (e.g.
+    substeps in [1, 10000]), whose reason states that allowed range.
+
+    Parameters: low, high, the bounds (both admitted). Returns that check."""
+    def check(name: str, value: int):
+        if low <= value <= high:
+            return None
+        return f"{name} = {value!r} must lie in [{low}, {high}]"
+    return check
 
 
 def one_of(choices: dict):

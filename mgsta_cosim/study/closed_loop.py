@@ -16,9 +16,9 @@ import math
 from pathlib import Path
 
 import numpy as np
-from fmpy import read_model_description
 
 from ..cosim import Component, Connection, CoSimulationError, System, write_ssp
+from ..cosim.instance import read_description
 from ..fmus import CONTROLLER, CONTROLLER_NATIVE, REFERENCE, ROBOT, build_all
 
 __all__ = ["SCENARIOS", "INSTANCES", "CONTROLLER_FMUS", "connections", "system",
@@ -57,7 +57,8 @@ def system(models: Path, controller: str = "python") -> System:
     content of ClosedLoop.ssp), with the `controller` implementation
     ("python" or "native"): parameter set `paper` holds every parameter's
     start value in the FMUs (the paper's values), each other scenario's
-    set those plus the scenario's values."""
+    set those plus the scenario's values. Raises CoSimulationError (one
+    line) for an FMU that is there but cannot be loaded."""
     if controller not in CONTROLLER_FMUS:
         raise CoSimulationError(f"unknown controller '{controller}' "
                                 f"(choose from {', '.join(CONTROLLER_FMUS)})")
@@ -68,10 +69,19 @@ def system(models: Path, controller: str = "python") -> System:
     for comp in comps:
         if Path(comp.fmu).is_file():  # a missing FMU is reported by the run
             paper.update({f"{comp.name}.{v.name}": _start_value(v)
-                          for v in read_model_description(str(comp.fmu)).modelVariables
+                          for v in _description(comp).modelVariables
                           if v.causality == "parameter" and v.start is not None})
     sets = {name: {**paper, **values} for name, values in SCENARIOS.items()}
     return System("ClosedLoop", comps, connections(), sets, 0.0, 10.0)
+
+
+def _description(comp: Component):
+    """The checked model description of `comp`'s FMU (read_description);
+    CoSimulationError naming the instance and the file if it cannot be loaded."""
+    try:
+        return read_description(comp.fmu)
+    except CoSimulationError as exc:
+        raise CoSimulationError(f"{comp.name}: cannot load {Path(comp.fmu).name}: {exc}") from None
 
 
 def write_closed_loop(models: Path, force: bool = True, log=print) -> Path:
