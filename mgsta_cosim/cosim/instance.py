@@ -12,10 +12,12 @@ identifier, a binary for this platform) and says in one line what is wrong.
 from __future__ import annotations
 
 import ctypes
+import os
 import re
 import shutil
 import tempfile
 import zipfile
+import zlib
 from collections import Counter
 from pathlib import Path
 
@@ -113,7 +115,7 @@ def read_description(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
             problem = _archive_problem(z, limit)
             broken = None if problem else z.testzip()
             names = z.namelist()
-    except (zipfile.BadZipFile, OSError, EOFError, RuntimeError, ValueError) as exc:
+    except (zipfile.BadZipFile, zlib.error, OSError, EOFError, RuntimeError, ValueError) as exc:
         raise CoSimulationError(f"a damaged zip archive ({one_line(exc)})") from None
     if broken is not None:
         problem = f"a damaged zip archive (entry {broken} fails its check)"
@@ -203,7 +205,7 @@ class FmuInstance:
         self.log: list[tuple[str, str]] = []
         self.instantiated = False
         self.unzipdir = tempfile.mkdtemp(prefix="mgsta_fmu_")
-        step = "it cannot be unpacked"
+        step, cwd = "it cannot be unpacked", os.getcwd()
         try:
             extract(str(self.path), self.unzipdir)
             step = "its binary cannot be loaded"
@@ -211,6 +213,7 @@ class FmuInstance:
                                  modelIdentifier=self.md.coSimulation.modelIdentifier,
                                  instanceName=name)
         except Exception as exc:  # fmpy, zipfile and ctypes raise bare exceptions
+            os.chdir(cwd)  # fmpy leaves the process in the binary's folder when loading fails
             shutil.rmtree(self.unzipdir, ignore_errors=True)
             reason = one_line(exc).replace(f"{self.unzipdir}/", "")
             raise CoSimulationError(f"{step} ({reason})") from None

@@ -29,6 +29,7 @@ import shutil
 import tempfile
 import warnings
 import zipfile
+import zlib
 from collections import Counter
 from contextlib import contextmanager
 from pathlib import Path
@@ -121,7 +122,9 @@ def _unpack(archive: Path, folder: Path, limit: int) -> None:
             root = _parse(folder / SSD, archive.name)
             for name in sorted(set(_references(root, folder)) & set(entries)):
                 _extract(z, entries[name], folder / name)
-    except (zipfile.BadZipFile, EOFError, ValueError, RuntimeError) as exc:
+    except CoSimulationError:
+        raise
+    except (zipfile.BadZipFile, zlib.error, EOFError, ValueError, RuntimeError) as exc:
         raise CoSimulationError(f"{archive.name}: a damaged zip archive ({one_line(exc)})") from None
 
 

@@ -14,7 +14,8 @@ BAD_CONTROLLER = [("p", 0.0), ("p", 0.6), ("p", -0.1), ("k1", 0.0), ("k2", -1.0)
                   ("alpha", 0.0), ("beta", -1.0), ("k1", math.nan), ("b", math.inf),
                   ("Theta[2]", 0.0), ("Mn[1]", -1.0), ("v0[3]", math.nan)]
 BAD_ROBOT_REAL = [("m1", 0.0), ("r", -0.042), ("ka", math.nan), ("fv[1]", -1e-4)]
-BAD_ROBOT_INT = [("substeps", 0), ("substeps", -3), ("integrator", 3)]
+BAD_ROBOT_INT = [("substeps", 0), ("substeps", -3), ("substeps", 10001), ("substeps", 10**9),
+                 ("integrator", 3)]
 
 
 def assert_error(call):
@@ -48,6 +49,12 @@ def test_bad_robot_integer_parameter(models, name, value):
     with open_fmu(models / "OmniRobot.fmu", initialize=False) as (fmu, vr):
         assert_error(lambda: fmu.setInteger([vr[name]], [value]))
         assert fmu.getInteger([vr[name]])[0] == 1  # default kept
+
+
+def test_the_largest_substeps_is_accepted(models):
+    with open_fmu(models / "OmniRobot.fmu", initialize=False) as (fmu, vr):
+        fmu.setInteger([vr["substeps"]], [10000])
+        assert fmu.getInteger([vr["substeps"]])[0] == 10000
 
 
 @pytest.mark.parametrize("fmu_name,input_name", [("MGSTAController", "q[1]"),
