@@ -107,15 +107,7 @@ def _unpack(archive: Path, folder: Path, limit: int) -> None:
     archive of more than `limit` bytes declared uncompressed size."""
     try:
         with zipfile.ZipFile(archive) as z:
-            infos = z.infolist()
-            twice = sorted(n for n, count in Counter(i.filename for i in infos).items() if count > 1)
-            if twice:
-                raise CoSimulationError(f"{archive.name}: the archive holds {twice[0]} more than once")
-            size = sum(info.file_size for info in infos)
-            if size > limit:
-                raise CoSimulationError(f"{archive.name}: the archive would unpack to {size} bytes, "
-                                        f"more than the limit of {limit} bytes")
-            entries = {posixpath.normpath(i.filename): i for i in infos if not i.is_dir()}
+            entries = _entries(z, archive.name, limit)
             if SSD not in entries:
                 raise CoSimulationError(f"{archive.name}: {SSD} not found")
             _extract(z, entries[SSD], folder / SSD)
@@ -126,6 +118,22 @@ def _unpack(archive: Path, folder: Path, limit: int) -> None:
         raise
     except (zipfile.BadZipFile, zlib.error, EOFError, ValueError, RuntimeError) as exc:
         raise CoSimulationError(f"{archive.name}: a damaged zip archive ({one_line(exc)})") from None
+
+
+def _entries(z: zipfile.ZipFile, label: str, limit: int) -> dict[str, zipfile.ZipInfo]:
+    """The file entries of the open archive `z` by normalized name, once
+    checked: no name twice, at most `limit` bytes declared uncompressed in
+    all; `label` names the archive in the one-line CoSimulationError."""
+    infos = z.infolist()
+    names = Counter(posixpath.normpath(i.filename) for i in infos)
+    twice = sorted(name for name, count in names.items() if count > 1)
+    if twice:
+        raise CoSimulationError(f"{label}: the archive holds {twice[0]} more than once")
+    size = sum(info.file_size for info in infos)
+    if size > limit:
+        raise CoSimulationError(f"{label}: the archive would unpack to {size} bytes, "
+                                f"more than the limit of {limit} bytes")
+    return {posixpath.normpath(i.filename): i for i in infos if not i.is_dir()}
 
 
 def _extract(z: zipfile.ZipFile, info: zipfile.ZipInfo, target: Path) -> None:

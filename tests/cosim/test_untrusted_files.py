@@ -193,6 +193,18 @@ def test_a_damaged_ssp_archive_is_one_line(tmp_path, private_tmp):
     assert "\n" not in str(info.value) and os.listdir(private_tmp) == []
 
 
+@pytest.mark.parametrize("second", ["SystemStructure.ssd", "./SystemStructure.ssd"])
+def test_an_ssp_archive_with_an_entry_twice_is_refused(tmp_path, private_tmp, second):
+    ssp = ssp_with(tmp_path, built_fmus()["Gain"])
+    with zipfile.ZipFile(ssp) as z:
+        entries = [(n, z.read(n)) for n in z.namelist()]
+    twice = archive(tmp_path / "twice.ssp", entries + [(second, b"<other/>")])
+    with pytest.raises(CoSimulationError) as info:
+        read_ssp(twice)
+    assert str(info.value) == "twice.ssp: the archive holds SystemStructure.ssd more than once"
+    assert os.listdir(private_tmp) == []
+
+
 def test_default_experiment_that_is_not_a_number(tmp_path):
     ssp = ssp_with(tmp_path, built_fmus()["Gain"])
     with zipfile.ZipFile(ssp) as z:
