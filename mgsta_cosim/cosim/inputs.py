@@ -8,7 +8,7 @@ Outside the table's time range the first (before) or last (after) row's
 value is held: constant extrapolation.
 
 A CSV file gets one clear line for what is wrong with it: empty, a row of
-the wrong length, a name twice, a cell that is not a number (`#` lines,
+the wrong length, a name missing or twice, a cell that is not a number (`#` lines,
 such as a run's closing note, are skipped).
 """
 from __future__ import annotations
@@ -65,6 +65,8 @@ class InputTable:
             raise CoSimulationError(f"{path}: empty file (a header line "
                                     f"time,instance.variable,... is needed)")
         names = [name.strip() for name in lines[0][1]]
+        if "" in names:
+            raise CoSimulationError(f"{path}: column {names.index('') + 1} of the header has no name")
         twice = sorted({name for name in names if names.count(name) > 1})
         if twice:
             raise CoSimulationError(f"{path}: column {twice[0]} appears more than once")

@@ -125,6 +125,11 @@ def test_a_column_named_twice_says_so(tmp_path):
     assert table_refusal(path) == f"{path}: column l.k appears more than once"
 
 
+def test_a_column_without_a_name_says_so(tmp_path):
+    path = table_file(tmp_path, "time,,l.k\n0,1,2\n")
+    assert table_refusal(path) == f"{path}: column 2 of the header has no name"
+
+
 def test_a_binary_file_says_so(tmp_path):
     path = tmp_path / "in.csv"
     path.write_bytes(b"\xff\xfe\x00time")
