@@ -125,7 +125,7 @@ def read_description(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
         md = read_model_description(str(path))
     except ValidationError as exc:
         more = f" (and {len(exc.problems) - 1} more)" if len(exc.problems) > 1 else ""
-        raise CoSimulationError(f"invalid modelDescription.xml: {one_line(exc.problems[0])}{more}")
+        raise CoSimulationError(f"invalid modelDescription.xml: {one_line(exc.problems[0])}{more}") from None
     except Exception as exc:  # fmpy raises bare exceptions (XML, versions, attributes)
         raise CoSimulationError(f"invalid modelDescription.xml: {one_line(exc)}") from None
     problem = _description_problem(md, names)
