@@ -18,12 +18,12 @@ import numpy as np
 
 from .errors import CoSimulationError
 
-__all__ = ["CsvWriter", "OutputError", "write_csv", "read_csv", "table", "quote"]
+__all__ = ["CsvWriter", "CsvWriteError", "write_csv", "read_csv", "table", "quote"]
 
 _SPECIAL = (",", '"', "\r", "\n", "#")
 
 
-class OutputError(CoSimulationError):
+class CsvWriteError(CoSimulationError):
     """The output file could not be written: `reason` (the system's word,
     e.g. 'No space left on device'); `rows` of the rows handed to the
     failed write did reach the file, complete."""
@@ -56,7 +56,7 @@ class CsvWriter:
 
     def __init__(self, path: Path | str, names: list[str]):
         """Create `path` (and its folder) and write the header of `names`;
-        raises OutputError (one line) if that fails."""
+        raises CsvWriteError (one line) if that fails."""
         self.path = Path(path)
         self.size = 0          # bytes of complete lines in the file
         self.failed = False    # a write failed: nothing more is written but the note
@@ -65,16 +65,16 @@ class CsvWriter:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
         except OSError as exc:
-            raise OutputError(self.path, exc.strerror or str(exc)) from None
+            raise CsvWriteError(self.path, exc.strerror or str(exc)) from None
         try:
             self._append((",".join(quote(n) for n in names) + "\n").encode("utf-8"))
-        except OutputError:
+        except CsvWriteError:
             self.close()
             raise
 
     def _append(self, data: bytes) -> None:
         """Write `data` (whole lines) at the end; on failure cut the file back
-        to its last complete line and raise OutputError."""
+        to its last complete line and raise CsvWriteError."""
         done = 0
         view = memoryview(data)
         try:
@@ -89,13 +89,13 @@ class CsvWriter:
                 pass  # not a regular file: nothing to cut
             self.size += keep
             self.failed = True
-            raise OutputError(self.path, exc.strerror or str(exc),
+            raise CsvWriteError(self.path, exc.strerror or str(exc),
                               rows=data.count(b"\n", 0, keep)) from None
         self.size += len(data)
 
     def write(self, rows: np.ndarray) -> None:
         """Append `rows`, a 2-D float array with one column per name (nothing
-        once a write failed); raises OutputError if the file cannot take them."""
+        once a write failed); raises CsvWriteError if the file cannot take them."""
         if len(rows) and not self.failed:
             self._append("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist())
                          .encode("utf-8"))
@@ -106,7 +106,7 @@ class CsvWriter:
         closes a run that stopped, so its own failure is not raised)."""
         try:
             self._append(("# " + " ".join(text.split()) + "\n").encode("utf-8"))
-        except OutputError:
+        except CsvWriteError:
             pass
 
     def close(self) -> None:

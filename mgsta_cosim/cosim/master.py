@@ -48,7 +48,7 @@ from fmpy.fmi2 import fmi2Boolean, fmi2LastSuccessfulTime, fmi2Real, fmi2Termina
 from .algorithms import ALGORITHMS, algorithm_named
 from .clock import CLOCKS, Clock
 from .coupling import Coupling
-from .csv_files import OutputError
+from .csv_files import CsvWriteError
 from .errors import CoSimulationError, Interrupted, StoppedEarly
 from .exchange import NonFiniteValue
 from .inputs import InputTable
@@ -151,7 +151,7 @@ def _execute(coupling: Coupling, algorithm, recorder: Recorder, start_time, stop
         message = f"{exc} at t = {at.t:.6g} s"
         raise CoSimulationError(message, result=recorder.finish(message, start_time),
                                 time=at.t) from None
-    except OutputError as exc:
+    except CsvWriteError as exc:
         _terminate_quietly(coupling)
         message = f"{exc} at t = {at.t:.6g} s"
         raise CoSimulationError(message, result=recorder.finish(

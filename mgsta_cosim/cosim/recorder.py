@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .csv_files import CsvWriter, OutputError, read_csv, table
+from .csv_files import CsvWriter, CsvWriteError, read_csv, table
 from .errors import CoSimulationError
 
 __all__ = ["Recorder", "CHUNK", "FLUSH_SECONDS", "MEMORY_LIMIT", "as_structured", "table_size"]
@@ -84,7 +84,7 @@ class Recorder:
 
     def record(self, k: int, t: float, row: np.ndarray) -> None:
         """Take row k, at time t (s), from the master's `row` of values;
-        raises OutputError if the output file cannot take the rows."""
+        raises CsvWriteError if the output file cannot take the rows."""
         line = self.data[k - self.base]
         line[0] = t
         np.take(row, self.slots, out=line[1:])
@@ -95,7 +95,7 @@ class Recorder:
 
     def flush(self) -> None:
         """Append the rows not yet written to the output file (if any);
-        raises OutputError if it cannot take them (the rows it did not take
+        raises CsvWriteError if it cannot take them (the rows it did not take
         are kept for the result)."""
         if self.writer is None:
             return
@@ -103,7 +103,7 @@ class Recorder:
         self.base, self.flushed_at = self.done, time.monotonic()
         try:
             self.writer.write(pending)
-        except OutputError as exc:
+        except CsvWriteError as exc:
             self._taken(pending[:exc.rows])
             self.unwritten = pending[exc.rows:].copy()
             raise
@@ -130,7 +130,7 @@ class Recorder:
             return as_structured(self.data[:self.done], self.columns)
         try:
             self.flush()
-        except OutputError:
+        except CsvWriteError:
             pass  # the run is over; the rows not taken are in the result
         if note is not None:
             text = f"stopped after t = {self.last_time(start_time):.9g} s: {note}" if stopped else note
