@@ -81,12 +81,13 @@ def _run_study(args, files: OutputFiles) -> int:
         n_steps = step_count(0.0, args.stop_time, args.step)
     study.build_models(args.models, force=False)
     start_values = dict(args.set or [])
-    controller = args.controller or (
-        "native" if (args.models / study.CONTROLLER_FMUS["native"]).is_file() else "python")
-    print(f"controller: {controller} ({study.CONTROLLER_FMUS[controller]})")
+    fmus = args.fmus or _default_fmus(args.models)
+    chosen = study.implementations(fmus, args.controller, args.plant)
+    for instance, choice in chosen.items():
+        print(f"{instance}: {choice} ({study.FMU_FILES[instance][choice]})")
     result = study.run(args.models, args.scenario, args.stop_time, args.step, start_values,
-                       controller=controller, progress=_progress_bar(n_steps),
-                       output_file=files.staged_csv)
+                       controller=chosen["controller"], progress=_progress_bar(n_steps),
+                       output_file=files.staged_csv, plant=chosen["robot"], fmus=fmus)
     if result.error and len(result.data) == 0:
         raise CoSimulationError(result.error)
     rows = f"({len(result.data)} rows)"
@@ -111,6 +112,13 @@ def _run_study(args, files: OutputFiles) -> int:
         print(f"wrote {path}" + (f" {rows}" if path == files.csv else ""))
     print(table)
     return 0
+
+
+def _default_fmus(models: Path) -> str:
+    """"native" when the native twins of all three FMUs are in folder
+    `models`, else "python"."""
+    native = [models / files["native"] for files in study.FMU_FILES.values()]
+    return "native" if all(path.is_file() for path in native) else "python"
 
 
 def _figures_and_summary(result: study.StudyRun, files: OutputFiles) -> str:
@@ -188,9 +196,13 @@ def parser() -> argparse.ArgumentParser:
                    help="FMU folder, built there if missing (default: models)")
     r.add_argument("--set", type=_assignment, action="append", metavar="INSTANCE.VAR=VALUE",
                    help="set a start value, e.g. controller.k1=40 (instances: robot, controller, reference)")
-    r.add_argument("--controller", choices=sorted(study.CONTROLLER_FMUS), default=None,
-                   help="MGSTA controller FMU: native (C) or python (pythonfmu); "
+    r.add_argument("--fmus", choices=study.IMPLEMENTATIONS, default=None,
+                   help="implementation of all three FMUs: native (C) or python (pythonfmu); "
                         "default: native when built")
+    r.add_argument("--controller", choices=study.IMPLEMENTATIONS, default=None,
+                   help="MGSTA controller FMU: native or python (default: as --fmus)")
+    r.add_argument("--plant", choices=study.IMPLEMENTATIONS, default=None,
+                   help="robot plant FMU: native or python (default: as --fmus)")
     r.set_defaults(func=cmd_run)
 
     s = sub.add_parser("simulate", help="co-simulate an SSP system of FMI 2.0 co-simulation FMUs")

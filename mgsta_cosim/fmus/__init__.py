@@ -3,8 +3,9 @@ their native C twins (`native_build`), the C toolchain (`toolchain`), and
 their names (`catalog`); `build_all` builds them all. The sources are in
 fmu_sources/ (the package `mgsta_cosim.fmus.sources`)."""
 from .build import build_all
-from .catalog import CONTROLLER, CONTROLLER_NATIVE, NATIVE_FMUS, PYTHON_FMUS, REFERENCE, ROBOT
+from .catalog import (CONTROLLER, CONTROLLER_NATIVE, NATIVE_FMUS, PYTHON_FMUS, REFERENCE,
+                      REFERENCE_NATIVE, ROBOT, ROBOT_NATIVE)
 from .toolchain import BuildError
 
 __all__ = ["build_all", "BuildError", "CONTROLLER", "CONTROLLER_NATIVE", "NATIVE_FMUS",
-           "PYTHON_FMUS", "REFERENCE", "ROBOT"]
+           "PYTHON_FMUS", "REFERENCE", "REFERENCE_NATIVE", "ROBOT", "ROBOT_NATIVE"]

@@ -10,12 +10,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 __all__ = ["FmuSpec", "NativeSpec", "ROBOT", "CONTROLLER", "REFERENCE", "CONTROLLER_NATIVE",
-           "PYTHON_FMUS", "NATIVE_FMUS"]
+           "ROBOT_NATIVE", "REFERENCE_NATIVE", "PYTHON_FMUS", "NATIVE_FMUS"]
 
 ROBOT = "OmniRobot"
 CONTROLLER = "MGSTAController"
 REFERENCE = "Reference"
 CONTROLLER_NATIVE = "MGSTAControllerNative"
+ROBOT_NATIVE = "OmniRobotNative"
+REFERENCE_NATIVE = "ReferenceNative"
 
 
 @dataclass(frozen=True)
@@ -47,4 +49,6 @@ PYTHON_FMUS = (
 )
 NATIVE_FMUS = (
     NativeSpec(CONTROLLER_NATIVE, CONTROLLER, "mgsta"),
+    NativeSpec(ROBOT_NATIVE, ROBOT, "omnirobot"),
+    NativeSpec(REFERENCE_NATIVE, REFERENCE, "reference"),
 )

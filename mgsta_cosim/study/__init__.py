@@ -5,9 +5,11 @@
 `metrics`: the run summary; `plots`: the paper's figures; `monolithic`:
 the independent NumPy simulation the tests compare with.
 """
-from .closed_loop import (CONTROLLER_FMUS, INSTANCES, SCENARIOS, build_models, connections,
-                          system, vectors, write_closed_loop)
+from .closed_loop import (CONTROLLER_FMUS, FMU_FILES, IMPLEMENTATIONS, INSTANCES, SCENARIOS,
+                          SSP_FILES, build_models, connections, implementations, system, vectors,
+                          write_closed_loop)
 from .runner import StudyRun, run
 
-__all__ = ["CONTROLLER_FMUS", "INSTANCES", "SCENARIOS", "build_models", "connections", "system",
-           "vectors", "write_closed_loop", "StudyRun", "run"]
+__all__ = ["CONTROLLER_FMUS", "FMU_FILES", "IMPLEMENTATIONS", "INSTANCES", "SCENARIOS",
+           "SSP_FILES", "build_models", "connections", "implementations", "system", "vectors",
+           "write_closed_loop", "StudyRun", "run"]

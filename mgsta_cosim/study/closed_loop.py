@@ -1,7 +1,9 @@
 """The paper's robot tracking study as a three-FMU system.
 
 Instances `robot` (OmniRobot.fmu), `controller` (MGSTAController.fmu) and
-`reference` (Reference.fmu), coupled as in the paper's closed loop:
+`reference` (Reference.fmu), or their native C twins (OmniRobotNative.fmu,
+MGSTAControllerNative.fmu, ReferenceNative.fmu; chosen per instance, see
+`implementations`), coupled as in the paper's closed loop:
 robot q, dq and reference qd, dqd feed the controller, whose armature
 voltages nu drive the robot. Scenarios (paper section "Examples"):
 
@@ -19,13 +21,25 @@ import numpy as np
 
 from ..cosim import Component, Connection, CoSimulationError, System, write_ssp
 from ..cosim.instance import read_description
-from ..fmus import CONTROLLER, CONTROLLER_NATIVE, REFERENCE, ROBOT, build_all
+from ..fmus import (CONTROLLER, CONTROLLER_NATIVE, REFERENCE, REFERENCE_NATIVE, ROBOT,
+                    ROBOT_NATIVE, build_all)
 
-__all__ = ["SCENARIOS", "INSTANCES", "CONTROLLER_FMUS", "connections", "system",
-           "write_closed_loop", "build_models", "vectors"]
+__all__ = ["SCENARIOS", "INSTANCES", "IMPLEMENTATIONS", "FMU_FILES", "CONTROLLER_FMUS",
+           "SSP_FILES", "connections", "implementations", "system", "write_closed_loop",
+           "build_models", "vectors"]
 
-CONTROLLER_FMUS = {"python": f"{CONTROLLER}.fmu", "native": f"{CONTROLLER_NATIVE}.fmu"}
+IMPLEMENTATIONS = ("native", "python")
+"""The implementations of each FMU: the native C twin, the pythonfmu FMU."""
+FMU_FILES = {
+    "robot": {"python": f"{ROBOT}.fmu", "native": f"{ROBOT_NATIVE}.fmu"},
+    "controller": {"python": f"{CONTROLLER}.fmu", "native": f"{CONTROLLER_NATIVE}.fmu"},
+    "reference": {"python": f"{REFERENCE}.fmu", "native": f"{REFERENCE_NATIVE}.fmu"},
+}
+"""instance -> implementation -> FMU file, in the models folder."""
+CONTROLLER_FMUS = FMU_FILES["controller"]
 """FMU file of each controller implementation, in the models folder."""
+SSP_FILES = {"python": "ClosedLoop.ssp", "native": "ClosedLoopNative.ssp"}
+"""The closed loop of all-pythonfmu and of all-native FMUs, in the models folder."""
 
 SCENARIOS: dict[str, dict] = {
     "paper": {},
@@ -52,19 +66,34 @@ def connections() -> list[Connection]:
     return links
 
 
-def system(models: Path, controller: str = "python") -> System:
+def implementations(fmus: str = "python", controller: str | None = None,
+                    plant: str | None = None) -> dict[str, str]:
+    """The implementation ("native" or "python") of each instance: `fmus`
+    for all three, `controller` and `plant` (the robot) overriding it for
+    one when given; the reference follows `fmus`. Raises CoSimulationError
+    (one line) for an unknown implementation."""
+    chosen = {"robot": plant or fmus, "controller": controller or fmus, "reference": fmus}
+    for what, choice in (("fmus", fmus), ("controller", controller or fmus),
+                         ("plant", plant or fmus)):
+        if choice not in IMPLEMENTATIONS:
+            raise CoSimulationError(f"unknown {what} implementation '{choice}' "
+                                    f"(choose from {', '.join(IMPLEMENTATIONS)})")
+    return chosen
+
+
+def system(models: Path, controller: str | None = None, plant: str | None = None,
+           fmus: str = "python") -> System:
     """The closed loop of the FMUs in folder `models` as a System (the
-    content of ClosedLoop.ssp), with the `controller` implementation
-    ("python" or "native"): parameter set `paper` holds every parameter's
-    start value in the FMUs (the paper's values), each other scenario's
-    set those plus the scenario's values. Raises CoSimulationError (one
-    line) for an FMU that is there but cannot be loaded."""
-    if controller not in CONTROLLER_FMUS:
-        raise CoSimulationError(f"unknown controller '{controller}' "
-                                f"(choose from {', '.join(CONTROLLER_FMUS)})")
-    files = {"robot": f"{ROBOT}.fmu", "controller": CONTROLLER_FMUS[controller],
-             "reference": f"{REFERENCE}.fmu"}
-    comps = [Component(name, Path(models) / files[name]) for name in INSTANCES]
+    content of ClosedLoop.ssp, or of ClosedLoopNative.ssp when all three
+    are native), with the implementations of `implementations(fmus,
+    controller, plant)` ("python" or "native"; `fmus` for all three,
+    `controller` and `plant` overriding one): parameter set `paper` holds
+    every parameter's start value in the FMUs (the paper's values, the
+    same in both implementations), each other scenario's set those plus
+    the scenario's values. Raises CoSimulationError (one line) for an
+    unknown implementation or an FMU that is there but cannot be loaded."""
+    chosen = implementations(fmus, controller, plant)
+    comps = [Component(name, Path(models) / FMU_FILES[name][chosen[name]]) for name in INSTANCES]
     paper = {}
     for comp in comps:
         if Path(comp.fmu).is_file():  # a missing FMU is reported by the run
@@ -72,7 +101,8 @@ def system(models: Path, controller: str = "python") -> System:
                           for v in _description(comp).modelVariables
                           if v.causality == "parameter" and v.start is not None})
     sets = {name: {**paper, **values} for name, values in SCENARIOS.items()}
-    return System("ClosedLoop", comps, connections(), sets, 0.0, 10.0)
+    name = Path(SSP_FILES["native" if set(chosen.values()) == {"native"} else "python"]).stem
+    return System(name, comps, connections(), sets, 0.0, 10.0)
 
 
 def _description(comp: Component):
@@ -84,12 +114,13 @@ def _description(comp: Component):
         raise CoSimulationError(f"{comp.name}: cannot load {Path(comp.fmu).name}: {exc}") from None
 
 
-def write_closed_loop(models: Path, force: bool = True, log=print) -> Path:
-    """Write `models`/ClosedLoop.ssp (Python controller; parameter sets
-    `paper` and `disturbed`) if `force`, missing, or older than one of its
+def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "python") -> Path:
+    """Write `models`/ClosedLoop.ssp (the pythonfmu FMUs; `fmus`
+    "native": ClosedLoopNative.ssp, the native ones) with parameter sets
+    `paper` and `disturbed` if `force`, missing, or older than one of its
     FMUs; `log(text)` says so. Returns the SSP's path."""
-    closed_loop = system(models)
-    target = Path(models) / "ClosedLoop.ssp"
+    closed_loop = system(models, fmus=fmus)
+    target = Path(models) / SSP_FILES[fmus]
     if force or not target.is_file() or any(
             target.stat().st_mtime < Path(c.fmu).stat().st_mtime for c in closed_loop.components):
         log(f"writing {target}")
@@ -98,12 +129,14 @@ def write_closed_loop(models: Path, force: bool = True, log=print) -> Path:
 
 
 def build_models(models: Path | str | None = None, force: bool = True, log=print) -> dict:
-    """Build every FMU (fmus.build_all) and ClosedLoop.ssp into `models`
-    (default: ./models at call time), skipping existing ones unless
-    `force`; `log(text)` reports each file. Returns name -> path."""
+    """Build every FMU (fmus.build_all), ClosedLoop.ssp and
+    ClosedLoopNative.ssp into `models` (default: ./models at call time),
+    skipping existing ones unless `force`; `log(text)` reports each file.
+    Returns name -> path."""
     models = Path("models") if models is None else Path(models)
     built = build_all(models, force, log)
-    built["ClosedLoop"] = write_closed_loop(models, force, log)
+    for fmus, ssp in SSP_FILES.items():
+        built[Path(ssp).stem] = write_closed_loop(models, force, log, fmus)
     return built
 
 

@@ -27,20 +27,23 @@ class StudyRun:
 
 
 def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: float = 1e-3,
-        start_values: dict | None = None, controller: str = "python", progress=None,
-        output_file: Path | None = None) -> StudyRun:
+        start_values: dict | None = None, controller: str | None = None, progress=None,
+        output_file: Path | None = None, plant: str | None = None,
+        fmus: str = "python") -> StudyRun:
     """Co-simulate a scenario of the closed loop.
 
     Parameters: models, the folder of the built FMUs; scenario, a key of
     SCENARIOS; stop_time and step in s; start_values, "instance.variable"
-    -> value on top of the scenario's; controller, "python" or "native";
+    -> value on top of the scenario's; fmus, the implementation of all
+    three FMUs, "python" or "native"; controller and plant (the robot),
+    that of one, overriding fmus when given (see closed_loop.system);
     progress(k), called with the steps done; output_file, a CSV the rows
     stream to. Returns a StudyRun; on an FMU failure the partial table is
     kept and the reason is in `error`.
     """
     if scenario not in SCENARIOS:
         raise CoSimulationError(f"unknown scenario '{scenario}' (choose from {', '.join(SCENARIOS)})")
-    closed_loop = system(models, controller)
+    closed_loop = system(models, controller, plant, fmus)
     start = time.perf_counter()
     try:
         data = simulate_system(closed_loop, stop_time, step, parameter_set=scenario,

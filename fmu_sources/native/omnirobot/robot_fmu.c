@@ -1,0 +1,98 @@
+/* OmniRobotNative: the robot plant (robot_model.h) on the generic FMI 2.0
+ * co-simulation core (fmi2_core.h). This file is the model's part only:
+ * its hooks, on the variable table model_variables.h generated from
+ * OmniRobot's modelDescription.xml.
+ *
+ *   inputs      nu (armature voltages, V), w (disturbance, N, N, N m)
+ *   parameters  Table I (m1 m2 J1 L r ka ra re J2 J3 Jm l1 l2, fv, fd), q0,
+ *               dq0 (initial state), w_amp, w_freq (rad/s), w_phase (rad)
+ *               (built-in disturbance), integrator (1 Euler, 2 RK4),
+ *               substeps (1 to 10000)
+ *   outputs     q = [x, y, theta] (m, m, rad), dq: the state itself (no
+ *               direct feedthrough)
+ *
+ * The state is q = q0, dq = dq0 until the first step (setting q0 or dq0,
+ * possible before fmi2ExitInitializationMode only, sets it), then advanced
+ * over each communication step with nu and w held, the applied
+ * disturbance being w + w_amp sin(w_freq t + w_phase).
+ */
+#include <math.h>
+#include <string.h>
+
+#include "fmi2_core.h"
+#include "robot_model.h"
+
+#define N_AXES 3  /* x, y, theta */
+
+/* The Table I parameters of values[] as the equations take them. */
+static void parameters(const double *x, RobotParameters *par) {
+    par->m1 = x[VR_m1]; par->m2 = x[VR_m2]; par->J1 = x[VR_J1]; par->J2 = x[VR_J2];
+    par->J3 = x[VR_J3]; par->L = x[VR_L]; par->l1 = x[VR_l1]; par->l2 = x[VR_l2];
+    par->r = x[VR_r]; par->Jm = x[VR_Jm]; par->ka = x[VR_ka]; par->ra = x[VR_ra];
+    par->re = x[VR_re];
+    for (int i = 0; i < N_AXES; i++) {
+        par->fv[i] = x[VR_fv + i];
+        par->fd[i] = x[VR_fd + i];
+    }
+}
+
+/* The disturbance input and the built-in profile's parameters. */
+static void disturbance(const double *x, RobotDisturbance *d) {
+    for (int i = 0; i < N_AXES; i++) {
+        d->w[i] = x[VR_w + i];
+        d->amp[i] = x[VR_w_amp + i];
+        d->freq[i] = x[VR_w_freq + i];
+        d->phase[i] = x[VR_w_phase + i];
+    }
+}
+
+/* Table I must be > 0 (m1 m2 J1 L r ka ra re) or >= 0 (J2 J3 Jm l1 l2 fv
+ * fd), integrator in {1, 2}, substeps in [1, 10000], the rest finite;
+ * every input finite. */
+const char *model_check(const Variable *var, double value) {
+    if (var->causality == CAUSALITY_PARAMETER) return robot_check_parameter(var->vector, value);
+    return robot_check_input(value);
+}
+
+/* A restored state's q and dq (kept in the outputs) must be finite. */
+const char *model_check_state(const ModelState *st) {
+    static const char *const NOT_FINITE[2 * N_AXES] = {
+        "state q[1] is not finite", "state q[2] is not finite", "state q[3] is not finite",
+        "state dq[1] is not finite", "state dq[2] is not finite", "state dq[3] is not finite"};
+    for (int i = 0; i < N_AXES; i++) {
+        if (!isfinite(st->values[VR_q + i])) return NOT_FINITE[i];
+        if (!isfinite(st->values[VR_dq + i])) return NOT_FINITE[N_AXES + i];
+    }
+    return NULL;
+}
+
+/* The state starts at q = q0, dq = dq0. */
+void model_reset(ModelState *st) {
+    for (int i = 0; i < N_AXES; i++) {
+        st->values[VR_q + i] = st->values[VR_q0 + i];
+        st->values[VR_dq + i] = st->values[VR_dq0 + i];
+    }
+}
+
+/* Setting q0 or dq0 (before fmi2ExitInitializationMode only) sets the state. */
+void model_value_set(ModelState *st, fmi2ValueReference vr) {
+    if (vr >= VR_q0 && vr < VR_q0 + N_AXES) st->values[VR_q + (vr - VR_q0)] = st->values[vr];
+    if (vr >= VR_dq0 && vr < VR_dq0 + N_AXES) st->values[VR_dq + (vr - VR_dq0)] = st->values[vr];
+}
+
+/* The outputs q, dq are the state: nothing to compute. */
+void model_outputs(ModelState *st) { (void)st; }
+
+/* Advance q, dq over [t, t + h] with nu and w held. */
+const char *model_step(ModelState *st, double t, double h) {
+    RobotParameters par;
+    RobotConstants k;
+    RobotDisturbance d;
+    double *x = st->values;
+    parameters(x, &par);
+    robot_constants(&par, &k);
+    disturbance(x, &d);
+    robot_advance(&k, &d, &x[VR_nu], t, h, (int)x[VR_substeps], (int)x[VR_integrator],
+                  &x[VR_q], &x[VR_dq]);
+    return NULL;
+}
