@@ -1,11 +1,11 @@
 /* A minimal FMI 2.0 co-simulation host with no Python in the process.
  *
- *   fmi2_host DIR ID GUID N H OUTPUTS [VR=VALUE ...]
+ *   fmi2_host DIR ID GUID N H OUTPUTS [[i]VR=VALUE ...]
  *
  * dlopens DIR/binaries/linux64/ID.so of the FMU extracted into the
  * absolute folder DIR (ID its modelIdentifier), instantiates it with GUID
- * and resources file://DIR/resources, sets each VR=VALUE (value reference = Real value)
- * before initialization, and prints one CSV line per communication point
+ * and resources file://DIR/resources, sets each VR=VALUE (value reference = Real value;
+ * iVR=VALUE an Integer) before initialization, and prints one CSV line per communication point
  * t_k = k H, k = 0..N: "t_k,y_1,...,y_m" with y the Real values of the
  * comma-separated value references OUTPUTS, read before stepping from t_k.
  * Any fmi2 status other than fmi2OK ends it with exit code 1.
@@ -57,7 +57,7 @@ int main(int argc, char **argv) {
     size_t n_out = 0;
     char *list, *item, binary[4096], resources[4096];
     if (argc < 7) {
-        fprintf(stderr, "usage: %s DIR ID GUID N H OUTPUTS [VR=VALUE ...]\n", argv[0]);
+        fprintf(stderr, "usage: %s DIR ID GUID N H OUTPUTS [[i]VR=VALUE ...]\n", argv[0]);
         return 2;
     }
     snprintf(binary, sizeof binary, "%s/binaries/linux64/%s.so", argv[1], argv[2]);
@@ -81,6 +81,7 @@ int main(int argc, char **argv) {
         (fmi2ExitInitializationModeTYPE *)symbol("fmi2ExitInitializationMode");
     fmi2SetRealTYPE *set_real = (fmi2SetRealTYPE *)symbol("fmi2SetReal");
     fmi2GetRealTYPE *get_real = (fmi2GetRealTYPE *)symbol("fmi2GetReal");
+    fmi2SetIntegerTYPE *set_integer = (fmi2SetIntegerTYPE *)symbol("fmi2SetInteger");
     fmi2DoStepTYPE *do_step = (fmi2DoStepTYPE *)symbol("fmi2DoStep");
     fmi2TerminateTYPE *terminate = (fmi2TerminateTYPE *)symbol("fmi2Terminate");
     fmi2FreeInstanceTYPE *free_instance = (fmi2FreeInstanceTYPE *)symbol("fmi2FreeInstance");
@@ -94,9 +95,14 @@ int main(int argc, char **argv) {
     }
     CHECK(setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
     for (int i = 7; i < argc; i++) {
-        fmi2ValueReference vr = (fmi2ValueReference)strtoul(argv[i], &item, 10);
+        int integer = argv[i][0] == 'i';
+        fmi2ValueReference vr = (fmi2ValueReference)strtoul(argv[i] + integer, &item, 10);
         fmi2Real value = strtod(item + 1, NULL);
-        CHECK(set_real(c, &vr, 1, &value));
+        fmi2Integer whole = (fmi2Integer)strtol(item + 1, NULL, 10);
+        if (integer)
+            CHECK(set_integer(c, &vr, 1, &whole));
+        else
+            CHECK(set_real(c, &vr, 1, &value));
     }
     CHECK(enter(c));
     CHECK(leave(c));

@@ -54,6 +54,12 @@ class Driven:
     def get(self, names) -> np.ndarray:
         return np.array(self.slave.getReal([self.vr[n] for n in names]))
 
+    def set_integer(self, names, values) -> None:
+        self.slave.setInteger([self.vr[n] for n in names], [int(x) for x in values])
+
+    def get_integer(self, names) -> list[int]:
+        return list(self.slave.getInteger([self.vr[n] for n in names]))
+
     def step(self, k: int, h: float) -> None:
         """Step from t_k = k h (time as k h, never summed)."""
         self.slave.doStep(k * h, h)

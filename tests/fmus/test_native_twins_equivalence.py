@@ -1,0 +1,193 @@
+"""The native plant and reference compute what the pythonfmu ones compute.
+
+Equations: the native plant's constants (M, its inverse, E, the gain and
+the Coriolis factor) equal robot.constants bit for bit, on Table I and on
+random parameter sets; its acceleration equals robot.acceleration bit for
+bit where tanh plays no part (q' = 0) and to 1e-15 of its size otherwise
+(NumPy's vectorized tanh and libm's differ by an ulp now and then).
+
+Open loop, the plant: both FMUs are fed the armature voltages recorded in
+the paper run, with the disturbed scenario's built-in disturbance, in
+Euler and RK4 with and without substeps; per output vector
+||y_native - y_python||inf <= 1e-13 max(1, ||y_python||inf) at every step
+(measured: 3e-15 absolute on q, peak 5 m; 3e-16 on dq). The reference:
+line and circle equal bit for bit, and equal their closed forms at the
+core's time ((k-1) h + h after the step to t_k).
+
+Closed loop: the all-native paper and disturbed runs reproduce the
+all-pythonfmu runs to 1e-9 on every recorded signal (relative to the
+signal's peak where that exceeds 1; measured 1.9e-11 paper, 1.3e-11
+disturbed, both on nu, peak 12 V; q 2e-15). The native controller alone
+contributes most of it (see test_native_equivalence.py).
+"""
+import ctypes
+import math
+import zipfile
+
+import numpy as np
+import pytest
+
+from hosts.fmu_driver import Driven
+from mgsta_cosim import study
+from mgsta_cosim.equations import reference, robot
+from mgsta_cosim.fmus import REFERENCE_NATIVE, ROBOT_NATIVE
+
+H = 1e-3
+Q = [f"{v}[{i}]" for v in ("q", "dq") for i in (1, 2, 3)]
+NU = [f"nu[{j}]" for j in range(1, 5)]
+REF = [f"{v}[{i}]" for v in ("qd", "dqd") for i in (1, 2, 3)]
+TABLE_I = ("m1", "m2", "J1", "J2", "J3", "L", "l1", "l2", "r", "Jm", "ka", "ra", "re")
+DISTURBED = {k.split(".", 1)[1]: v for k, v in study.SCENARIOS["disturbed"].items()}
+
+
+@pytest.fixture(scope="module")
+def library(models, tmp_path_factory):
+    """The native plant's shared library (its C functions robot_constants
+    and robot_acceleration called directly)."""
+    folder = tmp_path_factory.mktemp("plant")
+    with zipfile.ZipFile(models / f"{ROBOT_NATIVE}.fmu") as z:
+        z.extractall(folder)
+    return ctypes.CDLL(str(folder / "binaries" / "linux64" / f"{ROBOT_NATIVE}.so"))
+
+
+def _c_constants(library, par: robot.RobotParameters) -> dict:
+    values = [getattr(par, n) for n in ("m1", "m2", "J1", "J2", "J3", "L", "l1", "l2", "r",
+                                        "Jm", "ka", "ra", "re")] + [*par.fv, *par.fd]
+    out = (ctypes.c_double * 38)()
+    library.robot_constants((ctypes.c_double * 19)(*values), out)
+    x = np.array(out[:])
+    return {"M": x[0:9].reshape(3, 3), "Minv": x[9:18].reshape(3, 3), "E": x[18:30].reshape(3, 4),
+            "gain": x[30], "coriolis": x[31], "fv": x[32:35], "fd": x[35:38], "raw": out}
+
+
+def _random_parameters(rng) -> robot.RobotParameters:
+    base = robot.RobotParameters()
+    return robot.RobotParameters(**{n: getattr(base, n) * rng.uniform(0.3, 3.0) for n in TABLE_I},
+                                 fv=tuple(rng.uniform(0, 1e-3, 3)), fd=tuple(rng.uniform(0, 1e-3, 3)))
+
+
+def test_constants_equal_numpy_bit_for_bit(library):
+    """M, np.linalg.inv(M), E, gain and Coriolis factor: Table I and 300
+    random parameter sets."""
+    rng = np.random.default_rng(10)
+    for i in range(301):
+        par = robot.RobotParameters() if i == 0 else _random_parameters(rng)
+        c, k = _c_constants(library, par), robot.constants(par)
+        for name in ("M", "Minv", "E", "fv", "fd"):
+            assert np.array_equal(c[name], getattr(k, name)), (i, name)
+        assert (c["gain"], c["coriolis"]) == (k.gain, k.coriolis)
+    assert np.count_nonzero(k.Minv - np.diag(np.diag(k.Minv))) > 0  # a full inverse, not a diagonal
+
+
+def _c_acceleration(library, raw, q, dq, nu, w) -> np.ndarray:
+    array = ctypes.c_double * 4
+    out = array()
+    library.robot_acceleration(raw, array(*q), array(*dq), array(*nu), array(*w), out)
+    return np.array(out[:3])
+
+
+def test_acceleration_equals_numpy(library):
+    rng = np.random.default_rng(11)
+    par = robot.RobotParameters()
+    c, k = _c_constants(library, par), robot.constants(par)
+    worst = 0.0
+    for _ in range(2000):
+        q, nu, w = rng.normal(size=3) * 3, rng.normal(size=4) * 12, rng.normal(size=3)
+        dq = rng.normal(size=3)
+        assert np.array_equal(_c_acceleration(library, c["raw"], q, np.zeros(3), nu, w),
+                              robot.acceleration(q, np.zeros(3), nu, w, k))
+        a = robot.acceleration(q, dq, nu, w, k)
+        worst = max(worst, float(np.max(np.abs(_c_acceleration(library, c["raw"], q, dq, nu, w) - a))
+                                 / np.max(np.abs(a))))
+    assert worst <= 1e-15, worst
+
+
+@pytest.fixture(scope="module")
+def python_runs(models):
+    runs = {s: study.run(models, s, stop_time=10.0, step=H, fmus="python") for s in ("paper", "disturbed")}
+    assert all(run.error is None for run in runs.values())
+    return {s: run.data for s, run in runs.items()}
+
+
+def drive_plant(fmu, nu: np.ndarray, integrator: int, substeps: int) -> np.ndarray:
+    """q, dq at t_0..t_N of the plant `fmu` with the disturbed scenario's
+    parameters, fed row k of `nu` over the step from t_k."""
+    inst = Driven(fmu, "robot")
+    inst.slave.setupExperiment(startTime=0.0)
+    inst.set(list(DISTURBED), list(DISTURBED.values()))
+    inst.set_integer(["integrator", "substeps"], [integrator, substeps])
+    inst.slave.enterInitializationMode()
+    inst.slave.exitInitializationMode()
+    rows = []
+    for k, row in enumerate(nu):
+        inst.set(NU, row)
+        rows.append(inst.get(Q))
+        if k < len(nu) - 1:
+            inst.step(k, H)
+    inst.close()
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("integrator,substeps,steps", [(1, 1, 10001), (2, 1, 10001), (2, 7, 1501),
+                                                       (1, 10, 1501)])
+def test_plant_open_loop_on_the_recorded_voltages(models, python_runs, integrator, substeps, steps):
+    nu = np.stack([python_runs["paper"][f"robot.{n}"] for n in NU], axis=1)[:steps]
+    python = drive_plant(models / "OmniRobot.fmu", nu, integrator, substeps)
+    native = drive_plant(models / f"{ROBOT_NATIVE}.fmu", nu, integrator, substeps)
+    assert np.ptp(python[:, 0]) > 0.5  # the robot moved
+    for part in (slice(0, 3), slice(3, 6)):
+        scale = max(1.0, float(np.max(np.abs(python[:, part]))))
+        assert np.max(np.abs(native[:, part] - python[:, part])) <= 1e-13 * scale
+
+
+def drive_reference(fmu, parameters: dict, integers: dict, n: int) -> np.ndarray:
+    inst = Driven(fmu, "reference")
+    inst.slave.setupExperiment(startTime=0.0)
+    if parameters:
+        inst.set(list(parameters), list(parameters.values()))
+    if integers:
+        inst.set_integer(list(integers), list(integers.values()))
+    inst.slave.enterInitializationMode()
+    inst.slave.exitInitializationMode()
+    rows = []
+    for k in range(n + 1):
+        rows.append(inst.get(REF))
+        if k < n:
+            inst.step(k, H)
+    inst.close()
+    return np.array(rows)
+
+
+CIRCLE = {"center[1]": 0.3, "center[2]": -0.2, "radius": 1.5, "omega": 0.8, "start[3]": 0.4}
+
+
+@pytest.mark.parametrize("shape", ["line", "circle"])
+def test_reference_equals_python_and_its_closed_form(models, shape):
+    n = 3000
+    parameters, integers = ({}, {}) if shape == "line" else (CIRCLE, {"shape": 2})
+    python = drive_reference(models / "Reference.fmu", parameters, integers, n)
+    native = drive_reference(models / f"{REFERENCE_NATIVE}.fmu", parameters, integers, n)
+    assert np.array_equal(native, python)
+    times = [0.0] + [(k - 1) * H + H for k in range(1, n + 1)]  # the time after each step
+    if shape == "line":
+        expected = [np.concatenate(reference.line(t, [0.0, 0.0, math.pi / 4], [0.5, 0.5, 0.0]))
+                    for t in times]
+    else:
+        expected = [np.concatenate(reference.circle(t, [0.3, -0.2], 1.5, 0.8, 0.4)) for t in times]
+    assert np.array_equal(native, np.array(expected))
+    assert np.allclose(native[:, 0], (np.array([0.3 + 1.5 * math.cos(0.8 * k * H) for k in range(n + 1)])
+                                      if shape == "circle" else 0.5 * np.arange(n + 1) * H),
+                       rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize("scenario", ["paper", "disturbed"])
+def test_all_native_closed_loop_reproduces_the_python_run(models, python_runs, scenario):
+    native = study.run(models, scenario, stop_time=10.0, step=H, fmus="native")
+    assert native.error is None
+    python = python_runs[scenario]
+    assert np.array_equal(native.data["time"], python["time"])
+    worst = {}
+    for name in python.dtype.names[1:]:
+        scale = max(1.0, float(np.max(np.abs(python[name]))))
+        worst[name] = float(np.max(np.abs(native.data[name] - python[name]))) / scale
+    assert max(worst.values()) <= 1e-9, sorted(worst.items(), key=lambda kv: -kv[1])[:3]

@@ -1,0 +1,131 @@
+"""The native plant and reference in hosts without Python in the process
+(no LD_PRELOAD): a minimal C host and the ecos co-simulation engine's
+command-line tool, each against our master's run of the same FMU with the
+same values; and their shipped sources/ compiled on their own."""
+import csv
+import math
+import os
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+from mgsta_cosim.cosim import Component, simulate
+from mgsta_cosim.ecos_env import ecos_environment, ecos_executable
+from mgsta_cosim.fmus import REFERENCE_NATIVE, ROBOT_NATIVE
+from mgsta_cosim.fmus.toolchain import fmi_headers
+
+H, N = 1e-3, 1000
+HOST = Path(__file__).parent / "hosts" / "fmi2_host.c"
+ENV = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
+OUTPUTS = {ROBOT_NATIVE: [f"{v}[{i}]" for v in ("q", "dq") for i in (1, 2, 3)],
+           REFERENCE_NATIVE: [f"{v}[{i}]" for v in ("qd", "dqd") for i in (1, 2, 3)]}
+INPUTS = {ROBOT_NATIVE: {"nu[1]": 6.0, "nu[2]": -2.0, "nu[3]": 4.5, "nu[4]": 1.0, "w[3]": 0.02},
+          REFERENCE_NATIVE: {}}
+VALUES = {  # parameters (Integers as ints) on top of the inputs
+    ROBOT_NATIVE: {"integrator": 2, "substeps": 3, "q0[3]": 0.3, "dq0[1]": 0.1,
+                   "w_amp[2]": 0.5, "w_freq[2]": 1.0, "w_phase[2]": math.pi / 2},
+    REFERENCE_NATIVE: {"shape": 2, "radius": 0.7, "omega": 2.0, "center[1]": 1.0},
+}
+
+
+def master_outputs(fmu: Path, values: dict) -> np.ndarray:
+    data = simulate([Component("instance", fmu, values)], [], stop_time=N * H, step=H)
+    return np.stack([data[f"instance.{n}"] for n in OUTPUTS[fmu.stem]], axis=1)
+
+
+@pytest.fixture(scope="module")
+def c_host(tmp_path_factory):
+    exe = tmp_path_factory.mktemp("host") / "fmi2_host"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", f"-I{fmi_headers()}", "-o", str(exe),
+                    str(HOST), "-ldl"], check=True, capture_output=True, text=True)
+    return exe
+
+
+def extract(models: Path, name: str, folder: Path):
+    with zipfile.ZipFile(models / f"{name}.fmu") as z:
+        z.extractall(folder)
+    md = read_model_description(str(models / f"{name}.fmu"))
+    return md.guid, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def run_c_host(exe, folder, name, guid, vr, values) -> np.ndarray:
+    settings = [f"i{vr[k]}={v}" if isinstance(v, int) else f"{vr[k]}={v!r}" for k, v in values.items()]
+    args = [str(exe), str(folder), name, guid, str(N), repr(H),
+            ",".join(str(vr[n]) for n in OUTPUTS[name]), *settings]
+    out = subprocess.run(args, capture_output=True, text=True, env=ENV)
+    assert out.returncode == 0, out.stderr
+    rows = np.array([[float(x) for x in line.split(",")] for line in out.stdout.splitlines()])
+    assert np.array_equal(rows[:, 0], np.arange(N + 1) * H)
+    return rows[:, 1:]
+
+
+@pytest.mark.parametrize("name", [ROBOT_NATIVE, REFERENCE_NATIVE])
+def test_c_host_prints_the_master_outputs(models, c_host, tmp_path, name):
+    guid, vr = extract(models, name, tmp_path)
+    values = {**INPUTS[name], **VALUES[name]}
+    printed = run_c_host(c_host, tmp_path, name, guid, vr, values)
+    assert np.array_equal(printed, master_outputs(models / f"{name}.fmu", values))
+    assert np.ptp(printed, axis=0).max() > 0.5  # a real trajectory, not constants
+
+
+@pytest.mark.parametrize("name", [ROBOT_NATIVE, REFERENCE_NATIVE])
+def test_shipped_sources_compile_alone_to_the_same_results(models, c_host, tmp_path, name):
+    """gcc on sources/ only (its own FMI headers, no -I to the project or
+    fmpy): the binary it makes gives bit-identical outputs."""
+    folder = tmp_path / "shipped"
+    guid, vr = extract(models, name, folder)
+    sources = folder / "sources"
+    rebuilt = tmp_path / "rebuilt"
+    shutil.copytree(folder, rebuilt)
+    binary = rebuilt / "binaries" / "linux64" / f"{name}.so"
+    binary.unlink()
+    subprocess.run(["gcc", "-shared", "-fPIC", "-std=c99", "-O2", "-Wall", "-Werror",
+                    f"-I{sources}", "-o", str(binary), *map(str, sorted(sources.glob("*.c"))), "-lm"],
+                   check=True, capture_output=True, text=True, cwd=tmp_path)
+    values = {**INPUTS[name], **VALUES[name]}
+    assert np.array_equal(run_c_host(c_host, rebuilt, name, guid, vr, values),
+                          run_c_host(c_host, folder, name, guid, vr, values))
+
+
+def scenario_xml(values: dict) -> str:
+    actions = "\n".join(f'    <ecos:variable id="instance::{k}"><ecos:real value="{v!r}"/></ecos:variable>'
+                        for k, v in values.items())
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n<ecos:Scenario xmlns:ecos='
+            '"http://github.com/Ecos-platform/libecos/resources/schema/ScenarioConfig">\n'
+            f'  <ecos:action t="0">\n{actions}\n  </ecos:action>\n</ecos:Scenario>\n')
+
+
+@pytest.mark.parametrize("name", [ROBOT_NATIVE, REFERENCE_NATIVE])
+def test_ecos_cli_csv_matches_the_master(models, tmp_path, name):
+    """`ecos simulate` with the inputs set by a scenario at t = 0 (the
+    parameters stay at their starts: a scenario acts after initialization).
+    Its CSV prints values as %f: each must be the master's value printed
+    so, from t_1 on (the t = 0 row is written before the scenario acts)."""
+    exe = ecos_executable(tmp_path)
+    if exe is None:
+        pytest.skip("ecospy is not installed (pip install -e '.[test]')")
+    fmu = tmp_path / f"{name}.fmu"
+    shutil.copy2(models / fmu.name, fmu)
+    command = [str(exe), "simulate", "--path", str(fmu), "--stopTime", repr(N * H),
+               "--stepSize", repr(H)]
+    if INPUTS[name]:
+        (tmp_path / "scenario.xml").write_text(scenario_xml(INPUTS[name]))
+        command += ["--scenarioConfig", "scenario.xml"]
+    out = subprocess.run(command, capture_output=True, text=True, cwd=tmp_path,
+                         env=ecos_environment(), timeout=120)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    with open(tmp_path / f"{name}.csv") as f:
+        rows = [[cell.strip() for cell in row] for row in csv.reader(f)]
+    header, body = rows[0], rows[1:]
+    assert len(body) >= N  # ecos sums its time: N-1 or N steps
+    expected = master_outputs(fmu, INPUTS[name])[1:len(body)]
+    assert np.ptp(expected, axis=0).max() > 0.1
+    for j, variable in enumerate(OUTPUTS[name]):
+        column = header.index(f"instance::{variable}[REAL]")
+        printed = [row[column] for row in body[1:]]
+        assert printed == [f"{x:f}" for x in expected[:, j]], variable
