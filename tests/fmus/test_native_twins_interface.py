@@ -170,3 +170,20 @@ def test_admissible_edge_values_are_accepted(models, native, name, value):
         assert _set(inst, name, value) == "ok", fmu
         assert _get(inst, name, value) == [value]
         inst.close()
+
+
+@pytest.mark.parametrize("fmu", ["OmniRobot", ROBOT_NATIVE])
+def test_q0_and_dq0_set_the_state_before_initialization(models, fmu):
+    """q = q0, dq = dq0 from the set on (before fmi2ExitInitializationMode),
+    in both twins; fmi2Reset returns the state to the start values (0)."""
+    inst = Driven(models / f"{fmu}.fmu", "robot")
+    inst.slave.setupExperiment(startTime=0.0)
+    inst.set(["q0[1]", "q0[3]", "dq0[2]"], [0.4, -1.2, 0.25])
+    outputs = [f"{v}[{i}]" for v in ("q", "dq") for i in (1, 2, 3)]
+    assert list(inst.get(outputs)) == [0.4, 0.0, -1.2, 0.0, 0.25, 0.0]
+    inst.slave.enterInitializationMode()
+    inst.slave.exitInitializationMode()
+    assert list(inst.get(outputs)) == [0.4, 0.0, -1.2, 0.0, 0.25, 0.0]
+    inst.slave.reset()
+    assert list(inst.get(outputs)) == [0.0] * 6
+    inst.close()

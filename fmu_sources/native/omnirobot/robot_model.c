@@ -44,7 +44,7 @@ static void wheel_matrix(double L, double r, double E[3][4]) {
  * column of the identity a forward substitution and a column-oriented
  * back substitution multiplying by the diagonal's reciprocal (dtrsm).
  * Measured equal to NumPy's bit for bit on Table I and 1000 random
- * parameter sets (tests/fmus/test_native_plant.py). */
+ * parameter sets (tests/fmus/test_native_twins_equivalence.py). */
 static void inverse3(const double M[3][3], double X[3][3]) {
     double A[3][3];
     int perm[3] = {0, 1, 2};
