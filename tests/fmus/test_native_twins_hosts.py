@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from mgsta_cosim.cosim import Component, simulate
+from mgsta_cosim.cosim import Component, simulate, simulate_system
 from mgsta_cosim.ecos_env import ecos_environment, ecos_executable
 from mgsta_cosim.fmus import REFERENCE_NATIVE, ROBOT_NATIVE
 from mgsta_cosim.fmus.toolchain import fmi_headers
@@ -129,3 +129,33 @@ def test_ecos_cli_csv_matches_the_master(models, tmp_path, name):
         column = header.index(f"instance::{variable}[REAL]")
         printed = [row[column] for row in body[1:]]
         assert printed == [f"{x:f}" for x in expected[:, j]], variable
+
+
+def test_ecos_cli_runs_the_all_native_closed_loop(models, tmp_path):
+    """`ecos simulate ClosedLoopNative.ssp --parameterSet disturbed`, no
+    Python in its process: every input and output it prints (%f) is our
+    master's Jacobi run on ecos's summed clock printed so, at every row."""
+    exe = ecos_executable(tmp_path)
+    if exe is None:
+        pytest.skip("ecospy is not installed (pip install -e '.[test]')")
+    ssp = tmp_path / "ClosedLoopNative.ssp"
+    shutil.copy2(models / ssp.name, ssp)
+    out = subprocess.run([str(exe), "simulate", "--path", str(ssp), "--stopTime", "10",
+                          "--stepSize", repr(H), "--parameterSet", "disturbed"],
+                         capture_output=True, text=True, cwd=tmp_path, env=ecos_environment(),
+                         timeout=300)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    with open(tmp_path / "ClosedLoopNative.csv") as f:
+        rows = [[cell.strip() for cell in row] for row in csv.reader(f)]
+    header, body = rows[0], rows[1:]
+    ours = simulate_system(ssp, stop_time=10.0, step=H, algorithm="jacobi", clock="summed",
+                           parameter_set="disturbed")
+    assert len(body) == len(ours) == 10001
+    compared = 0
+    for j, column in enumerate(header):
+        name = column.replace("::", ".").removesuffix("[REAL]")
+        if name in ours.dtype.names and name != "time":
+            assert [row[j] for row in body] == [f"{x:f}" for x in ours[name]], name
+            compared += 1
+    # every column but time: robot nu, w, q, dq; controller's 12 inputs, 13 outputs; qd, dqd
+    assert compared == len(ours.dtype.names) - 1 == (4 + 3 + 3 + 3) + (12 + 13) + 6

@@ -38,17 +38,17 @@ static void wheel_matrix(double L, double r, double E[3][4]) {
         for (int j = 0; j < 4; j++) E[i][j] = (sign[i][j] > 0 ? scale[i] : -scale[i]) / r;
 }
 
-/* The inverse of M as np.linalg.inv computes it (LAPACK dgesv on the
+/* k->Minv, the inverse of k->M as np.linalg.inv computes it (LAPACK dgesv on the
  * identity, OpenBLAS): LU with partial pivoting, the column scaled by the
  * pivot's reciprocal (dgetf2), updates as fused multiply-adds, then per
  * column of the identity a forward substitution and a column-oriented
  * back substitution multiplying by the diagonal's reciprocal (dtrsm).
  * Measured equal to NumPy's bit for bit on Table I and 1000 random
  * parameter sets (tests/fmus/test_native_twins_equivalence.py). */
-static void inverse3(const double M[3][3], double X[3][3]) {
-    double A[3][3];
+static void inverse3(RobotConstants *k) {
+    double A[3][3], (*X)[3] = k->Minv;
     int perm[3] = {0, 1, 2};
-    memcpy(A, M, sizeof A);
+    memcpy(A, k->M, sizeof A);
     for (int j = 0; j < 3; j++) {
         int p = j;
         for (int i = j + 1; i < 3; i++)
@@ -91,7 +91,7 @@ void robot_constants(const RobotParameters *par, RobotConstants *k) {
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             k->M[i][j] = (i == j ? diag[i] : 0.0) + shaft * dot_fma(k->E[i], k->E[j], 4);
-    inverse3(k->M, k->Minv);
+    inverse3(k);
     k->gain = par->ka * par->re / par->ra;
     k->coriolis = 4.0 / pow(par->r, 2.0) * shaft;
     memcpy(k->fv, par->fv, sizeof k->fv);
