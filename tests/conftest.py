@@ -1,6 +1,11 @@
 """Shared fixtures: the FMUs are built once per test session from the
-current sources into a temporary folder (never the user's models/)."""
+current sources into a temporary folder (never the user's models/); the
+engine's compiled step loop is cached in a session temporary folder too
+(MGSTA_COSIM_CACHE, inherited by the CLI subprocesses), never the user's
+cache."""
 from __future__ import annotations
+
+import os
 
 import pytest
 
@@ -13,3 +18,16 @@ def models(tmp_path_factory):
     dest = tmp_path_factory.mktemp("models")
     study.build_models(dest, force=True, log=lambda *_: None)
     return dest
+
+
+@pytest.fixture(scope="session", autouse=True)
+def compile_cache(tmp_path_factory):
+    """Point the engine's compile cache at a session temporary folder."""
+    before = os.environ.get("MGSTA_COSIM_CACHE")
+    folder = tmp_path_factory.mktemp("compile-cache")
+    os.environ["MGSTA_COSIM_CACHE"] = str(folder)
+    yield folder
+    if before is None:
+        del os.environ["MGSTA_COSIM_CACHE"]
+    else:
+        os.environ["MGSTA_COSIM_CACHE"] = before

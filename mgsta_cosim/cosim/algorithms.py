@@ -5,11 +5,15 @@ batches of gets and sets (schedule.Batch) the coupling builds its
 transfers from; `initialize(coupling)` resolves the connections around
 initialization mode and leaves it; `exchange(coupling, k)` updates every
 input and output after the FMUs stepped to t_k. The run loop calls only
-these, so another algorithm is one more class.
+these, so another algorithm is one more class. An optional fourth,
+`program(coupling)`, describes `exchange` as opcodes for the compiled
+step loop (`step_loop`); an algorithm without it runs in the Python loop.
 """
 from __future__ import annotations
 
 from . import schedule
+from .exchange import Get
+from .step_loop import DRIVE, GET, SEND, SET, TRANSFER
 
 __all__ = ["GaussSeidel", "Jacobi", "ALGORITHMS", "algorithm_named"]
 
@@ -36,6 +40,11 @@ class GaussSeidel:
         drive the table inputs, then every get and set in order."""
         coupling.drive(k)
         coupling.resolve()
+
+    def program(self, coupling) -> list:
+        """`exchange` as (opcode, transfer index) pairs (coupling: a Coupling)."""
+        return [(DRIVE, None)] + [(GET if isinstance(op, Get) else SET, i)
+                                  for i, op in enumerate(coupling.ops)]
 
 
 class Jacobi:
@@ -79,6 +88,13 @@ class Jacobi:
         coupling.drive(k)
         for op in coupling.gets:
             op()
+
+    def program(self, coupling) -> list:
+        """`exchange` as (opcode, transfer index) pairs (coupling: a Coupling)."""
+        gets = [(GET, coupling.index(op)) for op in coupling.gets]
+        sets = [coupling.index(op) for op in coupling.sets]
+        return (gets + [(TRANSFER, i) for i in sets] + [(SEND, i) for i in sets]
+                + [(DRIVE, None)] + gets)
 
 
 ALGORITHMS = {a.name: a for a in (GaussSeidel, Jacobi)}

@@ -116,9 +116,14 @@ class Coupling:
         """The table-driven inputs' values at t_k ... t_k+WINDOW-1 (k: step index)."""
         times = self.clock.times(k, k + WINDOW)
         self.window = range(k, k + len(times))
-        self.window_values = [np.column_stack([
+        self.window_values = self.drive_values(times)
+
+    def drive_values(self, times: np.ndarray) -> list[np.ndarray]:
+        """The table-driven inputs' values at `times` (s): per driven set, a
+        C-contiguous (len(times), n) float array."""
+        return [np.ascontiguousarray(np.column_stack([
             self.inputs.sample(f"{b.instance}.{v}", times, interpolate=interpolated(
-                self.instances[b.instance].variables[v])) for v in b.variables])
+                self.instances[b.instance].variables[v])) for v in b.variables]))
             for _, b in self.driven]
 
     def drive(self, k: int) -> None:
@@ -138,6 +143,10 @@ class Coupling:
         for op in self.ops + [op for op, _ in self.driven]:
             if isinstance(op, Set) and op.inst.name == instance:
                 op.func = _skipped
+
+    def index(self, op) -> int:
+        """The position of transfer `op` in `ops` (for step programs)."""
+        return next(i for i, o in enumerate(self.ops) if o is op)
 
     def resolve(self) -> None:
         """Every get and set in the planned order."""

@@ -31,7 +31,7 @@ from fmpy.fmi2 import (FMU2Slave, printLogMessage, fmi2Boolean, fmi2CallbackAllo
 from .errors import CoSimulationError
 from .status import Status, failed, status_name
 
-__all__ = ["FmuInstance", "FmuFailure", "TYPES", "SETTABLE", "MAX_UNPACKED_SIZE", "value_type",
+__all__ = ["FmuInstance", "FmuLibrary", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES", "SETTABLE", "MAX_UNPACKED_SIZE", "value_type",
            "shared_callbacks", "release", "read_description", "one_line"]
 
 MAX_UNPACKED_SIZE = 2 * 1024**3
@@ -192,18 +192,19 @@ def release(instances: dict) -> None:
             del _LOGGING[name]
 
 
-class FmuInstance:
-    """A loaded (not yet instantiated) FMU from file `fmu`, named `name` in
-    the system. Raises CoSimulationError (one line, see read_description)
+class LoadedFmu:
+    """The FMU file `fmu` unpacked into a folder of its own and its binary
+    loaded: model description (`md`), `variables` by name, `unzipdir`, the
+    fmpy wrapper `fmu` (its `dll`); `stamp`, the file's (size, mtime) when
+    it was read. Raises CoSimulationError (one line, see read_description)
     for a file the master cannot load; then nothing of it is left unpacked."""
 
-    def __init__(self, name: str, fmu: Path | str):
-        self.name = name
+    def __init__(self, fmu: Path | str):
         self.path = Path(fmu)
+        self.stamp = file_stamp(self.path)
         self.md = read_description(self.path)
         self.variables = {v.name: v for v in self.md.modelVariables}
-        self.log: list[tuple[str, str]] = []
-        self.instantiated = False
+        self.in_use = False
         self.unzipdir = tempfile.mkdtemp(prefix="mgsta_fmu_")
         step, cwd = "it cannot be unpacked", os.getcwd()
         try:
@@ -211,12 +212,98 @@ class FmuInstance:
             step = "its binary cannot be loaded"
             self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
                                  modelIdentifier=self.md.coSimulation.modelIdentifier,
-                                 instanceName=name)
+                                 instanceName=self.md.coSimulation.modelIdentifier)
         except Exception as exc:  # fmpy, zipfile and ctypes raise bare exceptions
             os.chdir(cwd)  # fmpy leaves the process in the binary's folder when loading fails
             shutil.rmtree(self.unzipdir, ignore_errors=True)
             reason = one_line(exc).replace(f"{self.unzipdir}/", "")
             raise CoSimulationError(f"{step} ({reason})") from None
+
+    def close(self) -> None:
+        """Unload the binary and remove the unpacked folder."""
+        try:
+            self.fmu.freeLibrary()
+        finally:
+            shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+def file_stamp(path: Path) -> tuple[int, int]:
+    """(size in bytes, modification time in ns) of the file at `path`."""
+    info = os.stat(path)
+    return info.st_size, info.st_mtime_ns
+
+
+class FmuLibrary:
+    """FMUs kept unpacked and loaded across runs (pass it to `simulate` or
+    `simulate_system` as `library`): each run gets a fresh instance
+    (fmi2Instantiate, and fmi2FreeInstance at its end) from a copy loaded
+    before; a file whose size or modification time changed is loaded
+    again. Two components of one file in a run get two copies, as without
+    a library. `close()` (or leaving a `with` block) unloads everything.
+    """
+
+    def __init__(self):
+        self.copies: dict[Path, list[LoadedFmu]] = {}
+
+    def instance(self, name: str, fmu: Path | str) -> "FmuInstance":
+        """A new FmuInstance named `name` of the FMU file `fmu`, from a
+        loaded copy not in use (loaded now if there is none). Raises
+        CoSimulationError for a file the master cannot load."""
+        key = Path(fmu).resolve()
+        stamp = file_stamp(key)
+        copies = self.copies.setdefault(key, [])
+        for stale in [c for c in copies if c.stamp != stamp and not c.in_use]:
+            copies.remove(stale)
+            stale.close()
+        loaded = next((c for c in copies if c.stamp == stamp and not c.in_use), None)
+        if loaded is None:
+            loaded = LoadedFmu(key)
+            copies.append(loaded)
+        loaded.in_use = True
+        return FmuInstance(name, fmu, loaded, self)
+
+    def discard(self, loaded: LoadedFmu) -> None:
+        """Forget the copy `loaded` (its instance ended in fmi2Fatal: it may
+        not be freed, so its binary stays loaded) and remove its folder."""
+        copies = self.copies.get(loaded.path, [])
+        if loaded in copies:
+            copies.remove(loaded)
+        shutil.rmtree(loaded.unzipdir, ignore_errors=True)
+
+    def close(self) -> None:
+        """Unload every copy not in use and remove its folder."""
+        for copies in self.copies.values():
+            for loaded in [c for c in copies if not c.in_use]:
+                copies.remove(loaded)
+                loaded.close()
+
+    def __enter__(self) -> "FmuLibrary":
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        self.close()
+        return False
+
+
+class FmuInstance:
+    """A loaded (not yet instantiated) FMU from file `fmu`, named `name` in
+    the system: loaded for this instance alone, or the copy `loaded` of an
+    FmuLibrary (then `library` is that library, to hand it back). Raises
+    CoSimulationError (one line, see read_description) for a file the
+    master cannot load; then nothing of it is left unpacked."""
+
+    def __init__(self, name: str, fmu: Path | str, loaded: LoadedFmu | None = None,
+                 library: FmuLibrary | None = None):
+        self.name = name
+        self.path = Path(fmu)
+        self.own = loaded is None
+        self.loaded = LoadedFmu(self.path) if loaded is None else loaded
+        self.library = library
+        self.md, self.variables = self.loaded.md, self.loaded.variables
+        self.unzipdir, self.fmu = self.loaded.unzipdir, self.loaded.fmu
+        self.log: list[tuple[str, str]] = []
+        self.instantiated = False
+        self.used = False
 
     def messages(self) -> str:
         """The FMU's last log messages, for error reports."""
@@ -256,7 +343,7 @@ class FmuInstance:
             ctypes.byref(callbacks), 0, 0)
         if not fmu.component:
             raise FmuFailure(self, "fmi2Instantiate", Status.ERROR)
-        self.instantiated = True
+        self.instantiated = self.used = True
 
     def set_start(self, name: str, value) -> None:
         """Set the start value of variable `name` (a parameter or input) to
@@ -273,10 +360,19 @@ class FmuInstance:
             raise FmuFailure(self, f"set {name}", status)
 
     def free(self) -> None:
-        """fmi2FreeInstance (if instantiated) and remove the unpacked folder."""
+        """fmi2FreeInstance (if instantiated); then, loaded for this instance
+        alone, unload it and remove the unpacked folder, else hand the copy
+        back to its library (which forgets a copy left after fmi2Fatal)."""
         try:
             if self.instantiated:
                 self.instantiated = False
-                self.fmu.freeInstance()
+                if self.own:
+                    self.fmu.freeInstance()
+                else:
+                    self.raw("fmi2FreeInstance")(self.fmu.component)
+            elif self.used and not self.own:
+                self.library.discard(self.loaded)
         finally:
-            shutil.rmtree(self.unzipdir, ignore_errors=True)
+            if self.own:
+                shutil.rmtree(self.unzipdir, ignore_errors=True)
+            self.loaded.in_use = False

@@ -39,6 +39,7 @@ import math
 import signal
 import threading
 import warnings
+from functools import partial
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -52,13 +53,17 @@ from .csv_files import CsvWriteError
 from .errors import CoSimulationError, Interrupted, StoppedEarly
 from .exchange import NonFiniteValue
 from .inputs import InputTable
-from .instance import FmuFailure, FmuInstance, release, shared_callbacks
+from .instance import FmuFailure, FmuInstance, FmuLibrary, release, shared_callbacks
 from .model import Component, Connection
 from .recorder import CHUNK, Recorder
 from .status import Status, status_name
+from .step_loop import CALL, DO_STEP, NON_FINITE, StepPlan, choose_loop
 from .validate import check_system, step_count
 
-__all__ = ["simulate", "CLOCKS"]
+__all__ = ["simulate", "CLOCKS", "PROGRESS_EVERY"]
+
+PROGRESS_EVERY = 250
+"""`progress(k)` is called after every step k that is a multiple of this."""
 
 
 def simulate(components: Sequence[Component], connections: Sequence[Connection],
@@ -66,7 +71,8 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
              algorithm="gauss-seidel", inputs: InputTable | None = None,
              record: Sequence[str] | None = None, output_file: Path | str | None = None,
              check_finite: bool = True, progress: Callable[[int], None] | None = None,
-             clock: str = "exact", problems: Sequence[str] = ()) -> np.ndarray:
+             clock: str = "exact", problems: Sequence[str] = (), loop: str = "auto",
+             library: FmuLibrary | None = None) -> np.ndarray:
     """Co-simulate `components` coupled by `connections` with a fixed step.
 
     Parameters: components, Component list (their start_values are set
@@ -77,7 +83,11 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
     and output); output_file, a CSV file the rows stream to; check_finite,
     stop on NaN/inf on a Real connection; progress(k), called now and then
     with the number of steps done; clock, "exact" or "summed"; problems,
-    lines found reading a system file, reported with the checks.
+    lines found reading a system file, reported with the checks; loop,
+    "auto" (the compiled step loop where it can run, else the Python one,
+    see `step_loop`), "compiled" or "python", the same rows either way;
+    library, an FmuLibrary keeping the FMUs loaded across runs (None: each
+    FMU is unpacked and loaded for this run and removed after it).
     Returns: a structured array, `time` and one field per recorded name,
     rows t_0 ... t_N (fewer if an FMU asked to stop); with an output_file,
     the rows read back from it (see `recorder`). Raises CoSimulationError
@@ -89,16 +99,17 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
         raise CoSimulationError(f"unknown algorithm '{algorithm}' (choose from {', '.join(ALGORITHMS)})")
     if clock not in CLOCKS:
         raise CoSimulationError(f"unknown clock '{clock}' (choose from {', '.join(CLOCKS)})")
+    compiled = choose_loop(loop, chosen)
     n_steps = step_count(start_time, stop_time, step)
     instances: dict[str, FmuInstance] = {}
     try:
-        check_system(components, connections, instances, inputs, record, problems)
+        check_system(components, connections, instances, inputs, record, problems, library)
         coupling = Coupling(instances, components, list(connections), chosen, inputs,
                             list(record) if record is not None else None, check_finite,
                             Clock(start_time, step, n_steps, clock))
         recorder = Recorder(n_steps + 1, coupling.columns, coupling.record_slots, output_file)
         return _execute(coupling, chosen, recorder, start_time, stop_time, step, n_steps,
-                        progress)
+                        progress, compiled)
     finally:
         for inst in instances.values():
             inst.free()
@@ -106,9 +117,10 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
 
 
 def _execute(coupling: Coupling, algorithm, recorder: Recorder, start_time, stop_time, step,
-             n_steps, progress) -> np.ndarray:
-    """Instantiate, initialize, step to the stop time; every failure ends in
-    one of the master's exceptions carrying the rows recorded."""
+             n_steps, progress, compiled) -> np.ndarray:
+    """Instantiate, initialize, step to the stop time (in the compiled loop
+    `compiled`, a step_loop library, or in Python if None); every failure
+    ends in one of the master's exceptions carrying the rows recorded."""
     at = _At(start_time)
     interrupt = _Interrupt()
     callbacks = shared_callbacks(coupling.instances)
@@ -128,7 +140,10 @@ def _execute(coupling: Coupling, algorithm, recorder: Recorder, start_time, stop
             for op in coupling.fixed:
                 op()
             _record(coupling, recorder, 0, coupling.clock.times(0, 1)[0])
-            ended = _steps(coupling, algorithm, recorder, step, n_steps, interrupt, progress, at)
+            plan = None if compiled is None else StepPlan(
+                compiled, coupling, algorithm.program(coupling), recorder)
+            run = _steps if plan is None else partial(_compiled_steps, plan)
+            ended = run(coupling, algorithm, recorder, step, n_steps, interrupt, progress, at)
             if ended:
                 return _end(coupling, algorithm, recorder, ended, at.k, at.t, step)
             recorder.flush()
@@ -202,7 +217,7 @@ def _steps(coupling: Coupling, algorithm, recorder: Recorder, step: float, n_ste
             _record(coupling, recorder, k, at.t)
             if interrupt.requested:
                 raise KeyboardInterrupt
-            if progress is not None and k % 250 == 0:
+            if progress is not None and k % PROGRESS_EVERY == 0:
                 progress(k)
     return []
 
@@ -214,13 +229,70 @@ def _step(do_step: list, t: float, step: float) -> list:
     raises FmuFailure for any other status worse than fmi2Warning."""
     ended = []
     for inst, func, component in do_step:
-        status = func(component, t, step, 1)
-        if status > Status.WARNING:
-            reached = _asked_to_stop(inst, t) if status == Status.DISCARD else None
-            if reached is None:
-                raise FmuFailure(inst, "fmi2DoStep", status)
-            ended.append((inst, reached))
+        _stepped(inst, func(component, t, step, 1), t, ended)
     return ended
+
+
+def _stepped(inst: FmuInstance, status: int, t: float, ended: list) -> None:
+    """The doStep of `inst` from t (s) returned `status`: an FMU that asked
+    to stop joins `ended` as (instance, last successful time); any other
+    status worse than fmi2Warning raises FmuFailure."""
+    if status > Status.WARNING:
+        reached = _asked_to_stop(inst, t) if status == Status.DISCARD else None
+        if reached is None:
+            raise FmuFailure(inst, "fmi2DoStep", status)
+        ended.append((inst, reached))
+
+
+def _compiled_steps(plan: StepPlan, coupling: Coupling, algorithm, recorder: Recorder,
+                    step: float, n_steps: int, interrupt: "_Interrupt", progress,
+                    at: _At) -> list:
+    """Steps 1 ... n_steps of `step` (s) in the compiled loop `plan`, what
+    `_steps` does in Python: the C loop returns at every multiple of
+    PROGRESS_EVERY, when the recorder's table is full, after about
+    step_loop.BUDGET s, or at a failure, which raises here what the Python
+    loop raises (an FMU that asked to stop: returns [(instance, time)])."""
+    first = 1
+    while first <= n_steps:
+        last = min(n_steps, -(-first // PROGRESS_EVERY) * PROGRESS_EVERY,
+                   recorder.base + len(recorder.data) - 1)
+        times = coupling.clock.times(first - 1, last + 1)
+        code = plan.run(first, last, times, step)
+        k = plan.outcome.k  # the failing step, or the next one
+        at.k, at.t = k - 1, float(times[k - first])
+        if code in (CALL, NON_FINITE, DO_STEP):
+            at.k, at.t = k, float(times[k - first + (code != DO_STEP)])
+        recorder.advance(k, float(times[k - first]))
+        if code in (CALL, NON_FINITE, DO_STEP):
+            return _failed(plan, code, float(times[k - first]), float(times[k - first + 1]),
+                           step, at)
+        if interrupt.requested:
+            raise KeyboardInterrupt
+        if progress is not None and (k - 1) % PROGRESS_EVERY == 0:
+            progress(k - 1)
+        first = k
+    return []
+
+
+def _failed(plan: StepPlan, code: int, t: float, t_k: float, step: float, at: _At) -> list:
+    """The compiled loop stopped at a failure (`code`, plan.outcome says
+    where) in the step from t to t_k (s) of `step` (s): raise what the
+    Python loop raises; a doStep that asked to stop finishes the step's
+    other doSteps, sets at.t to t_k and returns [(instance, time reached)]."""
+    out = plan.outcome
+    if code == DO_STEP:
+        do_step = [(inst, inst.raw("fmi2DoStep"), inst.fmu.component)
+                   for inst in (plan.coupling.instances[c.name] for c in plan.coupling.components)]
+        ended: list = []
+        _stepped(do_step[out.index][0], out.status, t, ended)
+        ended += _step(do_step[out.index + 1:], t, step)
+        at.t = t_k
+        return ended
+    transfer = plan.transfers[out.index]
+    if code == CALL:
+        raise FmuFailure(transfer.inst, transfer.function, out.status)
+    source, target = transfer.labels[out.element]
+    raise NonFiniteValue(source, target, float(transfer.region[out.element]))
 
 
 def _asked_to_stop(inst: FmuInstance, t: float) -> float | None:

@@ -93,6 +93,17 @@ class Recorder:
                                         or time.monotonic() - self.flushed_at >= FLUSH_SECONDS):
             self.flush()
 
+    def advance(self, done: int, t: float) -> None:
+        """The compiled step loop wrote rows up to done - 1 into `data` (the
+        last at t, s): take them as `record` does, flushing to the output
+        file when the chunk is full or FLUSH_SECONDS passed (CsvWriteError
+        if the file cannot take them)."""
+        if done > self.done:
+            self.done, self.last_t = done, t
+        if self.writer is not None and (self.done - self.base == len(self.data)
+                                        or time.monotonic() - self.flushed_at >= FLUSH_SECONDS):
+            self.flush()
+
     def flush(self) -> None:
         """Append the rows not yet written to the output file (if any);
         raises CsvWriteError if it cannot take them (the rows it did not take

@@ -17,7 +17,7 @@ import numpy as np
 
 from .errors import CoSimulationError
 from .inputs import InputTable
-from .instance import MAX_UNPACKED_SIZE
+from .instance import MAX_UNPACKED_SIZE, FmuLibrary
 from .master import simulate
 from .model import System
 from .ssp import open_ssp
@@ -73,7 +73,8 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
                     output_file: Path | str | None = None, check_finite: bool = True,
                     progress: Callable[[int], None] | None = None,
                     clock: str = "exact",
-                    max_unpacked_size: int = MAX_UNPACKED_SIZE) -> np.ndarray:
+                    max_unpacked_size: int = MAX_UNPACKED_SIZE, loop: str = "auto",
+                    library: FmuLibrary | None = None) -> np.ndarray:
     """Co-simulate a System or an SSP file with a fixed communication step.
 
     Parameters: system, a System or the path of an .ssp archive or folder;
@@ -87,7 +88,11 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
     connection; progress(k), called with the steps done; clock, "exact"
     (t_k = t0 + k h) or "summed" (t_k = t_k-1 + h, as ecos);
     max_unpacked_size, the largest declared uncompressed size (bytes) of
-    an SSP archive it unpacks (see read_ssp).
+    an SSP archive it unpacks (see read_ssp); loop, "auto", "compiled" or
+    "python" (see master.simulate); library, an FmuLibrary keeping the
+    FMUs loaded across runs, by file (an SSP archive given by path is
+    unpacked anew each run, into new files: open it once with `open_ssp`
+    and pass the System, or pass an SSP folder).
     Returns: a structured array with `time` and one field per recorded
     variable. Raises CoSimulationError (with the completed rows in
     `.result`) on a bad system or an FMU failure.
@@ -97,7 +102,8 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
             return simulate_system(loaded, stop_time, step, start_time, algorithm=algorithm,
                                    parameter_set=parameter_set, start_values=start_values,
                                    input=input, record=record, output_file=output_file,
-                                   check_finite=check_finite, progress=progress, clock=clock)
+                                   check_finite=check_finite, progress=progress, clock=clock,
+                                   loop=loop, library=library)
     start = system.start_time if start_time is None else start_time
     stop = system.stop_time if stop_time is None else stop_time
     if stop is None:
@@ -107,4 +113,4 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
     return simulate(with_start_values(system, parameter_set, start_values), system.connections,
                     stop, step, start, algorithm=algorithm, inputs=table, record=record,
                     output_file=output_file, check_finite=check_finite, progress=progress,
-                    clock=clock, problems=system.problems)
+                    clock=clock, problems=system.problems, loop=loop, library=library)

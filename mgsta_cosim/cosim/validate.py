@@ -101,15 +101,16 @@ class _Checker:
 
 
 def check_system(components, connections, instances: dict, inputs=None, record=None,
-                 known=()) -> None:
+                 known=(), library=None) -> None:
     """Load the components' FMUs into `instances` and check everything.
 
     Parameters: components (Component list) and connections (Connection
     list) of the system; instances, an empty dict filled with the loaded
     FmuInstance by name; inputs, the InputTable (or None); record, the
     recorded names (None: the default); known, problems found before (e.g.
-    reading the system file), reported first. A component whose fmu is
-    None is missing, already known.
+    reading the system file), reported first; library, an FmuLibrary the
+    FMUs are taken from (None: each is loaded for this run). A component
+    whose fmu is None is missing, already known.
     Raises CoSimulationError listing every problem, one per line.
     """
     check = _Checker(instances)
@@ -130,7 +131,8 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
             check.missing.add(comp.name)
             continue
         try:
-            instances[comp.name] = FmuInstance(comp.name, path)
+            instances[comp.name] = (FmuInstance(comp.name, path) if library is None
+                                    else library.instance(comp.name, path))
         except CoSimulationError as exc:
             problems.append(f"{comp.name}: cannot load {path.name}: {exc}")
             check.missing.add(comp.name)

@@ -1,0 +1,161 @@
+/* The master's compiled step loop (see step_loop.py): steps first ... last
+ * of a run over a flat plan the Python master built once. Every step:
+ * fmi2DoStep of every FMU from t_k-1 over h, the algorithm's exchange
+ * program (GET, TRANSFER, SEND, SET, DRIVE), the extra gets of recorded
+ * variables, the row written into the recorder's table. It returns at the
+ * last step, after the step that exceeds the time budget, or at the first
+ * failing status (worse than fmi2Warning) or non-finite connected value,
+ * saying where in `failure`. It knows nothing of FMI headers: every
+ * fmi2Get/Set<Type> has the signature of transfer_fn, fmi2Integer and
+ * fmi2Boolean are C ints. */
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+#include <time.h>
+
+typedef int (*do_step_fn)(void *component, double t, double h, int no_set_prior);
+typedef int (*transfer_fn)(void *component, const unsigned int *vr, size_t n, void *values);
+
+enum { OP_GET = 0, OP_TRANSFER = 1, OP_SEND = 2, OP_SET = 3, OP_DRIVE = 4 };
+enum { RUN_DONE = 0, RUN_DO_STEP = 1, RUN_CALL = 2, RUN_NON_FINITE = 3, RUN_BUDGET = 4 };
+
+typedef struct {
+    transfer_fn func;
+    void *component;
+    const unsigned int *vr;
+    size_t n;
+    double *region;            /* its slice of the row */
+    int *typed;                /* Integer/Boolean buffer; NULL for Real */
+    const ptrdiff_t *sources;  /* row slots copied in by TRANSFER; NULL: none */
+    int check;                 /* TRANSFER checks the values are finite */
+} transfer_t;
+
+typedef struct {
+    int n_fmus;
+    do_step_fn *do_step;
+    void **components;
+    transfer_t *transfers;
+    int n_program;
+    const int *program;        /* (opcode, transfer index) pairs */
+    int n_driven;
+    const int *driven;         /* transfer indices of the table-driven sets */
+    double **drive_values;     /* per driven set: (last - first + 1) x n values */
+    int n_extra;
+    const int *extra;          /* transfer indices of the extra gets */
+    double *row;
+    int n_slots;
+    const ptrdiff_t *slots;    /* row slots of the recorded columns */
+    double *table;             /* the recorder's rows, n_slots + 1 wide */
+    long base;                 /* step index of table's first row */
+} plan_t;
+
+typedef struct {
+    long k;      /* the step that failed, or the next step to do */
+    int index;   /* FMU (RUN_DO_STEP) or transfer (RUN_CALL, RUN_NON_FINITE) */
+    int status;  /* the fmi2Status returned */
+    long element;/* RUN_NON_FINITE: position of the value in the transfer */
+} failure_t;
+
+static double now(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int get(const transfer_t *tr) {
+    int status = tr->func(tr->component, tr->vr, tr->n, tr->typed ? (void *)tr->typed
+                                                                   : (void *)tr->region);
+    if (status <= 1 && tr->typed)
+        for (size_t c = 0; c < tr->n; c++) tr->region[c] = (double)tr->typed[c];
+    return status;
+}
+
+static int send(const transfer_t *tr) {
+    if (tr->typed)
+        for (size_t c = 0; c < tr->n; c++) tr->typed[c] = (int)tr->region[c];
+    return tr->func(tr->component, tr->vr, tr->n, tr->typed ? (void *)tr->typed
+                                                            : (void *)tr->region);
+}
+
+/* Copy the connected values in; the position of the first non-finite one
+ * (if checked), else -1. */
+static long transfer(const transfer_t *tr, const double *row) {
+    for (size_t c = 0; c < tr->n; c++) tr->region[c] = row[tr->sources[c]];
+    if (tr->check)
+        for (size_t c = 0; c < tr->n; c++)
+            if (!isfinite(tr->region[c])) return (long)c;
+    return -1;
+}
+
+static int call_failed(failure_t *f, long k, int index, int status) {
+    f->k = k; f->index = index; f->status = status;
+    return RUN_CALL;
+}
+
+/* Set the table-driven inputs to their values at t_k (row j of the window). */
+static int drive(const plan_t *p, long j, long k, failure_t *f) {
+    for (int d = 0; d < p->n_driven; d++) {
+        const transfer_t *tr = &p->transfers[p->driven[d]];
+        memcpy(tr->region, p->drive_values[d] + j * (long)tr->n, tr->n * sizeof(double));
+        int status = send(tr);
+        if (status > 1) return call_failed(f, k, p->driven[d], status);
+    }
+    return RUN_DONE;
+}
+
+/* The exchange program after the step to t_k (row j of the window). */
+static int exchange(const plan_t *p, long j, long k, failure_t *f) {
+    for (int i = 0; i < p->n_program; i++) {
+        int op = p->program[2 * i], index = p->program[2 * i + 1];
+        int status = 0;
+        if (op == OP_DRIVE) {
+            int code = drive(p, j, k, f);
+            if (code != RUN_DONE) return code;
+            continue;
+        }
+        const transfer_t *tr = &p->transfers[index];
+        if (op == OP_TRANSFER || op == OP_SET) {
+            long bad = transfer(tr, p->row);
+            if (bad >= 0) {
+                f->k = k; f->index = index; f->element = bad;
+                return RUN_NON_FINITE;
+            }
+        }
+        if (op == OP_GET) status = get(tr);
+        else if (op == OP_SEND || op == OP_SET) status = send(tr);
+        if (status > 1) return call_failed(f, k, index, status);
+    }
+    for (int e = 0; e < p->n_extra; e++) {
+        int status = get(&p->transfers[p->extra[e]]);
+        if (status > 1) return call_failed(f, k, p->extra[e], status);
+    }
+    return RUN_DONE;
+}
+
+/* Steps first ... last; times[j] = t_(first - 1 + j), h the step (s);
+ * budget: return after the step that ends later than this (s). */
+int mgsta_run(const plan_t *p, long first, long last, const double *times, double h,
+              double budget, failure_t *f) {
+    double deadline = now() + budget;
+    for (long k = first; k <= last; k++) {
+        long j = k - first;
+        for (int i = 0; i < p->n_fmus; i++) {
+            int status = p->do_step[i](p->components[i], times[j], h, 1);
+            if (status > 1) {
+                f->k = k; f->index = i; f->status = status;
+                return RUN_DO_STEP;
+            }
+        }
+        int code = exchange(p, j, k, f);
+        if (code != RUN_DONE) return code;
+        double *line = p->table + (k - p->base) * (long)(p->n_slots + 1);
+        line[0] = times[j + 1];
+        for (int s = 0; s < p->n_slots; s++) line[s + 1] = p->row[p->slots[s]];
+        if (k < last && now() > deadline) {
+            f->k = k + 1;
+            return RUN_BUDGET;
+        }
+    }
+    f->k = last + 1;
+    return RUN_DONE;
+}
