@@ -39,7 +39,6 @@ import math
 import signal
 import threading
 import warnings
-from functools import partial
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -142,8 +141,11 @@ def _execute(coupling: Coupling, algorithm, recorder: Recorder, start_time, stop
             _record(coupling, recorder, 0, coupling.clock.times(0, 1)[0])
             plan = None if compiled is None else StepPlan(
                 compiled, coupling, algorithm.program(coupling), recorder)
-            run = _steps if plan is None else partial(_compiled_steps, plan)
-            ended = run(coupling, algorithm, recorder, step, n_steps, interrupt, progress, at)
+            if plan is None:
+                ended = _steps(coupling, algorithm, recorder, step, n_steps, interrupt, progress,
+                               at)
+            else:
+                ended = _compiled_steps(plan, recorder, step, n_steps, interrupt, progress, at)
             if ended:
                 return _end(coupling, algorithm, recorder, ended, at.k, at.t, step)
             recorder.flush()
@@ -244,19 +246,20 @@ def _stepped(inst: FmuInstance, status: int, t: float, ended: list) -> None:
         ended.append((inst, reached))
 
 
-def _compiled_steps(plan: StepPlan, coupling: Coupling, algorithm, recorder: Recorder,
-                    step: float, n_steps: int, interrupt: "_Interrupt", progress,
-                    at: _At) -> list:
-    """Steps 1 ... n_steps of `step` (s) in the compiled loop `plan`, what
-    `_steps` does in Python: the C loop returns at every multiple of
-    PROGRESS_EVERY, when the recorder's table is full, after about
-    step_loop.BUDGET s, or at a failure, which raises here what the Python
-    loop raises (an FMU that asked to stop: returns [(instance, time)])."""
+def _compiled_steps(plan: StepPlan, recorder: Recorder, step: float, n_steps: int,
+                    interrupt: "_Interrupt", progress, at: _At) -> list:
+    """Steps 1 ... n_steps of `step` (s) in the compiled loop `plan` (its
+    coupling and algorithm program; recorder, interrupt, progress and at as
+    in `_steps`), what `_steps` does in Python: the C loop returns at every
+    multiple of PROGRESS_EVERY, when the recorder's table is full, after
+    about step_loop.BUDGET s, or at a failure, which raises here what the
+    Python loop raises (an FMU that asked to stop: returns [(instance,
+    time reached)])."""
     first = 1
     while first <= n_steps:
         last = min(n_steps, -(-first // PROGRESS_EVERY) * PROGRESS_EVERY,
                    recorder.base + len(recorder.data) - 1)
-        times = coupling.clock.times(first - 1, last + 1)
+        times = plan.coupling.clock.times(first - 1, last + 1)
         code = plan.run(first, last, times, step)
         k = plan.outcome.k  # the failing step, or the next one
         at.k, at.t = k - 1, float(times[k - first])

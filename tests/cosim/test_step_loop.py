@@ -192,6 +192,19 @@ def test_no_compiler_warns_once_and_runs_the_python_loop(fmus, tmp_path, monkeyp
     assert not any((tmp_path / "cache").glob("*.so"))  # no half library left
 
 
+def test_a_damaged_library_in_the_cache_warns_and_runs_python(fmus, tmp_path, monkeypatch):
+    """A cache file that is no library (truncated, overwritten): one warning
+    naming it, the Python loop's rows."""
+    monkeypatch.setenv("MGSTA_COSIM_CACHE", str(tmp_path / "cache"))
+    built = compiler.cached_library(step_loop.SOURCE)
+    built.write_bytes(b"\x7fELF not really")
+    comps, links, table = mixed(fmus)
+    with pytest.warns(UserWarning, match="compiled step loop is not available") as seen:
+        rows = simulate(comps, links, 0.5, H, inputs=table)
+    assert built.name in str(seen[0].message)
+    assert same_rows(rows, simulate(comps, links, 0.5, H, inputs=table, loop="python"))
+
+
 def test_the_library_is_compiled_once_into_the_cache_folder(fmus, tmp_path, monkeypatch):
     cache = tmp_path / "cache"
     monkeypatch.setenv("MGSTA_COSIM_CACHE", str(cache))
