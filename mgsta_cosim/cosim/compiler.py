@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shlex
 import subprocess
 import sysconfig
 import tempfile
@@ -27,8 +28,9 @@ class CompileError(RuntimeError):
 
 
 def compiler() -> str:
-    """The C compiler command: $CC, else Python's build compiler, else "cc"."""
-    return (os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc").split()[0]
+    """The C compiler command: $CC, else Python's build compiler, else "cc"
+    (a command line, e.g. "ccache gcc" or "gcc -pthread")."""
+    return (os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc").strip() or "cc"
 
 
 def cache_dir() -> Path:
@@ -42,8 +44,12 @@ def cache_dir() -> Path:
 
 def _compile(source: Path, output: Path, cc: str) -> None:
     """Compile the C file `source` into the shared library `output` with
-    compiler `cc` (C99, -O2, linked with libm). Raises CompileError."""
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-std=c99", "-D_POSIX_C_SOURCE=199309L",
+    the compiler command `cc` (C99, -O2, linked with libm). Raises CompileError."""
+    try:
+        words = shlex.split(cc)
+    except ValueError:
+        raise CompileError(f"the compiler command {cc!r} is not a valid command line") from None
+    cmd = [*words, "-shared", "-fPIC", "-O2", "-std=c99", "-D_POSIX_C_SOURCE=199309L",
            "-o", str(output), str(source), "-lm"]
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)

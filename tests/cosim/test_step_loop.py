@@ -167,7 +167,7 @@ def test_an_unknown_loop_is_one_line(fmus):
     assert str(info.value) == "unknown loop 'fortran' (choose from auto, compiled, python)"
 
 
-@pytest.mark.parametrize("cc", ["/nonexistent/gcc", "false"])
+@pytest.mark.parametrize("cc", ["/nonexistent/gcc", "false", 'gcc "-O2'])
 def test_no_compiler_warns_once_and_runs_the_python_loop(fmus, tmp_path, monkeypatch, cc):
     """CC names a missing program (or one that fails): "auto" warns once
     and gives the Python loop's rows, "compiled" is refused in one line."""
@@ -215,6 +215,20 @@ def test_the_library_is_compiled_once_into_the_cache_folder(fmus, tmp_path, monk
     stamp = built[0].stat().st_mtime_ns
     assert compiler.cached_library(step_loop.SOURCE) == built[0]
     assert built[0].stat().st_mtime_ns == stamp  # reused, not compiled again
+
+
+def test_a_compiler_command_with_options_is_used_whole(fmus, tmp_path, monkeypatch):
+    """CC="gcc -O0 -g": a library of its own (the key holds the command),
+    the same rows."""
+    monkeypatch.setenv("MGSTA_COSIM_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", "gcc -O0 -g")
+    comps, links, table = mixed(fmus)
+    rows = simulate(comps, links, 0.5, H, inputs=table, loop="compiled")
+    first = list((tmp_path / "cache").glob("step_loop-*.so"))
+    monkeypatch.delenv("CC")
+    other = compiler.cached_library(step_loop.SOURCE)
+    assert len(first) == 1 and other != first[0] and other.parent == tmp_path / "cache"
+    assert same_rows(rows, simulate(comps, links, 0.5, H, inputs=table, loop="python"))
 
 
 def test_a_changed_source_gets_a_new_library(tmp_path, monkeypatch):
