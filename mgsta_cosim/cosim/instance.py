@@ -31,8 +31,9 @@ from fmpy.fmi2 import (FMU2Slave, printLogMessage, fmi2Boolean, fmi2CallbackAllo
 from .errors import CoSimulationError
 from .status import Status, failed, status_name
 
-__all__ = ["FmuInstance", "FmuLibrary", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES", "SETTABLE", "MAX_UNPACKED_SIZE", "value_type",
-           "shared_callbacks", "release", "read_description", "one_line"]
+__all__ = ["FmuInstance", "FmuLibrary", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES",
+           "SETTABLE", "MAX_UNPACKED_SIZE", "value_type", "shared_callbacks", "release",
+           "read_description", "one_line"]
 
 MAX_UNPACKED_SIZE = 2 * 1024**3
 """Default limit (bytes) on the declared uncompressed size of an archive
@@ -250,7 +251,10 @@ class FmuLibrary:
         loaded copy not in use (loaded now if there is none). Raises
         CoSimulationError for a file the master cannot load."""
         key = Path(fmu).resolve()
-        stamp = file_stamp(key)
+        try:
+            stamp = file_stamp(key)
+        except OSError as exc:
+            raise CoSimulationError(f"it cannot be read ({exc.strerror})") from None
         copies = self.copies.setdefault(key, [])
         for stale in [c for c in copies if c.stamp != stamp and not c.in_use]:
             copies.remove(stale)

@@ -12,6 +12,9 @@ connections `"a.y" -> "b.u"` (Real, Integer or Boolean); `simulate` then
   Gauss-Seidel resolves direct feedthrough exactly at every t_k; Jacobi is
   ecos's fixed-step algorithm, call for call;
 - drives unconnected inputs from an `InputTable`;
+- runs the steps in a compiled C loop (`step_loop`) where it can (a C
+  compiler, an algorithm with a step program), else in Python, with the
+  same rows and errors either way (`loop`);
 - checks every value on a connection for NaN/infinity (`check_finite`);
 - checks every fmi2 status: fmi2Error/fmi2Fatal raise CoSimulationError
   naming instance, FMI function, time and the FMU's own log, with the rows
