@@ -59,7 +59,7 @@ from .instance import FmuFailure, FmuInstance, FmuLibrary, release, shared_callb
 from .model import Component, Connection
 from .recorder import CHUNK, Recorder
 from .status import Status, status_name
-from .step_loop import CALL, DO_STEP, NON_FINITE, StepPlan, choose_loop
+from .step_loop import CALL, DO_STEP, LOOPS, NON_FINITE, StepPlan, choose_loop
 from .validate import check_system, step_count
 
 __all__ = ["simulate", "CLOCKS", "PROGRESS_EVERY"]
@@ -101,11 +101,13 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
         raise CoSimulationError(f"unknown algorithm '{algorithm}' (choose from {', '.join(ALGORITHMS)})")
     if clock not in CLOCKS:
         raise CoSimulationError(f"unknown clock '{clock}' (choose from {', '.join(CLOCKS)})")
-    compiled = choose_loop(loop, chosen)
+    if loop not in LOOPS:
+        raise CoSimulationError(f"unknown loop '{loop}' (choose from {', '.join(LOOPS)})")
     n_steps = step_count(start_time, stop_time, step)
     instances: dict[str, FmuInstance] = {}
     try:
         check_system(components, connections, instances, inputs, record, problems, library)
+        compiled = choose_loop(loop, chosen)
         coupling = Coupling(instances, components, list(connections), chosen, inputs,
                             list(record) if record is not None else None, check_finite,
                             Clock(start_time, step, n_steps, clock))

@@ -103,7 +103,8 @@ def choose_loop(loop: str, algorithm):
     (the compiled loop needs its `program`).
     Returns: the CDLL or None. "auto" says once (a warning) that the C
     cannot be compiled; "compiled" raises CoSimulationError where the
-    compiled loop cannot run, an unknown loop too.
+    compiled loop cannot run, an unknown loop too. The master asks once
+    the system passed its checks (a bad system compiles nothing).
     """
     if loop not in LOOPS:
         raise CoSimulationError(f"unknown loop '{loop}' (choose from {', '.join(LOOPS)})")

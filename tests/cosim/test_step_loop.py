@@ -192,6 +192,21 @@ def test_no_compiler_warns_once_and_runs_the_python_loop(fmus, tmp_path, monkeyp
     assert not any((tmp_path / "cache").glob("*.so"))  # no half library left
 
 
+def test_a_bad_system_compiles_nothing_and_warns_nothing(fmus, tmp_path, monkeypatch):
+    """The loop is chosen once the system passed its checks: a missing FMU
+    is its one line, with no compiler warning and no cache written."""
+    monkeypatch.setenv("CC", "/nonexistent/cc-for-a-bad-system")
+    monkeypatch.setenv("MGSTA_COSIM_CACHE", str(tmp_path / "cache"))
+    comps = [Component("g", tmp_path / "missing.fmu")]
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        with pytest.raises(CoSimulationError) as info:
+            simulate(comps, [], 0.5, H)
+    assert str(info.value) == f"g: FMU file not found: {tmp_path / 'missing.fmu'}"
+    assert not [w for w in seen if "compiled step loop" in str(w.message)]
+    assert not (tmp_path / "cache").exists()
+
+
 def test_a_damaged_library_in_the_cache_warns_and_runs_python(fmus, tmp_path, monkeypatch):
     """A cache file that is no library (truncated, overwritten): one warning
     naming it, the Python loop's rows."""
