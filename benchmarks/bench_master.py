@@ -113,7 +113,9 @@ def overhead_split(models: Path, repeat: int, steps: int = 3000) -> dict[str, fl
     cancel out): the master (Gauss-Seidel, no output file); the same master
     with a timer around every fmi2 call, and the time inside those calls (the
     timer's own cost counts as the master's); a bare replay of the same FMU
-    calls without the master's bookkeeping."""
+    calls without the master's bookkeeping. The master runs its Python step
+    loop here (the compiled one is timed by bench_loop.py and bench_native.py:
+    it calls the FMUs' functions from C, where no Python timer can sit)."""
     closed_loop = study.system(models)
     comps = with_start_values(closed_loop, "paper")
     short = steps // 5
@@ -122,7 +124,8 @@ def overhead_split(models: Path, repeat: int, steps: int = 3000) -> dict[str, fl
         return (measure(steps) - measure(short)) / (steps - short)
 
     def master_run(n: int) -> float:
-        return timed(lambda: simulate(comps, closed_loop.connections, n * STEP, STEP))
+        return timed(lambda: simulate(comps, closed_loop.connections, n * STEP, STEP,
+                                      loop="python"))
 
     def timed_master_run(n: int) -> float:
         raw = FmuInstance.raw
