@@ -3,6 +3,10 @@
 Inputs nu (armature voltages, V) and w (disturbance, N, N, N m), held over
 each communication step; outputs q, dq (states, no direct feedthrough).
 The disturbance actually applied is w + w_amp sin(w_freq t + w_phase).
+Plant effects (robot.PlantEffects): payload_mass (kg) and payload_inertia
+(kg m^2) are added to m1 and J1 from payload_time (s) on, and nu_i is
+multiplied by effectiveness[i] (in [0, 1]) from fault_time (s) on, each
+from the first substep whose start time t + j h/n is >= the switch time.
 Integrator 1 = explicit Euler (the paper's), 2 = RK4, with `substeps`
 equal substeps per communication step. Equations: mgsta_equations.robot.
 """
@@ -12,6 +16,7 @@ from mgsta_equations import robot, validation as chk
 from vector_slave import Integer, VectorSlave
 
 DEFAULTS = robot.RobotParameters()
+EFFECTS = robot.PlantEffects()
 MAX_SUBSTEPS = 10000
 """Beyond this one communication step would take minutes of Python work."""
 POSITIVE = ("m1", "m2", "J1", "L", "r", "ka", "ra", "re")
@@ -44,6 +49,17 @@ class OmniRobot(VectorSlave):
         self.parameter("substeps", 1, chk.integer_range(1, MAX_SUBSTEPS),
                        f"integrator substeps per communication step (1 to {MAX_SUBSTEPS})",
                        kind=Integer)
+        self.parameter("payload_mass", EFFECTS.payload_mass, chk.nonnegative,
+                       "payload mass added to m1 from payload_time (kg, >= 0)")
+        self.parameter("payload_inertia", EFFECTS.payload_inertia, chk.nonnegative,
+                       "payload inertia added to J1 from payload_time (kg m^2, >= 0)")
+        self.parameter("payload_time", EFFECTS.payload_time, chk.finite,
+                       "the payload is on from the first substep starting at or after this time (s)")
+        self.parameter("effectiveness", list(EFFECTS.effectiveness), chk.fraction,
+                       "actuator effectiveness per wheel from fault_time (-, in [0, 1], 1 = healthy)")
+        self.parameter("fault_time", EFFECTS.fault_time, chk.finite,
+                       "nu_i is multiplied by effectiveness[i] from the first substep "
+                       "starting at or after this time (s)")
         self.state = (np.zeros(3), np.zeros(3))
         self._k = None
 
@@ -51,16 +67,22 @@ class OmniRobot(VectorSlave):
         super().changed(name)
         if name in ("q0", "dq0") and not self.initialized:
             self.state = (self.data["q0"].copy(), self.data["dq0"].copy())
-        if name in DEFAULTS.__dataclass_fields__:
+        if name in DEFAULTS.__dataclass_fields__ or name in EFFECTS.__dataclass_fields__:
             self._k = None
 
-    def constants(self) -> robot.RobotConstants:
+    def constants(self) -> robot.SwitchedConstants:
+        """Both constant sets (without and with the payload), computed once
+        until a parameter changes."""
         if self._k is None:
             d = self.data
             par = robot.RobotParameters(
                 **{n: float(d[n][0]) for n in POSITIVE + NONNEGATIVE},
                 fv=tuple(d["fv"]), fd=tuple(d["fd"]))
-            self._k = robot.constants(par)
+            effects = robot.PlantEffects(
+                **{n: float(d[n][0]) for n in ("payload_mass", "payload_inertia",
+                                               "payload_time", "fault_time")},
+                effectiveness=tuple(d["effectiveness"]))
+            self._k = robot.switched_constants(par, effects)
         return self._k
 
     def outputs(self):
@@ -72,8 +94,8 @@ class OmniRobot(VectorSlave):
 
     def do_step(self, current_time, step_size):
         d = self.data
-        self.state = robot.advance(*self.state, d["nu"].copy(), self.disturbance, current_time,
-                                   step_size, int(d["substeps"][0]), int(d["integrator"][0]),
-                                   self.constants())
+        self.state = robot.advance_with_effects(
+            *self.state, d["nu"].copy(), self.disturbance, current_time, step_size,
+            int(d["substeps"][0]), int(d["integrator"][0]), self.constants())
         self._cache = None
         return True

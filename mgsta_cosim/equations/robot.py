@@ -8,18 +8,32 @@ w in R^3 external disturbance (N, N, N m).
 
 Pure functions of NumPy arrays; the plant FMU, the monolithic reference
 simulation and the design tool all call these.
+
+Plant effects (issue 11, `PlantEffects`): a payload adds payload_mass (kg)
+to the body mass m1 and payload_inertia (kg m^2) to the body inertia J1 in
+M (so M and M^-1 change; the controller does not know), and a loss of
+actuator effectiveness multiplies nu_i by effectiveness_i in [0, 1]. Each
+effect switches on at the start of the first integrator substep whose
+start time t + j h/n (s) is >= its switch time (payload_time, fault_time):
+the effect is then on over that whole substep and every later one, and
+off over every substep that starts before. With one substep this is the
+first communication step whose start time t_k >= the switch time. At the
+defaults (no payload, effectiveness 1) `advance_with_effects` equals
+`advance` bit for bit.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, NamedTuple
 
 import numpy as np
 
-__all__ = ["B_MATRIX", "INTEGRATORS", "Disturbance", "RobotConstants", "RobotParameters",
-           "acceleration", "advance", "constants", "coriolis_matrix", "disturbance_profile",
-           "friction", "inertia_matrix", "input_matrix", "rotation", "step_euler", "step_rk4",
-           "wheel_matrix", "wheel_pinv"]
+__all__ = ["B_MATRIX", "INTEGRATORS", "Disturbance", "PlantEffects", "RobotConstants",
+           "RobotParameters", "SwitchedConstants", "acceleration", "advance",
+           "advance_with_effects", "constants", "constants_at", "coriolis_matrix",
+           "disturbance_profile", "effective_voltages", "friction", "inertia_matrix",
+           "input_matrix", "loaded_parameters", "rotation", "step_euler", "step_rk4",
+           "switched_constants", "voltages_at", "wheel_matrix", "wheel_pinv"]
 
 
 @dataclass(frozen=True)
@@ -67,6 +81,40 @@ class RobotConstants(NamedTuple):
     coriolis: float      # 4 (J2 + Jm r_e^2) / r^2 (kg)
     fv: np.ndarray       # viscous coefficients (3,)
     fd: np.ndarray       # dry coefficients (3,)
+
+
+@dataclass(frozen=True)
+class PlantEffects:
+    """The plant effects a campaign samples (issue 11); the defaults leave the
+    plant as Table I states it.
+
+    payload_mass: mass added to the body, kg (>= 0); payload_inertia:
+    rotational inertia added to the body, kg m^2 (>= 0); payload_time: from
+    this time on the payload is on, s (finite); effectiveness: factor per
+    wheel on nu_i, 1 = healthy, 0 = dead (4 values in [0, 1]); fault_time:
+    from this time on nu_i is multiplied by effectiveness_i, s (finite).
+    "From this time on": from the first substep whose start time is >= it
+    (see the module docstring).
+    """
+
+    payload_mass: float = 0.0      # kg
+    payload_inertia: float = 0.0   # kg m^2
+    payload_time: float = 0.0      # s
+    effectiveness: tuple = field(default=(1.0, 1.0, 1.0, 1.0))  # (-), each in [0, 1]
+    fault_time: float = 0.0        # s
+
+
+class SwitchedConstants(NamedTuple):
+    """The constants of the plant with its effects, computed once
+    (`switched_constants`): unloaded, loaded: the RobotConstants before and
+    from payload_time (s); effectiveness (4,) (-), applied to nu from
+    fault_time (s)."""
+
+    unloaded: RobotConstants     # before payload_time
+    loaded: RobotConstants       # from payload_time on (m1 + payload_mass, J1 + payload_inertia)
+    payload_time: float          # s
+    effectiveness: np.ndarray    # (4,), each in [0, 1]
+    fault_time: float            # s
 
 
 B_MATRIX = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
@@ -119,6 +167,45 @@ def constants(par: RobotParameters) -> RobotConstants:
         gain=par.ka * par.re / par.ra,
         coriolis=4.0 / par.r ** 2 * (par.J2 + par.Jm * par.re ** 2),
         fv=np.asarray(par.fv, float), fd=np.asarray(par.fd, float))
+
+
+def loaded_parameters(par: RobotParameters, effects: PlantEffects) -> RobotParameters:
+    """The RobotParameters par with the payload of `effects` (PlantEffects) on:
+    m1 + payload_mass (kg) and J1 + payload_inertia (kg m^2), the rest
+    unchanged (equal to par at no payload)."""
+    return replace(par, m1=par.m1 + effects.payload_mass, J1=par.J1 + effects.payload_inertia)
+
+
+def switched_constants(par: RobotParameters, effects: PlantEffects) -> SwitchedConstants:
+    """Both constant sets of the plant par (RobotParameters) with its effects
+    (PlantEffects), computed once: `constants` of par and of
+    `loaded_parameters`. Returns the SwitchedConstants."""
+    return SwitchedConstants(
+        unloaded=constants(par), loaded=constants(loaded_parameters(par, effects)),
+        payload_time=float(effects.payload_time),
+        effectiveness=np.asarray(effects.effectiveness, float),
+        fault_time=float(effects.fault_time))
+
+
+def constants_at(sc: SwitchedConstants, t: float) -> RobotConstants:
+    """The RobotConstants in force over a substep that starts at time t (s):
+    sc.loaded if t >= sc.payload_time, else sc.unloaded."""
+    return sc.loaded if t >= sc.payload_time else sc.unloaded
+
+
+def effective_voltages(nu, effectiveness) -> np.ndarray:
+    """The voltages the wheels receive, effectiveness_i nu_i.
+
+    nu: armature voltages (V), (4,); effectiveness: factors in [0, 1], (4,).
+    Returns (4,) (V)."""
+    return np.asarray(effectiveness, float) * np.asarray(nu, float)
+
+
+def voltages_at(sc: SwitchedConstants, nu, t: float) -> np.ndarray:
+    """The voltages (V) applied over a substep that starts at time t (s): the
+    `effective_voltages` of nu (V, (4,)) if t >= sc.fault_time, else nu
+    itself; sc: the SwitchedConstants."""
+    return effective_voltages(nu, sc.effectiveness) if t >= sc.fault_time else nu
 
 
 def coriolis_matrix(dq, k: RobotConstants) -> np.ndarray:
@@ -212,4 +299,21 @@ def advance(q, dq, nu, w: Disturbance, t: float, h: float, substeps: int,
     hs = h / substeps
     for j in range(substeps):
         q, dq = step(q, dq, nu, w, t + j * hs, hs, k)
+    return q, dq
+
+
+def advance_with_effects(q, dq, nu, w: Disturbance, t: float, h: float, substeps: int,
+                         integrator: int, sc: SwitchedConstants):
+    """`advance` with the plant effects: over the substep j that starts at
+    t_j = t + j*h/n (s) the constants `constants_at`(sc, t_j) and the
+    voltages `voltages_at`(sc, nu, t_j) are held (RK4 stages included).
+
+    q, dq, nu, w, t, h, substeps, integrator as in `advance`; sc: the
+    SwitchedConstants. Returns (q, dq) at t + h. Equals `advance` bit for
+    bit when sc has no payload and effectiveness 1."""
+    step = INTEGRATORS[integrator]
+    hs = h / substeps
+    for j in range(substeps):
+        tj = t + j * hs
+        q, dq = step(q, dq, voltages_at(sc, nu, tj), w, tj, hs, constants_at(sc, tj))
     return q, dq

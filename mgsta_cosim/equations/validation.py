@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["exponent", "finite", "integer_range", "nonnegative", "one_of", "positive"]
+__all__ = ["exponent", "finite", "fraction", "integer_range", "nonnegative", "one_of", "positive"]
 
 
 def finite(name: str, value: float):
@@ -25,6 +25,13 @@ def positive(name: str, value: float):
 def nonnegative(name: str, value: float):
     """None if value is finite and >= 0, else the reason, naming the parameter `name`."""
     return finite(name, value) or (None if value >= 0 else f"{name} = {value!r} must be >= 0")
+
+
+def fraction(name: str, value: float):
+    """None if value is finite and 0 <= value <= 1 (e.g. an actuator's
+    effectiveness), else the reason, naming the parameter `name`."""
+    return finite(name, value) or (
+        None if 0.0 <= value <= 1.0 else f"{name} = {value!r} must lie in [0, 1]")
 
 
 def exponent(name: str, value: float):

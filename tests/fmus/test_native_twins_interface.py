@@ -53,7 +53,7 @@ def test_the_plant_interface_is_the_readme_table(models):
     assert sorted(set(by["output"])) == ["dq", "q"]
     types = {v.name: v.type for v in nat.modelVariables}
     assert (types["integrator"], types["substeps"]) == ("Integer", "Integer")
-    assert len(nat.modelVariables) == len(py.modelVariables) == 49
+    assert len(nat.modelVariables) == len(py.modelVariables) == 57
 
 
 @pytest.mark.parametrize("native", TWINS)

@@ -7,14 +7,23 @@
  *   parameters  Table I (m1 m2 J1 L r ka ra re J2 J3 Jm l1 l2, fv, fd), q0,
  *               dq0 (initial state), w_amp, w_freq (rad/s), w_phase (rad)
  *               (built-in disturbance), integrator (1 Euler, 2 RK4),
- *               substeps (1 to 10000)
+ *               substeps (1 to 10000); payload_mass (kg), payload_inertia
+ *               (kg m^2), payload_time (s), effectiveness[1..4] (-),
+ *               fault_time (s) (the plant effects, robot_model.h)
  *   outputs     q = [x, y, theta] (m, m, rad), dq: the state itself (no
  *               direct feedthrough)
  *
  * The state is q = q0, dq = dq0 until the first step (setting q0 or dq0,
  * possible before fmi2ExitInitializationMode only, sets it), then advanced
  * over each communication step with nu and w held, the applied
- * disturbance being w + w_amp sin(w_freq t + w_phase).
+ * disturbance being w + w_amp sin(w_freq t + w_phase). The payload is on,
+ * and the voltages are multiplied by effectiveness, over every substep
+ * whose start time is >= payload_time, fault_time.
+ *
+ * The two constant sets (without and with the payload) are computed once,
+ * at the first step after the parameters were set, and kept in extra[]
+ * (model_config.h); a restored state's cache must equal what its
+ * parameters give, or the state is refused.
  */
 #include <math.h>
 #include <string.h>
@@ -36,6 +45,24 @@ static void parameters(const double *x, RobotParameters *par) {
     }
 }
 
+/* The plant effects of values[]. */
+static void effects(const double *x, RobotEffects *fx) {
+    fx->payload_mass = x[VR_payload_mass];
+    fx->payload_inertia = x[VR_payload_inertia];
+    fx->payload_time = x[VR_payload_time];
+    for (int i = 0; i < 4; i++) fx->effectiveness[i] = x[VR_effectiveness + i];
+    fx->fault_time = x[VR_fault_time];
+}
+
+/* Both constant sets for the parameters of values[] x. */
+static void switched(const double *x, RobotSwitched *sc) {
+    RobotParameters par;
+    RobotEffects fx;
+    parameters(x, &par);
+    effects(x, &fx);
+    robot_switched_constants(&par, &fx, sc);
+}
+
 /* The disturbance input and the built-in profile's parameters. */
 static void disturbance(const double *x, RobotDisturbance *d) {
     for (int i = 0; i < N_AXES; i++) {
@@ -54,7 +81,8 @@ const char *model_check(const Variable *var, double value) {
     return robot_check_input(value);
 }
 
-/* A restored state's q and dq (kept in the outputs) must be finite. */
+/* A restored state's q and dq (kept in the outputs) must be finite, and
+ * its cached constants, if any, those of its parameters. */
 const char *model_check_state(const ModelState *st) {
     static const char *const NOT_FINITE[2 * N_AXES] = {
         "state q[1] is not finite", "state q[2] is not finite", "state q[3] is not finite",
@@ -62,6 +90,14 @@ const char *model_check_state(const ModelState *st) {
     for (int i = 0; i < N_AXES; i++) {
         if (!isfinite(st->values[VR_q + i])) return NOT_FINITE[i];
         if (!isfinite(st->values[VR_dq + i])) return NOT_FINITE[N_AXES + i];
+    }
+    if (st->extra[0] == 1.0) {
+        RobotSwitched sc;
+        switched(st->values, &sc);
+        if (memcmp(&sc, &st->extra[1], sizeof sc) != 0)
+            return "the cached plant constants are not those of the parameters";
+    } else if (st->extra[0] != 0.0) {
+        return "the plant constants' cache flag is neither 0 nor 1";
     }
     return NULL;
 }
@@ -74,8 +110,17 @@ void model_reset(ModelState *st) {
     }
 }
 
-/* Setting q0 or dq0 (before fmi2ExitInitializationMode only) sets the state. */
+/* vr is one of the n value references from `first` on (unsigned: a vr
+ * below `first` wraps to a large difference). */
+static int in_vector(fmi2ValueReference vr, fmi2ValueReference first, fmi2ValueReference n) {
+    return vr - first < n;
+}
+
+/* Setting q0 or dq0 (before fmi2ExitInitializationMode only) sets the
+ * state; setting any parameter clears the constants' cache. */
 void model_value_set(ModelState *st, fmi2ValueReference vr) {
+    if (!in_vector(vr, VR_nu, 4) && !in_vector(vr, VR_w, N_AXES))
+        st->extra[0] = 0.0;  /* not an input: a parameter */
     if (vr >= VR_q0 && vr < VR_q0 + N_AXES) st->values[VR_q + (vr - VR_q0)] = st->values[vr];
     if (vr >= VR_dq0 && vr < VR_dq0 + N_AXES) st->values[VR_dq + (vr - VR_dq0)] = st->values[vr];
 }
@@ -83,16 +128,18 @@ void model_value_set(ModelState *st, fmi2ValueReference vr) {
 /* The outputs q, dq are the state: nothing to compute. */
 void model_outputs(ModelState *st) { (void)st; }
 
-/* Advance q, dq over [t, t + h] with nu and w held. */
+/* Advance q, dq over [t, t + h] with nu and w held (the constants
+ * computed at the first step, then taken from the cache). */
 const char *model_step(ModelState *st, double t, double h) {
-    RobotParameters par;
-    RobotConstants k;
+    RobotSwitched *sc = (RobotSwitched *)&st->extra[1];
     RobotDisturbance d;
     double *x = st->values;
-    parameters(x, &par);
-    robot_constants(&par, &k);
+    if (st->extra[0] != 1.0) {
+        switched(x, sc);
+        st->extra[0] = 1.0;
+    }
     disturbance(x, &d);
-    robot_advance(&k, &d, &x[VR_nu], t, h, (int)x[VR_substeps], (int)x[VR_integrator],
-                  &x[VR_q], &x[VR_dq]);
+    robot_advance_switched(sc, &d, &x[VR_nu], t, h, (int)x[VR_substeps], (int)x[VR_integrator],
+                           &x[VR_q], &x[VR_dq]);
     return NULL;
 }

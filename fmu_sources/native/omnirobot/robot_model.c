@@ -161,15 +161,43 @@ static void step_rk4(const RobotConstants *k, const RobotDisturbance *d, const d
     }
 }
 
+/* One substep of `integrator` of length hs (s) from tj. */
+static void substep(const RobotConstants *k, const RobotDisturbance *d, const double nu[4],
+                    int integrator, double tj, double hs, double q[3], double dq[3]) {
+    if (integrator == ROBOT_RK4)
+        step_rk4(k, d, nu, tj, hs, q, dq);
+    else
+        step_euler(k, d, nu, tj, hs, q, dq);
+}
+
 void robot_advance(const RobotConstants *k, const RobotDisturbance *dist, const double nu[4],
                    double t, double h, int substeps, int integrator, double q[3], double dq[3]) {
     double hs = h / substeps;
+    for (int j = 0; j < substeps; j++)
+        substep(k, dist, nu, integrator, t + j * hs, hs, q, dq);  /* t + j (h / n), never summed */
+}
+
+void robot_switched_constants(const RobotParameters *par, const RobotEffects *fx,
+                              RobotSwitched *sc) {
+    RobotParameters loaded = *par;  /* loaded_parameters */
+    loaded.m1 = par->m1 + fx->payload_mass;
+    loaded.J1 = par->J1 + fx->payload_inertia;
+    robot_constants(par, &sc->unloaded);
+    robot_constants(&loaded, &sc->loaded);
+    sc->payload_time = fx->payload_time;
+    memcpy(sc->effectiveness, fx->effectiveness, sizeof sc->effectiveness);
+    sc->fault_time = fx->fault_time;
+}
+
+void robot_advance_switched(const RobotSwitched *sc, const RobotDisturbance *dist,
+                            const double nu[4], double t, double h, int substeps, int integrator,
+                            double q[3], double dq[3]) {
+    double hs = h / substeps, effective[4];
+    for (int i = 0; i < 4; i++) effective[i] = sc->effectiveness[i] * nu[i];  /* effective_voltages */
     for (int j = 0; j < substeps; j++) {
-        double tj = t + j * hs;  /* sub-time t + j (h / n), never summed */
-        if (integrator == ROBOT_RK4)
-            step_rk4(k, dist, nu, tj, hs, q, dq);
-        else
-            step_euler(k, dist, nu, tj, hs, q, dq);
+        double tj = t + j * hs;  /* t + j (h / n), never summed */
+        const RobotConstants *k = tj >= sc->payload_time ? &sc->loaded : &sc->unloaded;
+        substep(k, dist, tj >= sc->fault_time ? effective : nu, integrator, tj, hs, q, dq);
     }
 }
 
@@ -177,11 +205,14 @@ const char *robot_check_input(double value) {
     return isfinite(value) ? NULL : "is not finite";
 }
 
-/* The checks of omnirobot_slave.py: POSITIVE, NONNEGATIVE (with fv, fd),
- * the finite rest, integrator in {1, 2}, substeps in [1, 10000]. */
+/* The checks of omnirobot_slave.py: POSITIVE, NONNEGATIVE (with fv, fd,
+ * payload_mass, payload_inertia), effectiveness in [0, 1], the finite rest
+ * (payload_time and fault_time included), integrator in {1, 2}, substeps in
+ * [1, 10000]. */
 const char *robot_check_parameter(const char *vector, double value) {
     static const char *const POSITIVE[] = {"m1", "m2", "J1", "L", "r", "ka", "ra", "re"};
-    static const char *const NONNEGATIVE[] = {"J2", "J3", "Jm", "l1", "l2", "fv", "fd"};
+    static const char *const NONNEGATIVE[] = {"J2", "J3", "Jm", "l1", "l2", "fv", "fd",
+                                              "payload_mass", "payload_inertia"};
     if (strcmp(vector, "integrator") == 0)
         return value == ROBOT_EULER || value == ROBOT_RK4
             ? NULL : "must be one of 1 (explicit Euler), 2 (RK4)";
@@ -192,5 +223,7 @@ const char *robot_check_parameter(const char *vector, double value) {
         if (strcmp(vector, POSITIVE[i]) == 0) return value > 0.0 ? NULL : "must be > 0";
     for (size_t i = 0; i < sizeof NONNEGATIVE / sizeof *NONNEGATIVE; i++)
         if (strcmp(vector, NONNEGATIVE[i]) == 0) return value >= 0.0 ? NULL : "must be >= 0";
+    if (strcmp(vector, "effectiveness") == 0)
+        return value >= 0.0 && value <= 1.0 ? NULL : "must lie in [0, 1]";
     return NULL;
 }

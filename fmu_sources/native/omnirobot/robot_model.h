@@ -7,6 +7,13 @@
  * q = [x, y, theta] (m, m, rad), nu armature voltages (V), w disturbance
  * (N, N, N m). Integrated over a communication step by explicit Euler or
  * classical RK4 in equal substeps (sub-time t + j (h / n)).
+ *
+ * Plant effects (RobotEffects, robot.PlantEffects in Python): from the
+ * first substep whose start time t + j (h / n) is >= payload_time the body
+ * mass is m1 + payload_mass and the body inertia J1 + payload_inertia (M
+ * and M^-1 switch); from the first substep whose start time is >=
+ * fault_time nu_i is multiplied by effectiveness[i]. Both constant sets
+ * are computed once (robot_switched_constants).
  */
 #ifndef ROBOT_MODEL_H
 #define ROBOT_MODEL_H
@@ -35,7 +42,31 @@ typedef struct {
     double w[3], amp[3], freq[3], phase[3];
 } RobotDisturbance;
 
+/* The payload and the actuator fault (robot.PlantEffects): payload_mass
+ * (kg, >= 0), payload_inertia (kg m^2, >= 0), payload_time (s),
+ * effectiveness (-, each in [0, 1]), fault_time (s). */
+typedef struct {
+    double payload_mass, payload_inertia, payload_time;
+    double effectiveness[4];
+    double fault_time;
+} RobotEffects;
+
+/* Both constant sets of the plant with its effects (robot.SwitchedConstants):
+ * unloaded before payload_time (s), loaded from it; effectiveness applied to
+ * nu from fault_time (s). Doubles only (kept as such in an FMU state). */
+typedef struct {
+    RobotConstants unloaded, loaded;
+    double payload_time;
+    double effectiveness[4];
+    double fault_time;
+} RobotSwitched;
+
 void robot_constants(const RobotParameters *par, RobotConstants *k);
+
+/* Both constant sets for the plant par with the effects fx
+ * (robot.switched_constants). */
+void robot_switched_constants(const RobotParameters *par, const RobotEffects *fx,
+                              RobotSwitched *sc);
 
 /* q'' for configuration q, velocity dq, voltages nu and disturbance w. */
 void robot_acceleration(const RobotConstants *k, const double q[3], const double dq[3],
@@ -45,6 +76,13 @@ void robot_acceleration(const RobotConstants *k, const double q[3], const double
  * `integrator` (ROBOT_EULER or ROBOT_RK4), nu held over the step. */
 void robot_advance(const RobotConstants *k, const RobotDisturbance *dist, const double nu[4],
                    double t, double h, int substeps, int integrator, double q[3], double dq[3]);
+
+/* robot_advance with the effects: over the substep that starts at t_j =
+ * t + j (h / n) the constants and voltages in force at t_j are held
+ * (robot.advance_with_effects). */
+void robot_advance_switched(const RobotSwitched *sc, const RobotDisturbance *dist,
+                            const double nu[4], double t, double h, int substeps, int integrator,
+                            double q[3], double dq[3]);
 
 /* Admissibility of a value of parameter vector `vector` (e.g. "m1", "fv",
  * "substeps") or of an input: NULL if admissible, otherwise the reason,
