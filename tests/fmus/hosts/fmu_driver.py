@@ -11,6 +11,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
 
 STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 INPUTS = [f"{v}[{i}]" for v in ("q", "dq", "qd", "dqd") for i in (1, 2, 3)]
@@ -18,27 +19,41 @@ OUTPUT_VECTORS = {"nu": 4, "u": 3, "s": 3, "v": 3}
 OUTPUTS = [f"{v}[{i}]" for v, n in OUTPUT_VECTORS.items() for i in range(1, n + 1)]
 
 
+_DRIVEN: dict[str, "Driven"] = {}
+"""Open instances by instance name: where their log messages go."""
+
+
+def _route(env, instance_name, status, category, message):
+    driven = _DRIVEN.get(instance_name.decode("utf-8", "replace") if instance_name else "")
+    if driven is not None:
+        driven.log.append((STATUS[status], message.decode("utf-8", "replace") if message else ""))
+
+
+# fmpy's logger proxy keeps one process-wide Python target: a module-level
+# one that outlives every instance (a per-instance target would be freed
+# with its instance while the proxy still points at it).
+_LOGGER = fmi2CallbackLoggerTYPE(_route)
+
+
 class Driven:
     """An instantiated FMU; `initialize()` brings it to step mode."""
 
     def __init__(self, fmu, name: str = "controller"):
+        self.name = name
         self.md = read_model_description(str(fmu))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.unzipdir = extract(str(fmu))
         self.log: list[tuple[str, str]] = []
         self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
+        self.callbacks.logger = _LOGGER
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        from fmpy.logging import addLoggerProxy
         addLoggerProxy(ctypes.byref(self.callbacks))
+        _DRIVEN[name] = self
         self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
                                modelIdentifier=self.md.coSimulation.modelIdentifier,
                                instanceName=name)
         self.slave.instantiate(callbacks=self.callbacks)
-
-    def _logger(self, env, instance_name, status, category, message):
-        self.log.append((STATUS[status], message.decode("utf-8", "replace") if message else ""))
 
     def initialize(self, **parameters) -> "Driven":
         self.slave.setupExperiment(startTime=0.0)
@@ -77,6 +92,8 @@ class Driven:
 
     def close(self) -> None:
         self.slave.freeInstance()
+        if _DRIVEN.get(self.name) is self:
+            del _DRIVEN[self.name]
         shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
