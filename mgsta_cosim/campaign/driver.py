@@ -1,0 +1,166 @@
+"""`campaign`: a robustness campaign from its spec to its results folder."""
+from __future__ import annotations
+
+import contextlib
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+from ..cosim import CoSimulationError, write_csv, write_ssp
+from ..study import build_models, plots, run, system
+from .results import SUMMARY, Table, passes, summary_text, worst_run, write_figures
+from .runner import Closed, Job, RunResult, dask_runs, default_workers, local_runs
+from .sampling import grid_size, run_seed, unit_points
+from .spec import METRICS, Spec, distributions, load_spec
+
+__all__ = ["campaign", "sampled_values", "WORST"]
+
+WORST = "worst"
+"""The folder (in the results folder) of the worst run re-run in full."""
+
+
+def sampled_values(spec: Spec, nominal: dict, runs: int | None = None) -> list[dict]:
+    """The start values ("instance.variable" -> value) of every run of
+    `spec` (run id = list index): `runs` runs (default spec.runs; for
+    method "grid" at most the grid's size, default all of it), sampled
+    with spec.method and spec.seed; `nominal`, the scenario's values (the
+    centres of the `percent` parameters). Raises SpecError (one line per
+    problem)."""
+    dists = distributions(spec, nominal)
+    count = runs or spec.runs
+    if spec.method == "grid":
+        count = min(runs or grid_size(dists), grid_size(dists))
+    points = unit_points(spec.method, dists, count, spec.seed)
+    return [{d.name: _plain(d.value(u)) for d, u in zip(dists, point)} for point in points]
+
+
+def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | None = None,
+             scheduler: str | None = None, out: Path | str | None = None, resume: bool = False,
+             progress: Callable[[int, int, int], None] | None = None,
+             models: Path | str = "models") -> list[dict]:
+    """Run the campaign `spec` (a Spec or the path of its TOML file).
+
+    Parameters: runs, the number of runs (default the spec's); workers,
+    parallel runs (default: the cores); scheduler, None (local processes),
+    "local-dask" (a Dask LocalCluster started here) or the address of a
+    Dask scheduler (tcp://host:port); out, the results folder (None: write
+    nothing, return the table only); resume, skip the run ids already in
+    out/runs.csv (which must hold the same sampled values); progress(done,
+    failed, total), called after every run (failed: runs that failed or
+    diverged); models, the FMU folder (built there if missing).
+    Returns the table: one dict per run, sorted by id, with the columns of
+    runs.csv (id, seed, each sampled value, the metrics of spec.METRICS,
+    pass, status, message). A run that fails or diverges is a row, never
+    an exception; Ctrl-C (KeyboardInterrupt) keeps every finished row in
+    out/runs.csv. Raises SpecError / CoSimulationError (one line each) for
+    a bad spec, a results folder in the way, or a scheduler out of reach.
+    """
+    spec = spec if isinstance(spec, Spec) else load_spec(spec)
+    build_models(Path(models), force=False, log=lambda *_: None)
+    loop = system(Path(models), spec.controller, spec.plant, spec.fmus)
+    values = sampled_values(spec, loop.parameter_sets[spec.scenario], runs)
+    names = list(spec.parameters)
+    table = Table(Path(out), names) if out is not None else None
+    done, envelope = _previous(table, values, resume)
+    jobs = [_job(spec, i, v) for i, v in enumerate(values) if i not in done]
+    if -1 not in envelope:
+        jobs.insert(0, _job(spec, -1, {}))
+    results = _results(_closed(loop), jobs, workers or default_workers(), scheduler)
+    failed = sum(r["status"] != "ok" for r in done.values())
+    with contextlib.closing(results):
+        for result in results:
+            if result.status == "interrupted":
+                continue
+            if result.run_id < 0:
+                envelope[-1] = result.s_norm
+                if table:
+                    table.append_envelope(-1, result.s_norm)
+                continue
+            row = _row(spec, result, values[result.run_id], names)
+            done[row["id"]] = row
+            envelope[row["id"]] = result.s_norm
+            failed += row["status"] != "ok"
+            if table:
+                table.append(row, result.s_norm)
+            if progress:
+                progress(len(done), failed, len(values))
+    rows = [done[i] for i in sorted(done)]
+    if table:
+        _write_results(table, rows, envelope, spec, Path(models))
+    return rows
+
+
+def _plain(value):
+    """A NumPy scalar as the Python number it holds."""
+    return value.item() if hasattr(value, "item") else value
+
+
+def _job(spec: Spec, run_id: int, values: dict) -> Job:
+    """The Job of run `run_id` of `spec` with start `values`."""
+    return Job(run_id, run_seed(spec.seed, max(run_id, 0)), values, spec.scenario,
+               spec.stop_time, spec.step)
+
+
+def _closed(loop) -> Closed:
+    """The System `loop` as SSP bytes to ship to the workers."""
+    with tempfile.TemporaryDirectory(prefix="mgsta-campaign-") as folder:
+        return Closed(write_ssp(loop, Path(folder) / "closed_loop.ssp").read_bytes())
+
+
+def _results(closed: Closed, jobs: list[Job], workers: int, scheduler: str | None):
+    """The RunResults of `jobs` as they finish, on local processes or Dask."""
+    if scheduler is None:
+        return local_runs(closed, jobs, workers)
+    return dask_runs(closed, jobs, scheduler, workers)
+
+
+def _previous(table: Table | None, values: list[dict], resume: bool):
+    """The rows (by id) and envelope samples already in `table` if
+    `resume`; raises CoSimulationError if its runs.csv is there without
+    `resume`, or holds other sampled values than `values`."""
+    if table is None:
+        return {}, {}
+    table.out.mkdir(parents=True, exist_ok=True)
+    if not resume:
+        if table.runs.exists():
+            raise CoSimulationError(f"{table.runs} exists: use --resume to complete it, "
+                                    f"or another --out")
+        table.envelope.unlink(missing_ok=True)
+        return {}, {}
+    rows, envelope = table.rows()
+    rows = {i: row for i, row in rows.items() if i < len(values)}
+    for i, row in rows.items():
+        for name, value in values[i].items():
+            if row[name] != value:
+                raise CoSimulationError(f"{table.runs}: run {i} has {name} = {row[name]!r}, "
+                                        f"this spec samples {value!r} (another spec, seed or "
+                                        f"--runs?); use another --out")
+    return rows, {i: s for i, s in envelope.items() if i in rows or i == -1}
+
+
+def _row(spec: Spec, result: RunResult, values: dict, names: list[str]) -> dict:
+    """The runs.csv row of `result` with its sampled `values`."""
+    row = {"id": result.run_id, "seed": run_seed(spec.seed, result.run_id)}
+    row.update({name: values[name] for name in names})
+    row.update({name: float(result.metrics[name]) for name in METRICS})
+    row.update({"pass": result.status == "ok" and passes(result.metrics, spec.criteria),
+                "status": result.status, "message": result.message})
+    return row
+
+
+def _write_results(table: Table, rows: list[dict], envelope: dict, spec: Spec, models: Path) -> None:
+    """Rewrite runs.csv sorted, write summary.txt, the figures and worst/."""
+    names = list(spec.parameters)
+    table.rewrite(rows)
+    (table.out / SUMMARY).write_text(summary_text(rows, names, spec.criteria))
+    write_figures(table.out, rows, envelope, names)
+    worst = worst_run(rows)
+    if worst is not None:
+        folder = table.out / WORST
+        folder.mkdir(exist_ok=True)
+        again = run(models, spec.scenario, spec.stop_time, spec.step,
+                    {name: worst[name] for name in names}, controller=spec.controller,
+                    plant=spec.plant, fmus=spec.fmus)
+        write_csv(again.data, folder / f"{WORST}.csv")
+        if len(again.data) > 1:
+            plots.figures(again.data, folder, WORST)

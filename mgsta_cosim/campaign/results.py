@@ -1,0 +1,240 @@
+"""The results of a campaign in its folder.
+
+- `runs.csv`: one row per run (id, seed, every sampled value, the metrics
+  of METRICS, pass, status, message), appended and flushed as each run
+  finishes, rewritten sorted by id at the end; floats are written with
+  repr, so reading them back gives the same bits;
+- `envelope.csv`: run id (-1: the nominal run) and ||s||(t) every
+  ENVELOPE_STEP s, appended the same way (the envelope figure's data);
+- `summary.txt`: counts, pass rate, percentiles of each metric, the worst run;
+- figures: `envelope.png`, `histograms.png`, `sensitivity.png`.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import spearmanr
+
+from ..cosim import CoSimulationError
+from .runner import ENVELOPE_STEP
+from .spec import METRICS
+
+__all__ = ["RUNS", "ENVELOPE", "SUMMARY", "FIGURES", "columns", "Table", "passes", "worst_run",
+           "summary_text", "write_figures", "best_parameter"]
+
+RUNS, ENVELOPE, SUMMARY = "runs.csv", "envelope.csv", "summary.txt"
+FIGURES = ("envelope.png", "histograms.png", "sensitivity.png")
+PERCENTILES = (5, 50, 95)
+
+
+def columns(parameters: list[str]) -> list[str]:
+    """The header of runs.csv for the sampled `parameters`."""
+    return ["id", "seed", *parameters, *METRICS, "pass", "status", "message"]
+
+
+class Table:
+    """runs.csv and envelope.csv in folder `out` for the sampled
+    `parameters`: rows appended and flushed one by one (`append`), the
+    rows already there read back (`rows`, for resume)."""
+
+    def __init__(self, out: Path, parameters: list[str]):
+        self.out = Path(out)
+        self.header = columns(parameters)
+        self.runs, self.envelope = self.out / RUNS, self.out / ENVELOPE
+
+    def rows(self) -> tuple[dict[int, dict], dict[int, np.ndarray]]:
+        """The rows of runs.csv by id and the envelope samples by id of the
+        files there (empty if none). Raises CoSimulationError (one line)
+        for a runs.csv of other columns."""
+        rows, envelope = {}, {}
+        if self.runs.is_file():
+            with self.runs.open(newline="") as f:
+                reader = csv.DictReader(f)
+                if reader.fieldnames != self.header:
+                    raise CoSimulationError(f"{self.runs}: its columns are not this campaign's "
+                                            f"(another spec?); use another --out")
+                for line in reader:
+                    if line["id"] and line["message"] is not None:  # a torn last line is rerun
+                        rows[int(line["id"])] = _typed(line)
+        if self.envelope.is_file():
+            for line in self.envelope.read_text().splitlines():
+                fields = line.split(",")
+                if len(fields) > 1 and fields[-1]:
+                    envelope[int(fields[0])] = np.array([float(x) for x in fields[1:]])
+        return rows, envelope
+
+    def append(self, row: dict, s_norm: np.ndarray) -> None:
+        """Append `row` (column -> value) to runs.csv and `s_norm` to
+        envelope.csv, flushed to the disk."""
+        new = not self.runs.is_file() or self.runs.stat().st_size == 0
+        with self.runs.open("a", newline="") as f:
+            writer = csv.writer(f)
+            if new:
+                writer.writerow(self.header)
+            writer.writerow([_text(row[c]) for c in self.header])
+            f.flush()
+            os.fsync(f.fileno())
+        self.append_envelope(row["id"], s_norm)
+
+    def append_envelope(self, run_id: int, s_norm: np.ndarray) -> None:
+        """Append `s_norm` (||s|| samples) of run `run_id` to envelope.csv
+        (nothing if empty)."""
+        if len(s_norm):
+            with self.envelope.open("a") as f:
+                f.write(",".join([str(run_id), *map(repr, map(float, s_norm))]) + "\n")
+
+    def rewrite(self, rows: list[dict]) -> None:
+        """Replace runs.csv by `rows` (sorted by id by the caller), atomically."""
+        staged = self.runs.with_suffix(".csv.tmp")
+        with staged.open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(self.header)
+            writer.writerows([_text(row[c]) for c in self.header] for row in rows)
+        staged.replace(self.runs)
+
+
+def _text(value) -> str:
+    """A cell: floats by repr (exact round trip), booleans as 1/0."""
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _typed(line: dict) -> dict:
+    """A runs.csv line with its numbers as numbers (int if whole text)."""
+    row = {}
+    for key, text in line.items():
+        if key in ("status", "message"):
+            row[key] = text
+        elif key == "pass":
+            row[key] = text == "1"
+        else:
+            row[key] = int(text) if text.lstrip("-").isdigit() else float(text)
+    return row
+
+
+def passes(metrics: dict, criteria: dict) -> bool:
+    """Whether `metrics` (METRICS key -> value) meet every criterion
+    (metric -> {"max": bound, "min": bound}); a nan metric meets none."""
+    for name, bounds in criteria.items():
+        value = metrics[name]
+        if math.isnan(value) or value > bounds.get("max", math.inf) \
+                or value < bounds.get("min", -math.inf):
+            return False
+    return True
+
+
+def worst_run(rows: list[dict]) -> dict | None:
+    """The worst of `rows`: the largest steady sup||s|| among the runs
+    that ran to the end (status ok or diverged); None if none did."""
+    ran = [r for r in rows if r["status"] in ("ok", "diverged") and not math.isnan(r["steady_s"])]
+    return max(ran, key=lambda r: (r["steady_s"], -r["id"])) if ran else None
+
+
+def summary_text(rows: list[dict], parameters: list[str], criteria: dict) -> str:
+    """summary.txt of the campaign table `rows` with the sampled
+    `parameters` and the pass `criteria`."""
+    status = {s: sum(r["status"] == s for r in rows) for s in ("ok", "diverged", "failed")}
+    passed = sum(r["pass"] for r in rows)
+    lines = [f"runs: {len(rows)} (ok {status['ok']}, diverged {status['diverged']}, "
+             f"failed {status['failed']})",
+             f"pass rate: {passed}/{len(rows)} = {100 * passed / max(len(rows), 1):.1f} %",
+             "criteria: " + (", ".join(f"{m} {op} {b:g}" for m, c in criteria.items()
+                                       for op, b in (("<=", c.get("max")), (">=", c.get("min")))
+                                       if b is not None) or "none"),
+             "", f"{'metric':<16}" + "".join(f"{'p' + str(p):>12}" for p in PERCENTILES)
+             + f"{'max':>12}{'n/a':>6}"]
+    for name in METRICS:
+        values = np.array([r[name] for r in rows], float)
+        good = values[~np.isnan(values)]
+        cells = (np.percentile(good, PERCENTILES).tolist() + [good.max()]) if good.size else \
+            [math.nan] * (len(PERCENTILES) + 1)
+        lines.append(f"{name:<16}" + "".join(f"{v:>12.4g}" for v in cells)
+                     + f"{values.size - good.size:>6}")
+    worst = worst_run(rows)
+    lines.append("")
+    if worst is None:
+        lines.append("worst run: none ran to the end")
+    else:
+        lines.append(f"worst run (largest steady_s): id {worst['id']}, status {worst['status']}")
+        lines += [f"  {k} = {worst[k]!r}" for k in [*parameters, *METRICS]]
+    return "\n".join(lines) + "\n"
+
+
+def best_parameter(rows: list[dict], parameters: list[str], metric: str = "steady_s"):
+    """The sampled parameter whose values explain `metric` best over the
+    finished `rows`: the largest |Spearman rank correlation|. Returns
+    (name, rho), or (None, nan) if no parameter varies."""
+    ran = [r for r in rows if not math.isnan(r[metric])]
+    best, best_rho = None, math.nan
+    for name in parameters:
+        x = np.array([r[name] for r in ran], float)
+        y = np.array([r[metric] for r in ran], float)
+        if len(ran) < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+            continue
+        rho = float(spearmanr(x, y).statistic)
+        if best is None or abs(rho) > abs(best_rho):
+            best, best_rho = name, rho
+    return best, best_rho
+
+
+def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[str]) -> list[Path]:
+    """Write FIGURES into folder `out`: the envelope of ||s||(t) over the
+    runs of `envelope` (id -> samples every ENVELOPE_STEP s; median and
+    5-95 % band, log scale, the nominal run -1 on top), the histograms of
+    the metrics of `rows`, and steady_s against the `parameters` entry
+    that explains it best (best_parameter). Returns the paths."""
+    plt = _pyplot()
+    out = Path(out)
+    paths = [out / name for name in FIGURES]
+    runs = [s for i, s in envelope.items() if i >= 0]
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    if runs:
+        n = min(map(len, runs))
+        stack = np.array([s[:n] for s in runs])
+        t = np.arange(n) * ENVELOPE_STEP
+        low, mid, high = np.nanpercentile(stack, (5, 50, 95), axis=0)
+        ax.fill_between(t, low, high, alpha=0.3, label=f"5-95 % of {len(runs)} runs")
+        ax.plot(t, mid, label="median")
+    if -1 in envelope:
+        nominal = envelope[-1]
+        ax.plot(np.arange(len(nominal)) * ENVELOPE_STEP, nominal, "k", lw=0.9, label="nominal")
+    ax.set(yscale="log", xlabel="time (s)", ylabel="$\\|s\\|$", title="Envelope of $\\|s\\|(t)$")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    _save(plt, fig, paths[0])
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(3 * len(METRICS), 3))
+    for ax, name in zip(axes, METRICS):
+        values = np.array([r[name] for r in rows], float)
+        ax.hist(values[np.isfinite(values)], bins=20)
+        ax.set_title(METRICS[name], fontsize=8)
+    _save(plt, fig, paths[1])
+    name, rho = best_parameter(rows, parameters)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    if name is not None:
+        ax.scatter([r[name] for r in rows], [r["steady_s"] for r in rows], s=6)
+        ax.set(xlabel=name, title=f"steady sup||s|| against {name} (Spearman rho {rho:.2f})")
+    ax.set(ylabel="steady sup $\\|s\\|$", yscale="log")
+    _save(plt, fig, paths[2])
+    return paths
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(plt, fig, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

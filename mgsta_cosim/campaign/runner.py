@@ -1,0 +1,165 @@
+"""Executing the runs of a campaign: on local processes or on Dask.
+
+A task is a `Job` (run id, seed, start values); the closed loop travels as
+the bytes of an SSP archive (FMUs inside), written into a temporary folder
+of each worker once (keyed by its hash) and opened there once, with one
+`FmuLibrary` per worker thread, so that each run is just instantiate + run.
+No shared file system is needed. `execute_run` returns a `RunResult`: the
+metrics, the status ("ok", "diverged", "failed", or "interrupted": the run
+was stopped by a signal and is no result) and ||s||(t) decimated.
+"""
+from __future__ import annotations
+
+import concurrent.futures as futures
+import hashlib
+import math
+import os
+import tempfile
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..cosim import CoSimulationError, FmuLibrary, Interrupted, read_ssp, simulate_system
+from ..study import metrics, vectors
+from .spec import METRICS
+
+__all__ = ["ENVELOPE_STEP", "RECORD", "Job", "RunResult", "Closed", "execute_run", "local_runs",
+           "dask_runs", "default_workers"]
+
+ENVELOPE_STEP = 0.01
+"""Spacing (s) of the ||s||(t) samples a run returns for the envelope."""
+RECORD = ([f"controller.s[{i}]" for i in range(1, 4)] + [f"controller.nu[{j}]" for j in range(1, 5)]
+          + [f"robot.q[{i}]" for i in range(1, 4)] + [f"reference.qd[{i}]" for i in range(1, 4)])
+"""The columns a run records: those the metrics need."""
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: `run_id` (-1: the nominal run), its `seed`, `values`
+    ("instance.variable" -> start value), the `scenario` (parameter set),
+    `stop_time` and `step` (s)."""
+
+    run_id: int
+    seed: int
+    values: dict
+    scenario: str
+    stop_time: float
+    step: float
+
+
+@dataclass
+class RunResult:
+    """The result of Job `run_id`: `status` ("ok", "diverged", "failed",
+    "interrupted"), `message` (why, "" if ok), `metrics` (METRICS key ->
+    value; nan where the run gave none), `s_norm` (||s|| every
+    ENVELOPE_STEP s, empty if the run failed)."""
+
+    run_id: int
+    status: str
+    message: str = ""
+    metrics: dict = field(default_factory=lambda: dict.fromkeys(METRICS, math.nan))
+    s_norm: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+@dataclass
+class Closed:
+    """The closed loop shipped to the workers: `ssp`, the bytes of its SSP
+    archive, and `digest`, their SHA-256 (hex)."""
+
+    ssp: bytes
+    digest: str = ""
+
+    def __post_init__(self):
+        self.digest = self.digest or hashlib.sha256(self.ssp).hexdigest()
+
+
+_WORKER = threading.local()
+
+
+def _system(closed: Closed):
+    """The System of `closed` in this worker thread, with its FmuLibrary:
+    the archive written into a temporary folder and opened the first time
+    (per thread and digest), reused after."""
+    cached = getattr(_WORKER, "systems", None)
+    if cached is None:
+        cached = _WORKER.systems = {}
+    if closed.digest not in cached:
+        folder = Path(tempfile.mkdtemp(prefix=f"mgsta-campaign-{closed.digest[:12]}-"))
+        path = folder / "closed_loop.ssp"
+        path.write_bytes(closed.ssp)
+        cached[closed.digest] = (read_ssp(path), FmuLibrary())
+    return cached[closed.digest]
+
+
+def execute_run(closed: Closed, job: Job) -> RunResult:
+    """Run `job` on the closed loop `closed` (in memory, recording RECORD
+    only) and compute its metrics (study.metrics.summary) and ||s||(t)
+    every ENVELOPE_STEP s. A run that fails (an FMU error, a bad value) or
+    diverges (study.metrics.divergence) is a RunResult with that status
+    and a one-line message, never an exception."""
+    try:
+        system, library = _system(closed)
+        data = simulate_system(system, job.stop_time, job.step, parameter_set=job.scenario,
+                               start_values=job.values, record=RECORD, library=library)
+    except Interrupted as exc:
+        return RunResult(job.run_id, "interrupted", str(exc))
+    except (CoSimulationError, ValueError, TypeError, OverflowError) as exc:
+        return RunResult(job.run_id, "failed", " ".join(str(exc).split()) or type(exc).__name__)
+    values = metrics.summary(data, 0.0)
+    found = {key: values[name] for key, name in METRICS.items()}
+    every = max(1, round(ENVELOPE_STEP / job.step))
+    s_norm = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)[::every]
+    diverged = metrics.divergence(data)
+    return RunResult(job.run_id, "diverged" if diverged else "ok", diverged or "", found, s_norm)
+
+
+def local_runs(closed: Closed, jobs: list[Job], workers: int):
+    """Run `jobs` on `workers` local processes (ProcessPoolExecutor);
+    yields each RunResult as it finishes (in no set order). Closing the
+    generator (e.g. on Ctrl-C) cancels the runs not started."""
+    pool = futures.ProcessPoolExecutor(max_workers=workers)
+    try:
+        pending = [pool.submit(execute_run, closed, job) for job in jobs]
+        for done in futures.as_completed(pending):
+            yield done.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
+    """Run `jobs` on Dask: `scheduler` "local-dask" starts a LocalCluster
+    of `workers` single-threaded worker processes, else it is the address
+    of an existing scheduler (tcp://host:port). The SSP's bytes are
+    scattered to every worker once. Yields each RunResult as it finishes.
+    Raises CoSimulationError (one line) if the scheduler cannot be reached."""
+    from distributed import Client, LocalCluster, as_completed  # dask is optional at import
+
+    cluster = None
+    try:
+        if scheduler == "local-dask":
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+        else:
+            client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        if cluster is not None:
+            cluster.close()
+        raise CoSimulationError(f"cannot reach the Dask scheduler {scheduler}: "
+                                f"{' '.join(str(exc).split())}") from None
+    try:
+        shipped = client.scatter(closed, broadcast=True)
+        pending = [client.submit(execute_run, shipped, job, pure=False) for job in jobs]
+        for done in as_completed(pending):
+            yield done.result()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def default_workers() -> int:
+    """The number of cores this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
