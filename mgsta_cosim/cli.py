@@ -8,8 +8,10 @@ import threading
 import warnings
 from pathlib import Path
 
+from . import campaign as campaigns
 from . import study
 from .argtypes import positive
+from .campaign.progress import progress_bar
 from .cosim import ALGORITHMS, CoSimulationError, Interrupted, simulate_system
 from .cosim.instance import MAX_UNPACKED_SIZE
 from .cosim.validate import step_count
@@ -161,6 +163,44 @@ def _simulate_into(args, files: OutputFiles) -> int:
     return 0
 
 
+def cmd_campaign(args) -> int:
+    """`campaign SPEC.toml`: the runs into --out (default: the spec's name),
+    rows kept as they finish; prints the summary."""
+    spec = campaigns.load_spec(args.spec)
+    out = Path(args.out) if args.out else Path(Path(args.spec).stem)
+    update, close = progress_bar(args.runs or spec.runs)
+    try:
+        rows = campaigns.campaign(spec, args.runs, args.workers, args.scheduler, out,
+                                  args.resume, update, args.models)
+    finally:
+        close()
+    passed = sum(row["pass"] for row in rows)
+    failed = sum(row["status"] != "ok" for row in rows)
+    print(f"wrote {out / 'runs.csv'} ({len(rows)} runs, {passed} passed, "
+          f"{failed} failed or diverged), summary.txt, figures and {campaigns.WORST}/")
+    print((out / "summary.txt").read_text(), end="")
+    return 0
+
+
+def _scheduler(text: str) -> str:
+    """`local-dask` or a Dask scheduler address (tcp://host:port, tls://...)."""
+    if text == "local-dask" or ("://" in text and text.rpartition(":")[2].isdigit()):
+        return text
+    raise argparse.ArgumentTypeError(f"'{text}' is neither local-dask nor an address such as "
+                                     f"tcp://host:8786")
+
+
+def _whole(text: str) -> int:
+    """A positive whole number."""
+    try:
+        count = parse_number(text)
+    except ValueError:
+        count = None
+    if not isinstance(count, int) or count <= 0:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a positive whole number")
+    return count
+
+
 def _exit_code(failure: CoSimulationError) -> int:
     """Exit code of a run stopped part-way by `failure`: 128 + the signal
     (130 Ctrl-C, 143 SIGTERM) if it was interrupted, else 1."""
@@ -221,6 +261,19 @@ def parser() -> argparse.ArgumentParser:
                    metavar="BYTES", help="refuse an SSP archive whose files would unpack to more "
                                          f"(default: {MAX_UNPACKED_SIZE}, 2 GiB)")
     s.set_defaults(func=cmd_simulate)
+
+    c = sub.add_parser("campaign", help="robustness campaign: the closed loop over sampled plants")
+    c.add_argument("spec", help="campaign spec (TOML), e.g. campaigns/robustness.toml")
+    c.add_argument("--runs", type=_whole, default=None, help="number of runs (default: the spec's)")
+    c.add_argument("--workers", type=_whole, default=None, help="parallel runs (default: the cores)")
+    c.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS|local-dask",
+                   help="run on Dask: a scheduler address (tcp://host:port) or local-dask "
+                        "(a LocalCluster started here); default: local processes")
+    c.add_argument("--out", default=None, help="results folder (default: the spec's name)")
+    c.add_argument("--resume", action="store_true", help="skip the runs already in DIR/runs.csv")
+    c.add_argument("--models", type=Path, default=Path("models"),
+                   help="FMU folder, built there if missing (default: models)")
+    c.set_defaults(func=cmd_campaign)
 
     register_design(sub)
     return p

@@ -14,6 +14,7 @@ import concurrent.futures as futures
 import hashlib
 import math
 import os
+import signal
 import tempfile
 import threading
 from dataclasses import dataclass, field
@@ -119,13 +120,19 @@ def local_runs(closed: Closed, jobs: list[Job], workers: int):
     """Run `jobs` on `workers` local processes (ProcessPoolExecutor);
     yields each RunResult as it finishes (in no set order). Closing the
     generator (e.g. on Ctrl-C) cancels the runs not started."""
-    pool = futures.ProcessPoolExecutor(max_workers=workers)
+    pool = futures.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
     try:
         pending = [pool.submit(execute_run, closed, job) for job in jobs]
         for done in futures.as_completed(pending):
             yield done.result()
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _ignore_sigint() -> None:
+    """In a worker process: Ctrl-C on the terminal reaches the whole group;
+    the parent handles it, a run in progress stops as Interrupted."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
