@@ -193,7 +193,7 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
     plt = _pyplot()
     out = Path(out)
     paths = [out / name for name in FIGURES]
-    runs = [s for i, s in envelope.items() if i >= 0]
+    runs = [s for i, s in envelope.items() if i >= 0 and len(s)]
     fig, ax = plt.subplots(figsize=(8, 4.5))
     if runs:
         n = min(map(len, runs))

@@ -1,0 +1,145 @@
+"""Campaign runs on the native closed loop (issue #11, items 3 and 4):
+the same table on 1 and 2 workers and on a Dask LocalCluster (bit for
+bit), a failing run is a row, resume completes a partial table with the
+same rows, the results folder holds the summary, figures and worst/."""
+import csv
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from mgsta_cosim import study
+from mgsta_cosim.campaign import campaign, parse_spec, sampled_values
+from mgsta_cosim.campaign.runner import ENVELOPE_STEP
+from mgsta_cosim.cosim import CoSimulationError, read_csv
+from mgsta_cosim.study import metrics
+
+STOP = 0.5
+SPEC = {"scenario": "disturbed", "stop_time": STOP, "step": 1e-3, "fmus": "native", "runs": 6,
+        "method": "lhs", "seed": 5,
+        "parameters": {"robot.m1": {"percent": 20}, "robot.fv[1]": {"percent": 50},
+                       "controller.k1": {"uniform": [-25.0, 45.0]}},
+        "criteria": {"steady_s": {"max": 0.55}}}
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return parse_spec(SPEC)
+
+
+@pytest.fixture(scope="module")
+def reference(models, spec, tmp_path_factory):
+    """The campaign on 1 worker: (rows, results folder)."""
+    out = tmp_path_factory.mktemp("one") / "c"
+    return campaign(spec, workers=1, out=out, models=models), out
+
+
+def test_rows_hold_the_sampled_values_and_their_status(reference, spec, models):
+    rows, out = reference
+    expected = sampled_values(spec, study.system(models, fmus="native").parameter_sets["disturbed"])
+    assert [r["id"] for r in rows] == list(range(6))
+    for row, values in zip(rows, expected):
+        assert {k: row[k] for k in values} == values
+        if row["controller.k1"] <= 0:  # the controller FMU requires k1 > 0: fmi2Error
+            assert row["status"] == "failed" and not row["pass"]
+            assert "k1" in row["message"] and "fmi2Error" in row["message"]
+            assert math.isnan(row["steady_s"])
+        else:
+            assert row["status"] == "ok" and row["message"] == ""
+            assert row["pass"] == (row["steady_s"] <= 0.55)
+    assert any(r["status"] == "failed" for r in rows) and any(r["status"] == "ok" for r in rows)
+
+
+def test_a_row_is_the_run_of_its_values(reference, models):
+    """The metrics of a row are those of study.run with its values."""
+    rows, _ = reference
+    row = next(r for r in rows if r["status"] == "ok")
+    values = {k: row[k] for k in ("robot.m1", "robot.fv[1]", "controller.k1")}
+    again = study.run(models, "disturbed", STOP, 1e-3, values, fmus="native")
+    summary = metrics.summary(again.data, 1.0)
+    assert row["steady_s"] == summary["steady sup ||s||"]
+    assert row["max_nu"] == summary["max |nu| (V)"]
+    assert row["tracking_error"] == summary["max |q - q_d| last half"]
+
+
+def test_two_workers_give_the_same_table_bit_for_bit(reference, spec, models, tmp_path):
+    rows, out = reference
+    again = campaign(spec, workers=2, out=tmp_path / "c", models=models)
+    assert (tmp_path / "c" / "runs.csv").read_bytes() == (out / "runs.csv").read_bytes()
+    assert repr(again) == repr(rows)
+
+
+def test_dask_local_cluster_gives_the_same_table(reference, spec, models, tmp_path):
+    rows, out = reference
+    again = campaign(spec, workers=2, scheduler="local-dask", out=tmp_path / "c", models=models)
+    assert (tmp_path / "c" / "runs.csv").read_bytes() == (out / "runs.csv").read_bytes()
+    assert repr(again) == repr(rows)
+
+
+def test_resume_completes_a_partial_table_with_the_same_rows(reference, spec, models, tmp_path):
+    rows, out = reference
+    partial = tmp_path / "c"
+    partial.mkdir()
+    lines = (out / "runs.csv").read_text().splitlines(keepends=True)
+    # rows 4 and 1 finished (in that order), then a torn line (the run was killed)
+    (partial / "runs.csv").write_text(lines[0] + lines[5] + lines[2] + lines[4][:20])
+    resumed = campaign(spec, workers=2, out=partial, resume=True, models=models)
+    assert (partial / "runs.csv").read_bytes() == (out / "runs.csv").read_bytes()
+    assert repr(resumed) == repr(rows)
+
+
+def test_resume_refuses_another_spec(reference, models, tmp_path):
+    _, out = reference
+    shutil.copytree(out, tmp_path / "c")
+    before = (tmp_path / "c" / "runs.csv").read_bytes()
+    other = parse_spec({**SPEC, "seed": 6})
+    with pytest.raises(CoSimulationError, match="another spec, seed or --runs"):
+        campaign(other, out=tmp_path / "c", resume=True, models=models)
+    with pytest.raises(CoSimulationError, match="exists: use --resume"):
+        campaign(other, out=tmp_path / "c", models=models)
+    assert (tmp_path / "c" / "runs.csv").read_bytes() == before
+
+
+def test_summary_figures_and_worst_run(reference, models):
+    rows, out = reference
+    for name in ("envelope.png", "histograms.png", "sensitivity.png", "summary.txt"):
+        assert (out / name).stat().st_size > 1000 or name == "summary.txt"
+    text = (out / "summary.txt").read_text()
+    passed = sum(r["status"] == "ok" and r["steady_s"] <= 0.55 for r in rows)
+    assert f"pass rate: {passed}/6" in text
+    failed = sum(r["status"] == "failed" for r in rows)
+    assert f"failed {failed})" in text
+    worst = max((r for r in rows if r["status"] == "ok"), key=lambda r: r["steady_s"])
+    assert f"worst run (largest steady_s): id {worst['id']}," in text
+    data = read_csv(out / "worst" / "worst.csv")
+    assert len(data) == round(STOP / 1e-3) + 1  # re-run in full
+    assert metrics.summary(data, 1.0)["steady sup ||s||"] == pytest.approx(worst["steady_s"], rel=1e-12)
+    for kind in ("sliding", "configuration", "voltages"):
+        assert (out / "worst" / f"worst_{kind}.png").stat().st_size > 1000
+
+
+def test_envelope_data_is_s_norm_every_10_ms_with_the_nominal_run(reference, models):
+    rows, out = reference
+    lines = {int(line.split(",")[0]): np.array(line.split(",")[1:], float)
+             for line in (out / "envelope.csv").read_text().splitlines()}
+    assert set(lines) == {-1} | {r["id"] for r in rows if r["status"] == "ok"}
+    nominal = study.run(models, "disturbed", STOP, 1e-3, fmus="native").data
+    s = np.linalg.norm(study.vectors(nominal, "controller.s", 3), axis=1)
+    every = round(ENVELOPE_STEP / 1e-3)
+    assert np.array_equal(lines[-1], s[::every])
+    assert len(lines[-1]) == math.floor(STOP / ENVELOPE_STEP) + 1
+
+
+def test_runs_csv_columns(reference):
+    _, out = reference
+    with (out / "runs.csv").open() as f:
+        header = next(csv.reader(f))
+    assert header == ["id", "seed", "robot.m1", "robot.fv[1]", "controller.k1", "reaching_time",
+                      "steady_s", "tracking_error", "max_nu", "chattering", "pass", "status",
+                      "message"]
+
+
+def test_in_memory_without_a_folder(spec, models, reference):
+    rows, _ = reference
+    assert repr(campaign(spec, workers=2, models=models)) == repr(rows)
