@@ -120,8 +120,9 @@ def _typed(line: dict) -> dict:
 
 
 def passes(metrics: dict, criteria: dict) -> bool:
-    """Whether `metrics` (METRICS key -> value) meet every criterion
-    (metric -> {"max": bound, "min": bound}); a nan metric meets none."""
+    """Whether `metrics` (METRICS key -> value) meet every entry of
+    `criteria` (metric -> {"max": bound, "min": bound}); a nan metric
+    meets none."""
     for name, bounds in criteria.items():
         value = metrics[name]
         if math.isnan(value) or value > bounds.get("max", math.inf) \
@@ -168,8 +169,9 @@ def summary_text(rows: list[dict], parameters: list[str], criteria: dict) -> str
 
 
 def best_parameter(rows: list[dict], parameters: list[str], metric: str = "steady_s"):
-    """The sampled parameter whose values explain `metric` best over the
-    finished `rows`: the largest |Spearman rank correlation|. Returns
+    """The entry of `parameters` (the sampled ones) whose values explain
+    `metric` best over the finished `rows`: the largest |Spearman rank
+    correlation|. Returns
     (name, rho), or (None, nan) if no parameter varies."""
     ran = [r for r in rows if not math.isnan(r[metric])]
     best, best_rho = None, math.nan

@@ -26,11 +26,13 @@ from ..cosim import CoSimulationError, FmuLibrary, Interrupted, read_ssp, simula
 from ..study import metrics, vectors
 from .spec import METRICS
 
-__all__ = ["ENVELOPE_STEP", "RECORD", "Job", "RunResult", "Closed", "execute_run", "local_runs",
+__all__ = ["ENVELOPE_STEP", "CONNECT_TIMEOUT", "RECORD", "Job", "RunResult", "Closed", "execute_run", "local_runs",
            "dask_runs", "default_workers"]
 
 ENVELOPE_STEP = 0.01
 """Spacing (s) of the ||s||(t) samples a run returns for the envelope."""
+CONNECT_TIMEOUT = "10s"
+"""How long `dask_runs` tries to reach a scheduler at an address."""
 RECORD = ([f"controller.s[{i}]" for i in range(1, 4)] + [f"controller.nu[{j}]" for j in range(1, 5)]
           + [f"robot.q[{i}]" for i in range(1, 4)] + [f"reference.qd[{i}]" for i in range(1, 4)])
 """The columns a run records: those the metrics need."""
@@ -117,7 +119,8 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
 
 
 def local_runs(closed: Closed, jobs: list[Job], workers: int):
-    """Run `jobs` on `workers` local processes (ProcessPoolExecutor);
+    """Run `jobs` on the closed loop `closed` (a Closed) on `workers` local
+    processes (ProcessPoolExecutor);
     yields each RunResult as it finishes (in no set order). Closing the
     generator (e.g. on Ctrl-C) cancels the runs not started."""
     pool = futures.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
@@ -136,7 +139,7 @@ def _ignore_sigint() -> None:
 
 
 def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
-    """Run `jobs` on Dask: `scheduler` "local-dask" starts a LocalCluster
+    """Run `jobs` on the closed loop `closed` (a Closed) on Dask: `scheduler` "local-dask" starts a LocalCluster
     of `workers` single-threaded worker processes, else it is the address
     of an existing scheduler (tcp://host:port). The SSP's bytes are
     scattered to every worker once. Yields each RunResult as it finishes.
@@ -150,7 +153,7 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
                                    dashboard_address=None)
             client = Client(cluster)
         else:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
     except (OSError, TimeoutError, ValueError) as exc:
         if cluster is not None:
             cluster.close()

@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 from mgsta_cosim import study
-from mgsta_cosim.campaign import campaign, parse_spec, sampled_values
-from mgsta_cosim.campaign.runner import ENVELOPE_STEP
+from mgsta_cosim.campaign import campaign, parse_spec, runner, sampled_values
 from mgsta_cosim.cosim import CoSimulationError, read_csv
 from mgsta_cosim.study import metrics
 
@@ -126,9 +125,9 @@ def test_envelope_data_is_s_norm_every_10_ms_with_the_nominal_run(reference, mod
     assert set(lines) == {-1} | {r["id"] for r in rows if r["status"] == "ok"}
     nominal = study.run(models, "disturbed", STOP, 1e-3, fmus="native").data
     s = np.linalg.norm(study.vectors(nominal, "controller.s", 3), axis=1)
-    every = round(ENVELOPE_STEP / 1e-3)
+    every = round(runner.ENVELOPE_STEP / 1e-3)
     assert np.array_equal(lines[-1], s[::every])
-    assert len(lines[-1]) == math.floor(STOP / ENVELOPE_STEP) + 1
+    assert len(lines[-1]) == math.floor(STOP / runner.ENVELOPE_STEP) + 1
 
 
 def test_runs_csv_columns(reference):
@@ -143,3 +142,12 @@ def test_runs_csv_columns(reference):
 def test_in_memory_without_a_folder(spec, models, reference):
     rows, _ = reference
     assert repr(campaign(spec, workers=2, models=models)) == repr(rows)
+
+
+def test_an_unreachable_scheduler_is_one_line(spec, models, tmp_path, monkeypatch):
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT", "1s")
+    with pytest.raises(CoSimulationError) as info:
+        campaign(spec, scheduler="tcp://127.0.0.1:9", out=tmp_path / "c", models=models)
+    assert "cannot reach the Dask scheduler tcp://127.0.0.1:9" in str(info.value)
+    assert len(str(info.value).splitlines()) == 1
+    assert not (tmp_path / "c" / "runs.csv").exists()

@@ -1,0 +1,115 @@
+"""`mgsta-cosim campaign` (issue #11, item 3): a bad spec or option is one
+line and exit 2, leaving the results folder as it was; SIGTERM (143) and
+Ctrl-C (130) keep every finished row, and --resume completes the table."""
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+CLI = [sys.executable, "-m", "mgsta_cosim.cli", "campaign"]
+
+SPEC = """scenario = "paper"
+stop_time = {stop}
+step = 1e-3
+fmus = "{fmus}"
+runs = {runs}
+method = "random"
+seed = 2
+[parameters]
+"robot.m1" = {{percent = 20}}
+"controller.k2" = {{uniform = [8.0, 12.0]}}
+[criteria]
+steady_s = {{max = 1.0}}
+"""
+
+
+def cli(*args):
+    return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+def write_spec(tmp_path, stop=0.3, fmus="native", runs=3):
+    path = tmp_path / "spec.toml"
+    path.write_text(SPEC.format(stop=stop, fmus=fmus, runs=runs))
+    return path
+
+
+def rows(path):
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_run_writes_the_table_and_says_so(models, tmp_path):
+    spec = write_spec(tmp_path)
+    done = cli(spec, "--out", tmp_path / "c", "--models", models, "--workers", "2")
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""
+    table = rows(tmp_path / "c" / "runs.csv")
+    assert [r["id"] for r in table] == ["0", "1", "2"]
+    assert all(r["status"] == "ok" for r in table)
+    assert "pass rate:" in done.stdout and f"{tmp_path / 'c' / 'runs.csv'} (3 runs" in done.stdout
+
+
+@pytest.mark.parametrize("args, problem", [
+    (["--runs", "0"], "--runs: '0' is not a positive whole number"),
+    (["--runs", "1.5"], "--runs: '1.5' is not a positive whole number"),
+    (["--workers", "-2"], "--workers: '-2' is not a positive whole number"),
+    (["--scheduler", "somewhere"], "'somewhere' is neither local-dask nor an address"),
+])
+def test_a_bad_option_is_exit_2(models, tmp_path, args, problem):
+    done = cli(write_spec(tmp_path), "--out", tmp_path / "c", "--models", models, *args)
+    assert done.returncode == 2 and problem in done.stderr
+    assert "Traceback" not in done.stderr and not (tmp_path / "c").exists()
+
+
+@pytest.mark.parametrize("text, problem", [
+    ("runs = -1\n", "runs: must be a positive whole number"),
+    ("[parameters\n", "not a TOML file"),
+    ('[parameters]\n"robot.nothing" = {percent = 5}\n', "robot.nothing: no numeric nominal"),
+])
+def test_a_bad_spec_is_one_line_and_exit_2(models, tmp_path, text, problem):
+    spec = tmp_path / "bad.toml"
+    spec.write_text(text)
+    done = cli(spec, "--out", tmp_path / "c", "--models", models)
+    assert done.returncode == 2
+    assert done.stderr.startswith("error: ") and problem in done.stderr
+    assert len(done.stderr.splitlines()) == 1 and "Traceback" not in done.stderr
+    assert not (tmp_path / "c" / "runs.csv").exists()
+
+
+def test_existing_results_are_kept_without_resume(models, tmp_path):
+    spec = write_spec(tmp_path)
+    (tmp_path / "c").mkdir()
+    (tmp_path / "c" / "runs.csv").write_text("precious\n")
+    done = cli(spec, "--out", tmp_path / "c", "--models", models)
+    assert done.returncode == 2 and "use --resume" in done.stderr
+    assert (tmp_path / "c" / "runs.csv").read_text() == "precious\n"
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_keeps_the_finished_rows_and_resume_completes(models, tmp_path, signum, code):
+    """pythonfmu FMUs (about 0.2 s a run): stopped after two rows, then resumed."""
+    spec = write_spec(tmp_path, stop=0.8, fmus="python", runs=10)
+    out = tmp_path / "c"
+    proc = subprocess.Popen([*CLI, str(spec), "--out", str(out), "--models", str(models),
+                             "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (
+            (out / "runs.csv").is_file() and len(rows(out / "runs.csv")) >= 2):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signum) if signum == signal.SIGINT else proc.send_signal(signum)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == code, stderr
+    assert "Traceback" not in stderr and f"interrupted ({signal.Signals(signum).name})" in stderr
+    kept = rows(out / "runs.csv")
+    assert 2 <= len(kept) < 10 and all(r["status"] == "ok" and r["message"] == "" for r in kept)
+    done = cli(spec, "--out", out, "--models", models, "--resume", "--workers", "2")
+    assert done.returncode == 0, done.stderr
+    final = rows(out / "runs.csv")
+    assert [int(r["id"]) for r in final] == list(range(10))
+    by_id = {r["id"]: r for r in final}
+    assert all(by_id[r["id"]] == r for r in kept)  # the kept rows, unchanged
