@@ -6,6 +6,8 @@ import tempfile
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from ..cosim import CoSimulationError, write_csv, write_ssp
 from ..study import build_models, plots, run, system
 from .results import SUMMARY, Table, passes, summary_text, worst_run, write_figures
@@ -149,7 +151,14 @@ def _row(spec: Spec, result: RunResult, values: dict, names: list[str]) -> dict:
 
 
 def _write_results(table: Table, rows: list[dict], envelope: dict, spec: Spec, models: Path) -> None:
-    """Rewrite runs.csv sorted, write summary.txt, the figures and worst/."""
+    """Rewrite runs.csv sorted, write summary.txt, the figures and worst/
+    (a diverged run's infinities are numbers here, not warnings)."""
+    with np.errstate(all="ignore"):
+        _write_all(table, rows, envelope, spec, models)
+
+
+def _write_all(table: Table, rows: list[dict], envelope: dict, spec: Spec, models: Path) -> None:
+    """The body of _write_results."""
     names = list(spec.parameters)
     table.rewrite(rows)
     (table.out / SUMMARY).write_text(summary_text(rows, names, spec.criteria))

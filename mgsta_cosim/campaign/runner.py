@@ -110,11 +110,12 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
         return RunResult(job.run_id, "interrupted", str(exc))
     except (CoSimulationError, ValueError, TypeError, OverflowError) as exc:
         return RunResult(job.run_id, "failed", " ".join(str(exc).split()) or type(exc).__name__)
-    values = metrics.summary(data, 0.0)
+    with np.errstate(all="ignore"):  # a diverged run overflows: its row says so
+        values = metrics.summary(data, 0.0)
+        every = max(1, round(ENVELOPE_STEP / job.step))
+        s_norm = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)[::every]
+        diverged = metrics.divergence(data)
     found = {key: values[name] for key, name in METRICS.items()}
-    every = max(1, round(ENVELOPE_STEP / job.step))
-    s_norm = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)[::every]
-    diverged = metrics.divergence(data)
     return RunResult(job.run_id, "diverged" if diverged else "ok", diverged or "", found, s_norm)
 
 

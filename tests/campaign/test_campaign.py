@@ -151,3 +151,20 @@ def test_an_unreachable_scheduler_is_one_line(spec, models, tmp_path, monkeypatc
     assert "cannot reach the Dask scheduler tcp://127.0.0.1:9" in str(info.value)
     assert len(str(info.value).splitlines()) == 1
     assert not (tmp_path / "c" / "runs.csv").exists()
+
+
+def test_a_diverging_and_a_non_finite_run_are_rows(models, tmp_path):
+    """Explicit Euler at h = 10 ms: k1 = 40 tracks, k1 = 400 diverges
+    (||s|| grows without bound); at h = 1 ms k1 = 5000 puts NaN on a
+    connection: the master stops that run, a failed row."""
+    grid = parse_spec({"stop_time": 2.0, "step": 1e-2, "method": "grid",
+                       "parameters": {"controller.k1": {"choices": [40.0, 400.0]}}})
+    ok, diverged = campaign(grid, workers=1, out=tmp_path / "a", models=models)
+    assert ok["status"] == "ok" and diverged["status"] == "diverged"
+    assert diverged["message"].startswith("the run diverged: ||s|| went from")
+    assert not diverged["pass"] and ok["pass"]
+    nan = parse_spec({"stop_time": 1.0, "step": 1e-3, "method": "grid",
+                      "parameters": {"controller.k1": {"choices": [5000.0]}}})
+    (row,) = campaign(nan, workers=1, out=tmp_path / "b", models=models)
+    assert row["status"] == "failed" and "non-finite value" in row["message"]
+    assert "worst run: none ran to the end" in (tmp_path / "b" / "summary.txt").read_text()
