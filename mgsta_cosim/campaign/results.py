@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
 from pathlib import Path
@@ -52,19 +53,17 @@ class Table:
         for a runs.csv of other columns."""
         rows, envelope = {}, {}
         if self.runs.is_file():
-            with self.runs.open(newline="") as f:
-                reader = csv.DictReader(f)
-                if reader.fieldnames != self.header:
-                    raise CoSimulationError(f"{self.runs}: its columns are not this campaign's "
-                                            f"(another spec?); use another --out")
-                for line in reader:
-                    if line["id"] and line["message"] is not None:  # a torn last line is rerun
-                        rows[int(line["id"])] = _typed(line)
+            reader = csv.DictReader(io.StringIO(_complete(self.runs)))
+            if reader.fieldnames not in (None, self.header):
+                raise CoSimulationError(f"{self.runs}: its columns are not this campaign's "
+                                        f"(another spec?); use another --out")
+            for line in reader:
+                if line["id"] and line["message"] is not None:
+                    rows[int(line["id"])] = _typed(line)
         if self.envelope.is_file():
-            for line in self.envelope.read_text().splitlines():
+            for line in _complete(self.envelope).splitlines():
                 fields = line.split(",")
-                if len(fields) > 1 and fields[-1]:
-                    envelope[int(fields[0])] = np.array([float(x) for x in fields[1:]])
+                envelope[int(fields[0])] = np.array([float(x) for x in fields[1:]])
         return rows, envelope
 
     def append(self, row: dict, s_norm: np.ndarray) -> None:
@@ -95,6 +94,13 @@ class Table:
             writer.writerow(self.header)
             writer.writerows([_text(row[c]) for c in self.header] for row in rows)
         staged.replace(self.runs)
+
+
+def _complete(path: Path) -> str:
+    """The text of `path` up to its last newline: a line torn by a kill
+    (no newline yet) is left out, so its run is done again."""
+    text = path.read_text()
+    return text[:text.rfind("\n") + 1]
 
 
 def _text(value) -> str:

@@ -10,10 +10,13 @@ was stopped by a signal and is no result) and ||s||(t) decimated.
 """
 from __future__ import annotations
 
+import atexit
 import concurrent.futures as futures
 import hashlib
 import math
+import multiprocessing.util
 import os
+import shutil
 import signal
 import tempfile
 import threading
@@ -79,21 +82,38 @@ class Closed:
 
 
 _WORKER = threading.local()
+_OPENED: list = []
+"""Every (folder, System, FmuLibrary) this process opened, for `_clean_up`."""
 
 
 def _system(closed: Closed):
     """The System of `closed` in this worker thread, with its FmuLibrary:
     the archive written into a temporary folder and opened the first time
-    (per thread and digest), reused after."""
+    (per thread and digest), reused after; all removed when the process
+    ends (`_clean_up`)."""
     cached = getattr(_WORKER, "systems", None)
     if cached is None:
         cached = _WORKER.systems = {}
     if closed.digest not in cached:
+        if not _OPENED:
+            atexit.register(_clean_up)  # a process of its own (dask-worker)
+            multiprocessing.util.Finalize(None, _clean_up, exitpriority=10)  # a pool's process
         folder = Path(tempfile.mkdtemp(prefix=f"mgsta-campaign-{closed.digest[:12]}-"))
         path = folder / "closed_loop.ssp"
         path.write_bytes(closed.ssp)
         cached[closed.digest] = (read_ssp(path), FmuLibrary())
+        _OPENED.append((folder, *cached[closed.digest]))
     return cached[closed.digest]
+
+
+def _clean_up() -> None:
+    """Unload the FMUs this process opened and remove their folders."""
+    while _OPENED:
+        folder, system, library = _OPENED.pop()
+        library.close()
+        if system.unpacked is not None:
+            system.unpacked.cleanup()
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def execute_run(closed: Closed, job: Job) -> RunResult:
@@ -145,30 +165,33 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
     of an existing scheduler (tcp://host:port). The SSP's bytes are
     scattered to every worker once. Yields each RunResult as it finishes.
     Raises CoSimulationError (one line) if the scheduler cannot be reached."""
-    from distributed import Client, LocalCluster, as_completed  # dask is optional at import
+    import dask  # imported here: Dask takes a second to import, the other commands need none
+    from distributed import Client, LocalCluster, as_completed
 
-    cluster = None
-    try:
-        if scheduler == "local-dask":
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
-            client = Client(cluster)
-        else:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-    except (OSError, TimeoutError, ValueError) as exc:
-        if cluster is not None:
-            cluster.close()
-        raise CoSimulationError(f"cannot reach the Dask scheduler {scheduler}: "
-                                f"{' '.join(str(exc).split())}") from None
-    try:
-        shipped = client.scatter(closed, broadcast=True)
-        pending = [client.submit(execute_run, shipped, job, pure=False) for job in jobs]
-        for done in as_completed(pending):
-            yield done.result()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    with tempfile.TemporaryDirectory(prefix="mgsta-campaign-dask-") as scratch, \
+            dask.config.set({"temporary-directory": scratch}):
+        cluster = None
+        try:
+            if scheduler == "local-dask":
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, local_directory=scratch)
+                client = Client(cluster)
+            else:
+                client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+        except (OSError, TimeoutError, ValueError) as exc:
+            if cluster is not None:
+                cluster.close()
+            raise CoSimulationError(f"cannot reach the Dask scheduler {scheduler}: "
+                                    f"{' '.join(str(exc).split())}") from None
+        try:
+            shipped = client.scatter(closed, broadcast=True)
+            pending = [client.submit(execute_run, shipped, job, pure=False) for job in jobs]
+            for done in as_completed(pending):
+                yield done.result()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 def default_workers() -> int:
