@@ -8,7 +8,8 @@
 2. Parallel efficiency: N/2 runs on 1 worker and on 2 (t1 / (2 t2)).
 3. The Dask scheduler against local processes: the same N/2 runs on a
    LocalCluster of 2 workers (cluster start included and apart), the
-   overhead per run ((t_dask - t_local) / runs).
+   overhead per run ((t_dask - t_local) / runs). Cases 2 and 3: best of
+   --repeat (default 2), the contenders alternating.
 4. The pythonfmu FMUs (fmus = "python"): M runs (default 8) on the cores,
    runs per minute.
 
@@ -40,11 +41,22 @@ def wall(fn) -> float:
     return time.perf_counter() - start
 
 
+def best(cases: dict, repeat: int) -> dict:
+    """The best wall time (s) of each of `cases` (name -> call) over
+    `repeat` rounds, the cases alternating within a round."""
+    times = {name: [] for name in cases}
+    for _ in range(repeat):
+        for name, fn in cases.items():
+            times[name].append(wall(fn))
+    return {name: min(found) for name, found in times.items()}
+
+
 def main() -> None:
     """Run the four cases and print their figures."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--python-runs", type=int, default=8)
+    ap.add_argument("--repeat", type=int, default=2, help="best of N for cases 2 and 3")
     ap.add_argument("--models", type=Path, default=Path("models"))
     ap.add_argument("--spec", type=Path, default=ROOT / "campaigns" / "robustness.toml")
     args = ap.parse_args()
@@ -56,16 +68,18 @@ def main() -> None:
         t = wall(lambda: campaign(spec, n, cores, out=Path(tmp) / "c", models=args.models))
         print(f"1. {n} runs of {spec.stop_time:g} s at {spec.step:g} s, native, {cores} workers, "
               f"results written: {t:.1f} s wall ({1000 * t / n:.1f} ms a run)")
-    t1 = wall(lambda: campaign(spec, small, 1, models=args.models))
-    t2 = wall(lambda: campaign(spec, small, 2, models=args.models))
-    print(f"2. {small} runs: 1 worker {t1:.2f} s, 2 workers {t2:.2f} s, "
+    t1, t2 = best({1: lambda: campaign(spec, small, 1, models=args.models),
+                   2: lambda: campaign(spec, small, 2, models=args.models)}, args.repeat).values()
+    print(f"2. {small} runs (best of {args.repeat}): 1 worker {t1:.2f} s, 2 workers {t2:.2f} s, "
           f"parallel efficiency {t1 / (2 * t2):.2f}")
     start = time.perf_counter()
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None)
     started = time.perf_counter() - start
     client = Client(cluster)
-    td = wall(lambda: campaign(spec, small, 2, scheduler=cluster.scheduler_address,
-                               models=args.models))
+    td, t2 = best({"dask": lambda: campaign(spec, small, 2, scheduler=cluster.scheduler_address,
+                                            models=args.models),
+                   "local": lambda: campaign(spec, small, 2, models=args.models)},
+                  args.repeat).values()
     client.close()
     cluster.close()
     print(f"3. {small} runs on Dask (2 workers, a LocalCluster started apart in {started:.1f} s): "
