@@ -1,8 +1,6 @@
 """Distributions and sampling methods (issue #11, item 2): seeded, bounds
 respected, the Latin hypercube stratified, the grid full, each random
 run's point its own (independent of the number of runs)."""
-import math
-
 import numpy as np
 import pytest
 from scipy.stats import norm
@@ -76,4 +74,3 @@ def test_run_seeds_are_fixed_and_distinct():
     assert seeds == [run_seed(11, i) for i in range(100)]
     assert len(set(seeds)) == 100 and all(0 <= s < 2 ** 32 for s in seeds)
     assert seeds[0] == int(np.random.SeedSequence(11, spawn_key=(0,)).generate_state(1)[0])
-    assert not math.isnan(seeds[0])
