@@ -29,6 +29,8 @@ __all__ = ["RUNS", "ENVELOPE", "SUMMARY", "FIGURES", "columns", "Table", "passes
 
 RUNS, ENVELOPE, SUMMARY = "runs.csv", "envelope.csv", "summary.txt"
 FIGURES = ("envelope.png", "histograms.png", "sensitivity.png")
+SENSITIVITY = ("steady_s", "reaching_time")
+"""Metrics shown against the parameter that explains each best."""
 PERCENTILES = (5, 50, 95)
 
 
@@ -196,8 +198,9 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
     """Write FIGURES into folder `out`: the envelope of ||s||(t) over the
     runs of `envelope` (id -> samples every ENVELOPE_STEP s; median and
     5-95 % band, log scale, the nominal run -1 on top), the histograms of
-    the metrics of `rows`, and steady_s against the `parameters` entry
-    that explains it best (best_parameter). Returns the paths."""
+    the metrics of `rows`, and steady_s and the reaching time each against
+    the `parameters` entry that explains it best (best_parameter), failed
+    runs marked. Returns the paths."""
     plt = _pyplot()
     out = Path(out)
     paths = [out / name for name in FIGURES]
@@ -223,12 +226,20 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
         ax.hist(values[np.isfinite(values)], bins=20)
         ax.set_title(METRICS[name], fontsize=8)
     _save(plt, fig, paths[1])
-    name, rho = best_parameter(rows, parameters)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    if name is not None:
-        ax.scatter([r[name] for r in rows], [r["steady_s"] for r in rows], s=6)
-        ax.set(xlabel=name, title=f"steady sup||s|| against {name} (Spearman rho {rho:.2f})")
-    ax.set(ylabel="steady sup $\\|s\\|$", yscale="log")
+    fig, axes = plt.subplots(1, len(SENSITIVITY), figsize=(6 * len(SENSITIVITY), 4))
+    ok = np.array([bool(r["pass"]) for r in rows])
+    for ax, metric in zip(axes, SENSITIVITY):
+        name, rho = best_parameter(rows, parameters, metric)
+        if name is not None:
+            x = np.array([r[name] for r in rows], float)
+            y = np.array([r[metric] for r in rows], float)
+            ax.scatter(x[ok], y[ok], s=6, label="pass")
+            ax.scatter(x[~ok], y[~ok], s=14, c="tab:red", marker="x", label="fail")
+            ax.set(xlabel=name, title=f"{METRICS[metric]} against {name}\n"
+                                      f"(Spearman rho {rho:+.2f}, the largest |rho|)")
+            ax.legend(fontsize=8)
+        ax.set(ylabel=METRICS[metric], yscale="log" if metric == "steady_s" else "linear")
+        ax.grid(alpha=0.3)
     _save(plt, fig, paths[2])
     return paths
 
