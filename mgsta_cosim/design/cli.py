@@ -12,12 +12,14 @@ import math
 import sys
 
 from ..argtypes import positive
+from ..equations.robot import RobotParameters
 from .academic_sim import initial_ring, reaching, simulate
 from .algorithm import (best_q_for_gains, bisect_feasible, check_q, design_gains, feasibility_margin,
                         gains_inside)
 from .bounds import TERMS, Sampling, estimate_constants
 from .examples import (NOMINALS, PAPER_ROBOT, AcademicPlant, RobotBox, academic_model,
                        robot_controller, robot_model)
+from .kappa import KAPPA_RANGES, admitted, channel_gain_ratios
 
 __all__ = ["cmd_academic", "cmd_robot", "main", "register", "render", "run_design"]
 
@@ -137,8 +139,16 @@ def cmd_robot(args) -> int:
     """`design robot`: run the design for the parsed args. Returns the exit code."""
     box = RobotBox(theta_max=args.theta_max, omega_max=args.omega_max, err_max=args.err_max,
                    speed_max=args.speed_max, grid=args.grid)
-    model = robot_model(box, ctrl=robot_controller(args.nominal))
+    ctrl = robot_controller(args.nominal)
+    kappa = channel_gain_ratios(RobotParameters(), ctrl)
+    ok = admitted(kappa)
+    print(f"nominal '{args.nominal}': true/nominal input gain kappa per channel (x, y, theta) = "
+          + ", ".join(f"{k:.4g}" for k in kappa) + "; admits " + ", ".join(ok)
+          + f" ({_ranges()})", file=sys.stderr if args.json else sys.stdout)
+    model = robot_model(box, ctrl=ctrl)
     out, c = run_design(model, _sampling(args), _sampling(args, seed=1))
+    out["kappa"] = [float(k) for k in kappa]
+    out["discretizations_admitted"] = ok
     inside = gains_inside(c, model.b, 42.0, 13.0)
     out["paper_gains_42_13_inside"] = inside is not None
     out["paper_gains_design"] = inside.as_dict() if inside else None
@@ -151,6 +161,12 @@ def cmd_robot(args) -> int:
              f"at p2 = {p2:.4g} ({'certified' if q > 0 else 'not certified'} on the samples)"]
     _emit(out, args, extra, PAPER_ROBOT)
     return 0
+
+
+def _ranges() -> str:
+    """The kappa ranges as text, e.g. "implicit needs kappa in (0, 2)"."""
+    return "; ".join(f"{name} needs kappa in ({low:g}, {high:.4g})"
+                     for name, (low, high) in KAPPA_RANGES.items() if math.isfinite(high))
 
 
 def register(subparsers) -> argparse.ArgumentParser:

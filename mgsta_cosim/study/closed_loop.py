@@ -10,7 +10,9 @@ voltages nu drive the robot. Scenarios (paper section "Examples"):
 - `paper`: Table I plant, the paper's gains, q_d(t) = [0.5t, 0.5t, pi/4],
   explicit Euler with one substep at h = 1 ms, q(0) = dq(0) = 0, w = 0;
 - `disturbed`: the same plus w(t) = [0.5 sin t, 0.5 cos t, 0.05 sin 2t]
-  (N, N, N m) through the robot's built-in disturbance profile.
+  (N, N, N m) through the robot's built-in disturbance profile;
+- `matched`, `matched-disturbed`: `paper` and `disturbed` with the true
+  plant as the controller's nominal model (kappa = 1 in every channel).
 """
 from __future__ import annotations
 
@@ -21,10 +23,12 @@ import numpy as np
 
 from ..cosim import Component, Connection, CoSimulationError, System, write_ssp
 from ..cosim.instance import read_description
+from ..equations import robot
+from ..equations.robot import RobotParameters
 from ..fmus import (CONTROLLER, CONTROLLER_NATIVE, REFERENCE, REFERENCE_NATIVE, ROBOT,
                     ROBOT_NATIVE, build_all)
 
-__all__ = ["SCENARIOS", "INSTANCES", "IMPLEMENTATIONS", "FMU_FILES", "CONTROLLER_FMUS",
+__all__ = ["SCENARIOS", "DISTURBANCE", "matched_nominal", "INSTANCES", "IMPLEMENTATIONS", "FMU_FILES", "CONTROLLER_FMUS",
            "SSP_FILES", "connections", "implementations", "system", "write_closed_loop",
            "build_models", "vectors"]
 
@@ -41,15 +45,36 @@ CONTROLLER_FMUS = FMU_FILES["controller"]
 SSP_FILES = {"python": "ClosedLoop.ssp", "native": "ClosedLoopNative.ssp"}
 """The closed loop of all-pythonfmu and of all-native FMUs, in the models folder."""
 
+DISTURBANCE = {
+    "robot.w_amp[1]": 0.5, "robot.w_freq[1]": 1.0,
+    "robot.w_amp[2]": 0.5, "robot.w_freq[2]": 1.0, "robot.w_phase[2]": math.pi / 2,
+    "robot.w_amp[3]": 0.05, "robot.w_freq[3]": 2.0,
+}
+"""w(t) = [0.5 sin t, 0.5 cos t, 0.05 sin 2t] (N, N, N m) of `disturbed`."""
+
+
+def matched_nominal(plant: RobotParameters = RobotParameters()) -> dict:
+    """The controller's nominal model set to the true `plant`: M_n = the
+    diagonal of its inertia matrix M (Table I: diag(9.4027, 9.4027,
+    0.19391), kg, kg, kg m^2) and the true motor constants k_an = k_a,
+    r_an = r_a, r_en = r_e, so that kappa = 1 in every channel."""
+    inertia = np.diag(robot.constants(plant).M)
+    values = {f"controller.Mn[{i + 1}]": float(m) for i, m in enumerate(inertia)}
+    values.update({"controller.kan": plant.ka, "controller.ran": plant.ra,
+                   "controller.ren": plant.re})
+    return values
+
+
 SCENARIOS: dict[str, dict] = {
     "paper": {},
-    "disturbed": {
-        "robot.w_amp[1]": 0.5, "robot.w_freq[1]": 1.0,
-        "robot.w_amp[2]": 0.5, "robot.w_freq[2]": 1.0, "robot.w_phase[2]": math.pi / 2,
-        "robot.w_amp[3]": 0.05, "robot.w_freq[3]": 2.0,
-    },
+    "disturbed": DISTURBANCE,
+    "matched": matched_nominal(),
+    "matched-disturbed": {**matched_nominal(), **DISTURBANCE},
 }
-"""Parameter values (instance.variable -> value) on top of the FMU defaults (the paper's)."""
+"""Parameter values (instance.variable -> value) on top of the FMU defaults
+(the paper's). `matched` and `matched-disturbed` put the true plant into
+the controller's nominal model (`matched_nominal`), to compare the
+discretizations like with like (docs/discretization.md)."""
 
 INSTANCES = ("robot", "controller", "reference")
 

@@ -53,7 +53,7 @@ def test_build_writes_the_all_native_ssp_with_the_same_sets(models):
         assert _files(python) == PYTHON and _files(native) == NATIVE
         assert native.name == "ClosedLoopNative"
         assert native.connections == python.connections
-        assert list(native.parameter_sets) == list(python.parameter_sets) == ["paper", "disturbed"]
+        assert list(native.parameter_sets) == list(python.parameter_sets) == list(study.SCENARIOS)
         for name, values in python.parameter_sets.items():
             assert native.parameter_sets[name] == values, name
             assert len(values) == 44 + 20 + 11  # every parameter of robot, controller, reference

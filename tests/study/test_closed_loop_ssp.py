@@ -28,8 +28,9 @@ def test_closed_loop_ssp_holds_the_paper_values(models):
     with open_ssp(models / "ClosedLoop.ssp") as system:
         assert [c.name for c in system.components] == ["robot", "controller", "reference"]
         assert len(system.connections) == 16
-        assert list(system.parameter_sets) == ["paper", "disturbed"]
+        assert list(system.parameter_sets) == ["paper", "disturbed", "matched", "matched-disturbed"]
         paper, disturbed = system.parameter_sets["paper"], system.parameter_sets["disturbed"]
+        matched = system.parameter_sets["matched"]
     for name, value in TABLE_I.items():
         assert paper[f"robot.{name}"] == pytest.approx(value, rel=1e-12)
     for name, value in GAINS.items():
@@ -41,6 +42,13 @@ def test_closed_loop_ssp_holds_the_paper_values(models):
     assert changed == {"robot.w_amp[1]": 0.5, "robot.w_freq[1]": 1.0, "robot.w_amp[2]": 0.5,
                        "robot.w_freq[2]": 1.0, "robot.w_phase[2]": pytest.approx(math.pi / 2),
                        "robot.w_amp[3]": 0.05, "robot.w_freq[3]": 2.0}
+    # the matched nominal: M_n = diag M of Table I (typed), the true gear ratio
+    changed = {k: v for k, v in matched.items() if paper[k] != v}
+    assert set(changed) == {"controller.Mn[1]", "controller.Mn[2]", "controller.Mn[3]",
+                            "controller.ren"}
+    assert [changed[f"controller.Mn[{i}]"] for i in (1, 2, 3)] == pytest.approx(
+        [9.4027, 9.4027, 0.19391], rel=5e-5)
+    assert changed["controller.ren"] == 58.0
 
 
 @pytest.mark.parametrize("scenario", ["paper", "disturbed"])
