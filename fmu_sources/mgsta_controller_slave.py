@@ -1,17 +1,26 @@
 """MGSTAController.fmu: the MGSTA law (eq:GSTA) for the omnidirectional robot.
 
 Inputs q, dq, qd, dqd; outputs nu, u, s (direct feedthrough of the current
-inputs and v) and v (the integrator state, advanced by explicit Euler over
-each doStep: v <- v + h (-k2 phi2(s))). Equations: mgsta_equations.mgsta.
+inputs and v) and v (the integrator state). The parameter `discretization`
+picks the law: 1 explicit Euler (the paper's, the default: v <- v + h (-k2
+phi2(s)) over each doStep), 2 "implicit", 3 "implicit-d" (issue 12:
+u_k from the implicit step at the sampling period `h`, v and the prediction
+p advanced by it at doStep; doStep with another step size is refused, and
+so is the step after a failed solve, whose nu and u read NaN).
+Output `iterations`: the scalar solve's iteration count (0 when explicit).
+Equations: mgsta_equations.mgsta and mgsta_equations.implicit.
 """
 import numpy as np
 
-from mgsta_equations import mgsta, validation as chk
+from mgsta_equations import implicit, mgsta, validation as chk
 from mgsta_equations.robot import wheel_pinv
-from vector_slave import VectorSlave
+from vector_slave import Integer, VectorSlave
 
 DEFAULTS = mgsta.ControllerParameters()
 POSITIVE = ("k1", "k2", "alpha", "beta", "b", "kan", "ran", "ren", "L", "r")
+DISCRETIZATIONS = {implicit.EXPLICIT: "explicit Euler", implicit.IMPLICIT: "implicit",
+                   implicit.IMPLICIT_D: "implicit-d"}
+H_TOLERANCE = 1e-9   # relative: the communication step must equal h in the implicit modes
 
 
 class MGSTAController(VectorSlave):
@@ -30,13 +39,21 @@ class MGSTAController(VectorSlave):
         self.output("u", 3, "MGSTA control u = -k1 phi1(s) + b G0^-1 v (eq:GSTA)", depends_on=inputs)
         self.output("s", 3, "sliding variable s = Theta (q - qd) + (dq - dqd)", depends_on=inputs)
         self.output("v", 3, "MGSTA integrator state, v' = -k2 phi2(s)")
+        self.output("iterations", 1, "iterations of the implicit scalar solve at the last "
+                    "output computation (0: explicit)", depends_on=inputs)
         for name in POSITIVE:
             self.parameter(name, getattr(DEFAULTS, name), chk.positive, f"MGSTA parameter {name} (> 0)")
         self.parameter("p", DEFAULTS.p, chk.exponent, "MGSTA power p in (0, 1/2]")
         self.parameter("Theta", list(DEFAULTS.Theta), chk.positive, "diagonal of Theta (1/s), > 0")
         self.parameter("Mn", list(DEFAULTS.Mn), chk.positive, "diagonal nominal inertia M_n, > 0")
         self.parameter("v0", list(DEFAULTS.v0), chk.finite, "initial integrator state v(0)")
+        self.parameter("discretization", implicit.EXPLICIT, chk.one_of(DISCRETIZATIONS),
+                       "1 = explicit Euler (the paper's), 2 = implicit, 3 = implicit-d",
+                       kind=Integer)
+        self.parameter("h", 1e-3, chk.positive,
+                       "the sampling period the implicit law assumes (s), > 0")
         self.v = np.array(DEFAULTS.v0, float)
+        self.prediction = None   # p_k of "implicit-d"; None until the first step (p_0 = s_0)
         self._par = None
         self._Epinv = None
 
@@ -58,17 +75,44 @@ class MGSTAController(VectorSlave):
 
     def outputs(self):
         d = self.data
-        out = mgsta.control(d["q"], d["dq"], d["qd"], d["dqd"], self.v, self.parameters(), self._Epinv)
-        return {"nu": out.nu, "u": out.u, "s": out.s, "v": self.v}
+        par = self.parameters()
+        out = mgsta.control(d["q"], d["dq"], d["qd"], d["dqd"], self.v, par, self._Epinv)
+        variant = int(d["discretization"][0])
+        if variant == implicit.EXPLICIT:
+            return {"nu": out.nu, "u": out.u, "s": out.s, "v": self.v, "iterations": [0.0]}
+        step = implicit.implicit_step(out.s, self.v, self.prediction, d["q"][2], self.value("h"),
+                                      par, variant)
+        return {"nu": self._Epinv @ step.u, "u": step.u, "s": out.s, "v": self.v,
+                "iterations": [float(step.iterations)], "step": step}
 
     def internal_state(self):
-        return {"v": self.v.tolist()}
+        p = None if self.prediction is None else self.prediction.tolist()
+        return {"v": self.v.tolist(), "p": p}
 
     def set_internal_state(self, state):
         self.v = np.array(state["v"], float)
+        self.prediction = None if state["p"] is None else np.array(state["p"], float)
 
     def do_step(self, current_time, step_size):
-        s = self.current()["s"]
-        self.v = self.v + step_size * mgsta.integrator_rate(s, self.parameters())
+        if int(self.data["discretization"][0]) == implicit.EXPLICIT:
+            s = self.current()["s"]
+            self.v = self.v + step_size * mgsta.integrator_rate(s, self.parameters())
+        else:
+            h = self.value("h")
+            if abs(step_size - h) > H_TOLERANCE * h:
+                self.fail(f"communicationStepSize = {step_size!r} differs from h = {h!r}, "
+                          "the sampling period the implicit discretization assumes")
+                return False
+            step = self.current()["step"]
+            if step.status != implicit.OK:
+                self.fail(_bracket_reason(self.data["q"][2]))
+                return False
+            self.v, self.prediction = step.v_next, step.p_next
         self._cache = None
         return True
+
+
+def _bracket_reason(theta):
+    """The logged reason of a failed implicit solve at heading theta (rad)."""
+    return (f"implicit MGSTA step: no bracket for the scalar solve at theta = {theta!r} "
+            "(Sym(G0) is not >= 0, |theta| >= pi/2?)")

@@ -11,6 +11,10 @@
  *   nu = E^+ u                                       armature voltages (V)
  *
  * ||x||^-p is taken as 0 at x = 0, so phi1(0) = phi2(0) = 0.
+ *
+ * The implicit discretizations ("implicit", "implicit-d", issue 12) are the
+ * C counterpart of mgsta_cosim/equations/implicit.py (see its docstring for
+ * the scheme, the scalar solve and its stopping rule).
  */
 #ifndef MGSTA_MODEL_H
 #define MGSTA_MODEL_H
@@ -36,6 +40,32 @@ typedef struct {
 void mgsta_outputs(const MgstaParameters *par, const double q[3], const double dq[3],
                    const double qd[3], const double dqd[3], const double v[3],
                    MgstaOutputs *out);
+
+/* Values of the parameter `discretization` and of the solve's status. */
+#define MGSTA_EXPLICIT 1
+#define MGSTA_IMPLICIT 2
+#define MGSTA_IMPLICIT_D 3
+#define MGSTA_MAX_ITERATIONS 200
+#define MGSTA_OK 0
+#define MGSTA_BRACKET_FAILED 1
+
+typedef struct {
+    double u[3];        /* u_k */
+    double v_next[3];   /* v_{k+1} */
+    double p_next[3];   /* p_{k+1}, the prediction of s_{k+1} */
+    int iterations;     /* of the scalar solve */
+    int status;         /* MGSTA_OK or MGSTA_BRACKET_FAILED (then NaN) */
+} MgstaImplicitStep;
+
+/* One implicit step from s_k, v_k, the prediction p_k (NULL at the first
+ * step: p_0 = s_0), heading theta, sampling period h (s), variant
+ * MGSTA_IMPLICIT or MGSTA_IMPLICIT_D. */
+void mgsta_implicit_step(const MgstaParameters *par, const double s[3], const double v[3],
+                         const double *prediction, double theta, double h, int variant,
+                         MgstaImplicitStep *out);
+
+/* E^+ u: the armature voltages (V) of a control u. */
+void mgsta_voltages(const MgstaParameters *par, const double u[3], double nu[4]);
 
 /* v' = -k2 phi2(s) of (eq:GSTA). */
 void mgsta_integrator_rate(const MgstaParameters *par, const double s[3], double rate[3]);
