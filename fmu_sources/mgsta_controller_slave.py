@@ -39,8 +39,6 @@ class MGSTAController(VectorSlave):
         self.output("u", 3, "MGSTA control u = -k1 phi1(s) + b G0^-1 v (eq:GSTA)", depends_on=inputs)
         self.output("s", 3, "sliding variable s = Theta (q - qd) + (dq - dqd)", depends_on=inputs)
         self.output("v", 3, "MGSTA integrator state, v' = -k2 phi2(s)")
-        self.output("iterations", 1, "iterations of the implicit scalar solve at the last "
-                    "output computation (0: explicit)", depends_on=inputs)
         for name in POSITIVE:
             self.parameter(name, getattr(DEFAULTS, name), chk.positive, f"MGSTA parameter {name} (> 0)")
         self.parameter("p", DEFAULTS.p, chk.exponent, "MGSTA power p in (0, 1/2]")
@@ -52,6 +50,8 @@ class MGSTAController(VectorSlave):
                        kind=Integer)
         self.parameter("h", 1e-3, chk.positive,
                        "the sampling period the implicit law assumes (s), > 0")
+        self.output("iterations", 1, "iterations of the implicit scalar solve at the last "
+                    "output computation (0: explicit)", depends_on=inputs)
         self.v = np.array(DEFAULTS.v0, float)
         self.prediction = None   # p_k of "implicit-d"; None until the first step (p_0 = s_0)
         self._par = None

@@ -22,10 +22,10 @@ H = 1e-3
 FMU = "MGSTAControllerNative.fmu"
 X = [0.1, -0.2, 0.3, 0.05, 0.0, -0.1, 0.0, 0.0, 0.7, 0.5, 0.5, 0.0]   # q, dq, qd, dqd
 MODE, OUTPUTS_VALID, START_TIME, TIME, VALUES = 8, 12, 16, 24, 32      # byte offsets
-N_EXTRA = 1                                                            # model_config.h
+N_EXTRA = 4                                                            # model_config.h
 LEGAL_MODES = {"Instantiated": 1, "InitializationMode": 2, "StepComplete": 4, "Terminated": 8}
 PARAMETERS = ["k1", "k2", "alpha", "beta", "b", "p", "Theta[1]", "Theta[2]", "Theta[3]",
-              "Mn[1]", "Mn[2]", "Mn[3]", "kan", "ran", "ren", "L", "r", "v0[1]", "v0[2]", "v0[3]"]
+              "Mn[1]", "Mn[2]", "Mn[3]", "kan", "ran", "ren", "L", "r", "v0[1]", "v0[2]", "v0[3]", "h"]
 EVERYTHING = INPUTS + PARAMETERS + OUTPUTS
 
 
@@ -79,6 +79,13 @@ HOSTILE = {
     "state v[2] NaN": (lambda i: _value_offset(i, "v[2]"), "<d", math.nan,
                        "integrator state v[2] is not finite"),
     "extra state NaN": (lambda i: _extra_offset(i), "<d", math.nan, "extra[0] = nan is not finite"),
+    "prediction p[2] inf": (lambda i: _extra_offset(i) + 8, "<d", math.inf,
+                            "extra[1] = inf is not finite"),
+    "prediction flag 0.5": (lambda i: _extra_offset(i) + 24, "<d", 0.5,
+                            "prediction flag extra[3] must be 0 or 1"),
+    "discretization 4": (lambda i: _value_offset(i, "discretization"), "<d", 4.0,
+                         "discretization = 4 must be one of"),
+    "h = 0": (lambda i: _value_offset(i, "h"), "<d", 0.0, "h = 0 must be > 0"),
     "time NaN": (lambda i: TIME, "<d", math.nan, "time nan is not finite"),
     "start time inf": (lambda i: START_TIME, "<d", math.inf, "start time inf is not finite"),
 }

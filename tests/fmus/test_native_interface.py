@@ -32,7 +32,7 @@ def descriptions(models):
 
 def test_same_variables_and_model_structure(descriptions):
     py, native = descriptions
-    assert len(native.modelVariables) == 45
+    assert len(native.modelVariables) == 48   # 45 + discretization, h, iterations[1]
     assert _variables(native) == _variables(py)
     assert _structure(native.outputs) == _structure(py.outputs)
     assert _structure(native.initialUnknowns) == _structure(py.initialUnknowns)
@@ -63,11 +63,13 @@ def test_no_execution_tool_and_shipped_sources(models, descriptions):
 def test_start_values_read_back_equal(models, descriptions):
     """Every variable after initialization, inputs at their starts: the C
     table against the Python slave's own defaults."""
-    names = [v.name for v in descriptions[0].modelVariables]
+    names = [v.name for v in descriptions[0].modelVariables if v.type == "Real"]
+    integers = [v.name for v in descriptions[0].modelVariables if v.type == "Integer"]
+    assert integers == ["discretization"]
     values = {}
     for fmu in (PYTHON, NATIVE):
         inst = Driven(models / fmu).initialize()
-        values[fmu] = list(inst.get(names))
+        values[fmu] = list(inst.get(names)) + inst.get_integer(integers)
         inst.close()
     assert values[NATIVE] == values[PYTHON]
 
