@@ -1,0 +1,142 @@
+"""Explicit against implicit discretizations of the MGSTA on the robot:
+runs, the comparison table and figure of docs/discretization.md.
+
+    python -m mgsta_cosim.study.discretization [--models DIR] [--out DIR]
+
+For the paper's nominal (`paper`, `disturbed`: kappa = 0.84, 0.84, 40.6)
+and the matched one (`matched`, `matched-disturbed`: kappa = 1), each
+discretization of the controller (1 explicit Euler, 2 implicit, 3
+implicit-d) at h = 1 ms, and the floor's scaling over h = 0.5, 1, 2 ms.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..cosim import CoSimulationError
+from . import metrics
+from .closed_loop import build_models, vectors
+from .runner import StudyRun, run
+
+__all__ = ["DISCRETIZATIONS", "run_discretized", "comparison", "scaling", "figure",
+           "markdown", "main"]
+
+DISCRETIZATIONS = {1: "explicit", 2: "implicit", 3: "implicit-d"}
+"""Codes of the controller's `discretization` parameter."""
+SCENARIOS = ("paper", "disturbed", "matched", "matched-disturbed")
+STEPS = (5e-4, 1e-3, 2e-3)
+
+
+def run_discretized(models: Path, scenario: str, code: int, step: float = 1e-3,
+                    stop_time: float = 10.0) -> StudyRun:
+    """The all-native closed loop of the FMUs in folder `models` for
+    `scenario`, with the controller's `discretization` = `code`, at
+    communication step `step` (s, also the controller's h) for `stop_time`
+    s. Returns the StudyRun."""
+    return run(models, scenario, stop_time, step, fmus="native",
+               start_values={"controller.discretization": code, "controller.h": step})
+
+
+def _row(result: StudyRun, scenario: str, code: int, step: float) -> dict:
+    values = metrics.summary(result.data, result.wall_time)
+    return {"scenario": scenario, "discretization": DISCRETIZATIONS[code], "h": step,
+            "reaching": values["reaching time (s)"], "steady": values["steady sup ||s||"],
+            "chattering": values["chattering index (V/s)"], "error": result.error}
+
+
+def comparison(models: Path, stop_time: float = 10.0) -> tuple[list[dict], dict]:
+    """Every scenario of SCENARIOS with every discretization at h = 1 ms,
+    `stop_time` s, on the FMUs in `models`. Returns (table rows,
+    {(scenario, code): StudyRun})."""
+    rows, runs = [], {}
+    for scenario in SCENARIOS:
+        for code in DISCRETIZATIONS:
+            result = run_discretized(models, scenario, code, 1e-3, stop_time)
+            runs[scenario, code] = result
+            rows.append(_row(result, scenario, code, 1e-3))
+    return rows, runs
+
+
+def scaling(models: Path, scenarios=("matched", "matched-disturbed", "paper"),
+            stop_time: float = 10.0) -> list[dict]:
+    """Steady sup||s|| of each discretization over the steps STEPS (s), for
+    `scenarios`, runs of `stop_time` s on the FMUs in `models`. Returns
+    table rows."""
+    return [_row(run_discretized(models, scenario, code, step, stop_time), scenario, code, step)
+            for scenario in scenarios for code in DISCRETIZATIONS for step in STEPS]
+
+
+def figure(runs: dict, path: Path) -> Path:
+    """||s|| (log scale) and a steady-state zoom of nu_1 (t in [8, 8.03] s),
+    explicit vs implicit vs implicit-d, for the disturbed scenario with the
+    paper's and with the matched nominal (`runs` from comparison). Writes
+    `path` and returns it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7))
+    for row, (scenario, title) in enumerate((("matched-disturbed", "matched nominal (kappa = 1)"),
+                                             ("disturbed", "paper's nominal (kappa_3 = 40.6)"))):
+        left, right = axes[row]
+        for code, name in DISCRETIZATIONS.items():
+            data = runs[scenario, code].data
+            t = data["time"]
+            s = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
+            left.semilogy(t, np.maximum(s, 1e-16), lw=0.8, label=name)
+            zoom = (t >= 8.0) & (t <= 8.03)
+            right.plot(t[zoom], data["controller.nu[1]"][zoom], ".-", lw=0.8, ms=3, label=name)
+        left.set(xlabel="time (s)", ylabel="$\\|s\\|$ (m/s, rad/s)", title=f"{scenario}: {title}")
+        right.set(xlabel="time (s)", ylabel="$\\nu_1$ (V)", title="steady state, 30 ms")
+        for ax in (left, right):
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def markdown(rows: list[dict], with_step: bool = False) -> str:
+    """`rows` as a Markdown table (steady sup||s||, chattering, reaching),
+    with a column of the step h if `with_step`."""
+    head = "| scenario | discretization |" + (" h (ms) |" if with_step else "") + \
+        " steady sup‖s‖ | chattering (V/s) | reaching (s) |"
+    lines = [head, "|" + " --- |" * (head.count("|") - 1)]
+    for r in rows:
+        reach = "not reached" if not np.isfinite(r["reaching"]) else f"{r['reaching']:.3f}"
+        step = f" {r['h'] * 1e3:g} |" if with_step else ""
+        lines.append(f"| {r['scenario']} | {r['discretization']} |{step} {r['steady']:.3g} | "
+                     f"{r['chattering']:.3g} | {reach} |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    """The command line `argv` (default sys.argv[1:]): write the comparison
+    figure into --out and print both tables. Returns 0, or 2 (one line)
+    when the runs cannot be set up."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--models", type=Path, default=Path("models"), help="FMU folder (default models)")
+    p.add_argument("--out", type=Path, default=Path("out"), help="figure folder (default out)")
+    args = p.parse_args(argv)
+    build_models(args.models, force=False, log=lambda *_: None)
+    try:
+        rows, runs = comparison(args.models)
+    except CoSimulationError as exc:
+        print(f"error: {str(exc).splitlines()[0]} (FMUs older than their sources? "
+              f"mgsta-cosim build --models {args.models})", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    print(f"wrote {figure(runs, args.out / 'discretization.png')}")
+    print(markdown(rows))
+    print()
+    print(markdown(scaling(args.models), with_step=True))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
