@@ -3,28 +3,23 @@ LD_PRELOAD): the ecos co-simulation engine's command-line tool and a
 minimal C host, each against our master's run of the same FMU with the
 same constant inputs; and its shipped sources/ compiled on their own."""
 import csv
-import os
 import shutil
 import subprocess
-import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from hosts.c_host import (build_host, extract_fmu, recompile_shipped, run_host,
+                          scenario_xml)
 from hosts.fmu_driver import OUTPUTS
 from mgsta_cosim.cosim import Component, simulate
 from mgsta_cosim.ecos_env import ecos_environment, ecos_executable
-from mgsta_cosim.fmus.toolchain import fmi_headers
 
 NATIVE = "MGSTAControllerNative"
 H, N = 1e-3, 1000
 INPUTS = {"q[1]": 0.1, "q[2]": -0.2, "q[3]": 0.3, "dq[1]": 0.05, "dq[3]": -0.1,
           "qd[1]": 1.0, "qd[2]": 1.0, "qd[3]": 0.7, "dqd[1]": 0.5, "dqd[2]": 0.5}
-HOST = Path(__file__).parent / "hosts" / "fmi2_host.c"
-ENV = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
-
-
 def master_outputs(fmu: Path, values: dict) -> np.ndarray:
     data = simulate([Component("controller", fmu, values)], [], stop_time=N * H, step=H)
     return np.stack([data[f"controller.{n}"] for n in OUTPUTS], axis=1)
@@ -33,29 +28,17 @@ def master_outputs(fmu: Path, values: dict) -> np.ndarray:
 @pytest.fixture(scope="module")
 def extracted(models, tmp_path_factory):
     folder = tmp_path_factory.mktemp("native_fmu")
-    with zipfile.ZipFile(models / f"{NATIVE}.fmu") as z:
-        z.extractall(folder)
-    from fmpy import read_model_description
-    md = read_model_description(str(models / f"{NATIVE}.fmu"))
-    return folder, md.guid, {v.name: v.valueReference for v in md.modelVariables}
+    guid, vr = extract_fmu(models / f"{NATIVE}.fmu", folder)
+    return folder, guid, vr
 
 
 @pytest.fixture(scope="module")
 def c_host(tmp_path_factory):
-    exe = tmp_path_factory.mktemp("host") / "fmi2_host"
-    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", f"-I{fmi_headers()}", "-o", str(exe),
-                    str(HOST), "-ldl"], check=True, capture_output=True, text=True)
-    return exe
+    return build_host(tmp_path_factory.mktemp("host"))
 
 
 def run_c_host(exe, folder, guid, vr, values) -> np.ndarray:
-    args = [str(exe), str(folder), NATIVE, guid, str(N), repr(H),
-            ",".join(str(vr[n]) for n in OUTPUTS), *(f"{vr[k]}={v!r}" for k, v in values.items())]
-    out = subprocess.run(args, capture_output=True, text=True, env=ENV)
-    assert out.returncode == 0, out.stderr
-    rows = np.array([[float(x) for x in line.split(",")] for line in out.stdout.splitlines()])
-    assert np.array_equal(rows[:, 0], np.arange(N + 1) * H)
-    return rows[:, 1:]
+    return run_host(exe, folder, NATIVE, guid, vr, values, OUTPUTS, N, H)
 
 
 def test_c_host_prints_the_master_outputs(models, extracted, c_host):
@@ -70,26 +53,10 @@ def test_shipped_sources_compile_alone_to_the_same_results(models, extracted, c_
     """gcc on sources/ only (its own FMI headers, no -I to the project or
     fmpy): the binary it makes gives bit-identical outputs."""
     folder, guid, vr = extracted
-    sources = folder / "sources"
-    rebuilt = tmp_path / "fmu"
-    shutil.copytree(folder, rebuilt)
-    binary = rebuilt / "binaries" / "linux64" / f"{NATIVE}.so"
-    binary.unlink()
-    subprocess.run(["gcc", "-shared", "-fPIC", "-std=c99", "-O2", "-Wall", "-Werror",
-                    f"-I{sources}", "-o", str(binary), *map(str, sorted(sources.glob("*.c"))), "-lm"],
-                   check=True, capture_output=True, text=True, cwd=tmp_path)
-    assert binary.is_file()
+    rebuilt = recompile_shipped(folder, tmp_path / "fmu", NATIVE)
     values = {**INPUTS, "k2": 20.0}
     assert np.array_equal(run_c_host(c_host, rebuilt, guid, vr, values),
                           run_c_host(c_host, folder, guid, vr, values))
-
-
-def scenario_xml(values: dict) -> str:
-    actions = "\n".join(f'    <ecos:variable id="instance::{k}"><ecos:real value="{v!r}"/></ecos:variable>'
-                        for k, v in values.items())
-    return ('<?xml version="1.0" encoding="UTF-8"?>\n<ecos:Scenario xmlns:ecos='
-            '"http://github.com/Ecos-platform/libecos/resources/schema/ScenarioConfig">\n'
-            f'  <ecos:action t="0">\n{actions}\n  </ecos:action>\n</ecos:Scenario>\n')
 
 
 def test_ecos_cli_csv_matches_the_master(models, tmp_path):

@@ -4,24 +4,19 @@ command-line tool, each against our master's run of the same FMU with the
 same values; and their shipped sources/ compiled on their own."""
 import csv
 import math
-import os
 import shutil
 import subprocess
-import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
 
+from hosts.c_host import build_host, extract_fmu, recompile_shipped, run_host, scenario_xml
 from mgsta_cosim.cosim import Component, simulate, simulate_system
 from mgsta_cosim.ecos_env import ecos_environment, ecos_executable
 from mgsta_cosim.fmus import REFERENCE_NATIVE, ROBOT_NATIVE
-from mgsta_cosim.fmus.toolchain import fmi_headers
 
 H, N = 1e-3, 1000
-HOST = Path(__file__).parent / "hosts" / "fmi2_host.c"
-ENV = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
 OUTPUTS = {ROBOT_NATIVE: [f"{v}[{i}]" for v in ("q", "dq") for i in (1, 2, 3)],
            REFERENCE_NATIVE: [f"{v}[{i}]" for v in ("qd", "dqd") for i in (1, 2, 3)]}
 INPUTS = {ROBOT_NATIVE: {"nu[1]": 6.0, "nu[2]": -2.0, "nu[3]": 4.5, "nu[4]": 1.0, "w[3]": 0.02},
@@ -40,28 +35,15 @@ def master_outputs(fmu: Path, values: dict) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def c_host(tmp_path_factory):
-    exe = tmp_path_factory.mktemp("host") / "fmi2_host"
-    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", f"-I{fmi_headers()}", "-o", str(exe),
-                    str(HOST), "-ldl"], check=True, capture_output=True, text=True)
-    return exe
+    return build_host(tmp_path_factory.mktemp("host"))
 
 
 def extract(models: Path, name: str, folder: Path):
-    with zipfile.ZipFile(models / f"{name}.fmu") as z:
-        z.extractall(folder)
-    md = read_model_description(str(models / f"{name}.fmu"))
-    return md.guid, {v.name: v.valueReference for v in md.modelVariables}
+    return extract_fmu(models / f"{name}.fmu", folder)
 
 
 def run_c_host(exe, folder, name, guid, vr, values) -> np.ndarray:
-    settings = [f"i{vr[k]}={v}" if isinstance(v, int) else f"{vr[k]}={v!r}" for k, v in values.items()]
-    args = [str(exe), str(folder), name, guid, str(N), repr(H),
-            ",".join(str(vr[n]) for n in OUTPUTS[name]), *settings]
-    out = subprocess.run(args, capture_output=True, text=True, env=ENV)
-    assert out.returncode == 0, out.stderr
-    rows = np.array([[float(x) for x in line.split(",")] for line in out.stdout.splitlines()])
-    assert np.array_equal(rows[:, 0], np.arange(N + 1) * H)
-    return rows[:, 1:]
+    return run_host(exe, folder, name, guid, vr, values, OUTPUTS[name], N, H)
 
 
 @pytest.mark.parametrize("name", [ROBOT_NATIVE, REFERENCE_NATIVE])
@@ -79,25 +61,10 @@ def test_shipped_sources_compile_alone_to_the_same_results(models, c_host, tmp_p
     fmpy): the binary it makes gives bit-identical outputs."""
     folder = tmp_path / "shipped"
     guid, vr = extract(models, name, folder)
-    sources = folder / "sources"
-    rebuilt = tmp_path / "rebuilt"
-    shutil.copytree(folder, rebuilt)
-    binary = rebuilt / "binaries" / "linux64" / f"{name}.so"
-    binary.unlink()
-    subprocess.run(["gcc", "-shared", "-fPIC", "-std=c99", "-O2", "-Wall", "-Werror",
-                    f"-I{sources}", "-o", str(binary), *map(str, sorted(sources.glob("*.c"))), "-lm"],
-                   check=True, capture_output=True, text=True, cwd=tmp_path)
+    rebuilt = recompile_shipped(folder, tmp_path / "rebuilt", name)
     values = {**INPUTS[name], **VALUES[name]}
     assert np.array_equal(run_c_host(c_host, rebuilt, name, guid, vr, values),
                           run_c_host(c_host, folder, name, guid, vr, values))
-
-
-def scenario_xml(values: dict) -> str:
-    actions = "\n".join(f'    <ecos:variable id="instance::{k}"><ecos:real value="{v!r}"/></ecos:variable>'
-                        for k, v in values.items())
-    return ('<?xml version="1.0" encoding="UTF-8"?>\n<ecos:Scenario xmlns:ecos='
-            '"http://github.com/Ecos-platform/libecos/resources/schema/ScenarioConfig">\n'
-            f'  <ecos:action t="0">\n{actions}\n  </ecos:action>\n</ecos:Scenario>\n')
 
 
 @pytest.mark.parametrize("name", [ROBOT_NATIVE, REFERENCE_NATIVE])
