@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 
 from c_fmus import built_fmus
-from mgsta_cosim import cli as cli_module
 from mgsta_cosim.cli import main
 from mgsta_cosim.cosim import Component, Connection, System, read_csv, write_ssp
 from mgsta_cosim.outputs import lock_path, staging_folder
+from mgsta_cosim.study import plots
 
 RUN_FILES = {"paper.csv", "paper_sliding.png", "paper_configuration.png", "paper_voltages.png",
              "paper_summary.txt"}
@@ -204,13 +204,13 @@ def test_figures_that_cannot_be_written_keep_the_csv(models, tmp_path, capsys, m
     out = tmp_path / "out"
     args = ["run", "--models", str(models), "--stop-time", "0.2", "--out", str(out)]
     assert main(args) == 0
-    real = cli_module.plots.figures
+    real = plots.figures
 
     def fill_up(data, folder, scenario):
         real(data[:2], folder, scenario)  # real files, then the disk is full
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(folder / "paper_voltages.png"))
 
-    monkeypatch.setattr(cli_module.plots, "figures", fill_up)
+    monkeypatch.setattr(plots, "figures", fill_up)
     capsys.readouterr()
     assert main(args) == 1
     assert capsys.readouterr().err.splitlines() == [

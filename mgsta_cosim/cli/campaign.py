@@ -1,0 +1,56 @@
+"""`mgsta-cosim campaign`: robustness over sampled plants."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .. import campaign as campaigns
+from ..campaign.progress import progress_bar
+from .common import whole
+
+__all__ = ["cmd_campaign", "register"]
+
+
+def cmd_campaign(args) -> int:
+    """`campaign SPEC.toml` with parsed `args`: the runs into --out (default:
+    the spec's name), rows kept as they finish; prints the summary."""
+    spec = campaigns.load_spec(args.spec)
+    out = Path(args.out) if args.out else Path(Path(args.spec).stem)
+    update, close = progress_bar(args.runs or spec.runs)
+    try:
+        rows = campaigns.campaign(spec, args.runs, args.workers, args.scheduler, out,
+                                  args.resume, update, args.models)
+    finally:
+        close()
+    passed = sum(row["pass"] for row in rows)
+    failed = sum(row["status"] != "ok" for row in rows)
+    print(f"wrote {out / 'runs.csv'} ({len(rows)} runs, {passed} passed, "
+          f"{failed} failed or diverged), summary.txt, figures and {campaigns.WORST}/")
+    print((out / "summary.txt").read_text(), end="")
+    return 0
+
+
+def _scheduler(text: str) -> str:
+    """`local-dask` or a Dask scheduler address (tcp://host:port, tls://...)."""
+    if text == "local-dask" or ("://" in text and text.rpartition(":")[2].isdigit()):
+        return text
+    raise argparse.ArgumentTypeError(f"'{text}' is neither local-dask nor an address such as "
+                                     f"tcp://host:8786")
+
+
+def register(sub) -> argparse.ArgumentParser:
+    """Add the `campaign` subcommand to subparsers `sub`; returns its parser."""
+    c = sub.add_parser("campaign", help="robustness campaign: the closed loop over sampled plants")
+    c.add_argument("spec", help="campaign spec (TOML), e.g. campaigns/robustness.toml")
+    c.add_argument("--runs", type=whole, default=None, help="number of runs (default: the spec's)")
+    c.add_argument("--workers", type=whole, default=None, help="parallel runs (default: the cores)")
+    c.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS|local-dask",
+                   help="run on Dask: a scheduler address (tcp://host:port) or local-dask "
+                        "(a LocalCluster started here); default: local processes")
+    c.add_argument("--out", default=None, help="results folder (default: the spec's name)")
+    c.add_argument("--resume", action="store_true", help="skip the runs already in DIR/runs.csv")
+    c.add_argument("--models", type=Path, default=Path("models"),
+                   help="FMU folder, built there if missing (default: models)")
+    c.set_defaults(func=cmd_campaign)
+
+    return c
