@@ -14,10 +14,27 @@ import numpy as np
 
 from mgsta_equations import implicit, mgsta, validation as chk
 from mgsta_equations.robot import wheel_pinv
+from si_units import ACCELERATION, CONFIGURATION, INERTIA, VELOCITY
 from vector_slave import Integer, VectorSlave
 
 DEFAULTS = mgsta.ControllerParameters()
 POSITIVE = ("k1", "k2", "alpha", "beta", "b", "kan", "ran", "ren", "L", "r")
+PARAMETERS = {
+    "k1": ("1", "MGSTA gain k1 of phi1(s) in u, > 0 (unit 1: no single SI unit, V s/m^2 "
+                "on x and y, V s/rad on theta)"),
+    "k2": ("1/s2", "MGSTA gain k2 of phi2(s) in v', > 0 (1/s^2)"),
+    "alpha": ("1", "MGSTA gain alpha of ||s||^-p s in phi1, > 0 (unit 1: no SI unit, that of "
+                   "||s||^p, and s mixes m/s and rad/s); alpha ||s||^-p is dimensionless"),
+    "beta": ("1", "MGSTA gain beta of s in phi1, > 0 (dimensionless)"),
+    "b": ("1", "MGSTA gain b of G0^-1 v in u, > 0 (dimensionless)"),
+    "kan": ("N.m/A", "nominal motor torque constant k_an (N m/A), > 0"),
+    "ran": ("Ohm", "nominal armature resistance r_an (Ohm), > 0"),
+    "ren": ("1", "nominal gear ratio r_en (dimensionless), > 0"),
+    "L": ("m", "centre-to-wheel distance L of E (m), > 0"),
+    "r": ("m", "wheel radius r of E (m), > 0")}
+"""Positive scalar parameter -> (unit, description)."""
+U_UNITS = ("V/m", "V/m", "V")
+"""Units of u = E nu (E has 1/r in its x and y rows, L/r in its theta row)."""
 DISCRETIZATIONS = {implicit.EXPLICIT: "explicit Euler", implicit.IMPLICIT: "implicit",
                    implicit.IMPLICIT_D: "implicit-d"}
 H_TOLERANCE = 1e-9   # relative: the communication step must equal h in the implicit modes
@@ -33,25 +50,35 @@ class MGSTAController(VectorSlave):
             self.input(name, [0.0, 0.0, 0.0], {
                 "q": "robot configuration [x, y, theta] (m, m, rad)",
                 "dq": "robot velocity (m/s, m/s, rad/s)",
-                "qd": "desired configuration", "dqd": "desired velocity"}[name])
+                "qd": "desired configuration (m, m, rad)",
+                "dqd": "desired velocity (m/s, m/s, rad/s)"}[name],
+                CONFIGURATION if name in ("q", "qd") else VELOCITY)
         inputs = ("q", "dq", "qd", "dqd")  # nu, u and s feed them through
-        self.output("nu", 4, "armature voltages nu = E^+ u (V)", depends_on=inputs)
-        self.output("u", 3, "MGSTA control u = -k1 phi1(s) + b G0^-1 v (eq:GSTA)", depends_on=inputs)
-        self.output("s", 3, "sliding variable s = Theta (q - qd) + (dq - dqd)", depends_on=inputs)
-        self.output("v", 3, "MGSTA integrator state, v' = -k2 phi2(s)")
+        self.output("nu", 4, "armature voltages nu = E^+ u (V)", "V", depends_on=inputs)
+        self.output("u", 3, "MGSTA control u = -k1 phi1(s) + b G0^-1 v (eq:GSTA), u = E nu "
+                    "(V/m, V/m, V)", U_UNITS, depends_on=inputs)
+        self.output("s", 3, "sliding variable s = Theta (q - qd) + (dq - dqd) "
+                    "(m/s, m/s, rad/s)", VELOCITY, depends_on=inputs)
+        self.output("v", 3, "MGSTA integrator state, v' = -k2 phi2(s) "
+                    "(m/s2, m/s2, rad/s2, as G0 u)", ACCELERATION)
         for name in POSITIVE:
-            self.parameter(name, getattr(DEFAULTS, name), chk.positive, f"MGSTA parameter {name} (> 0)")
-        self.parameter("p", DEFAULTS.p, chk.exponent, "MGSTA power p in (0, 1/2]")
-        self.parameter("Theta", list(DEFAULTS.Theta), chk.positive, "diagonal of Theta (1/s), > 0")
-        self.parameter("Mn", list(DEFAULTS.Mn), chk.positive, "diagonal nominal inertia M_n, > 0")
-        self.parameter("v0", list(DEFAULTS.v0), chk.finite, "initial integrator state v(0)")
+            unit, description = PARAMETERS[name]
+            self.parameter(name, getattr(DEFAULTS, name), chk.positive, description, unit=unit)
+        self.parameter("p", DEFAULTS.p, chk.exponent, "MGSTA power p in (0, 1/2] (dimensionless)",
+                       unit="1")
+        self.parameter("Theta", list(DEFAULTS.Theta), chk.positive, "diagonal of Theta (1/s), > 0",
+                       unit="1/s")
+        self.parameter("Mn", list(DEFAULTS.Mn), chk.positive,
+                       "diagonal nominal inertia M_n (kg, kg, kg m^2), > 0", unit=INERTIA)
+        self.parameter("v0", list(DEFAULTS.v0), chk.finite,
+                       "initial integrator state v(0) (m/s2, m/s2, rad/s2)", unit=ACCELERATION)
         self.parameter("discretization", implicit.EXPLICIT, chk.one_of(DISCRETIZATIONS),
-                       "1 = explicit Euler (the paper's), 2 = implicit, 3 = implicit-d",
-                       kind=Integer)
+                       "discretization of the law, a code (Integer, no unit): 1 = explicit "
+                       "Euler (the paper's), 2 = implicit, 3 = implicit-d", kind=Integer)
         self.parameter("h", 1e-3, chk.positive,
-                       "the sampling period the implicit law assumes (s), > 0")
+                       "the sampling period the implicit law assumes (s), > 0", unit="s")
         self.output("iterations", 1, "iterations of the implicit scalar solve at the last "
-                    "output computation (0: explicit)", depends_on=inputs)
+                    "output computation (0: explicit), a count (unit 1)", "1", depends_on=inputs)
         self.v = np.array(DEFAULTS.v0, float)
         self.prediction = None   # p_k of "implicit-d"; None until the first step (p_0 = s_0)
         self._par = None

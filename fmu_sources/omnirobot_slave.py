@@ -13,6 +13,7 @@ equal substeps per communication step. Equations: mgsta_equations.robot.
 import numpy as np
 
 from mgsta_equations import robot, validation as chk
+from si_units import CONFIGURATION, FORCE, VELOCITY
 from vector_slave import Integer, VectorSlave
 
 DEFAULTS = robot.RobotParameters()
@@ -21,6 +22,15 @@ MAX_SUBSTEPS = 10000
 """Beyond this one communication step would take minutes of Python work."""
 POSITIVE = ("m1", "m2", "J1", "L", "r", "ka", "ra", "re")
 NONNEGATIVE = ("J2", "J3", "Jm", "l1", "l2")
+TABLE_I = {"m1": ("kg", "body mass"), "m2": ("kg", "wheel mass"),
+           "J1": ("kg.m2", "body inertia"),
+           "J2": ("kg.m2", "wheel inertia about the motor shaft"),
+           "J3": ("kg.m2", "wheel inertia perpendicular to the motor shaft"),
+           "Jm": ("kg.m2", "motor shaft inertia"), "L": ("m", "centre-to-wheel distance"),
+           "l1": ("m", "centre-to-front length"), "l2": ("m", "centre-to-side length"),
+           "r": ("m", "wheel radius"), "ka": ("N.m/A", "motor torque constant"),
+           "ra": ("Ohm", "armature resistance"), "re": ("1", "gear ratio")}
+"""Table I parameter -> (unit, what it is)."""
 
 
 class OmniRobot(VectorSlave):
@@ -29,37 +39,52 @@ class OmniRobot(VectorSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.input("nu", [0.0] * 4, "armature voltages (V)")
-        self.input("w", [0.0] * 3, "external disturbance (N, N, N m)")
-        self.output("q", 3, "configuration [x, y, theta] (m, m, rad)")
-        self.output("dq", 3, "velocity (m/s, m/s, rad/s)")
+        self.input("nu", [0.0] * 4, "armature voltages (V)", "V")
+        self.input("w", [0.0] * 3, "external disturbance (N, N, N m)", FORCE)
+        self.output("q", 3, "configuration [x, y, theta] (m, m, rad)", CONFIGURATION)
+        self.output("dq", 3, "velocity (m/s, m/s, rad/s)", VELOCITY)
         for name in POSITIVE:
-            self.parameter(name, getattr(DEFAULTS, name), chk.positive, f"Table I {name} (> 0)")
+            unit, what = TABLE_I[name]
+            self.parameter(name, getattr(DEFAULTS, name), chk.positive,
+                           f"Table I {name}: {what} ({unit}, > 0)", unit=unit)
         for name in NONNEGATIVE:
-            self.parameter(name, getattr(DEFAULTS, name), chk.nonnegative, f"Table I {name} (>= 0)")
-        self.parameter("fv", list(DEFAULTS.fv), chk.nonnegative, "viscous friction (kg/s, kg/s, kg m^2/s)")
-        self.parameter("fd", list(DEFAULTS.fd), chk.nonnegative, "dry friction (N, N, N m)")
-        self.parameter("q0", [0.0] * 3, chk.finite, "initial configuration")
-        self.parameter("dq0", [0.0] * 3, chk.finite, "initial velocity")
-        self.parameter("w_amp", [0.0] * 3, chk.finite, "built-in disturbance amplitude")
-        self.parameter("w_freq", [0.0] * 3, chk.finite, "built-in disturbance frequency (rad/s)")
-        self.parameter("w_phase", [0.0] * 3, chk.finite, "built-in disturbance phase (rad)")
+            unit, what = TABLE_I[name]
+            self.parameter(name, getattr(DEFAULTS, name), chk.nonnegative,
+                           f"Table I {name}: {what} ({unit}, >= 0)", unit=unit)
+        self.parameter("fv", list(DEFAULTS.fv), chk.nonnegative,
+                       "viscous friction (kg/s, kg/s, kg m^2/s)", unit=("kg/s", "kg/s", "kg.m2/s"))
+        self.parameter("fd", list(DEFAULTS.fd), chk.nonnegative, "dry friction (N, N, N m)",
+                       unit=FORCE)
+        self.parameter("q0", [0.0] * 3, chk.finite, "initial configuration (m, m, rad)",
+                       unit=CONFIGURATION)
+        self.parameter("dq0", [0.0] * 3, chk.finite, "initial velocity (m/s, m/s, rad/s)",
+                       unit=VELOCITY)
+        self.parameter("w_amp", [0.0] * 3, chk.finite,
+                       "built-in disturbance amplitude (N, N, N m)", unit=FORCE)
+        self.parameter("w_freq", [0.0] * 3, chk.finite, "built-in disturbance frequency (rad/s)",
+                       unit="rad/s")
+        self.parameter("w_phase", [0.0] * 3, chk.finite, "built-in disturbance phase (rad)",
+                       unit="rad")
         self.parameter("integrator", 1, chk.one_of({1: "explicit Euler", 2: "RK4"}),
-                       "1 = explicit Euler (the paper's), 2 = classical RK4", kind=Integer)
+                       "integration method, a code (Integer, no unit): 1 = explicit Euler "
+                       "(the paper's), 2 = classical RK4", kind=Integer)
         self.parameter("substeps", 1, chk.integer_range(1, MAX_SUBSTEPS),
-                       f"integrator substeps per communication step (1 to {MAX_SUBSTEPS})",
-                       kind=Integer)
+                       "integrator substeps per communication step, a count (Integer, no unit; "
+                       f"1 to {MAX_SUBSTEPS})", kind=Integer)
         self.parameter("payload_mass", EFFECTS.payload_mass, chk.nonnegative,
-                       "payload mass added to m1 from payload_time (kg, >= 0)")
+                       "payload mass added to m1 from payload_time (kg, >= 0)", unit="kg")
         self.parameter("payload_inertia", EFFECTS.payload_inertia, chk.nonnegative,
-                       "payload inertia added to J1 from payload_time (kg m^2, >= 0)")
+                       "payload inertia added to J1 from payload_time (kg m^2, >= 0)",
+                       unit="kg.m2")
         self.parameter("payload_time", EFFECTS.payload_time, chk.finite,
-                       "the payload is on from the first substep starting at or after this time (s)")
+                       "the payload is on from the first substep starting at or after this time (s)",
+                       unit="s")
         self.parameter("effectiveness", list(EFFECTS.effectiveness), chk.fraction,
-                       "actuator effectiveness per wheel from fault_time (-, in [0, 1], 1 = healthy)")
+                       "actuator effectiveness per wheel from fault_time (-, in [0, 1], 1 = healthy)",
+                       unit="1")
         self.parameter("fault_time", EFFECTS.fault_time, chk.finite,
                        "nu_i is multiplied by effectiveness[i] from the first substep "
-                       "starting at or after this time (s)")
+                       "starting at or after this time (s)", unit="s")
         self.state = (np.zeros(3), np.zeros(3))
         self._k = None
 

@@ -7,6 +7,7 @@ shape 1 = line q_d = start + velocity t (default: the paper's
 import math
 
 from mgsta_equations import reference, validation as chk
+from si_units import CONFIGURATION, VELOCITY
 from vector_slave import Integer, VectorSlave
 
 
@@ -16,15 +17,19 @@ class Reference(VectorSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.output("qd", 3, "desired configuration (m, m, rad)")
-        self.output("dqd", 3, "desired velocity (m/s, m/s, rad/s)")
+        self.output("qd", 3, "desired configuration (m, m, rad)", CONFIGURATION)
+        self.output("dqd", 3, "desired velocity (m/s, m/s, rad/s)", VELOCITY)
         self.parameter("shape", reference.LINE, chk.one_of(reference.SHAPES),
-                       "1 = line (the paper's), 2 = circle", kind=Integer)
-        self.parameter("start", [0.0, 0.0, math.pi / 4], chk.finite, "line: q_d(0); circle: start[3] is the heading")
-        self.parameter("velocity", [0.5, 0.5, 0.0], chk.finite, "line: q_d' (m/s, m/s, rad/s)")
-        self.parameter("center", [0.0, 0.0], chk.finite, "circle: centre (m)")
-        self.parameter("radius", 1.0, chk.positive, "circle: radius (m)")
-        self.parameter("omega", 0.5, chk.finite, "circle: angular rate (rad/s)")
+                       "shape of the trajectory, a code (Integer, no unit): 1 = line "
+                       "(the paper's), 2 = circle", kind=Integer)
+        self.parameter("start", [0.0, 0.0, math.pi / 4], chk.finite,
+                       "line: q_d(0) (m, m, rad); circle: start[3] is the heading",
+                       unit=CONFIGURATION)
+        self.parameter("velocity", [0.5, 0.5, 0.0], chk.finite, "line: q_d' (m/s, m/s, rad/s)",
+                       unit=VELOCITY)
+        self.parameter("center", [0.0, 0.0], chk.finite, "circle: centre (m)", unit="m")
+        self.parameter("radius", 1.0, chk.positive, "circle: radius (m)", unit="m")
+        self.parameter("omega", 0.5, chk.finite, "circle: angular rate (rad/s)", unit="rad/s")
         self.time = 0.0
 
     def setup_experiment(self, start_time, stop_time, tolerance):

@@ -13,6 +13,11 @@ Each output declares the inputs it depends on directly (`depends_on`), and
 `to_xml` writes them into ModelStructure/Outputs with the InitialUnknowns:
 pythonfmu 0.7 writes neither (pythonfmu #131), which fails `fmpy
 validate` and hides direct feedthrough from masters.
+
+Every Real declares its unit (`unit`: one name of si_units.UNITS for the
+vector, or one per element where they differ, e.g. q = (m, m, rad));
+`to_xml` writes them with their UnitDefinitions, which pythonfmu 0.7
+cannot. Every FMU has the paper's DefaultExperiment (0 to 10 s, 1 ms).
 """
 from __future__ import annotations
 
@@ -20,12 +25,16 @@ import math
 from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
+
+from si_units import unit_definitions
 
 
 class VectorSlave(Fmi2Slave):
     """Base slave: register vectors, validate on set, lazy cached outputs."""
+
+    default_experiment = DefaultExperiment(start_time=0, stop_time=10, step_size=0.001)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -33,43 +42,54 @@ class VectorSlave(Fmi2Slave):
         self._cache: dict[str, np.ndarray] | None = None
         self.initialized = False
         self.depends_on: dict[str, tuple] = {}  # output vector -> input vectors (feedthrough)
+        self.units: dict[str, str] = {}  # Real variable name -> its unit
 
     # --- registration -------------------------------------------------
-    def _add(self, name, start, causality, variability, check, description, kind=Real):
+    def _add(self, name, start, causality, variability, check, description, kind=Real, unit=None):
         value = np.atleast_1d(np.asarray(start, float if kind is Real else int)).copy()
         vector = np.ndim(start) > 0
         self.data[name] = value
         for i in range(value.size):
             label = f"{name}[{i + 1}]" if vector else name
+            self._unit(label, unit, i)
             self.register_variable(kind(
                 label, causality=causality, variability=variability,
                 description=description,
                 getter=self._getter(name, i),
                 setter=self._setter(name, i, label, check)))
 
-    def parameter(self, name, start, check, description, kind=Real):
+    def _unit(self, label, unit, i):
+        """Record the unit of Real `label`, element `i` of its vector:
+        `unit` is one name for every element or a sequence of one per element."""
+        if unit is not None:
+            self.units[label] = unit if isinstance(unit, str) else unit[i]
+
+    def parameter(self, name, start, check, description, kind=Real, unit=None):
         self._add(name, start, Fmi2Causality.parameter, Fmi2Variability.fixed,
-                  check, description, kind)
+                  check, description, kind, unit)
 
-    def input(self, name, start, description):
+    def input(self, name, start, description, unit):
         self._add(name, start, Fmi2Causality.input, Fmi2Variability.continuous,
-                  _finite_input, description)
+                  _finite_input, description, unit=unit)
 
-    def output(self, name, size, description, depends_on=()):
-        """Register output vector `name`[1..size]; `depends_on` names the
-        input vectors it depends on directly (direct feedthrough)."""
+    def output(self, name, size, description, unit, depends_on=()):
+        """Register output vector `name`[1..size] of `unit` (one name, or one
+        per element); `depends_on` names the input vectors it depends on
+        directly (direct feedthrough)."""
         self.depends_on[name] = tuple(depends_on)
         for i in range(size):
+            self._unit(f"{name}[{i + 1}]", unit, i)
             self.register_variable(Real(
                 f"{name}[{i + 1}]", causality=Fmi2Causality.output,
                 variability=Fmi2Variability.continuous, description=description,
                 getter=self._output_getter(name, i)))
 
     def to_xml(self, model_options=None):
-        """pythonfmu's modelDescription with ModelStructure rewritten from
-        the declared feedthrough: Outputs with `dependencies` (1-based
-        indices of the inputs) and InitialUnknowns."""
+        """pythonfmu's modelDescription with the units (see `add_units`) and
+        ModelStructure rewritten from the declared feedthrough: Outputs with
+        `dependencies` (1-based indices of the inputs) and InitialUnknowns."""
         root = super().to_xml(model_options or {})
+        self.add_units(root)
         indices: dict[str, list[int]] = {}
         outputs = []
         for index, var in enumerate(root.find("ModelVariables"), start=1):
@@ -90,6 +110,22 @@ class VectorSlave(Fmi2Slave):
             SubElement(out_node, "Unknown", index=str(index), dependencies=" ".join(map(str, deps)))
             SubElement(init_node, "Unknown", index=str(index))
         return root
+
+    def add_units(self, root):
+        """Give every Real of the modelDescription `root` its unit attribute
+        and insert the UnitDefinitions of the units used after CoSimulation;
+        a Real without a unit is a build error (ValueError)."""
+        used = {}
+        for var in root.find("ModelVariables"):
+            real = var.find("Real")
+            if real is None:
+                continue
+            if var.get("name") not in self.units:
+                raise ValueError(f"{self.modelName}: Real {var.get('name')} declares no unit")
+            real.set("unit", self.units[var.get("name")])
+            used.setdefault(real.get("unit"))
+        position = list(root).index(root.find("CoSimulation")) + 1
+        root.insert(position, unit_definitions(used))
 
     # --- access ---------------------------------------------------------
     def _getter(self, name, i):

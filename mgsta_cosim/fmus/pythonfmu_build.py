@@ -1,9 +1,10 @@
 """Build the pythonfmu FMUs (OmniRobot, MGSTAController, Reference).
 
-Each FMU bundles its slave script, the shared glue `vector_slave.py` and a
-copy of `mgsta_cosim.equations` as the package `mgsta_equations`, so the
-FMU runs the very equations the rest of the project uses. The slave writes
-its own ModelStructure (pythonfmu #131, see vector_slave.py).
+Each FMU bundles its slave script, the shared glue `vector_slave.py` and
+`si_units.py` (its units) and a copy of `mgsta_cosim.equations` as the
+package `mgsta_equations`, so the FMU runs the very equations the rest
+of the project uses. The slave writes its own ModelStructure (pythonfmu
+#131) and units (see vector_slave.py).
 
 pythonfmu cannot return fmi2Error (any Python exception is fmi2Fatal and
 destroys the instance): the FMU's linux64 binary is the small C
@@ -27,6 +28,8 @@ from .toolchain import BuildError, compile_shared, fmi_headers, source_dir
 __all__ = ["build_fmu", "install_status_shim"]
 
 EQUATIONS = Path(equations.__file__).parent
+GLUE = ("vector_slave.py", "si_units.py")
+"""The modules of fmu_sources/ every slave imports, bundled into each FMU."""
 
 
 def install_status_shim(entries: dict, model_identifier: str, workdir: Path) -> None:
@@ -68,13 +71,14 @@ def build_fmu(spec: FmuSpec, dest: Path) -> Path:
     with tempfile.TemporaryDirectory(prefix=f"mgsta_{spec.name}_") as tmp:
         stage = Path(tmp)
         shutil.copy2(script, stage / spec.script)
-        shutil.copy2(src / "vector_slave.py", stage / "vector_slave.py")
+        for glue in GLUE:
+            shutil.copy2(src / glue, stage / glue)
         shutil.copytree(EQUATIONS, stage / "mgsta_equations",
                         ignore=shutil.ignore_patterns("__pycache__"))
         try:
             fmu = FmuBuilder.build_FMU(
                 stage / spec.script, dest=dest / f"{spec.name}.fmu",
-                project_files=[stage / "vector_slave.py", stage / "mgsta_equations"],
+                project_files=[*(stage / glue for glue in GLUE), stage / "mgsta_equations"],
                 **spec.options)
         except Exception as exc:  # pythonfmu raises bare exceptions
             raise BuildError(f"{spec.name}: pythonfmu failed: {exc}") from exc
