@@ -1,4 +1,4 @@
-"""Command line: `mgsta-cosim build | run | simulate | campaign | design`
+"""Command line: `mgsta-cosim build | run | simulate | campaign | design | info`
 (see README). One module per command, each with `register(subparsers)`."""
 from __future__ import annotations
 
@@ -12,11 +12,11 @@ from ..cosim import CoSimulationError
 from ..design import cli as design
 from ..fmus import BuildError
 from ..outputs import OutputError
-from . import build, campaign, run, simulate
+from . import build, campaign, info, run, simulate
 
 __all__ = ["COMMANDS", "main", "parser"]
 
-COMMANDS = (build, run, simulate, campaign, design)
+COMMANDS = (build, run, simulate, campaign, design, info)
 """The command modules, in the order the help lists them."""
 
 

@@ -33,7 +33,7 @@ from .status import Status, failed, status_name
 
 __all__ = ["FmuInstance", "FmuLibrary", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES",
            "SETTABLE", "MAX_UNPACKED_SIZE", "value_type", "shared_callbacks", "release",
-           "read_description", "one_line"]
+           "read_description", "read_archive", "one_line"]
 
 MAX_UNPACKED_SIZE = 2 * 1024**3
 """Default limit (bytes) on the declared uncompressed size of an archive
@@ -108,6 +108,23 @@ def read_description(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
     Returns: fmpy's ModelDescription. Raises CoSimulationError with one
     line saying what is wrong (without the file's name).
     """
+    md, names = read_archive(fmu, limit)
+    problem = _description_problem(md, names)
+    if problem:
+        raise CoSimulationError(problem)
+    return md
+
+
+def read_archive(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
+    """The model description of the FMU file `fmu` and its archive's entry
+    names, checked as an archive (a zip, not truncated or damaged, no entry
+    twice, within `limit` bytes declared uncompressed, one valid
+    modelDescription.xml) but not whether the master can run it here.
+
+    Parameters: fmu, the FMU's path; limit, in bytes.
+    Returns: (fmpy's ModelDescription, the entry names). Raises
+    CoSimulationError with one line (without the file's name).
+    """
     path = Path(fmu)
     if not zipfile.is_zipfile(path):
         raise CoSimulationError("not a zip archive (or a truncated one)")
@@ -129,10 +146,7 @@ def read_description(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
         raise CoSimulationError(f"invalid modelDescription.xml: {one_line(exc.problems[0])}{more}") from None
     except Exception as exc:  # fmpy raises bare exceptions (XML, versions, attributes)
         raise CoSimulationError(f"invalid modelDescription.xml: {one_line(exc)}") from None
-    problem = _description_problem(md, names)
-    if problem:
-        raise CoSimulationError(problem)
-    return md
+    return md, names
 
 
 class FmuFailure(Exception):

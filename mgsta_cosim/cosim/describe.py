@@ -1,0 +1,197 @@
+"""What an FMI 2.0 FMU or an SSP 1.0 system holds, as plain data
+(`mgsta-cosim info`; `describe_text` turns it into text).
+
+Any FMI 2.0 FMU, co-simulation or Model Exchange, for any platform: its
+identity (model name, GUID, generation tool, description), the
+capabilities of each interface it has, the platforms it has binaries for,
+its DefaultExperiment, its units and each variable with causality,
+variability, type, unit, start and description. An SSP: its components and
+their FMU files, its connections, each parameter set with its values, its
+DefaultExperiment, the problems the master would report, and optionally
+each component's FMU described as above.
+
+The files are read with the engine's checks (instance.read_archive,
+ssp.open_ssp): a file that is not what it claims gives one line
+(CoSimulationError), and an SSP's temporary folder is removed before
+returning. Nothing is loaded or run.
+"""
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+from .errors import CoSimulationError
+from .instance import MAX_UNPACKED_SIZE, read_archive, value_type
+from .ssp import open_ssp
+
+__all__ = ["describe_fmu", "describe_ssp", "describe", "CO_SIMULATION", "MODEL_EXCHANGE",
+           "VARIABLE_FIELDS"]
+
+COMMON = ("needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess",
+          "canNotUseMemoryManagementFunctions", "canGetAndSetFMUstate", "canSerializeFMUstate",
+          "providesDirectionalDerivative")
+CO_SIMULATION = ("canHandleVariableCommunicationStepSize", "canInterpolateInputs",
+                 "maxOutputDerivativeOrder", "canRunAsynchronuously") + COMMON
+"""The FMI 2.0 capability flags of a CoSimulation element."""
+MODEL_EXCHANGE = ("completedIntegratorStepNotNeeded",) + COMMON
+"""The FMI 2.0 capability flags of a ModelExchange element."""
+IDENTITY = ("fmiVersion", "modelName", "guid", "description", "generationTool",
+            "generationDateAndTime", "author", "version", "copyright", "license",
+            "variableNamingConvention")
+EXPERIMENT = ("startTime", "stopTime", "stepSize", "tolerance")
+BASE_UNITS = ("rad", "kg", "m", "s", "A", "K", "mol", "cd")
+VARIABLE_FIELDS = ("name", "valueReference", "causality", "variability", "initial", "type",
+                   "unit", "start", "description")
+"""The keys of each variable of describe_fmu's "variables"."""
+
+
+def _interface(element, flags) -> dict | None:
+    """modelIdentifier and the capability `flags` of an fmpy interface
+    `element` (None if the FMU lacks that interface)."""
+    if element is None:
+        return None
+    return {"modelIdentifier": element.modelIdentifier,
+            **{flag: _flag(element, flag) for flag in flags}}
+
+
+def _flag(element, flag: str):
+    """The capability `flag` of an fmpy interface `element` (fmpy keeps
+    completedIntegratorStepNotNeeded as its negation)."""
+    if flag == "completedIntegratorStepNotNeeded":
+        return not element.needsCompletedIntegratorStep
+    return getattr(element, flag)
+
+
+def _platforms(names: list[str]) -> list[str]:
+    """The platforms of the archive entry names `names`: binaries/<platform>/<file>."""
+    found = {n.split("/")[1] for n in names
+             if n.startswith("binaries/") and n.count("/") >= 2 and n.split("/")[1]
+             and not n.endswith("/")}
+    return sorted(found)
+
+
+def _experiment(md) -> dict | None:
+    """The DefaultExperiment of the fmpy model description `md` (s; None
+    for an attribute it lacks), or None if it has none."""
+    experiment = md.defaultExperiment
+    if experiment is None:
+        return None
+    return {key: None if getattr(experiment, key) is None else float(getattr(experiment, key))
+            for key in EXPERIMENT}
+
+
+def _unit(unit) -> dict:
+    """The base-unit exponents (and factor/offset if not 1/0) of an fmpy Unit."""
+    base = unit.baseUnit
+    if base is None:
+        return {}
+    powers = {b: getattr(base, b) for b in BASE_UNITS if getattr(base, b)}
+    if base.factor != 1:
+        powers["factor"] = base.factor
+    if base.offset != 0:
+        powers["offset"] = base.offset
+    return powers
+
+
+def _variable(v) -> dict:
+    """One fmpy ScalarVariable as a dict of VARIABLE_FIELDS (start as
+    written in the modelDescription; unit from its declared type if unset)."""
+    unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+    return {"name": v.name, "valueReference": v.valueReference, "causality": v.causality,
+            "variability": v.variability, "initial": v.initial, "type": value_type(v),
+            "unit": unit, "start": v.start, "description": v.description}
+
+
+def describe_fmu(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE) -> dict:
+    """What the FMI 2.0 FMU file `fmu` declares (see the module's docstring).
+
+    Parameters: fmu, the FMU's path; limit, the largest declared
+    uncompressed size of its archive (bytes).
+    Returns: a JSON-able dict with "file", the IDENTITY fields,
+    "coSimulation" and "modelExchange" (modelIdentifier and capability
+    flags, or None), "platforms", "sources" (whether it ships sources/),
+    "defaultExperiment" (or None), "units" (name -> base-unit exponents)
+    and "variables" (dicts of VARIABLE_FIELDS). Raises CoSimulationError
+    (one line naming the file) for a file that is no readable FMI 2.0 FMU.
+    """
+    path = Path(fmu)
+    if not path.is_file():
+        raise CoSimulationError(f"{path}: file not found")
+    try:
+        md, names = read_archive(path, limit)
+    except CoSimulationError as exc:
+        raise CoSimulationError(f"{path}: {exc}") from None
+    if md.fmiVersion != "2.0":
+        raise CoSimulationError(f"{path}: it is an FMI {md.fmiVersion} FMU, only FMI 2.0 is "
+                                f"described")
+    return {"file": str(path), **{key: getattr(md, key) for key in IDENTITY},
+            "coSimulation": _interface(md.coSimulation, CO_SIMULATION),
+            "modelExchange": _interface(md.modelExchange, MODEL_EXCHANGE),
+            "platforms": _platforms(names),
+            "sources": any(n.startswith("sources/") and not n.endswith("/") for n in names),
+            "defaultExperiment": _experiment(md),
+            "units": {unit.name: _unit(unit) for unit in md.unitDefinitions},
+            "variables": [_variable(v) for v in md.modelVariables]}
+
+
+def _component(component, folder: Path | None, details: bool, limit: int) -> dict:
+    """A Component of an open SSP as a dict: name, its FMU's path inside
+    the SSP (`folder`: where it was unpacked or lies), model name and GUID,
+    and with `details` the FMU's describe_fmu dict ("fmu")."""
+    if component.fmu is None:
+        return {"name": component.name, "source": None, "modelName": None, "guid": None}
+    fmu = Path(component.fmu)
+    described = describe_fmu(fmu, limit)
+    source = fmu.resolve().relative_to(folder.resolve()).as_posix() if folder else fmu.name
+    entry = {"name": component.name, "source": source, "modelName": described["modelName"],
+             "guid": described["guid"]}
+    if details:
+        described["file"] = source
+        entry["fmu"] = described
+    return entry
+
+
+def describe_ssp(ssp: Path | str, limit: int = MAX_UNPACKED_SIZE,
+                 components: bool = False) -> dict:
+    """What the SSP archive or unpacked folder `ssp` holds (see the
+    module's docstring).
+
+    Parameters: ssp, its path; limit, the largest declared uncompressed
+    size of the archive and of each FMU (bytes); components, whether to
+    describe each component's FMU in full (its variables).
+    Returns: a JSON-able dict with "file", "name", "components" (name,
+    source, modelName, guid; "fmu" with `components`), "connections"
+    (from, to), "parameterSets" (set -> "instance.variable" -> value),
+    "defaultExperiment" (startTime, stopTime in s; stopTime None if
+    absent), "problems" (what the master would refuse) and "notes" (what it
+    would warn about). Raises CoSimulationError (one line) for a file the
+    engine refuses; its temporary folder is removed either way.
+    """
+    path = Path(ssp)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with open_ssp(path, limit) as system:
+            folder = Path(system.unpacked.name) if system.unpacked is not None else path
+            entries = [_component(c, folder, components, limit) for c in system.components]
+            described = {
+                "file": str(path), "name": system.name, "components": entries,
+                "connections": [{"from": c.source, "to": c.target} for c in system.connections],
+                "parameterSets": system.parameter_sets,
+                "defaultExperiment": {"startTime": system.start_time,
+                                      "stopTime": system.stop_time},
+                "problems": list(system.problems)}
+    described["notes"] = [str(w.message) for w in caught]
+    return described
+
+
+def describe(path: Path | str, limit: int = MAX_UNPACKED_SIZE, components: bool = False) -> dict:
+    """describe_ssp for an SSP (a folder or a file named *.ssp), else
+    describe_fmu; the dict's "kind" says which ("SSP" or "FMU").
+
+    Parameters: path, the file or folder; limit, in bytes; components,
+    passed on to describe_ssp.
+    """
+    path = Path(path)
+    if path.is_dir() or path.suffix.lower() == ".ssp":
+        return {"kind": "SSP", **describe_ssp(path, limit, components)}
+    return {"kind": "FMU", **describe_fmu(path, limit)}
