@@ -6,7 +6,8 @@ Data model (`model`): Component, Connection, System. Files: SSP 1.0
 (`coupling`, `exchange`, `schedule`), the recorder (`recorder`), the checks
 (`validate`), the FMU instance (`instance`, and `FmuLibrary` keeping FMUs
 loaded across runs), the compiled step loop (`step_loop`, `compiler`); on
-top, `simulate_system`.
+top, `simulate_system`. What an FMU or SSP holds, without running it:
+`describe`, `describe_text`.
 """
 from .algorithms import ALGORITHMS, GaussSeidel, Jacobi
 from .csv_files import read_csv, write_csv

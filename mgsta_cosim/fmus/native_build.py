@@ -3,7 +3,8 @@ in the process), with exactly the interface of its pythonfmu twin.
 
 The interface is taken from the twin's modelDescription.xml: the same
 variables (names, value references, causality, variability, start values,
-descriptions) and the same ModelStructure, so one can replace the other.
+descriptions, units), the same UnitDefinitions, DefaultExperiment and
+ModelStructure, so one can replace the other.
 From that XML this module generates the C variable table
 `model_variables.h` (value references, types, start values, the GUID),
 compiles it with the model's files (fmu_sources/native/<model>/: its

@@ -12,6 +12,7 @@ import zipfile
 from collections import Counter
 from xml.etree import ElementTree as ET
 
+import fmpy
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
@@ -209,3 +210,13 @@ def test_fmpy_sees_the_units_and_the_default_experiment(models, name):
     experiment = md.defaultExperiment
     assert (float(experiment.startTime), float(experiment.stopTime),
             float(experiment.stepSize)) == (0.0, 10.0, 1e-3)
+
+
+def test_fmpy_runs_the_default_experiment_when_given_no_times(models):
+    """FMPy takes stop time and step from the DefaultExperiment: the native
+    reference runs to 10 s on a 1 ms grid, q_d1 = 0.5 t."""
+    result = fmpy.simulate_fmu(str(models / "ReferenceNative.fmu"))
+    assert result["time"][0] == 0.0 and result["time"][-1] == pytest.approx(10.0, abs=1e-12)
+    steps = result["time"] / 1e-3
+    assert abs(steps - steps.round()).max() < 1e-6  # output points on the 1 ms grid
+    assert result["qd[1]"][-1] == pytest.approx(5.0, abs=1e-12)
