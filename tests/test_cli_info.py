@@ -186,3 +186,13 @@ def test_a_hostile_ssp_is_described_with_its_problem_and_exit_2(tmp_path, models
                     "FMU source '/etc/passwd' is not a path inside the SSP: refused")
     assert "problems (1):" in done.stdout and "root:" not in done.stdout
     assert os.listdir(private) == []
+
+
+def test_a_reader_that_stops_early_gets_no_traceback(models):
+    """`info ... | head`: the pipe closes before the description is written."""
+    done = subprocess.Popen([sys.executable, "-m", "mgsta_cosim.cli", "info",
+                             str(models / "ClosedLoop.ssp"), "--components", "--json"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    done.stdout.close()
+    stderr = done.stderr.read()
+    assert done.wait(timeout=300) == 0 and stderr == ""
