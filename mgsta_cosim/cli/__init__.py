@@ -7,17 +7,36 @@ import signal
 import sys
 import threading
 import warnings
+from importlib import metadata
 
+from ..argparser import Parser
 from ..cosim import CoSimulationError
 from ..design import cli as design
 from ..fmus import BuildError
 from ..outputs import OutputError
 from . import build, campaign, run, simulate
 
-__all__ = ["COMMANDS", "main", "parser"]
+__all__ = ["COMMANDS", "DESCRIPTION", "EXAMPLES", "main", "parser"]
 
 COMMANDS = (build, run, simulate, campaign, design)
 """The command modules, in the order the help lists them."""
+
+DESCRIPTION = """\
+The multivariable generalized super-twisting algorithm (MGSTA) and its robot
+study as FMI 2.0 co-simulation: build the FMUs, run the paper's study,
+simulate any SSP system, run robustness campaigns, design gains.
+`mgsta-cosim COMMAND --help` describes a command and its options."""
+"""The top-level help's description."""
+
+EXAMPLES = """examples:
+  mgsta-cosim run
+      the paper scenario: out/paper.csv, three figures and the summary
+  mgsta-cosim simulate models/ClosedLoop.ssp --parameter-set disturbed --stop-time 5
+      the SSP closed loop with w(t) for 5 s into out/ClosedLoop.csv
+  mgsta-cosim campaign campaigns/robustness.toml --runs 20 --out robustness-20
+      20 sampled plants: runs.csv, summary.txt and figures in robustness-20/
+"""
+"""The top-level help's epilog: three example commands, each with what it does."""
 
 
 class _Terminated(KeyboardInterrupt):
@@ -32,9 +51,15 @@ def _on_sigterm(signum, frame):
 
 
 def parser() -> argparse.ArgumentParser:
-    """The `mgsta-cosim` argument parser with every subcommand."""
-    p = argparse.ArgumentParser(prog="mgsta-cosim", description=__doc__)
-    sub = p.add_subparsers(dest="command", required=True)
+    """The `mgsta-cosim` argument parser with every subcommand (a usage
+    error is one line plus a hint, see argparser.Parser)."""
+    p = Parser(prog="mgsta-cosim", description=DESCRIPTION, epilog=EXAMPLES,
+               formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version",
+                   version=f"%(prog)s {metadata.version('mgsta-cosim')}",
+                   help="print the package version and exit")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND", title="commands",
+                           parser_class=Parser)
     for command in COMMANDS:
         command.register(sub)
     return p

@@ -17,7 +17,9 @@ def cmd_build(args) -> int:
 
 def register(sub) -> argparse.ArgumentParser:
     """Add the `build` subcommand to subparsers `sub`; returns its parser."""
-    b = sub.add_parser("build", help="build every FMU into the models folder")
-    b.add_argument("--models", type=Path, default=Path("models"), help="output folder (default: models)")
+    about = "build every FMU (and the SSP closed loops) into the models folder"
+    b = sub.add_parser("build", help=about, description=about)
+    b.add_argument("--models", type=Path, default=Path("models"),
+                   help="folder the FMUs and SSP files are written into (default: models)")
     b.set_defaults(func=cmd_build)
     return b

@@ -89,17 +89,20 @@ def _figures_and_summary(result: study.StudyRun, files: OutputFiles) -> str:
 def register(sub) -> argparse.ArgumentParser:
     """Add the `run` subcommand to subparsers `sub`; returns its parser."""
     r = sub.add_parser("run", help="co-simulate the paper's robot study")
-    r.add_argument("--scenario", choices=sorted(study.SCENARIOS), default="paper")
-    r.add_argument("--stop-time", type=positive, default=10.0, help="s (default 10)")
-    r.add_argument("--step", type=positive, default=1e-3, help="communication step, s (default 1e-3)")
+    r.add_argument("--scenario", choices=sorted(study.SCENARIOS), default="paper",
+                   help="parameter set: paper, disturbed (with w(t)), matched or "
+                        "matched-disturbed (the true plant as nominal) (default: paper)")
+    r.add_argument("--stop-time", type=positive, default=10.0, help="stop time, s (default: 10)")
+    r.add_argument("--step", type=positive, default=1e-3, help="communication step, s (default: 1e-3)")
     r.add_argument("--out", default="out", help="output folder (default: out)")
     r.add_argument("--models", type=Path, default=Path("models"),
                    help="FMU folder, built there if missing (default: models)")
     r.add_argument("--set", type=assignment, action="append", metavar="INSTANCE.VAR=VALUE",
-                   help="set a start value, e.g. controller.k1=40 (instances: robot, controller, reference)")
+                   help="set a start value, e.g. controller.k1=40 (instances: robot, controller, reference); "
+                        "repeatable (default: the scenario's values)")
     r.add_argument("--fmus", choices=study.IMPLEMENTATIONS, default=None,
-                   help="implementation of all three FMUs: native (C) or python (pythonfmu); "
-                        "default: native when built")
+                   help="implementation of all three FMUs: native (C) or python (pythonfmu) "
+                        "(default: native when the three native FMUs are built, else python)")
     r.add_argument("--controller", choices=study.IMPLEMENTATIONS, default=None,
                    help="MGSTA controller FMU: native or python (default: as --fmus)")
     r.add_argument("--plant", choices=study.IMPLEMENTATIONS, default=None,

@@ -3,20 +3,23 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 from ..argtypes import positive
-from ..cosim import ALGORITHMS, CoSimulationError, simulate_system
+from ..cosim import ALGORITHMS, CoSimulationError, System, open_ssp, simulate_system
 from ..cosim.instance import MAX_UNPACKED_SIZE
+from ..cosim.validate import step_count
 from ..outputs import OutputFiles
-from .common import byte_count, exit_code
+from .common import byte_count, exit_code, step_progress
 
-__all__ = ["cmd_simulate", "register"]
+__all__ = ["cmd_simulate", "default_csv", "register"]
 
 
 def cmd_simulate(args) -> int:
-    """`simulate` with parsed `args`: the SSP system's CSV; the exit code."""
-    out = Path(args.out) if args.out else Path(Path(args.system).stem + ".csv")
+    """`simulate` with parsed `args`: the SSP system's CSV (default:
+    out/<SSP name>.csv); the exit code."""
+    out = Path(args.out) if args.out else default_csv(args.system)
     with OutputFiles(out) as files:  # checked and locked before any FMU is loaded
         return _simulate_into(args, files)
 
@@ -26,10 +29,11 @@ def _simulate_into(args, files: OutputFiles) -> int:
     the staging folder and moved into place at the end, also after an early
     stop with rows; a run that stopped before its first row leaves it as it was."""
     try:
-        data = simulate_system(args.system, args.stop_time, args.step, algorithm=args.algorithm,
-                               parameter_set=args.parameter_set, input=args.input,
-                               record=args.record, output_file=files.staged_csv,
-                               max_unpacked_size=args.max_unpacked_size)
+        with open_ssp(args.system, args.max_unpacked_size) as system:
+            data = simulate_system(system, args.stop_time, args.step, algorithm=args.algorithm,
+                                   parameter_set=args.parameter_set, input=args.input,
+                                   record=args.record, output_file=files.staged_csv,
+                                   progress=_progress(system, args.stop_time, args.step))
     except CoSimulationError as exc:
         if exc.result is None:
             raise
@@ -45,19 +49,45 @@ def _simulate_into(args, files: OutputFiles) -> int:
     return 0
 
 
+def default_csv(system: Path | str) -> Path:
+    """The result file of `simulate` without --out: out/<stem>.csv for the
+    SSP file or folder `system` (a path), relative to the current folder."""
+    return Path("out") / f"{Path(system).stem}.csv"
+
+
+def _progress(system: System, stop_time: float | None, step: float):
+    """The progress bar of `run` (common.step_progress) over the steps of
+    `system` up to `stop_time` (s; None: its DefaultExperiment) with the
+    communication step `step` (s); None if they cannot be counted (the run
+    itself then says why)."""
+    stop = system.stop_time if stop_time is None else stop_time
+    if stop is None:
+        return None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the run itself warns about the step
+        try:
+            return step_progress(step_count(system.start_time, stop, step))
+        except CoSimulationError:
+            return None
+
 
 def register(sub) -> argparse.ArgumentParser:
     """Add the `simulate` subcommand to subparsers `sub`; returns its parser."""
-    s = sub.add_parser("simulate", help="co-simulate an SSP system of FMI 2.0 co-simulation FMUs")
-    s.add_argument("system", help="SSP file (e.g. models/ClosedLoop.ssp)")
+    about = "co-simulate an SSP system of FMI 2.0 co-simulation FMUs"
+    s = sub.add_parser("simulate", help=about, description=about)
+    s.add_argument("system", metavar="SYSTEM", help="SSP file or folder (e.g. models/ClosedLoop.ssp)")
     s.add_argument("--stop-time", type=positive, default=None,
-                   help="s (default: the system's DefaultExperiment)")
-    s.add_argument("--step", type=positive, default=1e-3, help="communication step, s (default 1e-3)")
-    s.add_argument("--algorithm", choices=list(ALGORITHMS), default="gauss-seidel")
+                   help="stop time, s (default: the system's DefaultExperiment)")
+    s.add_argument("--step", type=positive, default=1e-3, help="communication step, s (default: 1e-3)")
+    s.add_argument("--algorithm", choices=list(ALGORITHMS), default="gauss-seidel",
+                   help="master algorithm: gauss-seidel (direct feedthrough in dependency order) "
+                        "or jacobi (ecos's fixed-step algorithm) (default: gauss-seidel)")
     s.add_argument("--parameter-set", default=None, help="named parameter set (default: the first)")
     s.add_argument("--input", default=None, metavar="CSV",
-                   help="table driving unconnected inputs: time,instance.variable,...")
-    s.add_argument("--out", default=None, metavar="CSV", help="result file (default: SYSTEM.csv)")
+                   help="table driving unconnected inputs: time,instance.variable,... "
+                        "(default: none)")
+    s.add_argument("--out", default=None, metavar="CSV",
+                   help="result file (default: out/SYSTEM.csv, SYSTEM the SSP's name without .ssp)")
     s.add_argument("--record", nargs="+", metavar="INSTANCE.VAR",
                    help="variables to record (default: every input and output)")
     s.add_argument("--max-unpacked-size", type=byte_count, default=MAX_UNPACKED_SIZE,
