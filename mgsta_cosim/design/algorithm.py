@@ -15,8 +15,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .bounds import (FEASIBILITY_TERMS, Constants, Sampling, UncertaintyModel,
-                     estimate_constants, pair_blocks, sym2)
+from .bounds import (FEASIBILITY_TERMS, Constants, Progress, Sampling, UncertaintyModel,
+                     estimate_constants, pair_blocks, pair_count, part_of, sym2)
 
 __all__ = ["Design", "QCheck", "alphas", "best_q_for_gains", "bisect_feasible", "check_q",
            "design_gains", "feasibility_margin", "gains_inside", "q_matrices", "steps_2_3"]
@@ -194,14 +194,16 @@ class QCheck:
     pairs: int
 
 
-def check_q(model: UncertaintyModel, d: Design, s: Sampling = Sampling(seed=1)) -> QCheck:
+def check_q(model: UncertaintyModel, d: Design, s: Sampling = Sampling(seed=1),
+            progress: Progress | None = None) -> QCheck:
     """Evaluate Q for the gains of `d` on fresh samples (default seed 1,
     independent of the seed-0 samples the constants came from).
 
-    model: the UncertaintyModel; d: a feasible Design; s: the Sampling.
+    model: the UncertaintyModel; d: a feasible Design; s: the Sampling;
+    progress: a bounds.Progress callback (stage "Q check") or None.
     Returns a QCheck."""
     lo_e, lo_p, pairs = math.inf, math.inf, 0
-    for k in pair_blocks(model, s):
+    for k in pair_blocks(model, s, progress, "Q check"):
         qe, qp = q_matrices(k, model.b, d.k1, d.k2, d.p1, d.p2)
         lo_e = min(lo_e, float(np.linalg.eigvalsh(qe)[:, 0].min()))
         lo_p = min(lo_p, float(np.linalg.eigvalsh(qp)[:, 0].min()))
@@ -210,15 +212,24 @@ def check_q(model: UncertaintyModel, d: Design, s: Sampling = Sampling(seed=1)) 
 
 
 def bisect_feasible(make_model, lo: float, hi: float, s: Sampling = Sampling(),
-                    tol: float = 1e-4) -> float:
+                    tol: float = 1e-4, progress: Progress | None = None) -> float:
     """Largest u in [lo, hi] with (eq:FeasibCond) true for make_model(u),
     by bisection (assumes feasibility is monotone in u; lo must be feasible).
 
     make_model: u -> UncertaintyModel; lo, hi: the search interval; s: the
-    Sampling of the constants; tol: bisection tolerance. Returns u; raises
+    Sampling of the constants; tol: bisection tolerance; progress: a
+    bounds.Progress callback (stage "bisecting (eq:FeasibCond)", the pairs
+    of every evaluation at most needed) or None. Returns u; raises
     ValueError if lo is infeasible."""
+    evaluations = 2 + max(0, math.ceil(math.log2((hi - lo) / tol)))
+    per = pair_count(make_model(lo), s) if progress is not None else 0
+    done = []   # the u evaluated so far
+
     def ok(u):
-        return feasibility_margin(estimate_constants(make_model(u), s, FEASIBILITY_TERMS)) > 0
+        part = part_of(progress, "bisecting (eq:FeasibCond)", len(done) * per, evaluations * per)
+        done.append(u)
+        c = estimate_constants(make_model(u), s, FEASIBILITY_TERMS, part)
+        return feasibility_margin(c) > 0
 
     if not ok(lo):
         raise ValueError(f"(eq:FeasibCond) already fails at the lower end {lo:g}")
@@ -249,15 +260,20 @@ def gains_inside(c: Constants, b: float, k1: float, k2: float, grid: int = 400):
 
 
 def best_q_for_gains(model: UncertaintyModel, k1: float, k2: float, s: Sampling,
-                     grid: int = 12):
+                     grid: int = 12, progress: Progress | None = None):
     """Largest (over p2 on a log grid with p1 = k2 p2 / b, p1 p2 > 1) smallest
     eigenvalue of 2Q_exact for fixed gains: > 0 means the Lyapunov function
     (eq:Lyap) certifies k1, k2 on the samples, whatever Algorithm 1 says.
     model: the UncertaintyModel; k1, k2: the gains; s: the Sampling; grid:
-    number of p2 values. Returns (min eig, p2)."""
+    number of p2 values; progress: a bounds.Progress callback (one stage,
+    "Q check of k1 = .., k2 = ..", over the pairs of all `grid` checks) or
+    None. Returns (min eig, p2)."""
     lo = 0.5 * math.log10(model.b / k2) + 1e-3          # p1 p2 > 1
     best = (-math.inf, math.nan)
-    for p2 in np.logspace(lo, lo + 4, grid):
+    per = pair_count(model, s) if progress is not None else 0
+    stage = f"Q check of k1 = {k1:g}, k2 = {k2:g} over {grid} values of p2"
+    for i, p2 in enumerate(np.logspace(lo, lo + 4, grid)):
         d = Design(True, "fixed gains", p2=p2, p1=k2 * p2 / model.b, k1=k1, k2=k2)
-        best = max(best, (check_q(model, d, s).min_eig_exact, p2))
+        part = part_of(progress, stage, i * per, grid * per)
+        best = max(best, (check_q(model, d, s, part).min_eig_exact, p2))
     return best

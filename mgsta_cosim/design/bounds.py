@@ -29,12 +29,19 @@ import numpy as np
 
 from ..equations.mgsta import c_scalar, scaled_jacobian
 
-__all__ = ["FEASIBILITY_TERMS", "TERMS", "Block", "Constants", "MatrixFn", "Sampling",
+__all__ = ["FEASIBILITY_TERMS", "TERMS", "Block", "Constants", "MatrixFn", "Progress", "Sampling",
            "UncertaintyModel", "eig_extremes", "estimate_constants", "gram", "pair_blocks",
-           "reduce_term", "sample_sets", "state_samples", "sym2", "unit_directions"]
+           "pair_count", "part_of", "reduce_term", "sample_sets", "state_samples", "sym2",
+           "unit_directions"]
 
 MatrixFn = Callable[[np.ndarray, np.ndarray, dict], np.ndarray]
 """(t (N,), x (N, n), w dict of (N, ...) arrays) -> (N, n, n) or broadcastable."""
+
+Progress = Callable[[str, int, int], None]
+"""progress(stage, done, total): `done` of the `total` (context, x) pairs of
+the stage named `stage` (e.g. "estimating constants") are evaluated; called
+with done = 0 as a stage starts and after every batch. The design code only
+calls it; what it shows (a bar, a line) is the caller's business."""
 
 
 @dataclass(frozen=True)
@@ -136,18 +143,34 @@ def sample_sets(model: UncertaintyModel, s: Sampling):
     return np.asarray(t, float), w, state_samples(model.n, s, rng)
 
 
-def pair_blocks(model: UncertaintyModel, s: Sampling) -> Iterator[Block]:
-    """All (context, x) pairs of `sample_sets`(model, s), in batches of at most
-    `s.max_pairs` pairs. Yields a Block per batch."""
-    from tqdm import tqdm
+def pair_count(model: UncertaintyModel, s: Sampling) -> int:
+    """The number of (context, x) pairs `pair_blocks`(model, s) yields for
+    the UncertaintyModel model and the Sampling s."""
+    t, _, xs = sample_sets(model, s)
+    return len(t) * len(xs)
 
+
+def part_of(progress: Progress | None, stage: str, offset: int, total: int) -> Progress | None:
+    """`progress` for one part of the longer stage named `stage`: reports
+    offset + done of `total` pairs (offset: the pairs of the parts before).
+    Returns the Progress of the part; None if progress is None."""
+    if progress is None:
+        return None
+    return lambda _, done, __: progress(stage, offset + done, total)
+
+
+def pair_blocks(model: UncertaintyModel, s: Sampling, progress: Progress | None = None,
+                stage: str = "pairs") -> Iterator[Block]:
+    """All (context, x) pairs of `sample_sets`(model, s), in batches of at most
+    `s.max_pairs` pairs; progress(stage, done, total) (see Progress), if
+    given, as the batches go. Yields a Block per batch."""
     t, w, xs = sample_sets(model, s)
     per = max(1, s.max_pairs // len(xs))
     n = model.n
-    starts = range(0, len(t), per)
-    # a progress bar on a terminal only (long robot designs), never in logs
-    for start in tqdm(starts, desc=f"{model.name or 'model'}: {len(t) * len(xs)} pairs",
-                      unit="block", leave=False, disable=None if len(starts) > 2 else True):
+    total, done = len(t) * len(xs), 0
+    if progress is not None:
+        progress(stage, 0, total)
+    for start in range(0, len(t), per):
         ci = np.repeat(np.arange(start, min(start + per, len(t))), len(xs))
         x = np.tile(xs, (len(ci) // len(xs), 1))
         tt, ww = t[ci], _take(w, ci)
@@ -162,6 +185,9 @@ def pair_blocks(model: UncertaintyModel, s: Sampling) -> Iterator[Block]:
         yield Block(x=x, c=c, J=scaled_jacobian(x, model.alpha, model.beta, model.p),
                     A=D3 / c[:, None, None], DG=DG, IG=IG, G=IG @ ev(model.G0),
                     D1=ev(model.D1), D2=ev(model.D2), D3=D3)
+        done += len(ci)
+        if progress is not None:
+            progress(stage, done, total)
 
 
 def sym2(X):
@@ -268,13 +294,14 @@ FEASIBILITY_TERMS = ("g_m", "gamma1", "gamma3", "gamma4", "gamma5")
 
 
 def estimate_constants(model: UncertaintyModel, s: Sampling = Sampling(),
-                       names=tuple(TERMS)) -> Constants:
+                       names=tuple(TERMS), progress: Progress | None = None) -> Constants:
     """Estimate the constants `names` of TERMS over the (context, x) pairs.
 
-    model: the UncertaintyModel; s: the Sampling. Returns the Constants."""
+    model: the UncertaintyModel; s: the Sampling; progress: a Progress
+    callback (stage "estimating constants") or None. Returns the Constants."""
     best: dict[str, float] = {}
     pairs = 0
-    for k in pair_blocks(model, s):
+    for k in pair_blocks(model, s, progress, "estimating constants"):
         pairs += len(k.x)
         for name in names:
             kind, fn = TERMS[name]

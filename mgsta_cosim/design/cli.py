@@ -11,21 +11,26 @@ import json
 import math
 import sys
 
+from ..argparser import Parser
 from ..argtypes import positive
 from ..equations.robot import RobotParameters
 from .academic_sim import initial_ring, reaching, simulate
 from .algorithm import (best_q_for_gains, bisect_feasible, check_q, design_gains, feasibility_margin,
                         gains_inside)
-from .bounds import TERMS, Sampling, estimate_constants
+from .bounds import TERMS, Progress, Sampling, estimate_constants
 from .examples import (NOMINALS, PAPER_ROBOT, AcademicPlant, RobotBox, academic_model,
                        robot_controller, robot_model)
 from .kappa import KAPPA_RANGES, admitted, channel_gain_ratios
+from .progress import StageProgress
 
 __all__ = ["cmd_academic", "cmd_robot", "main", "register", "render", "run_design"]
 
 
 def _count(text):
-    v = int(text)
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
     if v < 2:
         raise argparse.ArgumentTypeError(f"must be an integer >= 2, got {text}")
     return v
@@ -39,19 +44,24 @@ def _theta_max(text):
 
 
 def _gbar(text):
-    v = float(text)
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
     if not 0 <= v < 1:
         raise argparse.ArgumentTypeError(f"gbar must be in [0, 1), got {text}")
     return v
 
 
-def run_design(model, sampling: Sampling, q_sampling: Sampling):
+def run_design(model, sampling: Sampling, q_sampling: Sampling,
+               progress: Progress | None = None):
     """Constants, (eq:FeasibCond), Algorithm 1 and the Q check for one model.
 
     model: the UncertaintyModel; sampling: Sampling of the constants;
-    q_sampling: fresh Sampling of the Q check. Returns (dict of the
-    results, Constants)."""
-    c = estimate_constants(model, sampling)
+    q_sampling: fresh Sampling of the Q check; progress: a bounds.Progress
+    callback (stages "estimating constants", "Q check") or None. Returns
+    (dict of the results, Constants)."""
+    c = estimate_constants(model, sampling, progress=progress)
     d = design_gains(c, model.b)
     out = {"model": model.name, "parameters": dict(alpha=model.alpha, beta=model.beta,
                                                    p=model.p, b=model.b, **model.notes),
@@ -60,7 +70,7 @@ def run_design(model, sampling: Sampling, q_sampling: Sampling):
            "constants": c.values, "feasib_margin": feasibility_margin(c),
            "feasib_cond": feasibility_margin(c) > 0, "algorithm1": d.as_dict()}
     if d.feasible:
-        q = check_q(model, d, q_sampling)
+        q = check_q(model, d, q_sampling, progress)
         out["q_check"] = {"min_eig_exact": q.min_eig_exact, "min_eig_paper": q.min_eig_paper,
                           "pairs": q.pairs}
     return out, c
@@ -111,13 +121,20 @@ def _sampling(args, seed=0):
 
 
 def cmd_academic(args) -> int:
-    """`design academic`: run the design for the parsed args. Returns the exit code."""
+    """`design academic`: run the design for the parsed args, with its
+    progress on stderr. Returns the exit code."""
+    with StageProgress() as progress:
+        return _academic(args, progress)
+
+
+def _academic(args, progress: Progress) -> int:
+    """`design academic` for the parsed args, reporting to `progress`."""
     plant = AcademicPlant(gbar=args.gbar, d1=args.d1, h0=args.h0, b=args.b)
     extra = []
-    out, _ = run_design(academic_model(plant), _sampling(args), _sampling(args, seed=1))
+    out, _ = run_design(academic_model(plant), _sampling(args), _sampling(args, seed=1), progress)
     if args.max_gbar:
         g = bisect_feasible(lambda u: academic_model(AcademicPlant(gbar=u), n_t=1), 0.0, 0.99,
-                            _sampling(args))
+                            _sampling(args), progress=progress)
         out["max_gbar"] = g
         extra.append(f"largest gbar with (eq:FeasibCond) (bisection, tol 1e-4): {g:.4f}")
     if args.simulate:
@@ -125,18 +142,27 @@ def cmd_academic(args) -> int:
         if not d["feasible"]:
             print(f"error: cannot simulate: {d['message']}", file=sys.stderr)
             return 2
+        progress.close()
         r = simulate(plant, d["k1"], d["k2"], initial_ring(), T=args.T, h=args.h)
         t_reach, floor = reaching(r)
         out["simulation"] = {"h": args.h, "T": args.T, "reaching_time": t_reach, "floor": floor,
                              "initial_norm": 2.0, "initial_states": 8}
         extra.append(f"simulation (Euler h={args.h:g}, g = gbar sign(sin 5t), 8 states "
                              f"with ||x0|| = 2): reaching time {t_reach:.4g} s, floor {floor:.3g}")
+    progress.close()
     _emit(out, args, extra)
     return 0
 
 
 def cmd_robot(args) -> int:
-    """`design robot`: run the design for the parsed args. Returns the exit code."""
+    """`design robot`: run the design for the parsed args, with its progress
+    on stderr (a bar on a terminal, else a line per stage). Returns the exit code."""
+    with StageProgress() as progress:
+        return _robot(args, progress)
+
+
+def _robot(args, progress: Progress) -> int:
+    """`design robot` for the parsed args, reporting to `progress`."""
     box = RobotBox(theta_max=args.theta_max, omega_max=args.omega_max, err_max=args.err_max,
                    speed_max=args.speed_max, grid=args.grid)
     ctrl = robot_controller(args.nominal)
@@ -146,13 +172,15 @@ def cmd_robot(args) -> int:
           + ", ".join(f"{k:.4g}" for k in kappa) + "; admits " + ", ".join(ok)
           + f" ({_ranges()})", file=sys.stderr if args.json else sys.stdout)
     model = robot_model(box, ctrl=ctrl)
-    out, c = run_design(model, _sampling(args), _sampling(args, seed=1))
+    out, c = run_design(model, _sampling(args), _sampling(args, seed=1), progress)
     out["kappa"] = [float(k) for k in kappa]
     out["discretizations_admitted"] = ok
     inside = gains_inside(c, model.b, 42.0, 13.0)
     out["paper_gains_42_13_inside"] = inside is not None
     out["paper_gains_design"] = inside.as_dict() if inside else None
-    q, p2 = best_q_for_gains(model, 42.0, 13.0, Sampling(directions=16, per_decade=1, seed=1))
+    q, p2 = best_q_for_gains(model, 42.0, 13.0, Sampling(directions=16, per_decade=1, seed=1),
+                             progress=progress)
+    progress.close()
     out["paper_gains_best_q"] = {"min_eig_exact": q, "p2": p2}
     extra = ["paper gains k1 = 42, k2 = 13: " + (
         f"inside the Algorithm-1 interval for p2 = {inside.p2:.4g}, p1 = {inside.p1:.4g}"
@@ -172,41 +200,60 @@ def _ranges() -> str:
 def register(subparsers) -> argparse.ArgumentParser:
     """Add `design` with `academic` and `robot` to an argparse `subparsers`
     object. Returns the `design` parser."""
-    p = subparsers.add_parser("design", help="MGSTA gain design (Theorem 1, Algorithm 1)")
-    sub = p.add_subparsers(dest="design_command", required=True)
-    common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    common.add_argument("--directions", type=_count, default=64, help="state directions (default 64)")
+    about = "MGSTA gain design (Theorem 1, Algorithm 1) for the paper's two examples"
+    p = subparsers.add_parser("design", help=about, description=about)
+    sub = p.add_subparsers(dest="design_command", required=True, metavar="EXAMPLE",
+                           title="examples", parser_class=Parser)
+    common = Parser(add_help=False)
+    common.add_argument("--json", action="store_true",
+                        help="print the results as JSON on stdout instead of a table "
+                             "(progress and notes go to stderr)")
+    common.add_argument("--directions", type=_count, default=64,
+                        help="state directions sampled at every radius, >= 2 (default: 64)")
 
-    a = sub.add_parser("academic", parents=[common], help="section 'An Academic Example'")
-    a.add_argument("--gbar", type=_gbar, default=0.2, help="coupling bound |g| <= gbar (default 0.2)")
-    a.add_argument("--max-gbar", action="store_true", help="bisect the largest feasible gbar")
-    a.add_argument("--simulate", action="store_true", help="simulate the loop with the gains")
-    a.add_argument("--d1", type=float, default=0.5, help="||Delta_1|| of the perturbation")
-    a.add_argument("--h0", type=float, default=0.25, help="amplitude of h(t) in f2")
-    a.add_argument("--b", type=positive, default=1.0, help="MGSTA gain b (default 1)")
-    a.add_argument("--h", type=positive, default=1e-4, help="Euler step (s)")
-    a.add_argument("--T", type=positive, default=4.0, help="simulated time (s)")
+    about = "section 'An Academic Example': n = 2, coupling |g| <= gbar"
+    a = sub.add_parser("academic", parents=[common], help=about, description=about)
+    a.add_argument("--gbar", type=_gbar, default=0.2,
+                   help="coupling bound |g| <= gbar, in [0, 1) (default: 0.2)")
+    a.add_argument("--max-gbar", action="store_true",
+                   help="also bisect the largest gbar with (eq:FeasibCond)")
+    a.add_argument("--simulate", action="store_true",
+                   help="also simulate the loop with the designed gains (--h, --T)")
+    a.add_argument("--d1", type=float, default=0.5,
+                   help="||Delta_1|| of the perturbation (default: 0.5)")
+    a.add_argument("--h0", type=float, default=0.25, help="amplitude of h(t) in f2 (default: 0.25)")
+    a.add_argument("--b", type=positive, default=1.0, help="MGSTA gain b (default: 1)")
+    a.add_argument("--h", type=positive, default=1e-4,
+                   help="Euler step of --simulate, s (default: 1e-4)")
+    a.add_argument("--T", type=positive, default=4.0,
+                   help="simulated time of --simulate, s (default: 4)")
     a.set_defaults(func=cmd_academic)
 
-    r = sub.add_parser("robot", parents=[common], help="section 'The Motivation Example'")
+    about = "section 'The Motivation Example': the omnidirectional robot over an operating box"
+    r = sub.add_parser("robot", parents=[common], help=about, description=about)
     box = RobotBox()
-    r.add_argument("--theta-max", type=_theta_max, default=box.theta_max, help="|theta| bound (rad)")
-    r.add_argument("--omega-max", type=positive, default=box.omega_max, help="|theta'| bound (rad/s)")
-    r.add_argument("--err-max", type=positive, default=box.err_max, help="|x~|,|y~| bound (m)")
-    r.add_argument("--speed-max", type=positive, default=box.speed_max, help="|x'|,|y'| bound (m/s)")
-    r.add_argument("--grid", type=_count, default=box.grid, help="grid points per box axis")
+    r.add_argument("--theta-max", type=_theta_max, default=box.theta_max,
+                   help=f"|theta| bound, rad, < pi/2 (default: {box.theta_max:g})")
+    r.add_argument("--omega-max", type=positive, default=box.omega_max,
+                   help=f"|theta'| bound, rad/s (default: {box.omega_max:g})")
+    r.add_argument("--err-max", type=positive, default=box.err_max,
+                   help=f"|x~|, |y~| bound, m (default: {box.err_max:g})")
+    r.add_argument("--speed-max", type=positive, default=box.speed_max,
+                   help=f"|x'|, |y'| bound, m/s (default: {box.speed_max:g})")
+    r.add_argument("--grid", type=_count, default=box.grid,
+                   help=f"grid points per box axis, >= 2 (default: {box.grid})")
     r.add_argument("--nominal", choices=NOMINALS, default="paper",
                    help="nominal model for G0: paper (M_n = 7.7341 I, r_en = 57), table "
-                        "(M_n = Table-I M, r_en = 57) or matched (Delta_M = 0)")
+                        "(M_n = Table-I M, r_en = 57) or matched (Delta_M = 0) (default: paper)")
     r.set_defaults(func=cmd_robot)
     return p
 
 
 def main(argv=None) -> int:
     """Stand-alone entry: parse argv (default sys.argv[1:]), run. Returns the exit code."""
-    parser = argparse.ArgumentParser(prog="mgsta-cosim")
-    register(parser.add_subparsers(dest="command", required=True))
+    parser = Parser(prog="mgsta-cosim")
+    register(parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                   parser_class=Parser))
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -24,10 +24,30 @@ def test_academic_infeasible_table_names_the_step(capsys):
 @pytest.mark.parametrize("argv", [["design", "academic", "--gbar", "1.5"],
                                   ["design", "robot", "--theta-max", "2"],
                                   ["design", "academic", "--b", "-1"],
-                                  ["design", "robot", "--grid", "1"]])
-def test_bad_option_is_one_clear_line(argv, capsys):
+                                  ["design", "robot", "--grid", "1"],
+                                  ["design", "robot", "--grid", "x"]])
+def test_bad_option_is_one_clear_line_and_a_hint(argv, capsys):
     with pytest.raises(SystemExit) as e:
         main(argv)
     assert e.value.code == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert err[-1].startswith("mgsta-cosim design") and "error:" in err[-1]
+    command = " ".join(["mgsta-cosim", *argv[:2]])
+    out, err = capsys.readouterr()
+    error, hint = err.splitlines()  # exactly two lines, no usage dump
+    assert error.startswith(f"{command}: error: argument {argv[2]}: ")
+    assert "invalid" not in error  # our own message, not argparse's "invalid _count value"
+    assert hint == f"hint: {command} --help" and out == ""
+
+
+def test_robot_progress_goes_to_stderr_and_json_stays_valid(capsys):
+    """The cheapest robot design that reaches every stage (the matched
+    nominal is feasible, so the Q check runs)."""
+    assert main(["design", "robot", "--nominal", "matched", "--directions", "2", "--grid", "2",
+                 "--json"]) == 0
+    out, err = capsys.readouterr()
+    result = json.loads(out)
+    lines = err.splitlines()
+    assert f"design: estimating constants ({result['samples']['pairs']:,} pairs)..." in lines
+    assert f"design: Q check ({result['q_check']['pairs']:,} pairs)..." in lines
+    assert any(line.startswith("design: Q check of k1 = 42, k2 = 13 over 12 values of p2 (")
+               for line in lines)
+    assert "design:" not in out
