@@ -42,14 +42,16 @@ def register(sub) -> argparse.ArgumentParser:
     """Add the `campaign` subcommand to subparsers `sub`; returns its parser."""
     about = "robustness campaign: the closed loop over sampled plants"
     c = sub.add_parser("campaign", help=about, description=about)
-    c.add_argument("spec", metavar="SPEC", help="campaign spec (TOML), e.g. campaigns/robustness.toml")
+    c.add_argument("spec", metavar="SPEC",
+                   help="campaign spec (TOML), e.g. campaigns/robustness.toml")
     c.add_argument("--runs", type=whole, default=None, help="number of runs (default: the spec's)")
     c.add_argument("--workers", type=whole, default=None, help="parallel runs (default: the cores)")
     c.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS|local-dask",
                    help="run on Dask: a scheduler address (tcp://host:port) or local-dask "
                         "(a LocalCluster started here) (default: local processes)")
     c.add_argument("--out", default=None, help="results folder (default: the spec's name)")
-    c.add_argument("--resume", action="store_true", help="skip the runs already in the --out folder's runs.csv")
+    c.add_argument("--resume", action="store_true",
+                   help="skip the runs already in the --out folder's runs.csv")
     c.add_argument("--models", type=Path, default=Path("models"),
                    help="FMU folder, built there if missing (default: models)")
     c.set_defaults(func=cmd_campaign)

@@ -93,13 +93,14 @@ def register(sub) -> argparse.ArgumentParser:
                    help="parameter set: paper, disturbed (with w(t)), matched or "
                         "matched-disturbed (the true plant as nominal) (default: paper)")
     r.add_argument("--stop-time", type=positive, default=10.0, help="stop time, s (default: 10)")
-    r.add_argument("--step", type=positive, default=1e-3, help="communication step, s (default: 1e-3)")
+    r.add_argument("--step", type=positive, default=1e-3,
+                   help="communication step, s (default: 1e-3)")
     r.add_argument("--out", default="out", help="output folder (default: out)")
     r.add_argument("--models", type=Path, default=Path("models"),
                    help="FMU folder, built there if missing (default: models)")
     r.add_argument("--set", type=assignment, action="append", metavar="INSTANCE.VAR=VALUE",
-                   help="set a start value, e.g. controller.k1=40 (instances: robot, controller, reference); "
-                        "repeatable (default: the scenario's values)")
+                   help="set a start value, e.g. controller.k1=40 (instances: robot, controller, "
+                        "reference); repeatable (default: the scenario's values)")
     r.add_argument("--fmus", choices=study.IMPLEMENTATIONS, default=None,
                    help="implementation of all three FMUs: native (C) or python (pythonfmu) "
                         "(default: native when the three native FMUs are built, else python)")

@@ -75,10 +75,12 @@ def register(sub) -> argparse.ArgumentParser:
     """Add the `simulate` subcommand to subparsers `sub`; returns its parser."""
     about = "co-simulate an SSP system of FMI 2.0 co-simulation FMUs"
     s = sub.add_parser("simulate", help=about, description=about)
-    s.add_argument("system", metavar="SYSTEM", help="SSP file or folder (e.g. models/ClosedLoop.ssp)")
+    s.add_argument("system", metavar="SYSTEM",
+                   help="SSP file or folder (e.g. models/ClosedLoop.ssp)")
     s.add_argument("--stop-time", type=positive, default=None,
                    help="stop time, s (default: the system's DefaultExperiment)")
-    s.add_argument("--step", type=positive, default=1e-3, help="communication step, s (default: 1e-3)")
+    s.add_argument("--step", type=positive, default=1e-3,
+                   help="communication step, s (default: 1e-3)")
     s.add_argument("--algorithm", choices=list(ALGORITHMS), default="gauss-seidel",
                    help="master algorithm: gauss-seidel (direct feedthrough in dependency order) "
                         "or jacobi (ecos's fixed-step algorithm) (default: gauss-seidel)")
