@@ -88,7 +88,9 @@ def _figures_and_summary(result: study.StudyRun, files: OutputFiles) -> str:
 
 def register(sub) -> argparse.ArgumentParser:
     """Add the `run` subcommand to subparsers `sub`; returns its parser."""
-    r = sub.add_parser("run", help="co-simulate the paper's robot study")
+    r = sub.add_parser("run", help="co-simulate the paper's robot study",
+                       description="co-simulate the paper's robot study: CSV, figures and "
+                                   "summary into --out")
     r.add_argument("--scenario", choices=sorted(study.SCENARIOS), default="paper",
                    help="parameter set: paper, disturbed (with w(t)), matched or "
                         "matched-disturbed (the true plant as nominal) (default: paper)")
