@@ -4,6 +4,7 @@ import math
 import shutil
 import subprocess
 import sys
+import tempfile
 import zipfile
 
 import numpy as np
@@ -14,8 +15,11 @@ from mgsta_cosim.cosim import Component, Connection, System, read_csv, write_ssp
 
 
 def cli(*args):
-    return subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", *map(str, args)],
-                          capture_output=True, text=True, timeout=300)
+    """`mgsta-cosim *args` in a fresh empty folder (a default output such as
+    simulate's out/ lands there, not in the repository)."""
+    with tempfile.TemporaryDirectory() as cwd:
+        return subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", *map(str, args)],
+                              capture_output=True, text=True, timeout=300, cwd=cwd)
 
 
 

@@ -21,8 +21,11 @@ SO = "binaries/linux64/Gain.so"
 
 
 def cli(*args):
-    return subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", *map(str, args)],
-                          capture_output=True, text=True, timeout=300)
+    """`mgsta-cosim *args` in a fresh empty folder (a default output such as
+    simulate's out/ lands there, not in the repository)."""
+    with tempfile.TemporaryDirectory() as cwd:
+        return subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", *map(str, args)],
+                              capture_output=True, text=True, timeout=300, cwd=cwd)
 
 
 def gain_entries():
