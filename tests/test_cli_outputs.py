@@ -206,8 +206,9 @@ def test_figures_that_cannot_be_written_keep_the_csv(models, tmp_path, capsys, m
     assert main(args) == 0
     real = plots.figures
 
-    def fill_up(data, folder, scenario):
-        real(data[:2], folder, scenario)  # real files, then the disk is full
+    def fill_up(runs, folder, name, *args, **kwargs):
+        real({label: data[:2] for label, data in runs.items()}, folder, name, *args, **kwargs)
+        # real files, then the disk is full
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(folder / "paper_voltages.png"))
 
     monkeypatch.setattr(plots, "figures", fill_up)

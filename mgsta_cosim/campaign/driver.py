@@ -172,4 +172,5 @@ def _write_all(table: Table, rows: list[dict], envelope: dict, spec: Spec, model
                     plant=spec.plant, fmus=spec.fmus)
         write_csv(again.data, folder / f"{WORST}.csv")
         if len(again.data) > 1:
-            plots.figures(again.data, folder, WORST)
+            plots.figures({WORST: again.data}, folder, WORST,
+                          title=f"worst run of the campaign, scenario: {spec.scenario}")

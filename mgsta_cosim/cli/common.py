@@ -2,14 +2,17 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from tqdm import tqdm
 
 from ..cosim import CoSimulationError, Interrupted
 from ..cosim.values import parse_number
+from ..study.plots import FORMATS
 
-__all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code"]
+__all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code", "figure_formats",
+           "time_window", "add_format_option"]
 
 
 def assignment(text: str) -> tuple[str, int | float]:
@@ -65,3 +68,46 @@ def exit_code(failure: CoSimulationError) -> int:
     return 128 + failure.signum if isinstance(failure, Interrupted) else 1
 
 
+
+
+def figure_formats(text: str) -> tuple[str, ...]:
+    """`text`, one figure format or a comma list of them ("png,pdf"), as a
+    tuple of FORMATS (argparse type)."""
+    formats = tuple(part.strip().lower() for part in text.split(","))
+    unknown = [fmt for fmt in formats if fmt not in FORMATS]
+    if unknown:
+        raise argparse.ArgumentTypeError(
+            f"unknown figure format '{unknown[0]}' (one of {', '.join(FORMATS)})")
+    return formats
+
+
+class _Formats(argparse.Action):
+    """--format given once or more: the formats of every one, in order and
+    once each; the first replaces the default."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = getattr(namespace, self.dest)
+        before = () if given is self.default else given
+        setattr(namespace, self.dest, tuple(dict.fromkeys(before + values)))
+
+
+def add_format_option(p: argparse.ArgumentParser) -> None:
+    """Add --format (the figures' file formats, default png) to parser `p`."""
+    p.add_argument("--format", type=figure_formats, action=_Formats, default=("png",),
+                   metavar="FMT", help="file format of the figures: png (200 dpi), pdf or svg; "
+                                       "a comma list or repeated for several (default: png)")
+
+
+def time_window(text: str) -> tuple[float, float]:
+    """`text` "T0:T1" (times in s) as (T0, T1), finite with T0 < T1
+    (argparse type)."""
+    start, sep, stop = text.partition(":")
+    try:
+        window = (float(start), float(stop)) if sep else None
+    except ValueError:
+        window = None
+    if window is None or not all(map(math.isfinite, window)):
+        raise argparse.ArgumentTypeError(f"'{text}' is not T0:T1 (two times in s, e.g. 2:4)")
+    if window[0] >= window[1]:
+        raise argparse.ArgumentTypeError(f"'{text}': T0 must be less than T1")
+    return window

@@ -12,7 +12,7 @@ from ..cosim import CoSimulationError
 from ..cosim.validate import step_count
 from ..outputs import OutputFiles
 from ..study import metrics, plots
-from .common import assignment, exit_code, step_progress
+from .common import add_format_option, assignment, exit_code, step_progress
 
 __all__ = ["cmd_run", "register"]
 
@@ -21,7 +21,7 @@ def cmd_run(args) -> int:
     """`run` with parsed `args`: CSV, figures and summary into --out; the exit code."""
     out = Path(args.out)
     files = OutputFiles(out / f"{args.scenario}.csv",
-                        [*plots.figure_names(args.scenario), f"{args.scenario}_summary.txt"])
+                        [*plots.figure_names(args.scenario, args.format), f"{args.scenario}_summary.txt"])
     with files:  # checked and locked before anything is built or loaded
         return _run_study(args, files)
 
@@ -54,7 +54,7 @@ def _run_study(args, files: OutputFiles) -> int:
     if diverged:
         print(f"warning: {diverged} (try a smaller --step)", file=sys.stderr)
     try:
-        table = _figures_and_summary(result, files)
+        table = _figures_and_summary(result, files, args.format)
     except OSError as exc:
         files.commit([files.csv.name])
         print(f"wrote {files.csv} {rows}")
@@ -75,10 +75,11 @@ def _default_fmus(models: Path) -> str:
     return "native" if all(path.is_file() for path in native) else "python"
 
 
-def _figures_and_summary(result: study.StudyRun, files: OutputFiles) -> str:
-    """Write the figures and the summary of `result` (a finished StudyRun)
-    into the staging folder of `files`; returns the summary table."""
-    plots.figures(result.data, files.staging, result.scenario)
+def _figures_and_summary(result: study.StudyRun, files: OutputFiles, formats) -> str:
+    """Write the figures (in `formats`) and the summary of `result` (a
+    finished StudyRun) into the staging folder of `files`; returns the summary table."""
+    plots.figures({result.scenario: result.data}, files.staging, result.scenario, formats,
+                  title=f"scenario: {result.scenario}")
     values = metrics.summary(result.data, result.wall_time)
     table = metrics.format_summary(values, f"Summary: scenario '{result.scenario}'")
     files.staged(f"{result.scenario}_summary.txt").write_text(table + "\n")
@@ -93,6 +94,7 @@ def register(sub) -> argparse.ArgumentParser:
     r.add_argument("--stop-time", type=positive, default=10.0, help="s (default 10)")
     r.add_argument("--step", type=positive, default=1e-3, help="communication step, s (default 1e-3)")
     r.add_argument("--out", default="out", help="output folder (default: out)")
+    add_format_option(r)
     r.add_argument("--models", type=Path, default=Path("models"),
                    help="FMU folder, built there if missing (default: models)")
     r.add_argument("--set", type=assignment, action="append", metavar="INSTANCE.VAR=VALUE",

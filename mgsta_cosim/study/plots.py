@@ -1,79 +1,287 @@
 """The paper's three figures (sliding variables, configuration variables
-against the reference, armature voltages) as PNG files."""
+against the reference, armature voltages) of one run or of several
+overlaid, as matplotlib Figures (`draw`) or files (`figures`).
+
+A run is a table: a NumPy structured array with the run CSV's columns
+(`time`, `controller.s[1]`, ...), as `mgsta_cosim.cosim.read_csv` returns.
+Runs are given as a mapping label -> table. With one run, colours and line
+styles both tell the components apart; with several, colours tell the runs
+apart and line styles the components, and two legends say which is which.
+Legends sit outside the axes, so they never cover a curve.
+"""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Mapping, Sequence
 
 import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from .closed_loop import vectors
+from .metrics import REACHED, reaching_time
 
-__all__ = ["figures", "figure_names", "FIGURES"]
+__all__ = ["FIGURES", "FORMATS", "DPI", "COLUMNS", "figure_names", "missing_columns",
+           "in_window", "draw", "figures"]
 
 FIGURES = ("sliding", "configuration", "voltages")
-"""The figures, in the order `figures` writes them."""
+"""The figures, in the order `draw` and `figures` make them."""
+FORMATS = ("png", "pdf", "svg")
+"""The file formats `figures` writes."""
+DPI = 200
+"""Resolution of the PNG files (dots per inch): print quality."""
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+def _names(qualified: str, size: int) -> list[str]:
+    """The columns `qualified`[1..size]."""
+    return [f"{qualified}[{i}]" for i in range(1, size + 1)]
 
 
-def figure_names(scenario: str) -> list[str]:
-    """The file names of the figures `figures` writes for `scenario`."""
-    return [f"{scenario}_{kind}.png" for kind in FIGURES]
+COLUMNS = {
+    "sliding": ["time", *_names("controller.s", 3)],
+    "configuration": ["time", *_names("robot.q", 3), *_names("reference.qd", 3)],
+    "voltages": ["time", *_names("controller.nu", 4), *_names("controller.s", 3)],
+}
+"""The columns each figure needs (the voltages' zoom starts at the reaching
+time, which needs s)."""
+
+_STYLES = ("-", "--", ":", "-.")
+"""Line style of component 1, 2, ... of a quantity."""
+_VOLTAGE_STYLES = ("-", "-.", "--", ":")
+"""nu_1..nu_4: nu_1/nu_3 and nu_2/nu_4 run close, so each pair is solid
+against dashed, dash-dot against dotted."""
+_PANEL = {"sliding": (8.0, 6.0), "configuration": (8.0, 9.0), "voltages": (8.0, 6.0)}
+"""Figure sizes (inches) without the legend column."""
+_LEGEND_WIDTH = 1.6
+"""Extra width (inches) for the legends to the right of the axes, one run;
+more runs add width for their labels."""
 
 
-def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
-    """Write the figures of run table `data` into folder `out`:
-    <scenario>_sliding.png, _configuration.png, _voltages.png. Returns their paths."""
-    plt = _pyplot()
-    out = Path(out)
+def figure_names(name: str, formats: Sequence[str] = ("png",)) -> list[str]:
+    """The file names `figures` writes for base name `name` in `formats`
+    (a sequence of FORMATS): `<name>_<kind>.<format>`, figure by figure."""
+    return [f"{name}_{kind}.{fmt}" for kind in FIGURES for fmt in formats]
+
+
+def missing_columns(data: np.ndarray) -> list[str]:
+    """The columns the figures need (COLUMNS) that run table `data` lacks,
+    in COLUMNS's order; empty if it can be drawn."""
+    have = set(data.dtype.names or ())
+    needed = dict.fromkeys(c for columns in COLUMNS.values() for c in columns)
+    return [c for c in needed if c not in have]
+
+
+def in_window(data: np.ndarray, window: tuple[float, float] | None) -> np.ndarray:
+    """The rows of run table `data` with window[0] <= time <= window[1]
+    (times in s); all rows if `window` is None."""
+    if window is None:
+        return data
     t = data["time"]
-    names = figure_names(scenario)
+    return data[(t >= window[0]) & (t <= window[1])]
+
+
+def draw(runs: Mapping[str, np.ndarray], title: str = "",
+         window: tuple[float, float] | None = None) -> dict[str, Figure]:
+    """The three figures of `runs` (label -> run table), each overlaying
+    every run, restricted to the time `window` (T0, T1) in s if given;
+    `title` (e.g. "scenario: paper") follows each figure's own title.
+    Returns kind (FIGURES) -> matplotlib Figure. Raises ValueError if a run
+    lacks columns (see missing_columns) or there is no run."""
+    if not runs:
+        raise ValueError("no run to draw")
+    for label, data in runs.items():
+        if missing_columns(data):
+            raise ValueError(f"run '{label}' lacks the columns {', '.join(missing_columns(data))}")
+    reached = {label: reaching_time(data["time"], _norm(data)) for label, data in runs.items()}
+    shown = {label: in_window(data, window) for label, data in runs.items()}
+    looks = _Looks(list(runs))
+    return {"sliding": _sliding(shown, looks, title),
+            "configuration": _configuration(shown, looks, title),
+            "voltages": _voltages(shown, reached, looks, title)}
+
+
+def figures(runs: Mapping[str, np.ndarray], out: Path | str, name: str,
+            formats: Sequence[str] = ("png",), window: tuple[float, float] | None = None,
+            title: str = "") -> list[Path]:
+    """Draw `runs` (label -> run table; see draw, with `window` in s and
+    `title`) and write each figure into folder `out` as
+    `<name>_<kind>.<format>` for every format of `formats` (FORMATS; PNG at
+    DPI). Returns the paths written, in figure_names's order."""
+    unknown = [fmt for fmt in formats if fmt not in FORMATS]
+    if unknown:
+        raise ValueError(f"unknown figure format {unknown[0]!r} (one of {', '.join(FORMATS)})")
+    drawn = draw(runs, title, window)
     paths = []
-
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for i, label in enumerate(("$s_1$", "$s_2$", "$s_3$")):
-        ax.plot(t, vectors(data, "controller.s", 3)[:, i], label=label)
-    ax.set(xlabel="time (s)", ylabel="s", title=f"Sliding variables ({scenario})")
-    ax.legend()
-    ax.grid(alpha=0.3)
-    inset = ax.inset_axes([0.45, 0.3, 0.5, 0.4])
-    inset.semilogy(t, np.linalg.norm(vectors(data, "controller.s", 3), axis=1), "k", lw=0.8)
-    inset.set_title("$\\|s\\|$", fontsize=8)
-    inset.tick_params(labelsize=7)
-    paths.append(_save(fig, out / names[0]))
-
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-    q, qd = vectors(data, "robot.q", 3), vectors(data, "reference.qd", 3)
-    for i, (ax, name, unit) in enumerate(zip(axes, ("x", "y", "\\theta"), ("m", "m", "rad"))):
-        ax.plot(t, q[:, i], label=f"${name}$")
-        ax.plot(t, qd[:, i], "--", label=f"${name}_d$")
-        ax.set_ylabel(f"${name}$ ({unit})")
-        ax.legend(loc="lower right")
-        ax.grid(alpha=0.3)
-    axes[0].set_title(f"Configuration variables ({scenario})")
-    axes[-1].set_xlabel("time (s)")
-    paths.append(_save(fig, out / names[1]))
-
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    nu = vectors(data, "controller.nu", 4)
-    for j in range(4):
-        ax.plot(t, nu[:, j], label=f"$\\nu_{j + 1}$")
-    ax.set(xlabel="time (s)", ylabel="voltage (V)", title=f"Armature voltages ({scenario})")
-    ax.legend()
-    ax.grid(alpha=0.3)
-    paths.append(_save(fig, out / names[2]))
+    for kind in FIGURES:
+        for fmt in formats:
+            path = Path(out) / f"{name}_{kind}.{fmt}"
+            drawn[kind].savefig(path, format=fmt, dpi=DPI)
+            paths.append(path)
     return paths
 
 
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    _pyplot().close(fig)
-    return path
+class _Looks:
+    """Colour and line style of each (run, component), and the legends."""
+
+    def __init__(self, labels: list[str]):
+        self.labels = labels
+        self.single = len(labels) == 1
+
+    def colour(self, run: int, component: int) -> str:
+        """Colour of component `component` of run `run` (indices)."""
+        return f"C{component if self.single else run % 10}"
+
+    def lw(self, run: int, base: float) -> float:
+        """Line width of run `run` (index) for a `base` width (points): with
+        several runs the first is drawn widest, the last at `base`, so runs
+        that coincide show as a thin line inside a wider one."""
+        n = len(self.labels)
+        return base if n == 1 else base * (1.0 + 1.2 * (n - 1 - run) / (n - 1))
+
+    def width(self) -> float:
+        """Figure width (inches) to add for the legends."""
+        longest = max(map(len, self.labels))
+        return _LEGEND_WIDTH + (0.0 if self.single else 0.07 * max(0, longest - 8))
+
+    def legends(self, ax, components: list[str], styles: Sequence[str]) -> None:
+        """Legends to the right of `ax`: the `components` (their `styles`),
+        and with several runs the runs (their colours)."""
+        if self.single:
+            handles = [Line2D([], [], color=self.colour(0, i), ls=styles[i])
+                       for i in range(len(components))]
+            ax.legend(handles, components, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                      fontsize=8, title=self.labels[0], title_fontsize=8)
+            return
+        blank = Line2D([], [], color="none")
+        handles = [blank, *(Line2D([], [], color="k", ls=styles[i]) for i in range(len(components))),
+                   blank, *(Line2D([], [], color=self.colour(k, 0), lw=2)
+                            for k in range(len(self.labels)))]
+        names = ["line: component", *components, "colour: run", *self.labels]
+        ax.legend(handles, names, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
+                  handlelength=2.5)
+
+
+def _norm(data: np.ndarray) -> np.ndarray:
+    """||s|| of every row of run table `data`."""
+    return np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
+
+
+def _figure(kind: str, looks: _Looks, rows: int, ratios: list[float], title: str):
+    """A figure of `rows` panels sharing the time axis (heights `ratios`),
+    titled by `kind` and `title`; returns (figure, axes)."""
+    width, height = _PANEL[kind]
+    fig = Figure(figsize=(width + looks.width(), height), layout="constrained")
+    axes = fig.subplots(rows, 1, sharex=False, height_ratios=ratios, squeeze=False)[:, 0]
+    heading = {"sliding": "Sliding variables", "configuration": "Configuration variables",
+               "voltages": "Armature voltages"}[kind]
+    fig.suptitle(f"{heading} — {title}" if title else heading)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    return fig, axes
+
+
+def _sliding(runs: dict, looks: _Looks, title: str) -> Figure:
+    """s_1, s_2, s_3 of `runs`, and ||s|| on a log scale below."""
+    fig, (ax, below) = _figure("sliding", looks, 2, [2, 1], title)
+    below.sharex(ax)
+    for k, data in enumerate(runs.values()):
+        t, s = data["time"], vectors(data, "controller.s", 3)
+        for i in range(3):
+            ax.plot(t, s[:, i], ls=_STYLES[i], color=looks.colour(k, i), lw=looks.lw(k, 1.0))
+        below.plot(t, _norm(data), color="k" if looks.single else looks.colour(k, 0),
+                   lw=looks.lw(k, 0.9))
+    below.set_yscale("log", nonpositive="mask")
+    threshold = below.axhline(REACHED, color="0.5", ls=":", lw=1.0)
+    below.legend([threshold], [f"reaching\nthreshold {REACHED:g}"], loc="upper left",
+                 bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_ylabel("$s_1$, $s_2$ (m/s); $s_3$ (rad/s)")
+    below.set_ylabel("$\\|s\\|$ (m/s, rad/s)")
+    ax.tick_params(labelbottom=False)
+    looks.legends(ax, ["$s_1$ (m/s)", "$s_2$ (m/s)", "$s_3$ (rad/s)"], _STYLES)
+    return fig
+
+
+def _configuration(runs: dict, looks: _Looks, title: str) -> Figure:
+    """x, y, theta against x_d, y_d, theta_d of `runs`, one panel each, and
+    the tracking error |q - q_d| on a log scale below."""
+    fig, axes = _figure("configuration", looks, 4, [1, 1, 1, 1.3], title)
+    for ax in axes[1:]:
+        ax.sharex(axes[0])
+    names, units = ("x", "y", "\\theta"), ("m", "m", "rad")
+    for k, data in enumerate(runs.values()):
+        t = data["time"]
+        q, qd = vectors(data, "robot.q", 3), vectors(data, "reference.qd", 3)
+        for i, ax in enumerate(axes[:3]):
+            ax.plot(t, q[:, i], ls=_STYLES[0], color=looks.colour(k, 0), lw=looks.lw(k, 1.2))
+            ax.plot(t, qd[:, i], ls=_STYLES[1], color=looks.colour(k, 1), lw=looks.lw(k, 1.0))
+            axes[3].plot(t, np.abs(q[:, i] - qd[:, i]), ls=_STYLES[i], color=looks.colour(k, i),
+                         lw=looks.lw(k, 0.9))
+    for i, ax in enumerate(axes[:3]):
+        ax.set_ylabel(f"${names[i]}$ ({units[i]})")
+        ax.tick_params(labelbottom=False)
+    axes[3].set_yscale("log", nonpositive="mask")
+    axes[3].set_ylabel("$|q - q_d|$ (m, rad)")
+    axes[3].set_title("tracking error", fontsize=9, loc="left")
+    looks.legends(axes[0], ["$q$ (robot)", "$q_d$ (reference)"], _STYLES)
+    looks.legends(axes[3], [f"$|{n} - {n}_d|$ ({u})" for n, u in zip(names, units)], _STYLES)
+    return fig
+
+
+def _voltages(runs: dict, reached: dict, looks: _Looks, title: str) -> Figure:
+    """nu_1..nu_4 of `runs` over the whole run, and below a zoom on the
+    steady state: each run from its reaching time `reached[label]` (s, nan
+    if never reached) on, as the band the values span step by step and
+    their mean over two steps (the explicit-Euler chattering has period 2)."""
+    fig, (ax, zoom) = _figure("voltages", looks, 2, [1, 1], title)
+    starts, ends = [], []
+    for k, (label, data) in enumerate(runs.items()):
+        t, nu = data["time"], vectors(data, "controller.nu", 4)
+        for j in range(4):
+            ax.plot(t, nu[:, j], ls=_VOLTAGE_STYLES[j], color=looks.colour(k, j),
+                    lw=looks.lw(k, 1.0))
+        after = t >= reached[label]
+        if after.sum() < 2:
+            continue
+        starts.append(t[after][0])
+        ends.append(t[after][-1])
+        for j in range(4):
+            _band(zoom, t[after], nu[after, j], ls=_VOLTAGE_STYLES[j], color=looks.colour(k, j),
+                  lw=looks.lw(k, 1.0))
+    ax.set_ylabel("$\\nu$ (V)")
+    zoom.set_ylabel("$\\nu$ (V), steady state")
+    steady = [label for label in runs if (runs[label]["time"] >= reached[label]).sum() >= 2]
+    zoom.set_title(_zoom_title(reached, steady, looks.single), fontsize=9, loc="left")
+    if starts:
+        zoom.set_xlim(min(starts), max(ends))
+    else:
+        zoom.text(0.5, 0.5, f"no steady state: $\\|s\\|$ never stays below {REACHED:g}",
+                  transform=zoom.transAxes, ha="center", va="center", color="0.4")
+        zoom.set_yticks([])
+        zoom.set_xlim(ax.get_xlim())
+    looks.legends(ax, [f"$\\nu_{j}$" for j in range(1, 5)], _VOLTAGE_STYLES)
+    return fig
+
+
+def _band(ax, t: np.ndarray, values: np.ndarray, ls: str, color: str, lw: float) -> None:
+    """Onto `ax`: the band `values` (at times `t`, s) span over each two
+    consecutive steps, shaded, and their two-step mean as a line (style
+    `ls`, colour `color`, width `lw` points), both at the steps' midpoints."""
+    mid = (t[:-1] + t[1:]) / 2
+    low, high = np.minimum(values[:-1], values[1:]), np.maximum(values[:-1], values[1:])
+    ax.fill_between(mid, low, high, color=color, alpha=0.18, lw=0)
+    ax.plot(mid, (values[:-1] + values[1:]) / 2, ls=ls, color=color, lw=lw)
+
+
+def _zoom_title(reached: dict, steady: list[str], single: bool) -> str:
+    """The zoom panel's title: from which reaching time it starts
+    (`reached`: label -> s), naming the runs without a steady state in the
+    drawn time (those not in `steady`)."""
+    how = "; shade: the values step by step, line: their mean over 2 steps"
+    if single:
+        t_r = next(iter(reached.values()))
+        return (f"from the reaching time $t_r$ = {t_r:.3f} s on{how}" if steady
+                else "no steady state in the time shown")
+    text = "each run from its reaching time on" + how
+    absent = [label for label in reached if label not in steady]
+    return text + (f" (not reached: {', '.join(absent)})" if absent else "")
