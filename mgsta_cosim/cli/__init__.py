@@ -1,4 +1,4 @@
-"""Command line: `mgsta-cosim build | run | simulate | campaign | design`
+"""Command line: `mgsta-cosim build | run | plot | simulate | campaign | design`
 (see README). One module per command, each with `register(subparsers)`."""
 from __future__ import annotations
 
@@ -12,11 +12,11 @@ from ..cosim import CoSimulationError
 from ..design import cli as design
 from ..fmus import BuildError
 from ..outputs import OutputError
-from . import build, campaign, run, simulate
+from . import build, campaign, plot, run, simulate
 
 __all__ = ["COMMANDS", "main", "parser"]
 
-COMMANDS = (build, run, simulate, campaign, design)
+COMMANDS = (build, run, plot, simulate, campaign, design)
 """The command modules, in the order the help lists them."""
 
 
