@@ -52,6 +52,9 @@ _VOLTAGE_STYLES = ("-", "-.", "--", ":")
 against dashed, dash-dot against dotted."""
 _PANEL = {"sliding": (8.0, 6.0), "configuration": (8.0, 9.0), "voltages": (8.0, 6.0)}
 """Figure sizes (inches) without the legend column."""
+_HEADINGS = {"sliding": "Sliding variables", "configuration": "Configuration variables",
+             "voltages": "Armature voltages"}
+"""Each figure's own title, before the caller's."""
 _LEGEND_WIDTH = 1.6
 """Extra width (inches) for the legends to the right of the axes, one run;
 more runs add width for their labels."""
@@ -166,15 +169,14 @@ def _norm(data: np.ndarray) -> np.ndarray:
     return np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
 
 
-def _figure(kind: str, looks: _Looks, rows: int, ratios: list[float], title: str):
-    """A figure of `rows` panels sharing the time axis (heights `ratios`),
-    titled by `kind` and `title`; returns (figure, axes)."""
+def _figure(kind: str, looks: _Looks, ratios: list[float], title: str, shared: bool = True):
+    """A figure of panels one above the other (relative heights `ratios`),
+    sharing the time axis if `shared`, titled by `kind` and `title`;
+    returns (figure, axes)."""
     width, height = _PANEL[kind]
     fig = Figure(figsize=(width + looks.width(), height), layout="constrained")
-    axes = fig.subplots(rows, 1, sharex=False, height_ratios=ratios, squeeze=False)[:, 0]
-    heading = {"sliding": "Sliding variables", "configuration": "Configuration variables",
-               "voltages": "Armature voltages"}[kind]
-    fig.suptitle(f"{heading} — {title}" if title else heading)
+    axes = fig.subplots(len(ratios), 1, sharex=shared, height_ratios=ratios, squeeze=False)[:, 0]
+    fig.suptitle(f"{_HEADINGS[kind]} — {title}" if title else _HEADINGS[kind])
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
@@ -183,8 +185,7 @@ def _figure(kind: str, looks: _Looks, rows: int, ratios: list[float], title: str
 
 def _sliding(runs: dict, looks: _Looks, title: str) -> Figure:
     """s_1, s_2, s_3 of `runs`, and ||s|| on a log scale below."""
-    fig, (ax, below) = _figure("sliding", looks, 2, [2, 1], title)
-    below.sharex(ax)
+    fig, (ax, below) = _figure("sliding", looks, [2, 1], title)
     for k, data in enumerate(runs.values()):
         t, s = data["time"], vectors(data, "controller.s", 3)
         for i in range(3):
@@ -197,7 +198,6 @@ def _sliding(runs: dict, looks: _Looks, title: str) -> Figure:
                  bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax.set_ylabel("$s_1$, $s_2$ (m/s); $s_3$ (rad/s)")
     below.set_ylabel("$\\|s\\|$ (m/s, rad/s)")
-    ax.tick_params(labelbottom=False)
     looks.legends(ax, ["$s_1$ (m/s)", "$s_2$ (m/s)", "$s_3$ (rad/s)"], _STYLES)
     return fig
 
@@ -205,9 +205,7 @@ def _sliding(runs: dict, looks: _Looks, title: str) -> Figure:
 def _configuration(runs: dict, looks: _Looks, title: str) -> Figure:
     """x, y, theta against x_d, y_d, theta_d of `runs`, one panel each, and
     the tracking error |q - q_d| on a log scale below."""
-    fig, axes = _figure("configuration", looks, 4, [1, 1, 1, 1.3], title)
-    for ax in axes[1:]:
-        ax.sharex(axes[0])
+    fig, axes = _figure("configuration", looks, [1, 1, 1, 1.3], title)
     names, units = ("x", "y", "\\theta"), ("m", "m", "rad")
     for k, data in enumerate(runs.values()):
         t = data["time"]
@@ -219,7 +217,6 @@ def _configuration(runs: dict, looks: _Looks, title: str) -> Figure:
                          lw=looks.lw(k, 0.9))
     for i, ax in enumerate(axes[:3]):
         ax.set_ylabel(f"${names[i]}$ ({units[i]})")
-        ax.tick_params(labelbottom=False)
     axes[3].set_yscale("log", nonpositive="mask")
     axes[3].set_ylabel("$|q - q_d|$ (m, rad)")
     axes[3].set_title("tracking error", fontsize=9, loc="left")
@@ -233,8 +230,8 @@ def _voltages(runs: dict, reached: dict, looks: _Looks, title: str) -> Figure:
     steady state: each run from its reaching time `reached[label]` (s, nan
     if never reached) on, as the band the values span step by step and
     their mean over two steps (the explicit-Euler chattering has period 2)."""
-    fig, (ax, zoom) = _figure("voltages", looks, 2, [1, 1], title)
-    starts, ends = [], []
+    fig, (ax, zoom) = _figure("voltages", looks, [1, 1], title, shared=False)
+    steady, starts, ends = [], [], []
     for k, (label, data) in enumerate(runs.items()):
         t, nu = data["time"], vectors(data, "controller.nu", 4)
         for j in range(4):
@@ -243,6 +240,7 @@ def _voltages(runs: dict, reached: dict, looks: _Looks, title: str) -> Figure:
         after = t >= reached[label]
         if after.sum() < 2:
             continue
+        steady.append(label)
         starts.append(t[after][0])
         ends.append(t[after][-1])
         for j in range(4):
@@ -250,7 +248,6 @@ def _voltages(runs: dict, reached: dict, looks: _Looks, title: str) -> Figure:
                   lw=looks.lw(k, 1.0))
     ax.set_ylabel("$\\nu$ (V)")
     zoom.set_ylabel("$\\nu$ (V), steady state")
-    steady = [label for label in runs if (runs[label]["time"] >= reached[label]).sum() >= 2]
     zoom.set_title(_zoom_title(reached, steady, looks.single), fontsize=9, loc="left")
     if starts:
         zoom.set_xlim(min(starts), max(ends))
