@@ -24,6 +24,7 @@ same run (figures, a summary). `OutputFiles` guards them:
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import stat
 import warnings
@@ -31,7 +32,7 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 __all__ = ["OutputError", "OutputFiles", "LOCK_SUFFIX", "PART_SUFFIX", "lock_path",
-           "staging_folder"]
+           "staging_folder", "MAX_NAME", "check_base_name"]
 
 LOCK_SUFFIX = ".lock"
 """The lock file of output `x.csv` is `x.csv.lock`."""
@@ -39,10 +40,36 @@ PART_SUFFIX = ".part"
 """The files of a run into `x.csv` are written in the folder `x.csv.part/` first."""
 _READ_LIMIT = 64
 """Bytes read from a lock file at most (a PID and a newline)."""
+MAX_NAME = 100
+"""The longest base name of a run's files (characters; the longest file
+name made from it, <name>_configuration.png, stays far below 255 bytes)."""
+_SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+=-]*")
+"""A base name safe in a file name everywhere: ASCII letters, digits and
+. _ + = -, starting with a letter or a digit."""
 
 
 class OutputError(Exception):
     """The output cannot be written or is in use: one line saying where and why."""
+
+
+def check_base_name(name: str) -> str:
+    """`name` if it is a safe base name for a run's files (<name>.csv, ...):
+    1 to MAX_NAME ASCII letters, digits and . _ + = -, starting with a
+    letter or digit (so no path separator, no "..", no hidden file).
+    Raises OutputError (one line saying why) otherwise."""
+    if not name:
+        raise OutputError("the name of the output files is empty")
+    if "/" in name or "\\" in name or os.sep in name:
+        raise OutputError(f"the name '{name}' holds a path separator: give a file name "
+                          f"without a folder (--out chooses the folder)")
+    if name in (".", ".."):
+        raise OutputError(f"the name '{name}' is not a file name")
+    if len(name) > MAX_NAME:
+        raise OutputError(f"the name '{name[:20]}...' is longer than {MAX_NAME} characters")
+    if not _SAFE_NAME.fullmatch(name):
+        raise OutputError(f"the name {name!r} is not safe in a file name: use ASCII letters, "
+                          f"digits and . _ + = -, starting with a letter or digit")
+    return name
 
 
 def lock_path(csv: Path | str) -> Path:

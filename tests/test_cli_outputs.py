@@ -22,8 +22,8 @@ from mgsta_cosim.cosim import Component, Connection, System, read_csv, write_ssp
 from mgsta_cosim.outputs import lock_path, staging_folder
 from mgsta_cosim.study import plots
 
-RUN_FILES = {"paper.csv", "paper_sliding.png", "paper_configuration.png", "paper_voltages.png",
-             "paper_summary.txt"}
+RUN_FILES = {"paper.csv", "paper.json", "paper_sliding.png", "paper_configuration.png",
+             "paper_voltages.png", "paper_summary.txt"}
 
 
 def simulate(ssp, out, preexec_fn=None):
@@ -199,15 +199,15 @@ def test_write_refused_by_the_file_system(ssps, tmp_path, capsys, monkeypatch, f
 
 def test_figures_that_cannot_be_written_keep_the_csv(models, tmp_path, capsys, monkeypatch):
     """The disk fills while the figures are written (injected after the
-    first one): the complete CSV is moved into place, the figures and
-    summary of the previous run are not left beside it, exit 1."""
+    first one): the complete CSV and its record are moved into place, the
+    figures and summary of the previous run are not left beside it, exit 1."""
     out = tmp_path / "out"
     args = ["run", "--models", str(models), "--stop-time", "0.2", "--out", str(out)]
     assert main(args) == 0
     real = plots.figures
 
-    def fill_up(data, folder, scenario):
-        real(data[:2], folder, scenario)  # real files, then the disk is full
+    def fill_up(data, folder, name, title=None):
+        real(data[:2], folder, name, title)  # real files, then the disk is full
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(folder / "paper_voltages.png"))
 
     monkeypatch.setattr(plots, "figures", fill_up)
@@ -216,7 +216,7 @@ def test_figures_that_cannot_be_written_keep_the_csv(models, tmp_path, capsys, m
     assert capsys.readouterr().err.splitlines() == [
         f"error: cannot write {out / 'paper_voltages.png'}: No space left on device "
         "(the CSV is in place, without figures and summary)"]
-    assert {p.name for p in out.iterdir()} == {"paper.csv"}
+    assert {p.name for p in out.iterdir()} == {"paper.csv", "paper.json"}
     data = read_csv(out / "paper.csv")
     assert len(data) == 201 and np.allclose(data["time"], np.arange(201) * 1e-3, rtol=0, atol=1e-15)
 
@@ -248,7 +248,7 @@ def test_run_failing_part_way_replaces_the_whole_set(models, tmp_path):
     assert cli("run", "--models", models, "--stop-time", "0.1", "--out", out).returncode == 0
     done = cli("run", "--models", models, "--step", "1", "--stop-time", "400", "--out", out)
     assert done.returncode == 1, done.stderr
-    assert {p.name for p in out.iterdir()} == {"paper.csv"}
+    assert {p.name for p in out.iterdir()} == {"paper.csv", "paper.json"}
     data = read_csv(out / "paper.csv")
     assert 1 <= len(data) < 401
     assert np.array_equal(data["time"], np.arange(len(data)) * 1.0)

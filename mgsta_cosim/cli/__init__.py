@@ -45,6 +45,7 @@ def main(argv=None) -> int:
     code: 0 done, 1 a run failed part-way, 2 a bad option or file, 130
     Ctrl-C, 143 SIGTERM."""
     args = parser().parse_args(argv)
+    args.argv = sys.argv[1:] if argv is None else list(argv)  # as typed, for run's record
     previous, warnings.showwarning = warnings.showwarning, _warning_line
     in_main = threading.current_thread() is threading.main_thread()
     previous_term = signal.signal(signal.SIGTERM, _on_sigterm) if in_main else None

@@ -8,8 +8,9 @@ from tqdm import tqdm
 
 from ..cosim import CoSimulationError, Interrupted
 from ..cosim.values import parse_number
+from ..outputs import OutputError, check_base_name
 
-__all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code"]
+__all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code", "base_name"]
 
 
 def assignment(text: str) -> tuple[str, int | float]:
@@ -65,3 +66,10 @@ def exit_code(failure: CoSimulationError) -> int:
     return 128 + failure.signum if isinstance(failure, Interrupted) else 1
 
 
+def base_name(text: str) -> str:
+    """`text` as the base name of a run's files (argparse type; the rules:
+    outputs.check_base_name)."""
+    try:
+        return check_base_name(text)
+    except OutputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None

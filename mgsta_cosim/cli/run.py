@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 import warnings
+from datetime import datetime, timezone
 from pathlib import Path
 
 from .. import study
@@ -11,61 +13,96 @@ from ..argtypes import positive
 from ..cosim import CoSimulationError
 from ..cosim.validate import step_count
 from ..outputs import OutputFiles
-from ..study import metrics, plots
-from .common import assignment, exit_code, step_progress
+from ..study import metrics, plots, provenance
+from ..study.run_config import SETTINGS, RunSettings, load_config, resolve
+from .common import assignment, base_name, exit_code, step_progress
 
-__all__ = ["cmd_run", "register"]
+__all__ = ["cmd_run", "register", "CONFIGURABLE"]
+
+CONFIGURABLE = ("scenario", "stop_time", "step")
+"""Options with a default that a --config file can set too: their parsed
+value is None when not given (the default is applied by run_config.resolve)."""
 
 
 def cmd_run(args) -> int:
-    """`run` with parsed `args`: CSV, figures and summary into --out; the exit code."""
-    out = Path(args.out)
-    files = OutputFiles(out / f"{args.scenario}.csv",
-                        [*plots.figure_names(args.scenario), f"{args.scenario}_summary.txt"])
+    """`run` with parsed `args`: CSV, record, figures and summary into
+    --out; the exit code."""
+    started, clock = datetime.now(timezone.utc), time.perf_counter()
+    settings = _settings(args)   # a bad run file or gains file: one line, nothing written
+    name = settings.name
+    files = OutputFiles(Path(args.out) / f"{name}.csv",
+                        [f"{name}.json", *plots.figure_names(name), f"{name}_summary.txt"])
     with files:  # checked and locked before anything is built or loaded
-        return _run_study(args, files)
+        return _run_study(args, settings, files, (started, clock))
 
 
-def _run_study(args, files: OutputFiles) -> int:
-    """`run` into `files` (checked and locked): the CSV, figures and summary
-    are written in the staging folder and moved into place together; a run
-    that stopped before its first row leaves the output folder as it was."""
+def _settings(args) -> RunSettings:
+    """The RunSettings of parsed `args`: the command line over --config's
+    file over the defaults (args.run_defaults)."""
+    config = load_config(args.config) if args.config is not None else None
+    given = {key: getattr(args, key) for key in SETTINGS}
+    return resolve(given, args.set or [], config, args.run_defaults)
+
+
+def _run_study(args, settings: RunSettings, files: OutputFiles, start) -> int:
+    """`run` of `settings` into `files` (checked and locked), begun at
+    `start` (UTC datetime, perf_counter s): the CSV, record, figures and
+    summary are written in the staging folder and moved into place
+    together; a run that stopped before its first row leaves the output
+    folder as it was."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the run itself warns about the step
-        n_steps = step_count(0.0, args.stop_time, args.step)
+        n_steps = step_count(0.0, settings.stop_time, settings.step)
     study.build_models(args.models, force=False)
-    start_values = dict(args.set or [])
-    fmus = args.fmus or _default_fmus(args.models)
-    chosen = study.implementations(fmus, args.controller, args.plant)
+    fmus = settings.fmus or _default_fmus(args.models)
+    chosen = study.implementations(fmus, settings.controller, settings.plant)
+    title = provenance.describe(settings.scenario, settings.used())
+    print(f"run: {title}")
     for instance, choice in chosen.items():
         print(f"{instance}: {choice} ({study.FMU_FILES[instance][choice]})")
-    result = study.run(args.models, args.scenario, args.stop_time, args.step, start_values,
-                       controller=chosen["controller"], progress=step_progress(n_steps),
-                       output_file=files.staged_csv, plant=chosen["robot"], fmus=fmus)
+    result = study.run(args.models, settings.scenario, settings.stop_time, settings.step,
+                       settings.start_values(), controller=chosen["controller"],
+                       progress=step_progress(n_steps), output_file=files.staged_csv,
+                       plant=chosen["robot"], fmus=fmus)
     if result.error and len(result.data) == 0:
         raise CoSimulationError(result.error)
     rows = f"({len(result.data)} rows)"
-    if result.error:
-        files.commit([files.csv.name])
-        print(f"wrote {files.csv} {rows}")
-        print(f"error: the run stopped early: {files.public(result.error)}", file=sys.stderr)
+    error = files.public(result.error) if result.error else None
+    diverged = None if error else metrics.divergence(result.data)
+    values = None if error else metrics.summary(result.data, result.wall_time)
+    record = provenance.run_record(
+        settings, args.argv, provenance.fmus_used(args.models, chosen),
+        *provenance.run_status(error, diverged), values, len(result.data), start[0],
+        time.perf_counter() - start[1])
+    json_name = f"{settings.name}.json"
+    if error:
+        provenance.write_record(files.staged(json_name), record)
+        _print_written(files.commit([files.csv.name, json_name]), files.csv, rows)
+        print(f"error: the run stopped early: {error}", file=sys.stderr)
         return exit_code(result.failure)
-    diverged = metrics.divergence(result.data)
     if diverged:
         print(f"warning: {diverged} (try a smaller --step)", file=sys.stderr)
+    complete = [files.csv.name]
     try:
-        table = _figures_and_summary(result, files)
+        provenance.write_record(files.staged(json_name), record)
+        complete.append(json_name)
+        table = _figures_and_summary(result, values, files, settings.name, title)
     except OSError as exc:
-        files.commit([files.csv.name])
-        print(f"wrote {files.csv} {rows}")
+        _print_written(files.commit(complete), files.csv, rows)
         where = files.final(exc.filename) if exc.filename else f"the figures and summary in {files.folder}"
         print(f"error: cannot write {where}: {exc.strerror or exc} "
               f"(the CSV is in place, without figures and summary)", file=sys.stderr)
         return 1
-    for path in files.commit():
-        print(f"wrote {path}" + (f" {rows}" if path == files.csv else ""))
+    _print_written(files.commit(), files.csv, rows)
     print(table)
     return 0
+
+
+def _print_written(paths: list[Path], csv: Path, rows: str) -> None:
+    """Say which files were moved into place (`paths`), the `csv` with its
+    `rows` ("(N rows)")."""
+    for path in paths:
+        print(f"wrote {path}" + (f" {rows}" if path == csv else ""))
 
 
 def _default_fmus(models: Path) -> str:
@@ -75,15 +112,15 @@ def _default_fmus(models: Path) -> str:
     return "native" if all(path.is_file() for path in native) else "python"
 
 
-def _figures_and_summary(result: study.StudyRun, files: OutputFiles) -> str:
-    """Write the figures and the summary of `result` (a finished StudyRun)
+def _figures_and_summary(result: study.StudyRun, values: dict, files: OutputFiles, name: str,
+                         title: str) -> str:
+    """Write the figures of `result` (a finished StudyRun) and the summary
+    `values` (metrics.summary's) as <name>_... files, titled with `title`,
     into the staging folder of `files`; returns the summary table."""
-    plots.figures(result.data, files.staging, result.scenario)
-    values = metrics.summary(result.data, result.wall_time)
-    table = metrics.format_summary(values, f"Summary: scenario '{result.scenario}'")
-    files.staged(f"{result.scenario}_summary.txt").write_text(table + "\n")
+    plots.figures(result.data, files.staging, name, title=title)
+    table = metrics.format_summary(values, f"Summary: {title}")
+    files.staged(f"{name}_summary.txt").write_text(table + "\n")
     return table
-
 
 
 def register(sub) -> argparse.ArgumentParser:
@@ -104,6 +141,17 @@ def register(sub) -> argparse.ArgumentParser:
                    help="MGSTA controller FMU: native or python (default: as --fmus)")
     r.add_argument("--plant", choices=study.IMPLEMENTATIONS, default=None,
                    help="robot plant FMU: native or python (default: as --fmus)")
-    r.set_defaults(func=cmd_run)
+    r.add_argument("--name", type=base_name, default=None,
+                   help="base name of the output files NAME.csv, NAME.json (the run's record), "
+                        "NAME_summary.txt and the figures NAME_*.png (default: the scenario)")
+    r.add_argument("--config", type=Path, default=None, metavar="FILE.toml",
+                   help="take the settings from a TOML run file (format: examples/k1_40.toml); "
+                        "an option given on the command line wins over the file (default: none)")
+    r.add_argument("--gains", type=Path, default=None, metavar="DESIGN.json",
+                   help="set controller.k1 and k2 to the gains of the JSON of "
+                        "`mgsta-cosim design robot --json`; --set wins over it "
+                        "(default: none, the scenario's gains)")
+    r.set_defaults(func=cmd_run, run_defaults={key: r.get_default(key) for key in CONFIGURABLE},
+                   **dict.fromkeys(CONFIGURABLE))
 
     return r

@@ -28,10 +28,13 @@ def figure_names(scenario: str) -> list[str]:
     return [f"{scenario}_{kind}.png" for kind in FIGURES]
 
 
-def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
+def figures(data: np.ndarray, out: Path, scenario: str, title: str | None = None) -> list[Path]:
     """Write the figures of run table `data` into folder `out`:
-    <scenario>_sliding.png, _configuration.png, _voltages.png. Returns their paths."""
+    <scenario>_sliding.png, _configuration.png, _voltages.png (`scenario`:
+    the base name), each titled with `title` (default: `scenario`). Returns
+    their paths."""
     plt = _pyplot()
+    title = title or scenario
     out = Path(out)
     t = data["time"]
     names = figure_names(scenario)
@@ -40,7 +43,7 @@ def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for i, label in enumerate(("$s_1$", "$s_2$", "$s_3$")):
         ax.plot(t, vectors(data, "controller.s", 3)[:, i], label=label)
-    ax.set(xlabel="time (s)", ylabel="s", title=f"Sliding variables ({scenario})")
+    ax.set(xlabel="time (s)", ylabel="s", title=f"Sliding variables ({title})")
     ax.legend()
     ax.grid(alpha=0.3)
     inset = ax.inset_axes([0.45, 0.3, 0.5, 0.4])
@@ -57,7 +60,7 @@ def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
         ax.set_ylabel(f"${name}$ ({unit})")
         ax.legend(loc="lower right")
         ax.grid(alpha=0.3)
-    axes[0].set_title(f"Configuration variables ({scenario})")
+    axes[0].set_title(f"Configuration variables ({title})")
     axes[-1].set_xlabel("time (s)")
     paths.append(_save(fig, out / names[1]))
 
@@ -65,7 +68,7 @@ def figures(data: np.ndarray, out: Path, scenario: str) -> list[Path]:
     nu = vectors(data, "controller.nu", 4)
     for j in range(4):
         ax.plot(t, nu[:, j], label=f"$\\nu_{j + 1}$")
-    ax.set(xlabel="time (s)", ylabel="voltage (V)", title=f"Armature voltages ({scenario})")
+    ax.set(xlabel="time (s)", ylabel="voltage (V)", title=f"Armature voltages ({title})")
     ax.legend()
     ax.grid(alpha=0.3)
     paths.append(_save(fig, out / names[2]))

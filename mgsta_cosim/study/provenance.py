@@ -1,0 +1,138 @@
+"""The record of a run, `<name>.json` beside its CSV: what ran (the command
+line, the scenario and every override, stop time, step, algorithm, the FMUs
+with their SHA-256 and GUID, the package versions), how it ended (status,
+metrics) and when (start time in UTC, wall time).
+
+Pure functions but `fmus_used` and `package_versions`, which read the FMU
+files and the installed packages; `write_record` writes the JSON.
+"""
+from __future__ import annotations
+
+import json
+import math
+import platform
+import shlex
+from datetime import datetime
+from importlib import metadata
+from pathlib import Path
+
+from ..cosim.fingerprint import fmu_fingerprint
+from .closed_loop import FMU_FILES
+from .run_config import Override, RunSettings
+
+__all__ = ["FORMAT", "PACKAGES", "OK", "STOPPED", "DIVERGED", "describe", "command_line",
+           "fmus_used", "package_versions", "run_status", "json_metrics", "run_record",
+           "write_record"]
+
+FORMAT = "mgsta-cosim run record 1"
+"""The `format` field of a record (changes when a field changes meaning)."""
+PACKAGES = ("mgsta-cosim", "fmpy", "numpy", "pythonfmu", "matplotlib")
+"""The distributions whose versions a record holds (and Python's)."""
+OK, STOPPED, DIVERGED = "ok", "stopped early", "diverged"
+"""The statuses of a run: complete; stopped part-way (the reason says
+why); complete but diverged (metrics.divergence)."""
+
+
+def describe(scenario: str, overrides: list[Override]) -> str:
+    """What a run is, in words: "scenario 'paper'", and with `overrides`
+    (the Overrides that take effect) "scenario 'paper' with
+    controller.k1=40, controller.k2=13". `scenario`: a study scenario."""
+    text = f"scenario '{scenario}'"
+    if overrides:
+        text += " with " + ", ".join(f"{o.name}={o.value!r}" for o in overrides)
+    return text
+
+
+def command_line(argv: list[str]) -> str:
+    """The command line of the arguments `argv` (as typed, without the
+    program), quoted for a POSIX shell: "mgsta-cosim run --set ..."."""
+    return shlex.join(["mgsta-cosim", *argv])
+
+
+def fmus_used(models: Path | str, chosen: dict[str, str]) -> dict[str, dict]:
+    """instance -> {"implementation", "file", "sha256", "guid"} of the FMUs
+    of folder `models` a run with the implementations `chosen` (instance ->
+    "native" or "python") used."""
+    return {instance: {"implementation": choice,
+                       **fmu_fingerprint(Path(models) / FMU_FILES[instance][choice])}
+            for instance, choice in chosen.items()}
+
+
+def package_versions() -> dict[str, str | None]:
+    """The installed version of each distribution of PACKAGES (None if not
+    installed) and "python", Python's version."""
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    versions["python"] = platform.python_version()
+    return versions
+
+
+def run_status(error: str | None, diverged: str | None) -> tuple[str, str | None]:
+    """(status, reason) of a run that stopped early for `error` (None if it
+    did not) or whose divergence line is `diverged` (None if it did not
+    diverge): (OK, None), (STOPPED, error) or (DIVERGED, diverged)."""
+    if error:
+        return STOPPED, error
+    if diverged:
+        return DIVERGED, diverged
+    return OK, None
+
+
+def json_metrics(values: dict[str, float] | None) -> dict[str, float | None] | None:
+    """The summary `values` (metrics.summary's, or None) for JSON: a value
+    that is not finite (a reaching time never reached) becomes None."""
+    if values is None:
+        return None
+    return {key: value if math.isfinite(value) else None for key, value in values.items()}
+
+
+def run_record(settings: RunSettings, argv: list[str], fmus: dict[str, dict], status: str,
+               reason: str | None, metrics: dict | None, rows: int, started: datetime,
+               wall_time: float, algorithm: str = "gauss-seidel") -> dict:
+    """The record of a run as a JSON-ready dict.
+
+    Parameters: settings, the run's RunSettings; argv, its arguments as
+    typed (without the program); fmus, `fmus_used`'s table; status and
+    reason, `run_status`'s; metrics, metrics.summary's values (None for a
+    run that stopped early); rows, the rows of its CSV; started, its start
+    (an aware datetime in UTC); wall_time, s from the start to the end of
+    the run; algorithm, the master's ("gauss-seidel" or "jacobi")."""
+    used = {id(o) for o in settings.used()}
+    return {
+        "format": FORMAT,
+        "name": settings.name,
+        "title": describe(settings.scenario, settings.used()),
+        "command_line": command_line(argv),
+        "argv": list(argv),
+        "scenario": settings.scenario,
+        "overrides": [{"name": o.name, "value": _json_number(o.value), "source": o.source,
+                       "used": id(o) in used} for o in settings.overrides],
+        "stop_time": settings.stop_time,
+        "step": settings.step,
+        "algorithm": algorithm,
+        "fmus": fmus,
+        "versions": package_versions(),
+        "status": status,
+        "reason": reason,
+        "rows": rows,
+        "metrics": json_metrics(metrics),
+        "started": started.isoformat(),
+        "wall_time": wall_time,
+    }
+
+
+def write_record(path: Path | str, record: dict) -> Path:
+    """Write `record` (run_record's) as JSON to the file `path`; returns it."""
+    path = Path(path)
+    path.write_text(json.dumps(record, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    return path
+
+
+def _json_number(value: int | float) -> int | float | str:
+    """`value` as JSON holds it: a finite number as it is, else its repr
+    ("nan", "inf"; strict JSON has no such numbers)."""
+    return value if math.isfinite(value) else repr(value)
