@@ -1,0 +1,87 @@
+"""The gains of `mgsta-cosim design robot --json` as controller start
+values; designs without gains, of the academic example, and JSON that is no
+design are refused with one line naming the file."""
+import copy
+import json
+import math
+
+import pytest
+
+from mgsta_cosim.study.gains import GainsError, design_gains, load_gains
+
+ROBOT_DESIGN = {   # the keys of `design robot --nominal matched --json` (values shortened)
+    "model": "robot",
+    "parameters": {"alpha": 1.0, "beta": 1.0, "p": 0.4, "b": 3.0, "theta_max": 1.0472,
+                   "omega_max": 2.0, "err_max": 0.5, "speed_max": 2.0,
+                   "qd_dot": [0.5, 0.5, 0.0], "grid": 5},
+    "samples": {"pairs": 784000, "contexts": 12250, "states": 64, "decades": [-12, 12],
+                "directions": 64},
+    "constants": {"g_m": 0.5, "g_M": 1.5},
+    "feasib_margin": 0.2, "feasib_cond": True,
+    "algorithm1": {"feasible": True, "message": "gains found", "failed_step": None,
+                   "p2": 0.87, "p1_star": 153.4, "p1_sharp": 1.3e5, "p1": 1.47e5,
+                   "k2": 12.5, "k1_low": 30.0, "k1_high": 50.0, "k1": 40.0,
+                   "alpha0": 1.6e6, "alpha1": -6208.3, "alpha2": 5.46},
+    "q_check": {"min_eig_exact": 3.0, "min_eig_paper": 1.5, "pairs": 784000},
+    "kappa": [1.0, 1.0, 1.0], "discretizations_admitted": ["explicit", "implicit", "implicit-d"],
+    "paper_gains_42_13_inside": False, "paper_gains_design": None,
+    "paper_gains_best_q": {"min_eig_exact": -1.0, "p2": 0.1},
+}
+
+
+def variant(**algorithm1):
+    design = copy.deepcopy(ROBOT_DESIGN)
+    design["algorithm1"].update(algorithm1)
+    return design
+
+
+def test_the_designed_gains_become_k1_and_k2():
+    assert design_gains(ROBOT_DESIGN) == {"controller.k1": 40.0, "controller.k2": 12.5}
+
+
+def test_a_file_with_nan_fields_as_the_design_writes_them(tmp_path):
+    """`design --json` writes NaN for the unused fields (json.dumps' default)."""
+    design = variant(alpha0=math.nan)
+    path = tmp_path / "d.json"
+    path.write_text(json.dumps(design, indent=2))
+    assert "NaN" in path.read_text()
+    assert load_gains(path) == {"controller.k1": 40.0, "controller.k2": 12.5}
+
+
+INFEASIBLE = variant(feasible=False, message="Algorithm 1 step 2 infeasible", k1=math.nan,
+                     k2=math.nan)
+ACADEMIC = {**copy.deepcopy(ROBOT_DESIGN), "model": "academic gbar=0.2"}
+
+
+@pytest.mark.parametrize("data,message", [
+    (INFEASIBLE, "the design found no gains: Algorithm 1 step 2 infeasible"),
+    (ACADEMIC, "a design of the 'academic gbar=0.2' example, not of the robot"),
+    ({"runs": 3}, "not a gain design"),
+    ([1, 2], "not a gain design"),
+    ({"model": "robot", "algorithm1": [40, 13]}, "not a gain design"),
+    (variant(k1=-1.0), "the design's k1 is -1.0, not a positive number"),
+    (variant(k2="13"), "the design's k2 is '13', not a positive number"),
+    (variant(k2=True), "the design's k2 is True, not a positive number"),
+    (variant(k1=math.inf), "the design's k1 is inf"),
+])
+def test_unusable_designs_are_one_line(data, message):
+    with pytest.raises(GainsError) as info:
+        design_gains(data, "d.json")
+    text = str(info.value)
+    assert text.startswith("d.json: ") and message in text and "\n" not in text
+
+
+@pytest.mark.parametrize("content,message", [
+    (None, "cannot read the gains file (No such file or directory)"),
+    ("k1 = 40\n", "not a JSON file (Expecting value: line 1 column 1"),
+    (b"\xff\xfe{", "not a JSON file (not UTF-8 text)"),
+])
+def test_files_that_are_no_json_are_one_line(tmp_path, content, message):
+    path = tmp_path / "d.json"
+    if isinstance(content, str):
+        path.write_text(content)
+    elif content is not None:
+        path.write_bytes(content)
+    with pytest.raises(GainsError) as info:
+        load_gains(path)
+    assert str(info.value) == f"{path}: {message}" or str(info.value).startswith(f"{path}: {message}")

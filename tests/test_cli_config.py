@@ -1,0 +1,195 @@
+"""A run from a file (issue 13, item 4): `run --config FILE.toml` gives the
+same CSV as the same settings on the command line, byte for byte, and an
+option on the command line wins over the file; `run --gains design.json`
+gives the same CSV as --set with those gains and names them as overrides;
+bad files are one line, exit 2, and write nothing."""
+import copy
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from mgsta_cosim.cli import main
+from mgsta_cosim.cosim import read_csv
+
+EXAMPLE = Path(__file__).parents[1] / "examples" / "k1_40.toml"
+DESIGN = {   # the structure of `mgsta-cosim design robot --nominal matched --json`
+    "model": "robot",
+    "parameters": {"alpha": 1.0, "beta": 1.0, "p": 0.4, "b": 3.0, "theta_max": 1.0472,
+                   "omega_max": 2.0, "err_max": 0.5, "speed_max": 2.0,
+                   "qd_dot": [0.5, 0.5, 0.0], "grid": 5},
+    "samples": {"pairs": 784000, "contexts": 12250, "states": 64, "decades": [-12, 12],
+                "directions": 64},
+    "constants": {"g_m": 0.52, "g_M": 1.49, "gamma1": 1.0},
+    "feasib_margin": 0.21, "feasib_cond": True,
+    "algorithm1": {"feasible": True, "message": "gains found", "failed_step": None,
+                   "p2": 0.87, "p1_star": 153.4, "p1_sharp": 1.3e5, "p1": 1.47e5,
+                   "k2": 12.25, "k1_low": 30.1, "k1_high": 50.9, "k1": 40.5,
+                   "alpha0": 1.6e6, "alpha1": -6208.3, "alpha2": 5.46},
+    "q_check": {"min_eig_exact": 3.0, "min_eig_paper": 1.5, "pairs": 784000},
+    "kappa": [1.0, 1.0, 1.0], "discretizations_admitted": ["explicit", "implicit", "implicit-d"],
+    "paper_gains_42_13_inside": False, "paper_gains_design": None,
+    "paper_gains_best_q": {"min_eig_exact": -1.0, "p2": 0.1},
+}
+
+
+def exit_code(argv):
+    """main(argv)'s exit code, also for a usage error (argparse exits)."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return exc.code
+
+
+def run(models, out, *args):
+    """`run` in this process into folder `out` with `args`; returns the exit code."""
+    return exit_code(["run", "--models", str(models), "--out", str(out), *map(str, args)])
+
+
+def record(path):
+    return json.loads(Path(path).read_text())
+
+
+def test_a_config_run_equals_the_same_options(models, tmp_path):
+    config = tmp_path / "run.toml"
+    config.write_text('scenario = "disturbed"\nstop_time = 0.2\nstep = 1e-3\nfmus = "native"\n'
+                      'plant = "python"\nname = "from_file"\n'
+                      '[set]\n"controller.k1" = 40\n"robot.q0[1]" = 0.1\n')
+    assert run(models, tmp_path, "--config", config) == 0
+    assert run(models, tmp_path, "--scenario", "disturbed", "--stop-time", "0.2", "--step", "1e-3",
+               "--fmus", "native", "--plant", "python", "--name", "from_options",
+               "--set", "controller.k1=40", "--set", "robot.q0[1]=0.1") == 0
+    csv = (tmp_path / "from_file.csv").read_bytes()
+    assert csv == (tmp_path / "from_options.csv").read_bytes()
+    assert len(read_csv(tmp_path / "from_file.csv")) == 201
+    a, b = record(tmp_path / "from_file.json"), record(tmp_path / "from_options.json")
+    for key in ("scenario", "stop_time", "step", "fmus", "title", "status", "rows"):
+        assert a[key] == b[key], key
+    assert a["fmus"]["robot"]["implementation"] == "python"
+    assert [(o["name"], o["value"], o["source"]) for o in a["overrides"]] == [
+        ("controller.k1", 40, f"--config {config}"), ("robot.q0[1]", 0.1, f"--config {config}")]
+
+
+def test_an_option_on_the_command_line_wins_over_the_file(models, tmp_path):
+    config = tmp_path / "run.toml"
+    config.write_text('scenario = "disturbed"\nstop_time = 0.3\n[set]\n"controller.k1" = 40\n')
+    assert run(models, tmp_path, "--config", config, "--scenario", "paper", "--stop-time", "0.2",
+               "--set", "controller.k1=41", "--name", "mixed") == 0
+    assert run(models, tmp_path, "--stop-time", "0.2", "--set", "controller.k1=41") == 0
+    assert (tmp_path / "mixed.csv").read_bytes() == (tmp_path / "paper.csv").read_bytes()
+    mixed = record(tmp_path / "mixed.json")
+    assert mixed["scenario"] == "paper" and mixed["stop_time"] == 0.2 and mixed["rows"] == 201
+    assert [(o["value"], o["used"]) for o in mixed["overrides"]] == [(40, False), (41, True)]
+    assert mixed["title"] == "scenario 'paper' with controller.k1=41"
+
+
+def test_the_example_file_runs(models, tmp_path):
+    assert run(models, tmp_path, "--config", EXAMPLE, "--stop-time", "0.2") == 0
+    shown = record(tmp_path / "disturbed_k1_40.json")
+    assert shown["scenario"] == "disturbed" and shown["stop_time"] == 0.2
+    assert {(o["name"], o["value"]) for o in shown["overrides"]} == {("controller.k1", 40),
+                                                                       ("controller.k2", 13)}
+    assert (tmp_path / "disturbed_k1_40_summary.txt").read_text().startswith(
+        "Summary: scenario 'disturbed' with controller.k1=40, controller.k2=13\n")
+
+
+BAD_FILES = [
+    (None, "cannot read the run file (No such file or directory)"),
+    ('scenario = "paper"\nstop_time =\n', "not a TOML file (Invalid value (at line 2"),
+    ('stop-time = 2\n', "unknown key 'stop-time' (allowed: scenario, stop_time, step, fmus, "
+                        "controller, plant, name, gains, set)"),
+    ('stop_time = "2"\n', "stop_time: must be a positive number (s), not '2'"),
+    ('scenario = "papr"\n', "scenario: unknown scenario 'papr'"),
+    ('controller = "C"\n', "controller: unknown implementation 'C' (choose from native, python)"),
+    ('[set]\nk1 = 40\n', "set: 'k1' is not instance.variable"),
+    ('name = "../elsewhere"\n', "name: the name '../elsewhere' holds a path separator"),
+    ('gains = "missing.json"\n', "missing.json: cannot read the gains file"),
+]
+
+
+@pytest.mark.parametrize("content,message", BAD_FILES)
+def test_a_bad_file_is_one_line_and_writes_nothing(models, tmp_path, capsys, content, message):
+    config = tmp_path / "run.toml"
+    if content is not None:
+        config.write_text(content)
+    out = tmp_path / "out"
+    assert run(models, out, "--config", config) == 2
+    lines = capsys.readouterr().err.splitlines()
+    named = tmp_path / "missing.json" if "missing.json" in message else config
+    assert len(lines) == 1 and lines[0].startswith(f"error: {named}: ") and message in lines[0], lines
+    assert not out.exists()
+
+
+def test_the_gains_of_a_design_equal_set(models, tmp_path, capsys):
+    design = tmp_path / "design.json"
+    design.write_text(json.dumps(DESIGN, indent=2))
+    assert run(models, tmp_path, "--stop-time", "0.2", "--gains", design, "--name", "gains") == 0
+    assert run(models, tmp_path, "--stop-time", "0.2", "--set", "controller.k1=40.5",
+               "--set", "controller.k2=12.25", "--name", "set") == 0
+    assert (tmp_path / "gains.csv").read_bytes() == (tmp_path / "set.csv").read_bytes()
+    shown = record(tmp_path / "gains.json")
+    assert shown["overrides"] == [
+        {"name": "controller.k1", "value": 40.5, "source": f"--gains {design}", "used": True},
+        {"name": "controller.k2", "value": 12.25, "source": f"--gains {design}", "used": True}]
+    title = "Summary: scenario 'paper' with controller.k1=40.5, controller.k2=12.25"
+    assert (tmp_path / "gains_summary.txt").read_text().splitlines()[0] == title
+    assert title in capsys.readouterr().out
+
+
+def test_gains_from_the_file_and_set_over_them(models, tmp_path):
+    (tmp_path / "d.json").write_text(json.dumps(DESIGN))
+    config = tmp_path / "run.toml"
+    config.write_text('gains = "d.json"\nstop_time = 0.2\nname = "f"\n')
+    assert run(models, tmp_path, "--config", config, "--set", "controller.k2=13") == 0
+    assert run(models, tmp_path, "--stop-time", "0.2", "--set", "controller.k1=40.5",
+               "--set", "controller.k2=13") == 0
+    assert (tmp_path / "f.csv").read_bytes() == (tmp_path / "paper.csv").read_bytes()
+    assert record(tmp_path / "f.json")["title"] == \
+        "scenario 'paper' with controller.k1=40.5, controller.k2=13"
+
+
+def variant(**changes):
+    design = copy.deepcopy(DESIGN)
+    design["algorithm1"].update(changes)
+    return json.dumps(design)
+
+
+@pytest.mark.parametrize("content,message", [
+    (variant(feasible=False, message="Algorithm 1 step 2 infeasible for every p2",
+             k1=math.nan, k2=math.nan),
+     "the design found no gains: Algorithm 1 step 2 infeasible for every p2"),
+    (json.dumps({**DESIGN, "model": "academic gbar=0.2"}),
+     "a design of the 'academic gbar=0.2' example, not of the robot"),
+    (json.dumps({"scenario": "paper", "runs": 10}), "not a gain design"),
+    ("controller.k1 = 40\n", "not a JSON file"),
+    (None, "cannot read the gains file (No such file or directory)"),
+])
+def test_a_bad_gains_file_is_one_line_and_writes_nothing(models, tmp_path, capsys, content,
+                                                          message):
+    design = tmp_path / "design.json"
+    if content is not None:
+        design.write_text(content)
+    out = tmp_path / "out"
+    assert run(models, out, "--gains", design) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {design}: ") and message in lines[0]
+    assert not out.exists()
+
+
+def test_the_output_of_a_real_design_is_usable(models, tmp_path):
+    """`design robot --nominal matched --json` on a reduced sampling (the
+    paper's nominal has no gains) feeds `run --gains` as it is."""
+    design = subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", "design", "robot",
+                             "--nominal", "matched", "--json", "--directions", "2", "--grid", "2"],
+                            capture_output=True, text=True, timeout=300)
+    assert design.returncode == 0, design.stderr
+    path = tmp_path / "design.json"
+    path.write_text(design.stdout)
+    gains = json.loads(design.stdout)["algorithm1"]
+    assert run(models, tmp_path, "--gains", path, "--stop-time", "0.02", "--scenario", "matched") == 0
+    shown = record(tmp_path / "matched.json")
+    assert [(o["name"], o["value"]) for o in shown["overrides"]] == [
+        ("controller.k1", gains["k1"]), ("controller.k2", gains["k2"])]
