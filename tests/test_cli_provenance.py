@@ -4,8 +4,10 @@ line as typed, the overrides, the FMUs by hashlib and ElementTree, the
 versions, the metrics recomputed from the CSV and read from the summary, the
 status, the start time and the wall time; --name names every file; a run
 with overrides never presents itself as the plain scenario."""
+import errno
 import hashlib
 import json
+import os
 import shlex
 import subprocess
 import sys
@@ -22,7 +24,7 @@ from matplotlib.figure import Figure
 
 from mgsta_cosim.cli import main
 from mgsta_cosim.cosim import read_csv
-from mgsta_cosim.study import FMU_FILES, metrics
+from mgsta_cosim.study import FMU_FILES, metrics, provenance
 
 FIGURES = ("sliding", "configuration", "voltages")
 
@@ -190,3 +192,18 @@ def test_a_diverged_run_says_so_in_its_record(models, tmp_path):
     assert record["status"] == "diverged"
     assert f"warning: {record['reason']} (try a smaller --step)" == warning
     assert record["metrics"]["reaching time (s)"] is None   # not reached: null, not NaN
+
+
+def test_a_stopped_run_whose_record_cannot_be_written_keeps_its_csv(models, tmp_path, capsys,
+                                                                     monkeypatch):
+    """The disk fills as the record of a run that stopped early is written."""
+    def full(path, record):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+
+    monkeypatch.setattr(provenance, "write_record", full)
+    assert main(["run", "--models", str(models), "--out", str(tmp_path), "--step", "1",
+                 "--stop-time", "400"]) == 1
+    assert {p.name for p in tmp_path.iterdir()} == {"paper.csv"}
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == f"warning: cannot write {tmp_path / 'paper.json'}: No space left on device"
+    assert err[-1].startswith("error: the run stopped early: ")

@@ -76,8 +76,8 @@ def _run_study(args, settings: RunSettings, files: OutputFiles, start) -> int:
         time.perf_counter() - start[1])
     json_name = f"{settings.name}.json"
     if error:
-        provenance.write_record(files.staged(json_name), record)
-        _print_written(files.commit([files.csv.name, json_name]), files.csv, rows)
+        _print_written(files.commit([files.csv.name, *_recorded(files, json_name, record)]),
+                       files.csv, rows)
         print(f"error: the run stopped early: {error}", file=sys.stderr)
         return exit_code(result.failure)
     if diverged:
@@ -96,6 +96,18 @@ def _run_study(args, settings: RunSettings, files: OutputFiles, start) -> int:
     _print_written(files.commit(), files.csv, rows)
     print(table)
     return 0
+
+
+def _recorded(files: OutputFiles, name: str, record: dict) -> list[str]:
+    """Write `record` as the file `name` in the staging folder of `files`;
+    returns [name], or [] with a warning line if it cannot be written (the
+    partial CSV of a stopped run is kept all the same)."""
+    try:
+        provenance.write_record(files.staged(name), record)
+    except OSError as exc:
+        print(f"warning: cannot write {files.folder / name}: {exc.strerror or exc}", file=sys.stderr)
+        return []
+    return [name]
 
 
 def _print_written(paths: list[Path], csv: Path, rows: str) -> None:
