@@ -9,10 +9,11 @@ from tqdm import tqdm
 
 from ..cosim import CoSimulationError, Interrupted
 from ..cosim.values import parse_number
+from ..outputs import OutputError, check_base_name
 from ..study.plots import FORMATS
 
 __all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code", "figure_formats",
-           "time_window", "add_format_option"]
+           "time_window", "add_format_option", "base_name"]
 
 
 def assignment(text: str) -> tuple[str, int | float]:
@@ -111,3 +112,12 @@ def time_window(text: str) -> tuple[float, float]:
     if window[0] >= window[1]:
         raise argparse.ArgumentTypeError(f"'{text}': T0 must be less than T1")
     return window
+
+
+def base_name(text: str) -> str:
+    """`text` as the base name of a run's files (argparse type; the rules:
+    outputs.check_base_name)."""
+    try:
+        return check_base_name(text)
+    except OutputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
