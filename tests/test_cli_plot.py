@@ -186,18 +186,18 @@ def test_run_draws_its_figures_through_the_same_code(models, tmp_path, capsys, d
     assert main(["run", "--models", str(models), "--stop-time", "0.5", "--out", str(out),
                  "--format", "pdf"]) == 0
     assert {p.name for p in out.iterdir()} == \
-        {"paper.csv", "paper_summary.txt"} | {f"paper_{kind}.pdf" for kind in KINDS}
+        {"paper.csv", "paper.json", "paper_summary.txt"} | {f"paper_{kind}.pdf" for kind in KINDS}
     assert all(magic_ok(out / f"paper_{kind}.pdf") for kind in KINDS)
     assert len(drawn) == 1
     assert_drawn_from(drawn[0], out / "paper.csv")
-    assert drawn[0]["voltages"].get_suptitle() == "Armature voltages — scenario: paper"
+    assert drawn[0]["voltages"].get_suptitle() == "Armature voltages — scenario 'paper'"
 
 
 def test_run_writes_png_by_default_and_several_formats_on_request(models, tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["run", "--models", str(models), "--stop-time", "0.1", "--out", str(out),
                  "--format", "png,svg"]) == 0
-    assert {p.name for p in out.iterdir()} == {"paper.csv", "paper_summary.txt"} | {
+    assert {p.name for p in out.iterdir()} == {"paper.csv", "paper.json", "paper_summary.txt"} | {
         f"paper_{kind}.{fmt}" for kind in KINDS for fmt in ("png", "svg")}
     assert all(magic_ok(p) for p in out.iterdir() if p.suffix in (".png", ".svg"))
 

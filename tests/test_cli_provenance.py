@@ -111,7 +111,7 @@ def test_a_run_with_overrides_names_them_everywhere(models, tmp_path, capsys, mo
     savefig = Figure.savefig
 
     def recording(fig, *args, **kwargs):
-        titles.append([ax.get_title() for ax in fig.axes if ax.get_title()])
+        titles.append([fig.get_suptitle(), *(ax.get_title() for ax in fig.axes if ax.get_title())])
         return savefig(fig, *args, **kwargs)
 
     monkeypatch.setattr(Figure, "savefig", recording)
