@@ -137,6 +137,17 @@ def test_a_plain_run_is_the_plain_scenario(models, tmp_path, capsys):
     assert record["title"] == "scenario 'disturbed'" and record["overrides"] == []
 
 
+def test_a_run_at_another_step_says_so(models, tmp_path, capsys):
+    """Not the paper's h = 1 ms: the title says which, and the run's figures
+    are labelled with its name."""
+    assert main(["run", "--models", str(models), "--out", str(tmp_path), "--stop-time", "0.2",
+                 "--step", "2e-3", "--name", "coarse"]) == 0
+    assert capsys.readouterr().out.splitlines()[0] == "run: scenario 'paper' with h = 0.002 s"
+    assert (tmp_path / "coarse_summary.txt").read_text().splitlines()[0] == \
+        "Summary: scenario 'paper' with h = 0.002 s"
+    assert json.loads((tmp_path / "coarse.json").read_text())["step"] == 2e-3
+
+
 def test_name_sets_every_file_name(models, tmp_path):
     done = cli("run", "--models", str(models), "--out", str(tmp_path), "--stop-time", "0.2",
                "--name", "k1_40+trial.2", "--set", "controller.k1=40")

@@ -56,7 +56,7 @@ def _run_study(args, settings: RunSettings, files: OutputFiles, start) -> int:
     study.build_models(args.models, force=False)
     fmus = settings.fmus or _default_fmus(args.models)
     chosen = study.implementations(fmus, settings.controller, settings.plant)
-    title = provenance.describe(settings.scenario, settings.used())
+    title = provenance.describe(settings.scenario, settings.used(), settings.step)
     print(f"run: {title}")
     for instance, choice in chosen.items():
         print(f"{instance}: {choice} ({study.FMU_FILES[instance][choice]})")
@@ -127,10 +127,10 @@ def _default_fmus(models: Path) -> str:
 
 def _figures_and_summary(result: study.StudyRun, values: dict, files: OutputFiles, name: str,
                          title: str, formats) -> str:
-    """Write the figures of `result` (a finished StudyRun) in `formats` and
+    """Write the figures of `result` (a finished StudyRun, labelled `name`) in `formats` and
     the summary `values` (metrics.summary's) as <name>_... files, titled
     with `title`, into the staging folder of `files`; returns the summary table."""
-    plots.figures({result.scenario: result.data}, files.staging, name, formats, title=title)
+    plots.figures({name: result.data}, files.staging, name, formats, title=title)
     table = metrics.format_summary(values, f"Summary: {title}")
     files.staged(f"{name}_summary.txt").write_text(table + "\n")
     return table
@@ -145,7 +145,7 @@ def register(sub) -> argparse.ArgumentParser:
                    help="parameter set: paper, disturbed (with w(t)), matched or "
                         "matched-disturbed (the true plant as nominal) (default: paper)")
     r.add_argument("--stop-time", type=positive, default=10.0, help="stop time, s (default: 10)")
-    r.add_argument("--step", type=positive, default=1e-3,
+    r.add_argument("--step", type=positive, default=study.PAPER_STEP,
                    help="communication step, s (default: 1e-3)")
     r.add_argument("--out", default="out", help="output folder (default: out)")
     add_format_option(r)

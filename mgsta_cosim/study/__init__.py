@@ -10,8 +10,8 @@ of a design JSON; `provenance`: a run's record (`<name>.json`).
 from .closed_loop import (CONTROLLER_FMUS, FMU_FILES, IMPLEMENTATIONS, INSTANCES, SCENARIOS,
                           SSP_FILES, build_models, connections, implementations, system, vectors,
                           write_closed_loop)
-from .runner import StudyRun, run
+from .runner import PAPER_STEP, StudyRun, run
 
 __all__ = ["CONTROLLER_FMUS", "FMU_FILES", "IMPLEMENTATIONS", "INSTANCES", "SCENARIOS",
            "SSP_FILES", "build_models", "connections", "implementations", "system", "vectors",
-           "write_closed_loop", "StudyRun", "run"]
+           "write_closed_loop", "PAPER_STEP", "StudyRun", "run"]

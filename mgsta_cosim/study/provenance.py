@@ -19,6 +19,7 @@ from pathlib import Path
 from ..cosim.fingerprint import fmu_fingerprint
 from .closed_loop import FMU_FILES
 from .run_config import Override, RunSettings
+from .runner import PAPER_STEP
 
 __all__ = ["FORMAT", "PACKAGES", "OK", "STOPPED", "DIVERGED", "describe", "command_line",
            "fmus_used", "package_versions", "run_status", "json_metrics", "run_record",
@@ -33,14 +34,16 @@ OK, STOPPED, DIVERGED = "ok", "stopped early", "diverged"
 why); complete but diverged (metrics.divergence)."""
 
 
-def describe(scenario: str, overrides: list[Override]) -> str:
+def describe(scenario: str, overrides: list[Override], step: float = PAPER_STEP) -> str:
     """What a run is, in words: "scenario 'paper'", and with `overrides`
-    (the Overrides that take effect) "scenario 'paper' with
-    controller.k1=40, controller.k2=13". `scenario`: a study scenario."""
+    (the Overrides that take effect) or a communication `step` (s) other
+    than the paper's "scenario 'paper' with controller.k1=40,
+    controller.k2=13, h = 0.002 s". `scenario`: a study scenario."""
+    changes = [f"{o.name}={o.value!r}" for o in overrides]
+    if step != PAPER_STEP:
+        changes.append(f"h = {step:g} s")
     text = f"scenario '{scenario}'"
-    if overrides:
-        text += " with " + ", ".join(f"{o.name}={o.value!r}" for o in overrides)
-    return text
+    return text + " with " + ", ".join(changes) if changes else text
 
 
 def command_line(argv: list[str]) -> str:
@@ -105,7 +108,7 @@ def run_record(settings: RunSettings, argv: list[str], fmus: dict[str, dict], st
     return {
         "format": FORMAT,
         "name": settings.name,
-        "title": describe(settings.scenario, settings.used()),
+        "title": describe(settings.scenario, settings.used(), settings.step),
         "command_line": command_line(argv),
         "argv": list(argv),
         "scenario": settings.scenario,

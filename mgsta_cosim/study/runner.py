@@ -10,7 +10,10 @@ import numpy as np
 from ..cosim import CoSimulationError, simulate_system
 from .closed_loop import SCENARIOS, system
 
-__all__ = ["StudyRun", "run"]
+__all__ = ["PAPER_STEP", "StudyRun", "run"]
+
+PAPER_STEP = 1e-3
+"""The paper's communication step h, s (its Section V simulations)."""
 
 
 @dataclass
@@ -26,7 +29,7 @@ class StudyRun:
     failure: CoSimulationError | None = None
 
 
-def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: float = 1e-3,
+def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: float = PAPER_STEP,
         start_values: dict | None = None, controller: str | None = None, progress=None,
         output_file: Path | None = None, plant: str | None = None,
         fmus: str = "python") -> StudyRun:

@@ -37,6 +37,13 @@ def test_a_run_with_overrides_names_them():
         == "scenario 'paper' with controller.k1=568.449990247384"   # exact, as it was set
 
 
+def test_a_step_other_than_the_papers_is_named():
+    assert provenance.describe("paper", [], 1e-3) == "scenario 'paper'"
+    assert provenance.describe("paper", [], 0.05) == "scenario 'paper' with h = 0.05 s"
+    assert provenance.describe("paper", [K1], 5e-4) == \
+        "scenario 'paper' with controller.k1=40, h = 0.0005 s"
+
+
 def test_the_command_line_reads_back_as_typed():
     argv = ["run", "--set", "controller.k1=40", "--out", "my results", "--name", "it's"]
     line = provenance.command_line(argv)
