@@ -27,7 +27,7 @@ STOP, STEP = 10.0, 1e-3
 PHYSICAL = ["reaching time (s)", "steady sup ||s||", "max |q - q_d| last half",
             "max |nu| (V)", "chattering index (V/s)"]
 PRINTED = 1e-5     # relative: the notebook prints 6 significant digits
-PLOTS = ["plot-s", "plot-q", "plot-nu", "gain-overlay", "fmpy-plot"]
+PLOTS = ["plot-s", "plot-q", "plot-nu", "gain-overlay", "plot-package", "fmpy-plot"]
 MAX_BYTES = 1_500_000
 MACHINE_PATHS = ("/tmp/", "/home/", "/root/", "/work/", "/Users/", "C:\\")
 EPS = np.finfo(float).eps
