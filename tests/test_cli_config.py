@@ -179,9 +179,10 @@ def test_a_bad_gains_file_is_one_line_and_writes_nothing(models, tmp_path, capsy
     assert not out.exists()
 
 
-def test_the_output_of_a_real_design_is_usable(models, tmp_path):
+def test_the_output_of_a_real_design_is_usable(models, tmp_path, capsys):
     """`design robot --nominal matched --json` on a reduced sampling (the
-    paper's nominal has no gains) feeds `run --gains` as it is."""
+    paper's nominal has no gains) feeds `run --gains` as it is; it names
+    its nominal, and a scenario with another nominal model warns once."""
     design = subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", "design", "robot",
                              "--nominal", "matched", "--json", "--directions", "2", "--grid", "2"],
                             capture_output=True, text=True, timeout=300)
@@ -193,3 +194,11 @@ def test_the_output_of_a_real_design_is_usable(models, tmp_path):
     shown = record(tmp_path / "matched.json")
     assert [(o["name"], o["value"]) for o in shown["overrides"]] == [
         ("controller.k1", gains["k1"]), ("controller.k2", gains["k2"])]
+    assert json.loads(design.stdout)["nominal"] == "matched"
+    assert "warning" not in capsys.readouterr().err
+    assert run(models, tmp_path, "--gains", path, "--stop-time", "0.02", "--scenario", "paper") == 0
+    warned = [line for line in capsys.readouterr().err.splitlines()
+              if line.startswith("warning:") and "nominal" in line]   # (the run also diverges)
+    assert warned == [f"warning: the gains of {path} were designed for the 'matched' nominal "
+                      "model, but scenario 'paper' runs the controller with the 'paper' one; "
+                      "scenarios with that nominal: matched, matched-disturbed"]

@@ -173,6 +173,7 @@ def _robot(args, progress: Progress) -> int:
           + f" ({_ranges()})", file=sys.stderr if args.json else sys.stdout)
     model = robot_model(box, ctrl=ctrl)
     out, c = run_design(model, _sampling(args), _sampling(args, seed=1), progress)
+    out["nominal"] = args.nominal
     out["kappa"] = [float(k) for k in kappa]
     out["discretizations_admitted"] = ok
     inside = gains_inside(c, model.b, 42.0, 13.0)

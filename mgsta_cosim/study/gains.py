@@ -6,7 +6,9 @@ outcome of Algorithm 1: `feasible`, `message` and the gains `k1`, `k2` of
 (eq:GSTA)/(eq:ST2) (u = -k1 phi1(s) + b G0^-1 v, v' = -k2 phi2(s)), which
 are the controller FMU's parameters `k1` and `k2`. A design that found no
 gains, a design of another example (`design academic`) and a JSON that is
-no design are refused with one line (GainsError).
+no design are refused with one line (GainsError). `"nominal"` names the
+controller's nominal model the gains were designed for (`design robot
+--nominal`); `nominal_warning` says when a scenario runs another one.
 """
 from __future__ import annotations
 
@@ -16,10 +18,16 @@ from pathlib import Path
 
 from ..cosim import CoSimulationError
 
-__all__ = ["GAINS", "GainsError", "load_gains", "design_gains"]
+__all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
+           "design_nominal", "nominal_warning"]
 
 GAINS = {"k1": "controller.k1", "k2": "controller.k2"}
 """Gain of the design -> the controller variable it sets."""
+
+SCENARIO_NOMINALS = {"paper": "paper", "disturbed": "paper", "matched": "matched",
+                     "matched-disturbed": "matched"}
+"""Scenario -> the design nominal (`design robot --nominal`) its controller
+runs: the paper's M_n = 7.7341 I, r_en = 57, or the true plant's (matched)."""
 
 
 class GainsError(CoSimulationError):
@@ -72,3 +80,24 @@ def _positive(value) -> bool:
     """Whether `value` (decoded JSON) is a positive finite number."""
     return (isinstance(value, (int, float)) and not isinstance(value, bool)
             and math.isfinite(value) and value > 0)
+
+
+def design_nominal(path: Path | str) -> str | None:
+    """The nominal model ("paper", "table", "matched") the design JSON file
+    `path` (already accepted by load_gains) was made for; None for a design
+    that does not say (written before designs recorded it)."""
+    nominal = json.loads(Path(path).read_text(encoding="utf-8")).get("nominal")
+    return nominal if isinstance(nominal, str) else None
+
+
+def nominal_warning(nominal: str | None, scenario: str, source: str) -> str | None:
+    """A line saying that the gains of `source`, designed for `nominal`, run
+    in `scenario` with another nominal model (the design's certificate is
+    for its nominal only); None if they agree or `nominal` is unknown."""
+    runs = SCENARIO_NOMINALS.get(scenario)
+    if nominal is None or runs is None or nominal == runs:
+        return None
+    fits = [name for name, used in SCENARIO_NOMINALS.items() if used == nominal]
+    hint = f"; scenarios with that nominal: {', '.join(fits)}" if fits else ""
+    return (f"the gains of {source} were designed for the '{nominal}' nominal model, but "
+            f"scenario '{scenario}' runs the controller with the '{runs}' one{hint}")

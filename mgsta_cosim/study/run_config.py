@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -36,7 +37,7 @@ else:  # Python 3.10: the same parser as a package
 from ..cosim import CoSimulationError
 from ..outputs import OutputError, check_base_name
 from .closed_loop import IMPLEMENTATIONS, INSTANCES, SCENARIOS
-from .gains import load_gains
+from .gains import design_nominal, load_gains, nominal_warning
 
 __all__ = ["SETTINGS", "KEYS", "ConfigError", "Override", "RunConfig", "RunSettings",
            "load_config", "parse_config", "resolve"]
@@ -154,26 +155,35 @@ def resolve(command_line: dict, sets, config: RunConfig | None, defaults: dict) 
     from `config` (a RunConfig, or None), else from `defaults` (setting ->
     value; the name defaults to the scenario). `sets` are the command
     line's --set (name, value) pairs, in order. Reads the gains files
-    (GainsError for a bad one)."""
+    (GainsError for a bad one; a warning for gains designed for another
+    nominal model than the scenario's)."""
     given = config.settings if config else {}
     chosen = {key: command_line.get(key) if command_line.get(key) is not None
               else given.get(key, defaults.get(key)) for key in SETTINGS}
     overrides = []
     if command_line.get("gains") is None and "gains" in given:
-        overrides += _gains(given["gains"], f"gains {given['gains']} of --config {config.path}")
+        overrides += _gains(given["gains"], f"gains {given['gains']} of --config {config.path}",
+                            chosen["scenario"])
     if config:
         overrides += [Override(n, v, f"--config {config.path}") for n, v in config.start_values.items()]
     if command_line.get("gains") is not None:
-        overrides += _gains(command_line["gains"], f"--gains {command_line['gains']}")
+        overrides += _gains(command_line["gains"], f"--gains {command_line['gains']}",
+                            chosen["scenario"])
     overrides += [Override(name, value, "--set") for name, value in sets]
     return RunSettings(chosen["scenario"], chosen["stop_time"], chosen["step"], chosen["fmus"],
                        chosen["controller"], chosen["plant"], chosen["name"] or chosen["scenario"],
                        tuple(overrides))
 
 
-def _gains(path: Path, source: str) -> list[Override]:
-    """The Overrides of the design gains file `path`, from `source`."""
-    return [Override(name, value, source) for name, value in load_gains(path).items()]
+def _gains(path: Path, source: str, scenario: str) -> list[Override]:
+    """The Overrides of the design gains file `path`, from `source`, for a
+    run of `scenario` (warns if the design's nominal model is not the
+    scenario's)."""
+    overrides = [Override(name, value, source) for name, value in load_gains(path).items()]
+    mismatch = nominal_warning(design_nominal(path), scenario, str(path))
+    if mismatch:
+        warnings.warn(mismatch, stacklevel=2)
+    return overrides
 
 
 def _scenario(value) -> str | None:

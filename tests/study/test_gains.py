@@ -7,7 +7,11 @@ import math
 
 import pytest
 
-from mgsta_cosim.study.gains import GainsError, design_gains, load_gains
+from mgsta_cosim.design.examples import robot_controller
+from mgsta_cosim.equations.mgsta import ControllerParameters
+from mgsta_cosim.study import SCENARIOS
+from mgsta_cosim.study.gains import (SCENARIO_NOMINALS, GainsError, design_gains, design_nominal,
+                                     load_gains, nominal_warning)
 
 ROBOT_DESIGN = {   # the keys of `design robot --nominal matched --json` (values shortened)
     "model": "robot",
@@ -85,3 +89,30 @@ def test_files_that_are_no_json_are_one_line(tmp_path, content, message):
     with pytest.raises(GainsError) as info:
         load_gains(path)
     assert str(info.value) == f"{path}: {message}" or str(info.value).startswith(f"{path}: {message}")
+
+
+def test_each_scenario_runs_the_nominal_it_is_said_to():
+    """SCENARIO_NOMINALS against the scenarios' own start values: the
+    controller's Mn and ren are those of robot_controller(nominal)."""
+    assert set(SCENARIO_NOMINALS) == set(SCENARIOS)
+    default = ControllerParameters()
+    for scenario, nominal in SCENARIO_NOMINALS.items():
+        expected = robot_controller(nominal)
+        values = SCENARIOS[scenario]
+        mn = [values.get(f"controller.Mn[{i}]", default.Mn[i - 1]) for i in (1, 2, 3)]
+        assert mn == pytest.approx(list(expected.Mn), rel=1e-12), scenario
+        assert values.get("controller.ren", default.ren) == pytest.approx(expected.ren), scenario
+
+
+def test_the_nominal_of_a_design_and_the_warning(tmp_path):
+    path = tmp_path / "d.json"
+    path.write_text(json.dumps({**ROBOT_DESIGN, "nominal": "matched"}))
+    assert design_nominal(path) == "matched"
+    path.write_text(json.dumps(ROBOT_DESIGN))          # a design that does not say
+    assert design_nominal(path) is None
+    assert nominal_warning(None, "paper", "d.json") is None
+    assert nominal_warning("matched", "matched-disturbed", "d.json") is None
+    assert nominal_warning("paper", "disturbed", "d.json") is None
+    line = nominal_warning("table", "paper", "d.json")
+    assert "'table'" in line and "'paper' one" in line and "scenarios with" not in line
+    assert "matched, matched-disturbed" in nominal_warning("matched", "paper", "d.json")
