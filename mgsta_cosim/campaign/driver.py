@@ -49,7 +49,7 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     nothing, return the table only); resume, skip the run ids already in
     out/runs.csv (which must hold the same sampled values); progress(done,
     failed, total), called after every run (failed: runs that failed or
-    diverged); models, the FMU folder (built there if missing).
+    diverged); models, the FMU folder (built there if missing or stale).
     Returns the table: one dict per run, sorted by id, with the columns of
     runs.csv (id, seed, each sampled value, the metrics of spec.METRICS,
     pass, status, message). A run that fails or diverges is a row, never

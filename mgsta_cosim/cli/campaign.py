@@ -53,7 +53,7 @@ def register(sub) -> argparse.ArgumentParser:
     c.add_argument("--resume", action="store_true",
                    help="skip the runs already in the --out folder's runs.csv")
     c.add_argument("--models", type=Path, default=Path("models"),
-                   help="FMU folder, built there if missing (default: models)")
+                   help="FMU folder, built there if missing or built from other sources (default: models)")
     c.set_defaults(func=cmd_campaign)
 
     return c

@@ -150,7 +150,7 @@ def register(sub) -> argparse.ArgumentParser:
     r.add_argument("--out", default="out", help="output folder (default: out)")
     add_format_option(r)
     r.add_argument("--models", type=Path, default=Path("models"),
-                   help="FMU folder, built there if missing (default: models)")
+                   help="FMU folder, built there if missing or built from other sources (default: models)")
     r.add_argument("--set", type=assignment, action="append", metavar="INSTANCE.VAR=VALUE",
                    help="set a start value, e.g. controller.k1=40 (instances: robot, controller, "
                         "reference); repeatable (default: the scenario's values)")

@@ -1,6 +1,7 @@
 """Building the project's FMUs: the pythonfmu FMUs (`pythonfmu_build`),
 their native C twins (`native_build`), the C toolchain (`toolchain`), and
-their names (`catalog`); `build_all` builds them all. The sources are in
+their names (`catalog`), what a models folder was built from (`stamp`);
+`build_all` builds them all. The sources are in
 fmu_sources/ (the package `mgsta_cosim.fmus.sources`)."""
 from .build import build_all
 from .catalog import (CONTROLLER, CONTROLLER_NATIVE, NATIVE_FMUS, PYTHON_FMUS, REFERENCE,

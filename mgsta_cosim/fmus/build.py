@@ -6,26 +6,41 @@ from pathlib import Path
 from .catalog import NATIVE_FMUS, PYTHON_FMUS
 from .native_build import build_native
 from .pythonfmu_build import build_fmu
+from .stamp import stale, write_stamp
 
-__all__ = ["build_all"]
+__all__ = ["build_all", "fmu_files"]
 
 
 def build_all(dest: Path | str | None = None, force: bool = True, log=print) -> dict[str, Path]:
     """Build the pythonfmu FMUs, then their native twins, into `dest`
-    (default: ./models at call time); skip existing ones unless `force`;
+    (default: ./models at call time); skip existing ones unless `force` or
+    they were built from other sources (stamp.stale: then all are rebuilt);
     `log(text)` reports each FMU built. Returns FMU name -> path."""
     dest = Path("models") if dest is None else Path(dest)
-    built = {}
+    reason = None if force else stale(dest, fmu_files())
+    if reason:
+        log(f"rebuilding the FMUs in {dest}: {reason}")
+    force = force or reason is not None
+    built, changed = {}, False
     for spec in PYTHON_FMUS:
         target = dest / f"{spec.name}.fmu"
         if force or not target.is_file():
             log(f"building {target}")
             build_fmu(spec, dest)
+            changed = True
         built[spec.name] = target
     for spec in NATIVE_FMUS:
         target = dest / f"{spec.name}.fmu"
         if force or not target.is_file():
             log(f"building {target}")
             build_native(spec, dest, built[spec.twin])
+            changed = True
         built[spec.name] = target
+    if changed:
+        write_stamp(dest)
     return built
+
+
+def fmu_files() -> list[str]:
+    """The file names of every FMU build_all builds."""
+    return [f"{spec.name}.fmu" for spec in (*PYTHON_FMUS, *NATIVE_FMUS)]

@@ -156,7 +156,8 @@ def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "
 def build_models(models: Path | str | None = None, force: bool = True, log=print) -> dict:
     """Build every FMU (fmus.build_all), ClosedLoop.ssp and
     ClosedLoopNative.ssp into `models` (default: ./models at call time),
-    skipping existing ones unless `force`; `log(text)` reports each file.
+    skipping existing ones unless `force` or they were built from other
+    sources (fmus.stamp); `log(text)` reports each file.
     Returns name -> path."""
     models = Path("models") if models is None else Path(models)
     built = build_all(models, force, log)
