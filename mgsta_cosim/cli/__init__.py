@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import threading
@@ -74,6 +75,7 @@ def main(argv=None) -> int:
     previous, warnings.showwarning = warnings.showwarning, _warning_line
     in_main = threading.current_thread() is threading.main_thread()
     previous_term = signal.signal(signal.SIGTERM, _on_sigterm) if in_main else None
+    stdout, sys.stdout = sys.stdout, _ReaderMayLeave(sys.stdout)
     try:
         return args.func(args)
     except (CoSimulationError, BuildError, OutputError) as exc:
@@ -85,9 +87,47 @@ def main(argv=None) -> int:
         print(f"error: interrupted ({signal.Signals(signum).name})", file=sys.stderr)
         return 128 + signum
     finally:
+        sys.stdout = stdout
         warnings.showwarning = previous
         if in_main:
             signal.signal(signal.SIGTERM, previous_term or signal.SIG_DFL)
+
+
+class _ReaderMayLeave:
+    """stdout for a command: once its reader has gone (a closed pipe, e.g.
+    `mgsta-cosim run | head -3`), what is printed is dropped, so the
+    command still finishes and writes its files, without a traceback."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        """Write `text` if the reader is still there; returns its length."""
+        try:
+            self._stream.write(text)
+        except BrokenPipeError:
+            self._gone()
+        return len(text)
+
+    def flush(self) -> None:
+        """Flush, unless the reader has gone."""
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            self._gone()
+
+    def _gone(self) -> None:
+        """The reader has gone: send the rest, and the interpreter's last
+        flush, to /dev/null."""
+        devnull = open(os.devnull, "w")
+        try:
+            os.dup2(devnull.fileno(), self._stream.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass  # not a file descriptor (a captured stream): drop writes only
+        self._stream = devnull
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
 
 
 def _warning_line(message, category, filename, lineno, file=None, line=None):

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
 from ..cosim.describe import describe
@@ -18,7 +17,7 @@ def cmd_info(args) -> int:
     """`info` with parsed `args`: the description on stdout; exit 0, or 2
     for an SSP the master would refuse (its problems are listed too)."""
     info = describe(args.file, args.max_unpacked_size, args.components)
-    _print(json.dumps(info, indent=2) if args.json else format_description(info))
+    print(json.dumps(info, indent=2) if args.json else format_description(info), flush=True)
     problems = info.get("problems")
     if problems:
         more = f" (and {len(problems) - 1} more, listed above)" if len(problems) > 1 else ""
@@ -26,15 +25,6 @@ def cmd_info(args) -> int:
               file=sys.stderr)
         return 2
     return 0
-
-
-def _print(text: str) -> None:
-    """Print `text` on stdout; a reader that stops early (`| head`) ends
-    the output quietly, not with a traceback."""
-    try:
-        print(text, flush=True)
-    except BrokenPipeError:
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
 def register(sub) -> argparse.ArgumentParser:
