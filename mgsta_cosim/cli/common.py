@@ -8,12 +8,13 @@ import sys
 from tqdm import tqdm
 
 from ..cosim import CoSimulationError, Interrupted
+from ..cosim.instance import MAX_UNPACKED_SIZE
 from ..cosim.values import parse_number
 from ..outputs import OutputError, check_base_name
 from ..study.plots import FORMATS
 
 __all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code", "figure_formats",
-           "time_window", "add_format_option", "base_name"]
+           "time_window", "add_format_option", "base_name", "add_unpacked_size_option"]
 
 
 def assignment(text: str) -> tuple[str, int | float]:
@@ -121,3 +122,10 @@ def base_name(text: str) -> str:
         return check_base_name(text)
     except OutputError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def add_unpacked_size_option(p: argparse.ArgumentParser) -> None:
+    """Add --max-unpacked-size (the largest archive to unpack, bytes) to parser `p`."""
+    p.add_argument("--max-unpacked-size", type=byte_count, default=MAX_UNPACKED_SIZE,
+                   metavar="BYTES", help="refuse an SSP or FMU archive whose files would unpack "
+                                         f"to more (default: {MAX_UNPACKED_SIZE}, 2 GiB)")

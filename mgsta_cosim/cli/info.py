@@ -7,8 +7,7 @@ import sys
 
 from ..cosim.describe import describe
 from ..cosim.describe_text import format_description
-from ..cosim.instance import MAX_UNPACKED_SIZE
-from .common import byte_count
+from .common import add_unpacked_size_option
 
 __all__ = ["cmd_info", "register"]
 
@@ -38,8 +37,6 @@ def register(sub) -> argparse.ArgumentParser:
                         "(default: only the components' names, files and GUIDs)")
     i.add_argument("--json", action="store_true",
                    help="print the description as JSON for other programs (default: text)")
-    i.add_argument("--max-unpacked-size", type=byte_count, default=MAX_UNPACKED_SIZE,
-                   metavar="BYTES", help="refuse an archive whose files would unpack to more "
-                                         f"(default: {MAX_UNPACKED_SIZE}, 2 GiB)")
+    add_unpacked_size_option(i)
     i.set_defaults(func=cmd_info)
     return i

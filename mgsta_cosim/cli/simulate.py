@@ -8,10 +8,9 @@ from pathlib import Path
 
 from ..argtypes import positive
 from ..cosim import ALGORITHMS, CoSimulationError, System, open_ssp, simulate_system
-from ..cosim.instance import MAX_UNPACKED_SIZE
 from ..cosim.validate import step_count
 from ..outputs import OutputFiles
-from .common import byte_count, exit_code, step_progress
+from .common import add_unpacked_size_option, exit_code, step_progress
 
 __all__ = ["cmd_simulate", "default_csv", "register"]
 
@@ -92,9 +91,6 @@ def register(sub) -> argparse.ArgumentParser:
                    help="result file (default: out/SYSTEM.csv, SYSTEM the SSP's name without .ssp)")
     s.add_argument("--record", nargs="+", metavar="INSTANCE.VAR",
                    help="variables to record (default: every input and output)")
-    s.add_argument("--max-unpacked-size", type=byte_count, default=MAX_UNPACKED_SIZE,
-                   metavar="BYTES", help="refuse an SSP archive whose files would unpack to more "
-                                         f"(default: {MAX_UNPACKED_SIZE}, 2 GiB)")
+    add_unpacked_size_option(s)
     s.set_defaults(func=cmd_simulate)
-
     return s

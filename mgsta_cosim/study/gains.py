@@ -17,6 +17,7 @@ import math
 from pathlib import Path
 
 from ..cosim import CoSimulationError
+from ..textfiles import read_text
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
            "design_nominal", "nominal_warning"]
@@ -39,12 +40,7 @@ def load_gains(path: Path | str) -> dict[str, float]:
     JSON file `path`. Raises GainsError (one line naming the file) for a
     file that cannot be read, is no JSON or no usable robot design."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise GainsError(f"{path}: cannot read the gains file ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise GainsError(f"{path}: not a JSON file (not UTF-8 text)") from None
+    text = read_text(path, "the gains file", "JSON", GainsError)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:

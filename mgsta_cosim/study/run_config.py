@@ -36,6 +36,7 @@ else:  # Python 3.10: the same parser as a package
 
 from ..cosim import CoSimulationError
 from ..outputs import OutputError, check_base_name
+from ..textfiles import read_text
 from .closed_loop import IMPLEMENTATIONS, INSTANCES, SCENARIOS
 from .gains import design_nominal, load_gains, nominal_warning
 
@@ -106,12 +107,7 @@ def load_config(path: Path | str) -> RunConfig:
     (one line) for a file that cannot be read, is no TOML (the message
     gives the line) or breaks a rule of the format."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read the run file ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path}: not a TOML file (not UTF-8 text)") from None
+    text = read_text(path, "the run file", "TOML", ConfigError)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

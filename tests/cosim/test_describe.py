@@ -6,7 +6,6 @@ binaries only for other platforms, no DefaultExperiment). Bad files give
 one line and leave no temporary folder."""
 import json
 import os
-import tempfile
 import zipfile
 from contextlib import nullcontext
 from xml.etree import ElementTree as ET
@@ -92,15 +91,6 @@ def xml_variables(root):
 def described_variables(info):
     return {v["name"]: (v["causality"], v["variability"], v["type"], v["unit"], v["start"],
                         v["description"]) for v in info["variables"]}
-
-
-@pytest.fixture
-def private_tmp(tmp_path, monkeypatch):
-    """A private folder for everything tempfile creates."""
-    folder = tmp_path / "tmp"
-    folder.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(folder))
-    return folder
 
 
 @pytest.mark.parametrize("name", FMUS)

@@ -111,15 +111,6 @@ def hostile(tmp_path_factory):
     return hostile_fmus(tmp_path_factory.mktemp("hostile"))
 
 
-@pytest.fixture
-def private_tmp(tmp_path, monkeypatch):
-    """A private temporary folder for everything tempfile creates."""
-    folder = tmp_path / "tmp"
-    folder.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(folder))
-    return folder
-
-
 CASES = ["not a zip", "truncated", "damaged", "not xml", "schema", "twice", "no description",
          "fmi1", "fmi3", "model exchange", "no binary", "foreign binary", "stopTime abc",
          "modelIdentifier '/tmp/evil'", "modelIdentifier '../../evil'",
