@@ -3,7 +3,6 @@ same CSV as the same settings on the command line, byte for byte, and an
 option on the command line wins over the file; `run --gains design.json`
 gives the same CSV as --set with those gains and names them as overrides;
 bad files are one line, exit 2, and write nothing."""
-import copy
 import json
 import math
 import subprocess
@@ -12,28 +11,12 @@ from pathlib import Path
 
 import pytest
 
+from designs import robot_design
 from mgsta_cosim.cli import main
 from mgsta_cosim.cosim import read_csv
 
 EXAMPLE = Path(__file__).parents[1] / "examples" / "k1_40.toml"
-DESIGN = {   # the structure of `mgsta-cosim design robot --nominal matched --json`
-    "model": "robot",
-    "parameters": {"alpha": 1.0, "beta": 1.0, "p": 0.4, "b": 3.0, "theta_max": 1.0472,
-                   "omega_max": 2.0, "err_max": 0.5, "speed_max": 2.0,
-                   "qd_dot": [0.5, 0.5, 0.0], "grid": 5},
-    "samples": {"pairs": 784000, "contexts": 12250, "states": 64, "decades": [-12, 12],
-                "directions": 64},
-    "constants": {"g_m": 0.52, "g_M": 1.49, "gamma1": 1.0},
-    "feasib_margin": 0.21, "feasib_cond": True,
-    "algorithm1": {"feasible": True, "message": "gains found", "failed_step": None,
-                   "p2": 0.87, "p1_star": 153.4, "p1_sharp": 1.3e5, "p1": 1.47e5,
-                   "k2": 12.25, "k1_low": 30.1, "k1_high": 50.9, "k1": 40.5,
-                   "alpha0": 1.6e6, "alpha1": -6208.3, "alpha2": 5.46},
-    "q_check": {"min_eig_exact": 3.0, "min_eig_paper": 1.5, "pairs": 784000},
-    "kappa": [1.0, 1.0, 1.0], "discretizations_admitted": ["explicit", "implicit", "implicit-d"],
-    "paper_gains_42_13_inside": False, "paper_gains_design": None,
-    "paper_gains_best_q": {"min_eig_exact": -1.0, "p2": 0.1},
-}
+DESIGN = robot_design(k1=40.5, k2=12.25)
 
 
 def exit_code(argv):
@@ -152,9 +135,7 @@ def test_gains_from_the_file_and_set_over_them(models, tmp_path):
 
 
 def variant(**changes):
-    design = copy.deepcopy(DESIGN)
-    design["algorithm1"].update(changes)
-    return json.dumps(design)
+    return json.dumps(robot_design(**{"k1": 40.5, "k2": 12.25, **changes}))
 
 
 @pytest.mark.parametrize("content,message", [

@@ -1,6 +1,5 @@
 """SSP files and `mgsta-cosim simulate` on systems of small test FMUs: one
 clear line for every kind of bad system file or option."""
-import math
 import shutil
 import subprocess
 import sys

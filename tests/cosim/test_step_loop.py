@@ -9,7 +9,7 @@ import pytest
 
 from c_fmus import built_fmus
 from mgsta_cosim.cosim import (Component, Connection, CoSimulationError, GaussSeidel, InputTable,
-                               Interrupted, StoppedEarly, simulate, simulate_system)
+                               Interrupted, simulate, simulate_system)
 from mgsta_cosim.cosim import compiler, step_loop
 
 H = 1e-3

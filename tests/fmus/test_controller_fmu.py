@@ -3,7 +3,7 @@ integrator follows explicit Euler; checked on random inputs and s = 0."""
 import numpy as np
 import pytest
 
-from mgsta_cosim.equations import mgsta, robot
+from mgsta_cosim.equations import mgsta
 from helpers import get, open_fmu, put
 
 PAR = mgsta.ControllerParameters()

@@ -26,13 +26,7 @@ def sl(name):
 
 
 def start(fmu, mode, h=H):
-    inst = Driven(fmu)
-    inst.slave.setupExperiment(startTime=0.0)
-    inst.set_integer(["discretization"], [mode])
-    inst.set(["h"], [h])
-    inst.slave.enterInitializationMode()
-    inst.slave.exitInitializationMode()
-    return inst
+    return Driven(fmu).initialize(discretization=mode, h=h)
 
 
 def drive(fmu, inputs, mode):

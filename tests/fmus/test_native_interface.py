@@ -8,21 +8,11 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from hosts.fmu_driver import Driven
+from hosts.fmu_driver import Driven, interface, structure
 from mgsta_cosim.fmus import NATIVE_FMUS
 from mgsta_cosim.fmus.native_build import native_sources
 
 PYTHON, NATIVE = "MGSTAController.fmu", "MGSTAControllerNative.fmu"
-
-
-def _variables(md):
-    return [(v.name, v.valueReference, v.type, v.causality, v.variability, v.initial,
-             v.start, v.description) for v in md.modelVariables]
-
-
-def _structure(unknowns):
-    return [(u.variable.name, None if u.dependencies is None else [d.name for d in u.dependencies])
-            for u in unknowns]
 
 
 @pytest.fixture(scope="module")
@@ -30,13 +20,13 @@ def descriptions(models):
     return read_model_description(str(models / PYTHON)), read_model_description(str(models / NATIVE))
 
 
-def test_same_variables_and_model_structure(descriptions):
+def test_same_variables_and_modelstructure(descriptions):
     py, native = descriptions
     assert len(native.modelVariables) == 48   # 45 + discretization, h, iterations[1]
-    assert _variables(native) == _variables(py)
-    assert _structure(native.outputs) == _structure(py.outputs)
-    assert _structure(native.initialUnknowns) == _structure(py.initialUnknowns)
-    feedthrough = dict(_structure(native.outputs))
+    assert interface(native) == interface(py)
+    assert structure(native.outputs) == structure(py.outputs)
+    assert structure(native.initialUnknowns) == structure(py.initialUnknowns)
+    feedthrough = dict(structure(native.outputs))
     assert feedthrough["nu[1]"] == [f"{v}[{i}]" for v in ("q", "dq", "qd", "dqd") for i in (1, 2, 3)]
     assert feedthrough["v[1]"] == []
 

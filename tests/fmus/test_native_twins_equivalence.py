@@ -112,12 +112,7 @@ def python_runs(models):
 def drive_plant(fmu, nu: np.ndarray, integrator: int, substeps: int) -> np.ndarray:
     """q, dq at t_0..t_N of the plant `fmu` with the disturbed scenario's
     parameters, fed row k of `nu` over the step from t_k."""
-    inst = Driven(fmu, "robot")
-    inst.slave.setupExperiment(startTime=0.0)
-    inst.set(list(DISTURBED), list(DISTURBED.values()))
-    inst.set_integer(["integrator", "substeps"], [integrator, substeps])
-    inst.slave.enterInitializationMode()
-    inst.slave.exitInitializationMode()
+    inst = Driven(fmu, "robot").initialize(**DISTURBED, integrator=integrator, substeps=substeps)
     rows = []
     for k, row in enumerate(nu):
         inst.set(NU, row)
@@ -141,14 +136,7 @@ def test_plant_open_loop_on_the_recorded_voltages(models, python_runs, integrato
 
 
 def drive_reference(fmu, parameters: dict, integers: dict, n: int) -> np.ndarray:
-    inst = Driven(fmu, "reference")
-    inst.slave.setupExperiment(startTime=0.0)
-    if parameters:
-        inst.set(list(parameters), list(parameters.values()))
-    if integers:
-        inst.set_integer(list(integers), list(integers.values()))
-    inst.slave.enterInitializationMode()
-    inst.slave.exitInitializationMode()
+    inst = Driven(fmu, "reference").initialize(**parameters, **integers)
     rows = []
     for k in range(n + 1):
         rows.append(inst.get(REF))

@@ -10,7 +10,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from hosts.fmu_driver import Driven
+from hosts.fmu_driver import Driven, interface, structure
 from mgsta_cosim.fmus import NATIVE_FMUS, REFERENCE_NATIVE, ROBOT_NATIVE
 from mgsta_cosim.fmus.native_build import native_sources
 
@@ -19,28 +19,18 @@ MODEL_FILES = {ROBOT_NATIVE: {"robot_model.c", "robot_fmu.c", "fmi2_core.c"},
                REFERENCE_NATIVE: {"reference_fmu.c", "fmi2_core.c"}}
 
 
-def _variables(md):
-    return [(v.name, v.valueReference, v.type, v.causality, v.variability, v.initial,
-             v.start, v.description) for v in md.modelVariables]
-
-
-def _structure(unknowns):
-    return [(u.variable.name, None if u.dependencies is None else [d.name for d in u.dependencies])
-            for u in unknowns]
-
-
 def _descriptions(models, native):
     return (read_model_description(str(models / f"{TWINS[native]}.fmu")),
             read_model_description(str(models / f"{native}.fmu")))
 
 
 @pytest.mark.parametrize("native", TWINS)
-def test_same_variables_and_model_structure(models, native):
+def test_same_variables_and_modelstructure(models, native):
     py, nat = _descriptions(models, native)
-    assert _variables(nat) == _variables(py)
-    assert _structure(nat.outputs) == _structure(py.outputs)
-    assert _structure(nat.initialUnknowns) == _structure(py.initialUnknowns)
-    assert all(deps == [] for _, deps in _structure(nat.outputs))  # no direct feedthrough
+    assert interface(nat) == interface(py)
+    assert structure(nat.outputs) == structure(py.outputs)
+    assert structure(nat.initialUnknowns) == structure(py.initialUnknowns)
+    assert all(deps == [] for _, deps in structure(nat.outputs))  # no direct feedthrough
 
 
 def test_the_plant_interface_is_the_readme_table(models):

@@ -22,12 +22,8 @@ TIME_OFFSET = 24
 
 
 def _warm_robot(models):
-    inst = Driven(models / f"{ROBOT_NATIVE}.fmu", "robot")
-    inst.slave.setupExperiment(startTime=0.0)
-    inst.set(["q0[3]", "dq0[1]"], [0.3, 0.2])
-    inst.set_integer(["integrator", "substeps"], [2, 4])
-    inst.slave.enterInitializationMode()
-    inst.slave.exitInitializationMode()
+    inst = Driven(models / f"{ROBOT_NATIVE}.fmu", "robot").initialize(
+        **{"q0[3]": 0.3, "dq0[1]": 0.2}, integrator=2, substeps=4)
     inst.set(NU, [5.0, -1.0, 3.0, 2.0])
     for k in range(5):
         inst.step(k, H)

@@ -42,14 +42,7 @@ def drive(fmu, parameters: dict, voltages, integers=None) -> np.ndarray:
     """q, dq at t_0..t_N of the plant `fmu` with `parameters` (Reals) and
     `integers` set before initialization, fed row k of `voltages` over the
     step from t_k = k H."""
-    inst = Driven(fmu, "robot")
-    inst.slave.setupExperiment(startTime=0.0)
-    if parameters:
-        inst.set(list(parameters), list(parameters.values()))
-    if integers:
-        inst.set_integer(list(integers), list(integers.values()))
-    inst.slave.enterInitializationMode()
-    inst.slave.exitInitializationMode()
+    inst = Driven(fmu, "robot").initialize(**parameters, **(integers or {}))
     rows = [inst.get(Q)]
     for k, row in enumerate(voltages):
         inst.set(NU, row)

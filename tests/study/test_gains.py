@@ -7,36 +7,14 @@ import math
 
 import pytest
 
+from designs import robot_design
 from mgsta_cosim.design.examples import robot_controller
 from mgsta_cosim.equations.mgsta import ControllerParameters
 from mgsta_cosim.study import SCENARIOS
 from mgsta_cosim.study.gains import (SCENARIO_NOMINALS, GainsError, design_gains, design_nominal,
                                      load_gains, nominal_warning)
 
-ROBOT_DESIGN = {   # the keys of `design robot --nominal matched --json` (values shortened)
-    "model": "robot",
-    "parameters": {"alpha": 1.0, "beta": 1.0, "p": 0.4, "b": 3.0, "theta_max": 1.0472,
-                   "omega_max": 2.0, "err_max": 0.5, "speed_max": 2.0,
-                   "qd_dot": [0.5, 0.5, 0.0], "grid": 5},
-    "samples": {"pairs": 784000, "contexts": 12250, "states": 64, "decades": [-12, 12],
-                "directions": 64},
-    "constants": {"g_m": 0.5, "g_M": 1.5},
-    "feasib_margin": 0.2, "feasib_cond": True,
-    "algorithm1": {"feasible": True, "message": "gains found", "failed_step": None,
-                   "p2": 0.87, "p1_star": 153.4, "p1_sharp": 1.3e5, "p1": 1.47e5,
-                   "k2": 12.5, "k1_low": 30.0, "k1_high": 50.0, "k1": 40.0,
-                   "alpha0": 1.6e6, "alpha1": -6208.3, "alpha2": 5.46},
-    "q_check": {"min_eig_exact": 3.0, "min_eig_paper": 1.5, "pairs": 784000},
-    "kappa": [1.0, 1.0, 1.0], "discretizations_admitted": ["explicit", "implicit", "implicit-d"],
-    "paper_gains_42_13_inside": False, "paper_gains_design": None,
-    "paper_gains_best_q": {"min_eig_exact": -1.0, "p2": 0.1},
-}
-
-
-def variant(**algorithm1):
-    design = copy.deepcopy(ROBOT_DESIGN)
-    design["algorithm1"].update(algorithm1)
-    return design
+ROBOT_DESIGN = robot_design()
 
 
 def test_the_designed_gains_become_k1_and_k2():
@@ -45,14 +23,14 @@ def test_the_designed_gains_become_k1_and_k2():
 
 def test_a_file_with_nan_fields_as_the_design_writes_them(tmp_path):
     """`design --json` writes NaN for the unused fields (json.dumps' default)."""
-    design = variant(alpha0=math.nan)
+    design = robot_design(alpha0=math.nan)
     path = tmp_path / "d.json"
     path.write_text(json.dumps(design, indent=2))
     assert "NaN" in path.read_text()
     assert load_gains(path) == {"controller.k1": 40.0, "controller.k2": 12.5}
 
 
-INFEASIBLE = variant(feasible=False, message="Algorithm 1 step 2 infeasible", k1=math.nan,
+INFEASIBLE = robot_design(feasible=False, message="Algorithm 1 step 2 infeasible", k1=math.nan,
                      k2=math.nan)
 ACADEMIC = {**copy.deepcopy(ROBOT_DESIGN), "model": "academic gbar=0.2"}
 
@@ -63,10 +41,10 @@ ACADEMIC = {**copy.deepcopy(ROBOT_DESIGN), "model": "academic gbar=0.2"}
     ({"runs": 3}, "not a gain design"),
     ([1, 2], "not a gain design"),
     ({"model": "robot", "algorithm1": [40, 13]}, "not a gain design"),
-    (variant(k1=-1.0), "the design's k1 is -1.0, not a positive number"),
-    (variant(k2="13"), "the design's k2 is '13', not a positive number"),
-    (variant(k2=True), "the design's k2 is True, not a positive number"),
-    (variant(k1=math.inf), "the design's k1 is inf"),
+    (robot_design(k1=-1.0), "the design's k1 is -1.0, not a positive number"),
+    (robot_design(k2="13"), "the design's k2 is '13', not a positive number"),
+    (robot_design(k2=True), "the design's k2 is True, not a positive number"),
+    (robot_design(k1=math.inf), "the design's k1 is inf"),
 ])
 def test_unusable_designs_are_one_line(data, message):
     with pytest.raises(GainsError) as info:

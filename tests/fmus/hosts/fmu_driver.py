@@ -42,6 +42,7 @@ class Driven:
         self.name = name
         self.md = read_model_description(str(fmu))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types = {v.name: v.type for v in self.md.modelVariables}
         self.unzipdir = extract(str(fmu))
         self.log: list[tuple[str, str]] = []
         self.callbacks = fmi2CallbackFunctions()
@@ -55,10 +56,16 @@ class Driven:
                                instanceName=name)
         self.slave.instantiate(callbacks=self.callbacks)
 
-    def initialize(self, **parameters) -> "Driven":
+    def initialize(self, **values) -> "Driven":
+        """Set the start `values` (name -> value; an Integer variable, by its
+        type in the modelDescription, through fmi2SetInteger) and go
+        through initialization to step mode."""
         self.slave.setupExperiment(startTime=0.0)
-        for name, value in parameters.items():
-            self.set([name], [value])
+        for name, value in values.items():
+            if self.types[name] == "Integer":
+                self.set_integer([name], [value])
+            else:
+                self.set([name], [value])
         self.slave.enterInitializationMode()
         self.slave.exitInitializationMode()
         return self
@@ -95,6 +102,21 @@ class Driven:
         if _DRIVEN.get(self.name) is self:
             del _DRIVEN[self.name]
         shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+def interface(md) -> list[tuple]:
+    """Each variable of modelDescription `md` (fmpy's) as (name, value
+    reference, type, causality, variability, initial, start, description),
+    to compare two FMUs' interfaces."""
+    return [(v.name, v.valueReference, v.type, v.causality, v.variability, v.initial,
+             v.start, v.description) for v in md.modelVariables]
+
+
+def structure(unknowns) -> list[tuple]:
+    """ModelStructure `unknowns` (fmpy's outputs or initialUnknowns) as
+    (name, names it depends on, None for "all")."""
+    return [(u.variable.name, None if u.dependencies is None else [d.name for d in u.dependencies])
+            for u in unknowns]
 
 
 def drive(fmu, inputs: np.ndarray, h: float, parameters: dict | None = None) -> np.ndarray:
