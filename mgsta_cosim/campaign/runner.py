@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cosim import CoSimulationError, FmuLibrary, Interrupted, read_ssp, simulate_system
-from ..study import metrics, vectors
+from ..study import metrics
 from .spec import METRICS
 
 __all__ = ["ENVELOPE_STEP", "CONNECT_TIMEOUT", "RECORD", "Job", "RunResult", "Closed", "execute_run", "local_runs",
@@ -133,7 +133,7 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
     with np.errstate(all="ignore"):  # a diverged run overflows: its row says so
         values = metrics.summary(data, 0.0)
         every = max(1, round(ENVELOPE_STEP / job.step))
-        s_norm = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)[::every]
+        s_norm = metrics.sliding_norm(data)[::every]
         diverged = metrics.divergence(data)
     found = {key: values[name] for key, name in METRICS.items()}
     return RunResult(job.run_id, "diverged" if diverged else "ok", diverged or "", found, s_norm)

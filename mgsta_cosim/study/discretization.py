@@ -18,7 +18,7 @@ import numpy as np
 
 from ..cosim import CoSimulationError
 from . import metrics
-from .closed_loop import build_models, vectors
+from .closed_loop import build_models
 from .runner import StudyRun, run
 
 __all__ = ["DISCRETIZATIONS", "run_discretized", "comparison", "scaling", "figure",
@@ -86,7 +86,7 @@ def figure(runs: dict, path: Path) -> Path:
         for code, name in DISCRETIZATIONS.items():
             data = runs[scenario, code].data
             t = data["time"]
-            s = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
+            s = metrics.sliding_norm(data)
             left.semilogy(t, np.maximum(s, 1e-16), lw=0.8, label=name)
             zoom = (t >= 8.0) & (t <= 8.03)
             right.plot(t[zoom], data["controller.nu[1]"][zoom], ".-", lw=0.8, ms=3, label=name)

@@ -5,13 +5,20 @@ import numpy as np
 
 from .closed_loop import vectors
 
-__all__ = ["REACHED", "DIVERGED", "reaching_time", "summary", "format_summary", "divergence"]
+__all__ = ["REACHED", "DIVERGED", "sliding_norm", "reaching_time", "summary", "format_summary",
+           "divergence"]
 
 REACHED = 1e-2
 """Threshold on ||s|| for the reaching time (first t after which ||s|| < 1e-2 for good)."""
 DIVERGED = 10.0
 """A run diverged if its last ||s|| exceeds DIVERGED times its first (or REACHED)."""
 REACHING = "reaching time (s)"
+
+
+def sliding_norm(data: np.ndarray) -> np.ndarray:
+    """||s|| (Euclidean, over s1, s2 in m/s and s3 in rad/s) of every row of
+    run table `data`."""
+    return np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
 
 
 def reaching_time(t: np.ndarray, s_norm: np.ndarray, threshold: float = REACHED) -> float:
@@ -30,7 +37,7 @@ def summary(data: np.ndarray, wall_time: float) -> dict[str, float]:
     (total variation of nu per second over the last half, V/s), the run's
     `wall_time` (s) and the real-time factor. Returns name -> value."""
     t = data["time"]
-    s = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
+    s = sliding_norm(data)
     nu = vectors(data, "controller.nu", 4)
     err = vectors(data, "robot.q", 3) - vectors(data, "reference.qd", 3)
     half = t >= t[0] + (t[-1] - t[0]) / 2
@@ -64,7 +71,7 @@ def divergence(data: np.ndarray) -> str | None:
     Returns a line saying so (||s|| first and last, with their times), or
     None if the run did not diverge."""
     t = data["time"]
-    s = np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
+    s = sliding_norm(data)
     if np.isfinite(s[-1]) and s[-1] <= DIVERGED * max(s[0], REACHED):
         return None
     return (f"the run diverged: ||s|| went from {s[0]:.3g} at t = {t[0]:.6g} s "

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from .closed_loop import vectors
-from .metrics import REACHED, reaching_time
+from .metrics import REACHED, reaching_time, sliding_norm
 
 __all__ = ["FIGURES", "FORMATS", "DPI", "COLUMNS", "figure_names", "missing_columns",
            "in_window", "draw", "figures"]
@@ -95,7 +95,7 @@ def draw(runs: Mapping[str, np.ndarray], title: str = "",
     for label, data in runs.items():
         if missing_columns(data):
             raise ValueError(f"run '{label}' lacks the columns {', '.join(missing_columns(data))}")
-    reached = {label: reaching_time(data["time"], _norm(data)) for label, data in runs.items()}
+    reached = {label: reaching_time(data["time"], sliding_norm(data)) for label, data in runs.items()}
     shown = {label: in_window(data, window) for label, data in runs.items()}
     looks = _Looks(list(runs))
     return {"sliding": _sliding(shown, looks, title),
@@ -164,11 +164,6 @@ class _Looks:
                   handlelength=2.5)
 
 
-def _norm(data: np.ndarray) -> np.ndarray:
-    """||s|| of every row of run table `data`."""
-    return np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
-
-
 def _figure(kind: str, looks: _Looks, ratios: list[float], title: str, shared: bool = True):
     """A figure of panels one above the other (relative heights `ratios`),
     sharing the time axis if `shared`, titled by `kind` and `title`;
@@ -190,7 +185,7 @@ def _sliding(runs: dict, looks: _Looks, title: str) -> Figure:
         t, s = data["time"], vectors(data, "controller.s", 3)
         for i in range(3):
             ax.plot(t, s[:, i], ls=_STYLES[i], color=looks.colour(k, i), lw=looks.lw(k, 1.0))
-        below.plot(t, _norm(data), color="k" if looks.single else looks.colour(k, 0),
+        below.plot(t, sliding_norm(data), color="k" if looks.single else looks.colour(k, 0),
                    lw=looks.lw(k, 0.9))
     below.set_yscale("log", nonpositive="mask")
     threshold = below.axhline(REACHED, color="0.5", ls=":", lw=1.0)
