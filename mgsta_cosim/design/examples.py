@@ -13,7 +13,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..equations.mgsta import ControllerParameters, nominal_input_matrix, phi1, phi2
+from ..equations.mgsta import (ControllerParameters, matched_parameters, nominal_input_matrix, phi1,
+                               phi2)
 from ..equations.robot import B_MATRIX, RobotParameters, constants, coriolis_matrix, input_matrix
 from .bounds import UncertaintyModel
 
@@ -151,8 +152,8 @@ def robot_controller(nominal: str = "paper", plant: RobotParameters = RobotParam
     ctrl = ControllerParameters()
     if nominal == "paper":
         return ctrl
-    Mn = tuple(float(v) for v in np.diag(constants(plant).M))
-    return replace(ctrl, Mn=Mn, ren=plant.re if nominal == "matched" else ctrl.ren)
+    matched = matched_parameters(plant, ctrl)
+    return matched if nominal == "matched" else replace(ctrl, Mn=matched.Mn)
 
 
 def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = RobotParameters(),

@@ -17,15 +17,15 @@ defined by continuity: phi1(0) = phi2(0) = 0 exactly.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
 
-from .robot import rotation, wheel_pinv
+from .robot import RobotParameters, constants, rotation, wheel_pinv
 
 __all__ = ["ControlOutputs", "ControllerParameters", "c_scalar", "control", "integrator_rate",
-           "jacobian_phi1", "nominal_input_matrix", "nominal_input_matrix_inv", "phi1", "phi2",
+           "jacobian_phi1", "matched_parameters", "nominal_input_matrix", "nominal_input_matrix_inv", "phi1", "phi2",
            "scaled_jacobian", "sliding_variable"]
 
 
@@ -132,6 +132,16 @@ class ControllerParameters:
     L: float = 0.1100
     r: float = 0.042
     v0: tuple = field(default=(0.0, 0.0, 0.0))
+
+
+def matched_parameters(plant: RobotParameters = RobotParameters(),
+                       base: ControllerParameters = ControllerParameters()) -> ControllerParameters:
+    """`base` with its nominal model set to the true `plant` (Delta_M = 0,
+    kappa = 1 in every channel): M_n = the diagonal of the plant's inertia
+    matrix M (kg, kg, kg m^2), k_an = k_a (N m/A), r_an = r_a (Ohm),
+    r_en = r_e."""
+    Mn = tuple(float(m) for m in np.diag(constants(plant).M))
+    return replace(base, Mn=Mn, kan=plant.ka, ran=plant.ra, ren=plant.re)
 
 
 class ControlOutputs(NamedTuple):

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..cosim import Component, Connection, CoSimulationError, System, write_ssp
 from ..cosim.instance import read_description
-from ..equations import robot
+from ..equations import mgsta
 from ..equations.robot import RobotParameters
 from ..fmus import (CONTROLLER, CONTROLLER_NATIVE, REFERENCE, REFERENCE_NATIVE, ROBOT,
                     ROBOT_NATIVE, build_all)
@@ -58,10 +58,10 @@ def matched_nominal(plant: RobotParameters = RobotParameters()) -> dict:
     diagonal of its inertia matrix M (Table I: diag(9.4027, 9.4027,
     0.19391), kg, kg, kg m^2) and the true motor constants k_an = k_a,
     r_an = r_a, r_en = r_e, so that kappa = 1 in every channel."""
-    inertia = np.diag(robot.constants(plant).M)
-    values = {f"controller.Mn[{i + 1}]": float(m) for i, m in enumerate(inertia)}
-    values.update({"controller.kan": plant.ka, "controller.ran": plant.ra,
-                   "controller.ren": plant.re})
+    matched = mgsta.matched_parameters(plant)
+    values = {f"controller.Mn[{i + 1}]": m for i, m in enumerate(matched.Mn)}
+    values.update({"controller.kan": matched.kan, "controller.ran": matched.ran,
+                   "controller.ren": matched.ren})
     return values
 
 
