@@ -99,8 +99,7 @@ def _plain(value):
 
 def _job(spec: Spec, run_id: int, values: dict) -> Job:
     """The Job of run `run_id` of `spec` with start `values`."""
-    return Job(run_id, run_seed(spec.seed, max(run_id, 0)), values, spec.scenario,
-               spec.stop_time, spec.step)
+    return Job(run_id, values, spec.scenario, spec.stop_time, spec.step)
 
 
 def _closed(loop) -> Closed:

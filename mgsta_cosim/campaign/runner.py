@@ -43,12 +43,11 @@ RECORD = ([f"controller.s[{i}]" for i in range(1, 4)] + [f"controller.nu[{j}]" f
 
 @dataclass(frozen=True)
 class Job:
-    """One run: `run_id` (-1: the nominal run), its `seed`, `values`
+    """One run: `run_id` (-1: the nominal run), `values`
     ("instance.variable" -> start value), the `scenario` (parameter set),
     `stop_time` and `step` (s)."""
 
     run_id: int
-    seed: int
     values: dict
     scenario: str
     stop_time: float

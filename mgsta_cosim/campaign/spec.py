@@ -28,16 +28,11 @@ problem is reported on a line of its own (SpecError).
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # Python 3.10: the same parser as a package
-    import tomli as tomllib
-
 from ..cosim import CoSimulationError
+from ..textfiles import read_toml
 from ..study import IMPLEMENTATIONS, SCENARIOS
 from .sampling import METHODS, Distribution
 
@@ -86,13 +81,7 @@ def load_spec(path: Path | str) -> Spec:
     per problem) for a file that cannot be read, is no TOML, or breaks a
     rule."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot read the campaign spec ({exc.strerror})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise SpecError(f"{path}: not a TOML file ({exc})") from None
-    return parse_spec(data, str(path))
+    return parse_spec(read_toml(path, "the campaign spec", SpecError), str(path))
 
 
 def parse_spec(data: dict, source: str = "spec") -> Spec:

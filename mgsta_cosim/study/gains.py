@@ -20,7 +20,7 @@ from ..cosim import CoSimulationError
 from ..textfiles import read_text
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
-           "design_nominal", "nominal_warning"]
+           "design_nominal", "load_design", "nominal_warning"]
 
 GAINS = {"k1": "controller.k1", "k2": "controller.k2"}
 """Gain of the design -> the controller variable it sets."""
@@ -35,17 +35,27 @@ class GainsError(CoSimulationError):
     """A gains file that cannot be used: one line saying why."""
 
 
-def load_gains(path: Path | str) -> dict[str, float]:
+def load_design(path: Path | str) -> tuple[dict[str, float], str | None]:
     """The controller start values ("controller.k1" -> k1, ...) of the design
-    JSON file `path`. Raises GainsError (one line naming the file) for a
-    file that cannot be read, is no JSON or no usable robot design."""
+    JSON file `path` and the nominal model it was made for ("paper",
+    "table", "matched"; None for a design that does not say, written
+    before designs recorded it). Raises GainsError (one line naming the
+    file) for a file that cannot be read, is no JSON or no usable robot
+    design."""
     path = Path(path)
     text = read_text(path, "the gains file", "JSON", GainsError)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise GainsError(f"{path}: not a JSON file ({exc})") from None
-    return design_gains(data, str(path))
+    gains, nominal = design_gains(data, str(path)), data.get("nominal")
+    return gains, nominal if isinstance(nominal, str) else None
+
+
+def load_gains(path: Path | str) -> dict[str, float]:
+    """The controller start values of the design JSON file `path` (see
+    load_design)."""
+    return load_design(path)[0]
 
 
 def design_gains(data, source: str = "design") -> dict[str, float]:
@@ -79,11 +89,9 @@ def _positive(value) -> bool:
 
 
 def design_nominal(path: Path | str) -> str | None:
-    """The nominal model ("paper", "table", "matched") the design JSON file
-    `path` (already accepted by load_gains) was made for; None for a design
-    that does not say (written before designs recorded it)."""
-    nominal = json.loads(Path(path).read_text(encoding="utf-8")).get("nominal")
-    return nominal if isinstance(nominal, str) else None
+    """The nominal model the design JSON file `path` was made for (see
+    load_design)."""
+    return load_design(path)[1]
 
 
 def nominal_warning(nominal: str | None, scenario: str, source: str) -> str | None:

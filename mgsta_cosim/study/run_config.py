@@ -24,21 +24,15 @@ replaces an earlier one of the same variable. A bad file is one line
 from __future__ import annotations
 
 import math
-import sys
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # Python 3.10: the same parser as a package
-    import tomli as tomllib
-
 from ..cosim import CoSimulationError
 from ..outputs import OutputError, check_base_name
-from ..textfiles import read_text
+from ..textfiles import read_toml
 from .closed_loop import IMPLEMENTATIONS, INSTANCES, SCENARIOS
-from .gains import design_nominal, load_gains, nominal_warning
+from .gains import load_design, nominal_warning
 
 __all__ = ["SETTINGS", "KEYS", "ConfigError", "Override", "RunConfig", "RunSettings",
            "load_config", "parse_config", "resolve"]
@@ -107,12 +101,7 @@ def load_config(path: Path | str) -> RunConfig:
     (one line) for a file that cannot be read, is no TOML (the message
     gives the line) or breaks a rule of the format."""
     path = Path(path)
-    text = read_text(path, "the run file", "TOML", ConfigError)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not a TOML file ({exc})") from None
-    return parse_config(data, path)
+    return parse_config(read_toml(path, "the run file", ConfigError), path)
 
 
 def parse_config(data: dict, path: Path | str) -> RunConfig:
@@ -175,8 +164,9 @@ def _gains(path: Path, source: str, scenario: str) -> list[Override]:
     """The Overrides of the design gains file `path`, from `source`, for a
     run of `scenario` (warns if the design's nominal model is not the
     scenario's)."""
-    overrides = [Override(name, value, source) for name, value in load_gains(path).items()]
-    mismatch = nominal_warning(design_nominal(path), scenario, str(path))
+    gains, nominal = load_design(path)
+    overrides = [Override(name, value, source) for name, value in gains.items()]
+    mismatch = nominal_warning(nominal, scenario, str(path))
     if mismatch:
         warnings.warn(mismatch, stacklevel=2)
     return overrides
