@@ -32,13 +32,7 @@ def assignment(text: str) -> tuple[str, int | float]:
 
 def byte_count(text: str) -> int:
     """`text` as a positive whole number of bytes (argparse type)."""
-    try:
-        count = parse_number(text)
-    except ValueError:
-        count = None
-    if not isinstance(count, int) or count <= 0:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a positive whole number of bytes")
-    return count
+    return whole(text, " of bytes")
 
 
 def step_progress(total: int):
@@ -53,14 +47,15 @@ def step_progress(total: int):
     return update
 
 
-def whole(text: str) -> int:
-    """`text` as a positive whole number (argparse type)."""
+def whole(text: str, of: str = "") -> int:
+    """`text` as a positive whole number (argparse type); `of` ends the
+    message ("a positive whole number of bytes")."""
     try:
         count = parse_number(text)
     except ValueError:
         count = None
     if not isinstance(count, int) or count <= 0:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a positive whole number")
+        raise argparse.ArgumentTypeError(f"'{text}' is not a positive whole number{of}")
     return count
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cosim import CoSimulationError
+from ..equations import implicit
 from . import metrics
 from .closed_loop import build_models
 from .runner import StudyRun, run
@@ -24,7 +25,8 @@ from .runner import StudyRun, run
 __all__ = ["DISCRETIZATIONS", "run_discretized", "comparison", "scaling", "figure",
            "markdown", "main"]
 
-DISCRETIZATIONS = {1: "explicit", 2: "implicit", 3: "implicit-d"}
+DISCRETIZATIONS = {implicit.EXPLICIT: "explicit", implicit.IMPLICIT: "implicit",
+                   implicit.IMPLICIT_D: "implicit-d"}
 """Codes of the controller's `discretization` parameter."""
 SCENARIOS = ("paper", "disturbed", "matched", "matched-disturbed")
 STEPS = (5e-4, 1e-3, 2e-3)

@@ -63,7 +63,12 @@ more runs add width for their labels."""
 def figure_names(name: str, formats: Sequence[str] = ("png",)) -> list[str]:
     """The file names `figures` writes for base name `name` in `formats`
     (a sequence of FORMATS): `<name>_<kind>.<format>`, figure by figure."""
-    return [f"{name}_{kind}.{fmt}" for kind in FIGURES for fmt in formats]
+    return [_file_name(name, kind, fmt) for kind in FIGURES for fmt in formats]
+
+
+def _file_name(name: str, kind: str, fmt: str) -> str:
+    """The file of figure `kind` (FIGURES) of base name `name` in format `fmt`."""
+    return f"{name}_{kind}.{fmt}"
 
 
 def missing_columns(data: np.ndarray) -> list[str]:
@@ -117,9 +122,8 @@ def figures(runs: Mapping[str, np.ndarray], out: Path | str, name: str,
     paths = []
     for kind in FIGURES:
         for fmt in formats:
-            path = Path(out) / f"{name}_{kind}.{fmt}"
-            drawn[kind].savefig(path, format=fmt, dpi=DPI)
-            paths.append(path)
+            paths.append(Path(out) / _file_name(name, kind, fmt))
+            drawn[kind].savefig(paths[-1], format=fmt, dpi=DPI)
     return paths
 
 
