@@ -144,12 +144,12 @@ def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "
     "native": ClosedLoopNative.ssp, the native ones) with parameter sets
     `paper` and `disturbed` if `force`, missing, or older than one of its
     FMUs; `log(text)` says so. Returns the SSP's path."""
-    closed_loop = system(models, fmus=fmus)
     target = Path(models) / SSP_FILES[fmus]
+    fmu_files = [Path(models) / FMU_FILES[name][fmus] for name in INSTANCES]
     if force or not target.is_file() or any(
-            target.stat().st_mtime < Path(c.fmu).stat().st_mtime for c in closed_loop.components):
+            target.stat().st_mtime < path.stat().st_mtime for path in fmu_files):
         log(f"writing {target}")
-        write_ssp(closed_loop, target)
+        write_ssp(system(models, fmus=fmus), target)
     return target
 
 
