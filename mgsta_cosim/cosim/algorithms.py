@@ -12,7 +12,7 @@ step loop (`step_loop`); an algorithm without it runs in the Python loop.
 from __future__ import annotations
 
 from . import schedule
-from .exchange import Get
+from .exchange import Get, Set
 from .step_loop import DRIVE, GET, SEND, SET, TRANSFER
 
 __all__ = ["GaussSeidel", "Jacobi", "ALGORITHMS", "algorithm_named"]
@@ -91,8 +91,8 @@ class Jacobi:
 
     def program(self, coupling) -> list:
         """`exchange` as (opcode, transfer index) pairs (coupling: a Coupling)."""
-        gets = [(GET, coupling.index(op)) for op in coupling.gets]
-        sets = [coupling.index(op) for op in coupling.sets]
+        gets = [(GET, i) for i, op in enumerate(coupling.ops) if isinstance(op, Get)]
+        sets = [i for i, op in enumerate(coupling.ops) if isinstance(op, Set)]
         return (gets + [(TRANSFER, i) for i in sets] + [(SEND, i) for i in sets]
                 + [(DRIVE, None)] + gets)
 

@@ -144,10 +144,6 @@ class Coupling:
             if isinstance(op, Set) and op.inst.name == instance:
                 op.func = _skipped
 
-    def index(self, op) -> int:
-        """The position of transfer `op` in `ops` (for step programs)."""
-        return next(i for i, o in enumerate(self.ops) if o is op)
-
     def resolve(self) -> None:
         """Every get and set in the planned order."""
         for op in self.ops:

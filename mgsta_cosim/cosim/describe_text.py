@@ -10,6 +10,8 @@ notes, then each component's FMU if it was described in full.
 """
 from __future__ import annotations
 
+from .describe import IDENTITY
+
 __all__ = ["format_fmu", "format_ssp", "format_description", "COLUMNS"]
 
 COLUMNS = ("name", "causality", "variability", "type", "unit", "start", "description")
@@ -73,9 +75,7 @@ def _interface(title: str, interface: dict | None) -> list[str]:
 def format_fmu(info: dict) -> str:
     """describe_fmu's dict `info` as text (see the module's docstring)."""
     lines = [f"FMU: {info['file']}"]
-    for key in ("fmiVersion", "modelName", "guid", "description", "generationTool",
-                "generationDateAndTime", "author", "version", "copyright", "license",
-                "variableNamingConvention"):
+    for key in IDENTITY:
         if info.get(key):
             lines.append(f"{key}: {info[key]}")
     lines += _interface("co-simulation", info["coSimulation"])

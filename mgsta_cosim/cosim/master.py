@@ -204,14 +204,20 @@ def _record(coupling: Coupling, recorder: Recorder, k: int, t: float) -> None:
     recorder.record(k, t, coupling.row)
 
 
+def _do_steps(coupling: Coupling) -> list:
+    """(instance, its raw fmi2DoStep, its fmi2Component) of each component
+    of `coupling`, in the order they step."""
+    return [(inst, inst.raw("fmi2DoStep"), inst.fmu.component)
+            for inst in (coupling.instances[c.name] for c in coupling.components)]
+
+
 def _steps(coupling: Coupling, algorithm, recorder: Recorder, step: float, n_steps: int,
            interrupt: "_Interrupt", progress, at: _At) -> list:
     """Steps 1 ... n_steps of `step` (s), a window of CHUNK points at a
     time: every doStep, the algorithm's exchange, the row; `at` follows
     where the run is, `interrupt` and `progress` as in simulate. Returns
     the FMUs that asked to stop (see `_step`) if one did, else []."""
-    do_step = [(inst, inst.raw("fmi2DoStep"), inst.fmu.component)
-               for inst in (coupling.instances[c.name] for c in coupling.components)]
+    do_step = _do_steps(coupling)
     for first in range(1, n_steps + 1, CHUNK):
         window = coupling.clock.times(first - 1, first + CHUNK).tolist()
         for k in range(first, first + len(window) - 1):
@@ -268,10 +274,11 @@ def _compiled_steps(plan: StepPlan, recorder: Recorder, step: float, n_steps: in
         code = plan.run(first, last, times, step)
         k = plan.outcome.k  # the failing step, or the next one
         at.k, at.t = k - 1, float(times[k - first])
-        if code in (CALL, NON_FINITE, DO_STEP):
+        failed = code in (CALL, NON_FINITE, DO_STEP)
+        if failed:
             at.k, at.t = k, float(times[k - first + (code != DO_STEP)])
         recorder.advance(k, float(times[k - first]))
-        if code in (CALL, NON_FINITE, DO_STEP):
+        if failed:
             return _failed(plan, code, float(times[k - first]), float(times[k - first + 1]),
                            step, at)
         if interrupt.requested:
@@ -289,8 +296,7 @@ def _failed(plan: StepPlan, code: int, t: float, t_k: float, step: float, at: _A
     other doSteps, sets at.t to t_k and returns [(instance, time reached)]."""
     out = plan.outcome
     if code == DO_STEP:
-        do_step = [(inst, inst.raw("fmi2DoStep"), inst.fmu.component)
-                   for inst in (plan.coupling.instances[c.name] for c in plan.coupling.components)]
+        do_step = _do_steps(plan.coupling)
         ended: list = []
         _stepped(do_step[out.index][0], out.status, t, ended)
         ended += _step(do_step[out.index + 1:], t, step)

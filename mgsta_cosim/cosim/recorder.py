@@ -89,9 +89,7 @@ class Recorder:
         line[0] = t
         np.take(row, self.slots, out=line[1:])
         self.done, self.last_t = k + 1, t
-        if self.writer is not None and (self.done - self.base == len(self.data)
-                                        or time.monotonic() - self.flushed_at >= FLUSH_SECONDS):
-            self.flush()
+        self._flush_if_due()
 
     def advance(self, done: int, t: float) -> None:
         """The compiled step loop wrote rows up to done - 1 into `data` (the
@@ -100,6 +98,11 @@ class Recorder:
         if the file cannot take them)."""
         if done > self.done:
             self.done, self.last_t = done, t
+        self._flush_if_due()
+
+    def _flush_if_due(self) -> None:
+        """Flush to the output file (if any) when the chunk is full or
+        FLUSH_SECONDS have passed since the last flush."""
         if self.writer is not None and (self.done - self.base == len(self.data)
                                         or time.monotonic() - self.flushed_at >= FLUSH_SECONDS):
             self.flush()

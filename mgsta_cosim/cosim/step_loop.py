@@ -103,11 +103,9 @@ def choose_loop(loop: str, algorithm):
     (the compiled loop needs its `program`).
     Returns: the CDLL or None. "auto" says once (a warning) that the C
     cannot be compiled; "compiled" raises CoSimulationError where the
-    compiled loop cannot run, an unknown loop too. The master asks once
+    compiled loop cannot run. The master checks `loop` and asks once
     the system passed its checks (a bad system compiles nothing).
     """
-    if loop not in LOOPS:
-        raise CoSimulationError(f"unknown loop '{loop}' (choose from {', '.join(LOOPS)})")
     if loop == "python":
         return None
     if not callable(getattr(algorithm, "program", None)):
