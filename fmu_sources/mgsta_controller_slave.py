@@ -103,13 +103,14 @@ class MGSTAController(VectorSlave):
     def outputs(self):
         d = self.data
         par = self.parameters()
-        out = mgsta.control(d["q"], d["dq"], d["qd"], d["dqd"], self.v, par, self._Epinv)
         variant = int(d["discretization"][0])
         if variant == implicit.EXPLICIT:
+            out = mgsta.control(d["q"], d["dq"], d["qd"], d["dqd"], self.v, par, self._Epinv)
             return {"nu": out.nu, "u": out.u, "s": out.s, "v": self.v, "iterations": [0.0]}
-        step = implicit.implicit_step(out.s, self.v, self.prediction, d["q"][2], self.value("h"),
+        s = mgsta.sliding_variable(d["q"], d["dq"], d["qd"], d["dqd"], par.Theta)
+        step = implicit.implicit_step(s, self.v, self.prediction, d["q"][2], self.value("h"),
                                       par, variant)
-        return {"nu": self._Epinv @ step.u, "u": step.u, "s": out.s, "v": self.v,
+        return {"nu": self._Epinv @ step.u, "u": step.u, "s": s, "v": self.v,
                 "iterations": [float(step.iterations)], "step": step}
 
     def internal_state(self):

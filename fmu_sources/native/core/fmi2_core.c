@@ -28,7 +28,6 @@ static const char *const TYPE_NAMES[] = {"Real", "Integer"};
 typedef struct {
     char *name;
     fmi2CallbackFunctions cb;
-    fmi2Boolean logging_on;
     ModelState st;
 } Instance;
 
@@ -234,7 +233,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     strcpy(inst->name, instanceName);
     inst->cb = *functions;
-    inst->logging_on = loggingOn;
+    (void)loggingOn;  /* errors are always logged, with their reason */
     reset_values(&inst->st);
     inst->st.mode = MODE_INSTANTIATED;
     return inst;
@@ -251,7 +250,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
                                const fmi2String categories[]) {
     INSTANCE("fmi2SetDebugLogging", ANY_MODE);
     if (nCategories > 0 && !categories) return fail(inst, "fmi2SetDebugLogging: categories is NULL");
-    inst->logging_on = loggingOn;
+    (void)loggingOn;  /* errors are always logged */
     return fmi2OK;
 }
 

@@ -88,11 +88,13 @@ void model_outputs(ModelState *st) {
     MgstaOutputs out;
     double *x = st->values;
     parameters(x, &par);
-    mgsta_outputs(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_v], &out);
-    memcpy(&x[VR_s], out.s, sizeof out.s);
     x[VR_iterations] = 0.0;
-    if (x[VR_discretization] != MGSTA_EXPLICIT) {
+    if (x[VR_discretization] == MGSTA_EXPLICIT) {
+        mgsta_outputs(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_v], &out);
+        memcpy(&x[VR_s], out.s, sizeof out.s);
+    } else {
         MgstaImplicitStep step;
+        mgsta_sliding(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_s]);
         implicit_step(st, &par, &step);
         memcpy(out.u, step.u, sizeof out.u);
         mgsta_voltages(&par, out.u, out.nu);

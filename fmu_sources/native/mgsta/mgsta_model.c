@@ -45,7 +45,7 @@ static void wheel_pinv(double L, double r, double P[4][3]) {
         double d = 0.0;
         for (int j = 0; j < 4; j++) {
             E[i][j] = sign[i][j] * scale[i] / r;
-            d = j == 0 ? E[i][0] * E[i][0] : d + E[i][j] * E[i][j];
+            d += E[i][j] * E[i][j];
         }
         for (int j = 0; j < 4; j++) P[j][i] = E[i][j] * (1.0 / d);
     }
@@ -58,13 +58,17 @@ static double dot3(const double a[3], const double b[3]) {
 void mgsta_outputs(const MgstaParameters *par, const double q[3], const double dq[3],
                    const double qd[3], const double dqd[3], const double v[3],
                    MgstaOutputs *out) {
-    double f[3], G[3][3], P[4][3];
-    for (int i = 0; i < 3; i++) out->s[i] = par->Theta[i] * (q[i] - qd[i]) + (dq[i] - dqd[i]);
+    double f[3], G[3][3];
+    mgsta_sliding(par, q, dq, qd, dqd, out->s);
     phi1(par, out->s, f);
     nominal_input_matrix_inv(par, q[2], G);
     for (int i = 0; i < 3; i++) out->u[i] = -par->k1 * f[i] + par->b * dot3(G[i], v);
-    wheel_pinv(par->L, par->r, P);
-    for (int j = 0; j < 4; j++) out->nu[j] = dot3(P[j], out->u);
+    mgsta_voltages(par, out->u, out->nu);
+}
+
+void mgsta_sliding(const MgstaParameters *par, const double q[3], const double dq[3],
+                   const double qd[3], const double dqd[3], double s[3]) {
+    for (int i = 0; i < 3; i++) s[i] = par->Theta[i] * (q[i] - qd[i]) + (dq[i] - dqd[i]);
 }
 
 void mgsta_integrator_rate(const MgstaParameters *par, const double s[3], double rate[3]) {

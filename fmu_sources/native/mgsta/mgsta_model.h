@@ -35,6 +35,10 @@ typedef struct {
     double s[3];    /* sliding variable */
 } MgstaOutputs;
 
+/* s = Theta (q - qd) + (dq - dqd) (m/s, m/s, rad/s). */
+void mgsta_sliding(const MgstaParameters *par, const double q[3], const double dq[3],
+                   const double qd[3], const double dqd[3], double s[3]);
+
 /* s, u and nu for configuration q = [x, y, theta], velocity dq, desired
  * qd, dqd and integrator state v (the direct-feedthrough part). */
 void mgsta_outputs(const MgstaParameters *par, const double q[3], const double dq[3],
