@@ -121,22 +121,21 @@ class MGSTAController(VectorSlave):
         self.v = np.array(state["v"], float)
         self.prediction = None if state["p"] is None else np.array(state["p"], float)
 
-    def do_step(self, current_time, step_size):
+    def advance(self, t, step_size):
         if int(self.data["discretization"][0]) == implicit.EXPLICIT:
             s = self.current()["s"]
             self.v = self.v + step_size * mgsta.integrator_rate(s, self.parameters())
-        else:
-            h = self.value("h")
-            if abs(step_size - h) > H_TOLERANCE * h:
-                self.fail(f"communicationStepSize = {step_size!r} differs from h = {h!r}, "
-                          "the sampling period the implicit discretization assumes")
-                return False
-            step = self.current()["step"]
-            if step.status != implicit.OK:
-                self.fail(_bracket_reason(self.data["q"][2]))
-                return False
-            self.v, self.prediction = step.v_next, step.p_next
-        self._cache = None
+            return True
+        h = self.value("h")
+        if abs(step_size - h) > H_TOLERANCE * h:
+            self.fail(f"communicationStepSize = {step_size!r} differs from h = {h!r}, "
+                      "the sampling period the implicit discretization assumes")
+            return False
+        step = self.current()["step"]
+        if step.status != implicit.OK:
+            self.fail(_bracket_reason(self.data["q"][2]))
+            return False
+        self.v, self.prediction = step.v_next, step.p_next
         return True
 
 

@@ -117,10 +117,9 @@ class OmniRobot(VectorSlave):
         d = self.data
         return d["w"] + robot.disturbance_profile(t, d["w_amp"], d["w_freq"], d["w_phase"])
 
-    def do_step(self, current_time, step_size):
+    def advance(self, t, h):
         d = self.data
         self.state = robot.advance_with_effects(
-            *self.state, d["nu"].copy(), self.disturbance, current_time, step_size,
+            *self.state, d["nu"].copy(), self.disturbance, t, h,
             int(d["substeps"][0]), int(d["integrator"][0]), self.constants())
-        self._cache = None
         return True

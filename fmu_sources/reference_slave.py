@@ -44,7 +44,6 @@ class Reference(VectorSlave):
             qd, dqd = reference.line(self.time, d["start"], d["velocity"])
         return {"qd": qd, "dqd": dqd}
 
-    def do_step(self, current_time, step_size):
-        self.time = current_time + step_size
-        self._cache = None
+    def advance(self, t, h):
+        self.time = t + h
         return True

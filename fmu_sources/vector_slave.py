@@ -7,7 +7,8 @@ status fmi2Error, which the FMU's status shim (status_shim.c) turns into
 the call's fmi2Error. (Raising instead would make pythonfmu return
 fmi2Fatal and destroy the instance.) Outputs are computed on demand from the
 current inputs and state (cached until something is set or stepped), so
-they are right even when read straight after initialization.
+they are right even when read straight after initialization; a model
+advances its state in `advance` (fmi2DoStep is here).
 
 Each output declares the inputs it depends on directly (`depends_on`), and
 `to_xml` writes them into ModelStructure/Outputs with the InitialUnknowns:
@@ -165,6 +166,17 @@ class VectorSlave(Fmi2Slave):
     def outputs(self) -> dict[str, np.ndarray]:
         """Every output vector, computed from the current inputs and state."""
         raise NotImplementedError
+
+    def advance(self, t: float, h: float) -> bool:
+        """Advance the model's state from t over h (s); False (after `fail`)
+        if it cannot."""
+        raise NotImplementedError
+
+    def do_step(self, current_time, step_size):
+        """fmi2DoStep: `advance`; the outputs are those of the new state."""
+        advanced = self.advance(current_time, step_size)
+        self._cache = None
+        return advanced
 
     def internal_state(self) -> dict:
         """Model state that is no registered variable (e.g. an integrator),
