@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .catalog import NATIVE_FMUS, PYTHON_FMUS
+from .catalog import NATIVE_FMUS, PYTHON_FMUS, NativeSpec
 from .native_build import build_native
 from .pythonfmu_build import build_fmu
 from .stamp import stale, write_stamp
@@ -22,18 +22,14 @@ def build_all(dest: Path | str | None = None, force: bool = True, log=print) -> 
         log(f"rebuilding the FMUs in {dest}: {reason}")
     force = force or reason is not None
     built, changed = {}, False
-    for spec in PYTHON_FMUS:
+    for spec in (*PYTHON_FMUS, *NATIVE_FMUS):   # a native twin after its Python twin
         target = dest / f"{spec.name}.fmu"
         if force or not target.is_file():
             log(f"building {target}")
-            build_fmu(spec, dest)
-            changed = True
-        built[spec.name] = target
-    for spec in NATIVE_FMUS:
-        target = dest / f"{spec.name}.fmu"
-        if force or not target.is_file():
-            log(f"building {target}")
-            build_native(spec, dest, built[spec.twin])
+            if isinstance(spec, NativeSpec):
+                build_native(spec, dest, built[spec.twin])
+            else:
+                build_fmu(spec, dest)
             changed = True
         built[spec.name] = target
     if changed:
