@@ -27,6 +27,8 @@ from pathlib import Path
 
 from distributed import Client, LocalCluster
 
+from timing import alternate, timed
+
 from mgsta_cosim import study
 from mgsta_cosim.campaign import campaign, load_spec
 from mgsta_cosim.campaign.runner import default_workers
@@ -34,21 +36,10 @@ from mgsta_cosim.campaign.runner import default_workers
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def wall(fn) -> float:
-    """Wall time (s) of one call of `fn`."""
-    start = time.perf_counter()
-    fn()
-    return time.perf_counter() - start
-
-
 def best(cases: dict, repeat: int) -> dict:
     """The best wall time (s) of each of `cases` (name -> call) over
     `repeat` rounds, the cases alternating within a round."""
-    times = {name: [] for name in cases}
-    for _ in range(repeat):
-        for name, fn in cases.items():
-            times[name].append(wall(fn))
-    return {name: min(found) for name, found in times.items()}
+    return {name: min(found) for name, found in alternate(cases, repeat).items()}
 
 
 def main() -> None:
@@ -65,7 +56,7 @@ def main() -> None:
     cores = default_workers()
     n, small = args.runs, max(args.runs // 2, 4)
     with tempfile.TemporaryDirectory() as tmp:
-        t = wall(lambda: campaign(spec, n, cores, out=Path(tmp) / "c", models=args.models))
+        t = timed(lambda: campaign(spec, n, cores, out=Path(tmp) / "c", models=args.models))
         print(f"1. {n} runs of {spec.stop_time:g} s at {spec.step:g} s, native, {cores} workers, "
               f"results written: {t:.1f} s wall ({1000 * t / n:.1f} ms a run)")
     t1, t2 = best({1: lambda: campaign(spec, small, 1, models=args.models),
@@ -85,7 +76,7 @@ def main() -> None:
     print(f"3. {small} runs on Dask (2 workers, a LocalCluster started apart in {started:.1f} s): "
           f"{td:.2f} s, local processes {t2:.2f} s: overhead {1000 * (td - t2) / small:.2f} ms a run")
     python = replace(spec, fmus="python")
-    tp = wall(lambda: campaign(python, args.python_runs, cores, models=args.models))
+    tp = timed(lambda: campaign(python, args.python_runs, cores, models=args.models))
     print(f"4. pythonfmu FMUs: {args.python_runs} runs on {cores} workers in {tp:.1f} s: "
           f"{60 * args.python_runs / tp:.1f} runs per minute")
 

@@ -18,13 +18,12 @@ Goals: master <= 1.5x ecos; single-FMU step <= FMPy's; overhead < 25 %.
 """
 from __future__ import annotations
 
-import statistics
 import time
 from pathlib import Path
 
 import numpy as np
 
-from timing import benchmark_args, alternate, timed
+from timing import alternate, benchmark_args, best_median, timed
 
 from mgsta_cosim import study
 from mgsta_cosim.cosim import Component, GaussSeidel, open_ssp, simulate, simulate_system
@@ -60,10 +59,6 @@ def fmpy_single(fmu: Path, stop: float):
 def master_single(fmu: Path, stop: float, outputs: list[str]):
     return simulate([Component("c", fmu)], [], stop, STEP,
                            record=[f"c.{name}" for name in outputs])
-
-
-def best_median(samples: list[float]) -> str:
-    return f"best {min(samples):8.3f} s   median {statistics.median(samples):8.3f} s"
 
 
 def paper_cases(ssp: Path, repeat: int) -> dict[str, list[float]]:
@@ -194,7 +189,7 @@ def main() -> None:
           f"{args.repeat} runs each")
     times = paper_cases(ssp, args.repeat)
     for name, samples in times.items():
-        print(f"   {name:24s} {best_median(samples)}")
+        print(f"   {name:24s} {best_median(samples, 3)}")
     ecos = min(times["ecos (Python API)"])
     for name in ("master, Gauss-Seidel", "master, Jacobi"):
         print(f"   {name} / ecos = {min(times[name]) / ecos:.2f} (goal <= 1.5)")

@@ -26,13 +26,12 @@ memory, >= 200 with the CSV.
 """
 from __future__ import annotations
 
-import statistics
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from timing import alternate, benchmark_args, timed
+from timing import alternate, benchmark_args, best_median, timed
 
 from mgsta_cosim.cosim import (Component, Connection, FmuLibrary, System, open_ssp, simulate,
                                simulate_system, write_ssp)
@@ -71,10 +70,6 @@ def chain_ssp(folder: Path) -> Path:
     values = {"int.x0": 1.0, **{f"{g}.k": 0.9 for g in gains}}
     return write_ssp(System("Chain", comps, links, {"base": values}, 0.0, STOP),
                      folder / "Chain.ssp")
-
-
-def best_median(samples: list[float]) -> str:
-    return f"best {min(samples):8.4f} s   median {statistics.median(samples):8.4f} s"
 
 
 def end_to_end(title: str, ssp: Path, parameter_set: str, repeat: int) -> None:

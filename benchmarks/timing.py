@@ -37,6 +37,12 @@ def alternate(cases: dict[str, Callable[[], object]], repeat: int) -> dict[str, 
     return times
 
 
+def best_median(samples: list[float], digits: int = 4) -> str:
+    """"best ... s   median ... s" of wall times `samples` (s), `digits` decimals."""
+    return (f"best {min(samples):8.{digits}f} s   "
+            f"median {statistics.median(samples):8.{digits}f} s")
+
+
 def print_table(times: dict[str, list[float]], simulated: float, width: int = 38) -> None:
     """Best and median wall time and the real-time factor of the best."""
     print(f"{'case':<{width}}{'best (s)':>10}{'median (s)':>12}{'RTF (best)':>12}")
