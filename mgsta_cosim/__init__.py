@@ -7,10 +7,10 @@ Packages: `cosim` (the generic FMI 2.0 co-simulation engine), `equations`
 (the pure equations), `fmus` (building the FMUs), `study` (the paper's
 closed loop, metrics, figures), `design` (gain design); `cli` on top.
 """
-from .cosim import (ALGORITHMS, Component, Connection, CoSimulationError, GaussSeidel, InputTable,
-                    Interrupted, Jacobi, StoppedEarly, System, open_ssp, read_csv, read_ssp,
-                    simulate, simulate_system, write_csv, write_ssp)
+from .cosim.lazy import exports
 
-__all__ = ["ALGORITHMS", "Component", "Connection", "CoSimulationError", "GaussSeidel",
-           "InputTable", "Interrupted", "Jacobi", "StoppedEarly", "System", "open_ssp", "read_csv",
-           "read_ssp", "simulate", "simulate_system", "write_csv", "write_ssp"]
+__all__, __getattr__ = exports(__name__, {
+    "cosim": ["ALGORITHMS", "Component", "Connection", "CoSimulationError", "GaussSeidel",
+              "InputTable", "Interrupted", "Jacobi", "StoppedEarly", "System", "open_ssp",
+              "read_csv", "read_ssp", "simulate", "simulate_system", "write_csv", "write_ssp"],
+})

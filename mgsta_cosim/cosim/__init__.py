@@ -7,19 +7,21 @@ Data model (`model`): Component, Connection, System. Files: SSP 1.0
 (`validate`), the FMU instance (`instance`, and `FmuLibrary` keeping FMUs
 loaded across runs), the compiled step loop (`step_loop`, `compiler`); on
 top, `simulate_system`. What an FMU or SSP holds, without running it:
-`describe`, `describe_text`.
+`describe`, `describe_text`. Light to import: `options` (the defaults and
+choices a command line offers) and this package, whose names are imported
+on first use (`lazy`).
 """
-from .algorithms import ALGORITHMS, GaussSeidel, Jacobi
-from .csv_files import read_csv, write_csv
-from .errors import CoSimulationError, Interrupted, StoppedEarly
-from .inputs import InputTable
-from .instance import FmuLibrary
-from .master import simulate
-from .model import Component, Connection, System
-from .ssp import open_ssp, read_ssp, write_ssp
-from .status import Status
-from .system import simulate_system
+from .lazy import exports
 
-__all__ = ["ALGORITHMS", "GaussSeidel", "Jacobi", "read_csv", "write_csv", "CoSimulationError",
-           "Interrupted", "StoppedEarly", "InputTable", "FmuLibrary", "simulate", "Component", "Connection",
-           "System", "open_ssp", "read_ssp", "write_ssp", "Status", "simulate_system"]
+__all__, __getattr__ = exports(__name__, {
+    "algorithms": ["ALGORITHMS", "GaussSeidel", "Jacobi"],
+    "csv_files": ["read_csv", "write_csv"],
+    "errors": ["CoSimulationError", "Interrupted", "StoppedEarly"],
+    "inputs": ["InputTable"],
+    "instance": ["FmuLibrary"],
+    "master": ["simulate"],
+    "model": ["Component", "Connection", "System"],
+    "ssp": ["open_ssp", "read_ssp", "write_ssp"],
+    "status": ["Status"],
+    "system": ["simulate_system"],
+})

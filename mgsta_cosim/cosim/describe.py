@@ -21,7 +21,8 @@ import warnings
 from pathlib import Path
 
 from .errors import CoSimulationError
-from .instance import MAX_UNPACKED_SIZE, read_archive, value_type
+from .instance import read_archive, value_type
+from .options import MAX_UNPACKED_SIZE
 from .ssp import open_ssp
 
 __all__ = ["describe_fmu", "describe_ssp", "describe", "CO_SIMULATION", "MODEL_EXCHANGE",

@@ -29,15 +29,13 @@ from fmpy.fmi2 import (FMU2Slave, printLogMessage, fmi2Boolean, fmi2CallbackAllo
                        fmi2Integer, fmi2Real, fmi2String, fmi2ValueReference)
 
 from .errors import CoSimulationError
+from .options import MAX_UNPACKED_SIZE
 from .status import Status, failed, status_name
 
 __all__ = ["FmuInstance", "FmuLibrary", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES",
            "SETTABLE", "MAX_UNPACKED_SIZE", "value_type", "shared_callbacks", "release",
            "read_description", "read_archive", "one_line"]
 
-MAX_UNPACKED_SIZE = 2 * 1024**3
-"""Default limit (bytes) on the declared uncompressed size of an archive
-(FMU or SSP) the master unpacks."""
 _C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 TYPES = ("Real", "Integer", "Boolean")

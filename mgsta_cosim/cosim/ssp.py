@@ -38,8 +38,9 @@ from xml.etree import ElementTree as ET
 from fmpy import read_model_description
 
 from .errors import CoSimulationError
-from .instance import MAX_UNPACKED_SIZE, one_line, read_description, value_type
+from .instance import one_line, read_description, value_type
 from .model import Component, Connection, System
+from .options import MAX_UNPACKED_SIZE
 from .values import parse_double, parse_int
 
 __all__ = ["read_ssp", "open_ssp", "read_ssd", "write_ssp"]

@@ -17,9 +17,10 @@ import numpy as np
 
 from .errors import CoSimulationError
 from .inputs import InputTable
-from .instance import MAX_UNPACKED_SIZE, FmuLibrary
+from .instance import FmuLibrary
 from .master import simulate
 from .model import System
+from .options import MAX_UNPACKED_SIZE
 from .ssp import open_ssp
 
 __all__ = ["simulate_system", "with_start_values"]

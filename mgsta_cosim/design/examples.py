@@ -17,8 +17,9 @@ from ..equations.mgsta import (ControllerParameters, matched_parameters, nominal
                                phi2)
 from ..equations.robot import B_MATRIX, RobotParameters, constants, coriolis_matrix, input_matrix
 from .bounds import UncertaintyModel
+from .options import NOMINALS, RobotBox
 
-__all__ = ["NOMINALS", "PAPER_ROBOT", "SWAP", "AcademicPlant", "RobotBox", "academic_model",
+__all__ = ["NOMINALS", "PAPER_ROBOT", "PLANT", "SWAP", "AcademicPlant", "RobotBox", "academic_model",
            "robot_controller", "robot_model"]
 
 SWAP = np.array([[0.0, 1.0], [1.0, 0.0]])
@@ -110,36 +111,17 @@ def academic_model(plant: AcademicPlant, n_t: int = 24, g_levels: int = 5) -> Un
         notes={"gbar": plant.gbar, "d1": plant.d1, "h0": plant.h0})
 
 
-@dataclass(frozen=True)
-class RobotBox:
-    """Operating box of the robot design (SI units).
-
-    |theta| <= theta_max < pi/2 (rad), |theta'| <= omega_max (rad/s),
-    |q~_x|, |q~_y| <= err_max (m) (only the planar error enters Delta_3),
-    |x'|, |y'| <= speed_max (m/s), and q_d' = qd_dot constant (paper: q_d = [0.5t, 0.5t, pi/4]).
-    grid: points per box axis (corners included).
-    """
-
-    theta_max: float = 1.0472    # pi/3: the reference heading pi/4 plus a 15 deg transient
-    omega_max: float = 2.0
-    err_max: float = 0.5
-    speed_max: float = 2.0
-    qd_dot: tuple = (0.5, 0.5, 0.0)
-    grid: int = 5          # points per box axis (corners included)
-
-
 PAPER_ROBOT = {
     "g_m": 0.0714, "g_M": 5.2696, "delta1": 2.0, "delta2": 4.0080, "delta3": 1.3434,
     "gamma1": 1.9957, "gamma2": 3.2688, "gamma3": 18.4838, "gamma4": 2.5907e-4,
     "gamma5": 4.6706e-6,
 }
 """Values the paper reports (section "The Motivation Example"), for display only."""
+PLANT = RobotParameters()
+"""The true plant of the robot example (Table I)."""
 
 
-NOMINALS = ("paper", "table", "matched")
-
-
-def robot_controller(nominal: str = "paper", plant: RobotParameters = RobotParameters()):
+def robot_controller(nominal: str = "paper", plant: RobotParameters = PLANT):
     """ControllerParameters with the nominal model used for G0 = M0(q):
     "paper": M_n = 7.7341 I, r_en = 57 (section "The Motivation Example");
     "table": M_n = diag M of Table I, r_en = 57 (only the gear-ratio mismatch);
@@ -156,7 +138,7 @@ def robot_controller(nominal: str = "paper", plant: RobotParameters = RobotParam
     return matched if nominal == "matched" else replace(ctrl, Mn=matched.Mn)
 
 
-def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = RobotParameters(),
+def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = PLANT,
                 ctrl: ControllerParameters = ControllerParameters()) -> UncertaintyModel:
     """x = s; G0 = M0(q), Delta_G = Delta_M = (Mbar - M0) M0^-1 with
     Mbar = (k_a r_e / r_a) M^-1 R^T (Table I); Delta_1..3 of section

@@ -3,10 +3,11 @@ their native C twins (`native_build`), the C toolchain (`toolchain`), and
 their names (`catalog`), what a models folder was built from (`stamp`);
 `build_all` builds them all. The sources are in
 fmu_sources/ (the package `mgsta_cosim.fmus.sources`)."""
-from .build import build_all
-from .catalog import (CONTROLLER, CONTROLLER_NATIVE, NATIVE_FMUS, PYTHON_FMUS, REFERENCE,
-                      REFERENCE_NATIVE, ROBOT, ROBOT_NATIVE)
-from .toolchain import BuildError
+from ..cosim.lazy import exports
 
-__all__ = ["build_all", "BuildError", "CONTROLLER", "CONTROLLER_NATIVE", "NATIVE_FMUS",
-           "PYTHON_FMUS", "REFERENCE", "REFERENCE_NATIVE", "ROBOT", "ROBOT_NATIVE"]
+__all__, __getattr__ = exports(__name__, {
+    "build": ["build_all"],
+    "catalog": ["CONTROLLER", "CONTROLLER_NATIVE", "NATIVE_FMUS", "PYTHON_FMUS", "REFERENCE",
+                "REFERENCE_NATIVE", "ROBOT", "ROBOT_NATIVE"],
+    "toolchain": ["BuildError"],
+})

@@ -6,8 +6,6 @@ import sysconfig
 from importlib import resources
 from pathlib import Path
 
-import fmpy
-
 __all__ = ["BuildError", "compile_shared", "fmi_headers", "source_dir"]
 
 
@@ -28,6 +26,7 @@ def source_dir() -> Path:
 
 def fmi_headers() -> Path:
     """The folder of the FMI 2.0 C headers that ship with fmpy."""
+    import fmpy  # only here: a build needs it, the command line's start does not
     return Path(fmpy.__file__).with_name("c-code")
 
 

@@ -5,13 +5,15 @@
 `metrics`: the run summary; `plots`: the paper's figures; `monolithic`:
 the independent NumPy simulation the tests compare with; `run_config`: a
 run's settings from a TOML file and the command line, `gains`: the gains
-of a design JSON; `provenance`: a run's record (`<name>.json`).
+of a design JSON; `provenance`: a run's record (`<name>.json`); `options`:
+the defaults and choices of the command line, light to import.
 """
-from .closed_loop import (CONTROLLER_FMUS, FMU_FILES, IMPLEMENTATIONS, INSTANCES, SCENARIOS,
-                          SSP_FILES, build_models, connections, implementations, system, vectors,
-                          write_closed_loop)
-from .runner import PAPER_STEP, StudyRun, run
+from ..cosim.lazy import exports
 
-__all__ = ["CONTROLLER_FMUS", "FMU_FILES", "IMPLEMENTATIONS", "INSTANCES", "SCENARIOS",
-           "SSP_FILES", "build_models", "connections", "implementations", "system", "vectors",
-           "write_closed_loop", "PAPER_STEP", "StudyRun", "run"]
+__all__, __getattr__ = exports(__name__, {
+    "closed_loop": ["CONTROLLER_FMUS", "FMU_FILES", "INSTANCES", "SCENARIOS", "SSP_FILES",
+                    "build_models", "connections", "implementations", "system", "vectors",
+                    "write_closed_loop"],
+    "options": ["IMPLEMENTATIONS", "PAPER_STEP"],
+    "runner": ["StudyRun", "run"],
+})

@@ -27,13 +27,12 @@ from ..equations import mgsta
 from ..equations.robot import RobotParameters
 from ..fmus import (CONTROLLER, CONTROLLER_NATIVE, REFERENCE, REFERENCE_NATIVE, ROBOT,
                     ROBOT_NATIVE, build_all)
+from .options import IMPLEMENTATIONS
 
 __all__ = ["SCENARIOS", "DISTURBANCE", "matched_nominal", "INSTANCES", "IMPLEMENTATIONS", "FMU_FILES", "CONTROLLER_FMUS",
            "SSP_FILES", "connections", "implementations", "system", "write_closed_loop",
            "build_models", "vectors"]
 
-IMPLEMENTATIONS = ("native", "python")
-"""The implementations of each FMU: the native C twin, the pythonfmu FMU."""
 FMU_FILES = {
     "robot": {"python": f"{ROBOT}.fmu", "native": f"{ROBOT_NATIVE}.fmu"},
     "controller": {"python": f"{CONTROLLER}.fmu", "native": f"{CONTROLLER_NATIVE}.fmu"},

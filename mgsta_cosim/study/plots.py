@@ -7,16 +7,18 @@ A run is a table: a NumPy structured array with the run CSV's columns
 Runs are given as a mapping label -> table. With one run, colours and line
 styles both tell the components apart; with several, colours tell the runs
 apart and line styles the components, and two legends say which is which.
-Legends sit outside the axes, so they never cover a curve.
+Legends sit outside the axes, so they never cover a curve. matplotlib is
+imported when a figure is drawn, not with this module.
 """
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 from .closed_loop import vectors
 from .metrics import REACHED, reaching_time, sliding_norm
@@ -153,6 +155,7 @@ class _Looks:
     def legends(self, ax, components: list[str], styles: Sequence[str]) -> None:
         """Legends to the right of `ax`: the `components` (their `styles`),
         and with several runs the runs (their colours)."""
+        from matplotlib.lines import Line2D
         if self.single:
             handles = [Line2D([], [], color=self.colour(0, i), ls=styles[i])
                        for i in range(len(components))]
@@ -172,6 +175,7 @@ def _figure(kind: str, looks: _Looks, ratios: list[float], title: str, shared: b
     """A figure of panels one above the other (relative heights `ratios`),
     sharing the time axis if `shared`, titled by `kind` and `title`;
     returns (figure, axes)."""
+    from matplotlib.figure import Figure
     width, height = _PANEL[kind]
     fig = Figure(figsize=(width + looks.width(), height), layout="constrained")
     axes = fig.subplots(len(ratios), 1, sharex=shared, height_ratios=ratios, squeeze=False)[:, 0]

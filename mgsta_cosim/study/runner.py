@@ -9,11 +9,10 @@ import numpy as np
 
 from ..cosim import CoSimulationError, simulate_system
 from .closed_loop import SCENARIOS, system
+from .options import PAPER_STEP
 
 __all__ = ["PAPER_STEP", "StudyRun", "run"]
 
-PAPER_STEP = 1e-3
-"""The paper's communication step h, s (its Section V simulations)."""
 
 
 @dataclass
