@@ -1,5 +1,7 @@
 """Command line: `mgsta-cosim build | run | plot | simulate | campaign | design | info`
-(see README). One module per command, each with `register(subparsers)`."""
+(see README). One module per command, each with `register(subparsers)`,
+which needs only light modules: what a command runs is imported when it
+runs (through the lazy packages), so `--version` and `--help` start fast."""
 from __future__ import annotations
 
 import argparse
@@ -8,7 +10,6 @@ import signal
 import sys
 import threading
 import warnings
-from importlib import metadata
 
 from ..argparser import Parser
 from ..cosim import CoSimulationError
@@ -51,14 +52,22 @@ def _on_sigterm(signum, frame):
     raise _Terminated
 
 
+class _Version(argparse._VersionAction):
+    """argparse's --version, the version looked up only when it is asked
+    for (importlib.metadata alone costs tens of ms at the start)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from importlib import metadata
+        self.version = f"%(prog)s {metadata.version('mgsta-cosim')}"
+        super().__call__(parser, namespace, values, option_string)
+
+
 def parser() -> argparse.ArgumentParser:
     """The `mgsta-cosim` argument parser with every subcommand (a usage
     error is one line plus a hint, see argparser.Parser)."""
     p = Parser(prog="mgsta-cosim", description=DESCRIPTION, epilog=EXAMPLES,
                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--version", action="version",
-                   version=f"%(prog)s {metadata.version('mgsta-cosim')}",
-                   help="print the package version and exit")
+    p.add_argument("--version", action=_Version, help="print the package version and exit")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND", title="commands",
                            parser_class=Parser)
     for command in COMMANDS:

@@ -5,7 +5,6 @@ import argparse
 from pathlib import Path
 
 from .. import campaign as campaigns
-from ..campaign.progress import progress_bar
 from .common import whole
 
 __all__ = ["cmd_campaign", "register"]
@@ -16,7 +15,7 @@ def cmd_campaign(args) -> int:
     the spec's name), rows kept as they finish; prints the summary."""
     spec = campaigns.load_spec(args.spec)
     out = Path(args.out) if args.out else Path(Path(args.spec).stem)
-    update, close = progress_bar(args.runs or spec.runs)
+    update, close = campaigns.progress.progress_bar(args.runs or spec.runs)
     try:
         rows = campaigns.campaign(spec, args.runs, args.workers, args.scheduler, out,
                                   args.resume, update, args.models)

@@ -5,13 +5,11 @@ import argparse
 import math
 import sys
 
-from tqdm import tqdm
-
+from .. import study
 from ..cosim import CoSimulationError, Interrupted
-from ..cosim.instance import MAX_UNPACKED_SIZE
+from ..cosim.options import MAX_UNPACKED_SIZE
 from ..cosim.values import parse_number
 from ..outputs import OutputError, check_base_name
-from ..study.plots import FORMATS
 
 __all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code", "figure_formats",
            "time_window", "add_format_option", "base_name", "add_unpacked_size_option"]
@@ -38,6 +36,7 @@ def byte_count(text: str) -> int:
 def step_progress(total: int):
     """A progress callback update(k) for `total` steps: a tqdm bar on a
     terminal, nothing in logs/CI."""
+    from tqdm import tqdm  # only here: tqdm costs tens of ms at the start
     bar = tqdm(total=total, unit="step", disable=not sys.stderr.isatty(), leave=False)
 
     def update(k: int):
@@ -66,15 +65,16 @@ def exit_code(failure: CoSimulationError) -> int:
 
 
 
-
 def figure_formats(text: str) -> tuple[str, ...]:
     """`text`, one figure format or a comma list of them ("png,pdf"), as a
-    tuple of FORMATS (argparse type)."""
+    tuple of study.plots.FORMATS (argparse type; loads the plots, which
+    the figures need anyway)."""
+    known = study.plots.FORMATS
     formats = tuple(part.strip().lower() for part in text.split(","))
-    unknown = [fmt for fmt in formats if fmt not in FORMATS]
+    unknown = [fmt for fmt in formats if fmt not in known]
     if unknown:
         raise argparse.ArgumentTypeError(
-            f"unknown figure format '{unknown[0]}' (one of {', '.join(FORMATS)})")
+            f"unknown figure format '{unknown[0]}' (one of {', '.join(known)})")
     return formats
 
 

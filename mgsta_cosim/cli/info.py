@@ -5,8 +5,7 @@ import argparse
 import json
 import sys
 
-from ..cosim.describe import describe
-from ..cosim.describe_text import format_description
+from .. import cosim
 from .common import add_unpacked_size_option
 
 __all__ = ["cmd_info", "register"]
@@ -15,8 +14,9 @@ __all__ = ["cmd_info", "register"]
 def cmd_info(args) -> int:
     """`info` with parsed `args`: the description on stdout; exit 0, or 2
     for an SSP the master would refuse (its problems are listed too)."""
-    info = describe(args.file, args.max_unpacked_size, args.components)
-    print(json.dumps(info, indent=2) if args.json else format_description(info), flush=True)
+    info = cosim.describe.describe(args.file, args.max_unpacked_size, args.components)
+    text = json.dumps(info, indent=2) if args.json else cosim.describe_text.format_description(info)
+    print(text, flush=True)
     problems = info.get("problems")
     if problems:
         more = f" (and {len(problems) - 1} more, listed above)" if len(problems) > 1 else ""

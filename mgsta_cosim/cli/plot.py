@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from ..cosim import CoSimulationError, read_csv
+from .. import cosim, study
+from ..cosim import CoSimulationError
 from ..outputs import OutputError
-from ..study import plots
 from .common import add_format_option, time_window
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["OVERLAY", "cmd_plot", "register"]
 
@@ -32,7 +34,7 @@ def cmd_plot(args) -> int:
     title = ("file: " if len(args.csv) == 1 else "files: ") + ", ".join(p.name for p in args.csv)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        paths = plots.figures(runs, out, name, args.format, args.window, title)
+        paths = study.plots.figures(runs, out, name, args.format, args.window, title)
     except OSError as exc:
         raise OutputError(f"cannot write {exc.filename or out}: {exc.strerror or exc}") from None
     for path in paths:
@@ -62,12 +64,12 @@ def _read(path: Path) -> np.ndarray:
     if not path.is_file():
         raise CoSimulationError(f"{path}: no such file")
     try:
-        data = read_csv(path)
+        data = cosim.read_csv(path)
     except (ValueError, CoSimulationError) as exc:  # UnicodeDecodeError is a ValueError
         reason = " ".join(str(exc).replace(f"{path}: ", "").split())
         raise CoSimulationError(f"{path}: not a CSV table of numbers under a header of column "
                                 f"names ({reason})") from None
-    missing = plots.missing_columns(data)
+    missing = study.plots.missing_columns(data)
     if missing:
         raise CoSimulationError(f"{path}: lacks the columns the figures need: {', '.join(missing)}")
     if len(data) < 2:
@@ -78,7 +80,7 @@ def _read(path: Path) -> np.ndarray:
 def _check_window(path: Path, data: np.ndarray, window: tuple[float, float]) -> None:
     """Refuse (CoSimulationError) a time `window` (T0, T1 in s) that holds
     fewer than two rows of run table `data`, read from `path`."""
-    rows = len(plots.in_window(data, window))
+    rows = len(study.plots.in_window(data, window))
     if rows < 2:
         t = data["time"]
         raise CoSimulationError(f"--window {window[0]:g}:{window[1]:g} holds {rows} rows of {path} "

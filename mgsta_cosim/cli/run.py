@@ -8,13 +8,11 @@ import warnings
 from datetime import datetime, timezone
 from pathlib import Path
 
-from .. import study
+from .. import cosim, study
 from ..argtypes import positive
 from ..cosim import CoSimulationError
-from ..cosim.validate import step_count
 from ..outputs import OutputFiles
-from ..study import metrics, plots, provenance
-from ..study.run_config import SETTINGS, RunSettings, load_config, resolve
+from ..study.options import IMPLEMENTATIONS, PAPER_STEP, SCENARIO_NAMES
 from .common import add_format_option, assignment, base_name, exit_code, step_progress
 
 __all__ = ["cmd_run", "register", "CONFIGURABLE"]
@@ -30,21 +28,23 @@ def cmd_run(args) -> int:
     started, clock = datetime.now(timezone.utc), time.perf_counter()
     settings = _settings(args)   # a bad run file or gains file: one line, nothing written
     name = settings.name
+    figures = study.plots.figure_names(name, args.format)
     files = OutputFiles(Path(args.out) / f"{name}.csv",
-                        [f"{name}.json", *plots.figure_names(name, args.format), f"{name}_summary.txt"])
+                        [f"{name}.json", *figures, f"{name}_summary.txt"])
     with files:  # checked and locked before anything is built or loaded
         return _run_study(args, settings, files, (started, clock))
 
 
-def _settings(args) -> RunSettings:
+def _settings(args) -> study.run_config.RunSettings:
     """The RunSettings of parsed `args`: the command line over --config's
     file over the defaults (args.run_defaults)."""
-    config = load_config(args.config) if args.config is not None else None
-    given = {key: getattr(args, key) for key in SETTINGS}
-    return resolve(given, args.set or [], config, args.run_defaults)
+    run_config = study.run_config
+    config = run_config.load_config(args.config) if args.config is not None else None
+    given = {key: getattr(args, key) for key in run_config.SETTINGS}
+    return run_config.resolve(given, args.set or [], config, args.run_defaults)
 
 
-def _run_study(args, settings: RunSettings, files: OutputFiles, start) -> int:
+def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles, start) -> int:
     """`run` of `settings` into `files` (checked and locked), begun at
     `start` (UTC datetime, perf_counter s): the CSV, record, figures and
     summary are written in the staging folder and moved into place
@@ -52,11 +52,11 @@ def _run_study(args, settings: RunSettings, files: OutputFiles, start) -> int:
     folder as it was."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the run itself warns about the step
-        n_steps = step_count(0.0, settings.stop_time, settings.step)
+        n_steps = cosim.validate.step_count(0.0, settings.stop_time, settings.step)
     study.build_models(args.models, force=False)
     fmus = settings.fmus or _default_fmus(args.models)
     chosen = study.implementations(fmus, settings.controller, settings.plant)
-    title = provenance.describe(settings.scenario, settings.used(), settings.step)
+    title = study.provenance.describe(settings.scenario, settings.used(), settings.step)
     print(f"run: {title}")
     for instance, choice in chosen.items():
         print(f"{instance}: {choice} ({study.FMU_FILES[instance][choice]})")
@@ -68,11 +68,11 @@ def _run_study(args, settings: RunSettings, files: OutputFiles, start) -> int:
         raise CoSimulationError(result.error)
     rows = f"({len(result.data)} rows)"
     error = files.public(result.error) if result.error else None
-    diverged = None if error else metrics.divergence(result.data)
-    values = None if error else metrics.summary(result.data, result.wall_time)
-    record = provenance.run_record(
-        settings, args.argv, provenance.fmus_used(args.models, chosen),
-        *provenance.run_status(error, diverged), values, len(result.data), start[0],
+    diverged = None if error else study.metrics.divergence(result.data)
+    values = None if error else study.metrics.summary(result.data, result.wall_time)
+    record = study.provenance.run_record(
+        settings, args.argv, study.provenance.fmus_used(args.models, chosen),
+        *study.provenance.run_status(error, diverged), values, len(result.data), start[0],
         time.perf_counter() - start[1])
     json_name = f"{settings.name}.json"
     if error:
@@ -84,7 +84,7 @@ def _run_study(args, settings: RunSettings, files: OutputFiles, start) -> int:
         print(f"warning: {diverged} (try a smaller --step)", file=sys.stderr)
     complete = [files.csv.name]
     try:
-        provenance.write_record(files.staged(json_name), record)
+        study.provenance.write_record(files.staged(json_name), record)
         complete.append(json_name)
         table = _figures_and_summary(result, values, files, settings.name, title,
                                      args.format)
@@ -104,7 +104,7 @@ def _recorded(files: OutputFiles, name: str, record: dict) -> list[str]:
     returns [name], or [] with a warning line if it cannot be written (the
     partial CSV of a stopped run is kept all the same)."""
     try:
-        provenance.write_record(files.staged(name), record)
+        study.provenance.write_record(files.staged(name), record)
     except OSError as exc:
         print(f"warning: cannot write {files.folder / name}: {exc.strerror or exc}", file=sys.stderr)
         return []
@@ -130,8 +130,8 @@ def _figures_and_summary(result: study.StudyRun, values: dict, files: OutputFile
     """Write the figures of `result` (a finished StudyRun, labelled `name`) in `formats` and
     the summary `values` (metrics.summary's) as <name>_... files, titled
     with `title`, into the staging folder of `files`; returns the summary table."""
-    plots.figures({name: result.data}, files.staging, name, formats, title=title)
-    table = metrics.format_summary(values, f"Summary: {title}")
+    study.plots.figures({name: result.data}, files.staging, name, formats, title=title)
+    table = study.metrics.format_summary(values, f"Summary: {title}")
     files.staged(f"{name}_summary.txt").write_text(table + "\n")
     return table
 
@@ -141,11 +141,11 @@ def register(sub) -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="co-simulate the paper's robot study",
                        description="co-simulate the paper's robot study: CSV, figures and "
                                    "summary into --out")
-    r.add_argument("--scenario", choices=sorted(study.SCENARIOS), default="paper",
+    r.add_argument("--scenario", choices=sorted(SCENARIO_NAMES), default="paper",
                    help="parameter set: paper, disturbed (with w(t)), matched or "
                         "matched-disturbed (the true plant as nominal) (default: paper)")
     r.add_argument("--stop-time", type=positive, default=10.0, help="stop time, s (default: 10)")
-    r.add_argument("--step", type=positive, default=study.PAPER_STEP,
+    r.add_argument("--step", type=positive, default=PAPER_STEP,
                    help="communication step, s (default: 1e-3)")
     r.add_argument("--out", default="out", help="output folder (default: out)")
     add_format_option(r)
@@ -154,12 +154,12 @@ def register(sub) -> argparse.ArgumentParser:
     r.add_argument("--set", type=assignment, action="append", metavar="INSTANCE.VAR=VALUE",
                    help="set a start value, e.g. controller.k1=40 (instances: robot, controller, "
                         "reference); repeatable (default: the scenario's values)")
-    r.add_argument("--fmus", choices=study.IMPLEMENTATIONS, default=None,
+    r.add_argument("--fmus", choices=IMPLEMENTATIONS, default=None,
                    help="implementation of all three FMUs: native (C) or python (pythonfmu) "
                         "(default: native when the three native FMUs are built, else python)")
-    r.add_argument("--controller", choices=study.IMPLEMENTATIONS, default=None,
+    r.add_argument("--controller", choices=IMPLEMENTATIONS, default=None,
                    help="MGSTA controller FMU: native or python (default: as --fmus)")
-    r.add_argument("--plant", choices=study.IMPLEMENTATIONS, default=None,
+    r.add_argument("--plant", choices=IMPLEMENTATIONS, default=None,
                    help="robot plant FMU: native or python (default: as --fmus)")
     r.add_argument("--name", type=base_name, default=None,
                    help="base name of the output files NAME.csv, NAME.json (the run's record), "

@@ -6,9 +6,10 @@ import sys
 import warnings
 from pathlib import Path
 
+from .. import cosim
 from ..argtypes import positive
-from ..cosim import ALGORITHMS, CoSimulationError, System, open_ssp, simulate_system
-from ..cosim.validate import step_count
+from ..cosim import CoSimulationError, System
+from ..cosim.options import ALGORITHM_NAMES
 from ..outputs import OutputFiles
 from .common import add_unpacked_size_option, exit_code, step_progress
 
@@ -28,11 +29,12 @@ def _simulate_into(args, files: OutputFiles) -> int:
     the staging folder and moved into place at the end, also after an early
     stop with rows; a run that stopped before its first row leaves it as it was."""
     try:
-        with open_ssp(args.system, args.max_unpacked_size) as system:
-            data = simulate_system(system, args.stop_time, args.step, algorithm=args.algorithm,
-                                   parameter_set=args.parameter_set, input=args.input,
-                                   record=args.record, output_file=files.staged_csv,
-                                   progress=_progress(system, args.stop_time, args.step))
+        with cosim.open_ssp(args.system, args.max_unpacked_size) as system:
+            data = cosim.simulate_system(system, args.stop_time, args.step,
+                                         algorithm=args.algorithm,
+                                         parameter_set=args.parameter_set, input=args.input,
+                                         record=args.record, output_file=files.staged_csv,
+                                         progress=_progress(system, args.stop_time, args.step))
     except CoSimulationError as exc:
         if exc.result is None:
             raise
@@ -65,7 +67,7 @@ def _progress(system: System, stop_time: float | None, step: float):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the run itself warns about the step
         try:
-            return step_progress(step_count(system.start_time, stop, step))
+            return step_progress(cosim.validate.step_count(system.start_time, stop, step))
         except CoSimulationError:
             return None
 
@@ -80,7 +82,7 @@ def register(sub) -> argparse.ArgumentParser:
                    help="stop time, s (default: the system's DefaultExperiment)")
     s.add_argument("--step", type=positive, default=1e-3,
                    help="communication step, s (default: 1e-3)")
-    s.add_argument("--algorithm", choices=list(ALGORITHMS), default="gauss-seidel",
+    s.add_argument("--algorithm", choices=ALGORITHM_NAMES, default="gauss-seidel",
                    help="master algorithm: gauss-seidel (direct feedthrough in dependency order) "
                         "or jacobi (ecos's fixed-step algorithm) (default: gauss-seidel)")
     s.add_argument("--parameter-set", default=None, help="named parameter set (default: the first)")

@@ -11,17 +11,10 @@ import json
 import math
 import sys
 
+from .. import design
 from ..argparser import Parser
 from ..argtypes import positive
-from ..equations.robot import RobotParameters
-from .academic_sim import initial_ring, reaching, simulate
-from .algorithm import (best_q_for_gains, bisect_feasible, check_q, design_gains, feasibility_margin,
-                        gains_inside)
-from .bounds import TERMS, Progress, Sampling, estimate_constants
-from .examples import (NOMINALS, PAPER_ROBOT, AcademicPlant, RobotBox, academic_model,
-                       robot_controller, robot_model)
-from .kappa import KAPPA_RANGES, admitted, channel_gain_ratios
-from .progress import StageProgress
+from .options import NOMINALS, RobotBox
 
 __all__ = ["cmd_academic", "cmd_robot", "main", "register", "render", "run_design"]
 
@@ -53,24 +46,24 @@ def _gbar(text):
     return v
 
 
-def run_design(model, sampling: Sampling, q_sampling: Sampling,
-               progress: Progress | None = None):
+def run_design(model, sampling: design.Sampling, q_sampling: design.Sampling,
+               progress: design.bounds.Progress | None = None):
     """Constants, (eq:FeasibCond), Algorithm 1 and the Q check for one model.
 
     model: the UncertaintyModel; sampling: Sampling of the constants;
     q_sampling: fresh Sampling of the Q check; progress: a bounds.Progress
     callback (stages "estimating constants", "Q check") or None. Returns
     (dict of the results, Constants)."""
-    c = estimate_constants(model, sampling, progress=progress)
-    d = design_gains(c, model.b)
+    c = design.estimate_constants(model, sampling, progress=progress)
+    d = design.design_gains(c, model.b)
     out = {"model": model.name, "parameters": dict(alpha=model.alpha, beta=model.beta,
                                                    p=model.p, b=model.b, **model.notes),
            "samples": {"pairs": c.pairs, "contexts": c.contexts, "states": c.states,
                        "decades": list(sampling.decades), "directions": sampling.directions},
-           "constants": c.values, "feasib_margin": feasibility_margin(c),
-           "feasib_cond": feasibility_margin(c) > 0, "algorithm1": d.as_dict()}
+           "constants": c.values, "feasib_margin": design.feasibility_margin(c),
+           "feasib_cond": design.feasibility_margin(c) > 0, "algorithm1": d.as_dict()}
     if d.feasible:
-        q = check_q(model, d, q_sampling, progress)
+        q = design.check_q(model, d, q_sampling, progress)
         out["q_check"] = {"min_eig_exact": q.min_eig_exact, "min_eig_paper": q.min_eig_paper,
                           "pairs": q.pairs}
     return out, c
@@ -88,7 +81,7 @@ def render(out: dict, paper: dict | None = None) -> str:
              f"samples: {s['pairs']} (context, x) pairs = {s['contexts']} contexts x "
              f"{s['states']} states (||x|| in 1e{s['decades'][0]}..1e{s['decades'][1]})", "",
              f"{'constant':<10}{'estimate':>14}" + (f"{'paper':>14}" if paper else "")]
-    for name in TERMS:
+    for name in design.bounds.TERMS:
         row = f"{name:<10}{_fmt(out['constants'][name]):>14}"
         if paper:
             row += f"{_fmt(paper.get(name)):>14}"
@@ -117,24 +110,26 @@ def _emit(out, args, extra, paper=None):
 
 
 def _sampling(args, seed=0):
-    return Sampling(directions=args.directions, seed=seed)
+    return design.Sampling(directions=args.directions, seed=seed)
 
 
 def cmd_academic(args) -> int:
     """`design academic`: run the design for the parsed args, with its
     progress on stderr. Returns the exit code."""
-    with StageProgress() as progress:
+    with design.progress.StageProgress() as progress:
         return _academic(args, progress)
 
 
-def _academic(args, progress: Progress) -> int:
+def _academic(args, progress: design.bounds.Progress) -> int:
     """`design academic` for the parsed args, reporting to `progress`."""
-    plant = AcademicPlant(gbar=args.gbar, d1=args.d1, h0=args.h0, b=args.b)
+    plant = design.AcademicPlant(gbar=args.gbar, d1=args.d1, h0=args.h0, b=args.b)
     extra = []
-    out, _ = run_design(academic_model(plant), _sampling(args), _sampling(args, seed=1), progress)
+    out, _ = run_design(design.academic_model(plant), _sampling(args), _sampling(args, seed=1),
+                        progress)
     if args.max_gbar:
-        g = bisect_feasible(lambda u: academic_model(AcademicPlant(gbar=u), n_t=1), 0.0, 0.99,
-                            _sampling(args), progress=progress)
+        g = design.bisect_feasible(
+            lambda u: design.academic_model(design.AcademicPlant(gbar=u), n_t=1), 0.0, 0.99,
+            _sampling(args), progress=progress)
         out["max_gbar"] = g
         extra.append(f"largest gbar with (eq:FeasibCond) (bisection, tol 1e-4): {g:.4f}")
     if args.simulate:
@@ -143,8 +138,9 @@ def _academic(args, progress: Progress) -> int:
             print(f"error: cannot simulate: {d['message']}", file=sys.stderr)
             return 2
         progress.close()
-        r = simulate(plant, d["k1"], d["k2"], initial_ring(), T=args.T, h=args.h)
-        t_reach, floor = reaching(r)
+        sim = design.academic_sim
+        r = sim.simulate(plant, d["k1"], d["k2"], sim.initial_ring(), T=args.T, h=args.h)
+        t_reach, floor = sim.reaching(r)
         out["simulation"] = {"h": args.h, "T": args.T, "reaching_time": t_reach, "floor": floor,
                              "initial_norm": 2.0, "initial_states": 8}
         extra.append(f"simulation (Euler h={args.h:g}, g = gbar sign(sin 5t), 8 states "
@@ -157,29 +153,30 @@ def _academic(args, progress: Progress) -> int:
 def cmd_robot(args) -> int:
     """`design robot`: run the design for the parsed args, with its progress
     on stderr (a bar on a terminal, else a line per stage). Returns the exit code."""
-    with StageProgress() as progress:
+    with design.progress.StageProgress() as progress:
         return _robot(args, progress)
 
 
-def _robot(args, progress: Progress) -> int:
+def _robot(args, progress: design.bounds.Progress) -> int:
     """`design robot` for the parsed args, reporting to `progress`."""
     box = RobotBox(theta_max=args.theta_max, omega_max=args.omega_max, err_max=args.err_max,
                    speed_max=args.speed_max, grid=args.grid)
-    ctrl = robot_controller(args.nominal)
-    kappa = channel_gain_ratios(RobotParameters(), ctrl)
-    ok = admitted(kappa)
+    ctrl = design.examples.robot_controller(args.nominal)
+    kappa = design.kappa.channel_gain_ratios(design.examples.PLANT, ctrl)
+    ok = design.kappa.admitted(kappa)
     print(f"nominal '{args.nominal}': true/nominal input gain kappa per channel (x, y, theta) = "
           + ", ".join(f"{k:.4g}" for k in kappa) + "; admits " + ", ".join(ok)
           + f" ({_ranges()})", file=sys.stderr if args.json else sys.stdout)
-    model = robot_model(box, ctrl=ctrl)
+    model = design.robot_model(box, ctrl=ctrl)
     out, c = run_design(model, _sampling(args), _sampling(args, seed=1), progress)
     out["nominal"] = args.nominal
     out["kappa"] = [float(k) for k in kappa]
     out["discretizations_admitted"] = ok
-    inside = gains_inside(c, model.b, 42.0, 13.0)
+    inside = design.gains_inside(c, model.b, 42.0, 13.0)
     out["paper_gains_42_13_inside"] = inside is not None
     out["paper_gains_design"] = inside.as_dict() if inside else None
-    q, p2 = best_q_for_gains(model, 42.0, 13.0, Sampling(directions=16, per_decade=1, seed=1),
+    q, p2 = design.algorithm.best_q_for_gains(model, 42.0, 13.0,
+                                              design.Sampling(directions=16, per_decade=1, seed=1),
                              progress=progress)
     progress.close()
     out["paper_gains_best_q"] = {"min_eig_exact": q, "p2": p2}
@@ -188,14 +185,14 @@ def _robot(args, progress: Progress) -> int:
         if inside else "not inside the Algorithm-1 interval for any p2 (p1 = 13 p2 / b)"),
              f"  best min eig of 2Q for k1 = 42, k2 = 13 over p2 (p1 = 13 p2 / b): {q:.4g} "
              f"at p2 = {p2:.4g} ({'certified' if q > 0 else 'not certified'} on the samples)"]
-    _emit(out, args, extra, PAPER_ROBOT)
+    _emit(out, args, extra, design.examples.PAPER_ROBOT)
     return 0
 
 
 def _ranges() -> str:
     """The kappa ranges as text, e.g. "implicit needs kappa in (0, 2)"."""
     return "; ".join(f"{name} needs kappa in ({low:g}, {high:.4g})"
-                     for name, (low, high) in KAPPA_RANGES.items() if math.isfinite(high))
+                     for name, (low, high) in design.kappa.KAPPA_RANGES.items() if math.isfinite(high))
 
 
 def register(subparsers) -> argparse.ArgumentParser:
