@@ -110,7 +110,7 @@ class MGSTAController(VectorSlave):
         s = mgsta.sliding_variable(d["q"], d["dq"], d["qd"], d["dqd"], par.Theta)
         step = implicit.implicit_step(s, self.v, self.prediction, d["q"][2], self.value("h"),
                                       par, variant)
-        return {"nu": self._Epinv @ step.u, "u": step.u, "s": s, "v": self.v,
+        return {"nu": mgsta.voltages(step.u, par, self._Epinv), "u": step.u, "s": s, "v": self.v,
                 "iterations": [float(step.iterations)], "step": step}
 
     def internal_state(self):

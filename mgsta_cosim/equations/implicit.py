@@ -23,8 +23,10 @@ BRACKET_FAILED and y = NaN: the FMUs turn it into fmi2Error.
 At p = 1/2, h^2 b k2 phi2(y) has norm -> C0 = h^2 b k2 alpha^2 (1 - p) as
 y -> 0 (phi2 is set-valued at 0): y = 0 solves step 3 whenever ||w|| <= C0,
 with phi2(0) := w / (h^2 b k2). w = 0 gives y = 0 for every p.
-The 3x3 solves use the adjugate (Cramer's rule), in the order of the native
-controller's C code (fmu_sources/native/mgsta/mgsta_model.c).
+The 3x3 solves use the adjugate (Cramer's rule); like every operation of
+the step they are plain IEEE double arithmetic and libm's exp, log, pow
+and sqrt in a fixed order, which the native controller's C code
+(fmu_sources/native/mgsta/mgsta_model.c) follows: both agree bit for bit.
 """
 from __future__ import annotations
 
@@ -33,7 +35,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .mgsta import ControllerParameters, nominal_input_matrix, nominal_input_matrix_inv
+from .mgsta import ControllerParameters, matvec3, nominal_input_matrix, nominal_input_matrix_inv
+from .robot import adjugate3, dot
 
 __all__ = ["EXPLICIT", "IMPLICIT", "IMPLICIT_D", "MAX_ITERATIONS", "OK", "BRACKET_FAILED",
            "ImplicitStep", "RadiusSolution", "implicit_step", "solve3", "solve_radius"]
@@ -65,25 +68,19 @@ class ImplicitStep(NamedTuple):
 
 
 def solve3(M, w):
-    """x = M^-1 w for a 3x3 matrix M and w (3,) by the adjugate (Cramer's rule).
+    """x = M^-1 w for a 3x3 matrix M and w (3,) by the adjugate (Cramer's rule):
+    x_i = `dot`(adj(M)_i, w) / det(M) (robot.adjugate3).
 
     M: nested sequence or array (3, 3); w: (3,). Returns x (3,) as floats."""
-    m = [[float(M[i][j]) for j in range(3)] for i in range(3)]
-    c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1]
-    c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2]
-    c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0]
-    det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02
-    adj = [[c00, m[0][2] * m[2][1] - m[0][1] * m[2][2], m[0][1] * m[1][2] - m[0][2] * m[1][1]],
-           [c01, m[0][0] * m[2][2] - m[0][2] * m[2][0], m[0][2] * m[1][0] - m[0][0] * m[1][2]],
-           [c02, m[0][1] * m[2][0] - m[0][0] * m[2][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]]]
-    return np.array([(adj[i][0] * w[0] + adj[i][1] * w[1] + adj[i][2] * w[2]) / det
-                     for i in range(3)])
+    adj, det = adjugate3(M)
+    w = [float(x) for x in w]
+    return np.array([dot(row, w) / det for row in adj])
 
 
 def _psi(r, alpha, beta, p):
     """psi1(r) = alpha r^-p + beta, psi2(r) = (alpha (1-p) r^-p + beta) psi1(r)
     and their derivatives d/dr, for r > 0 (alpha, beta, p: MGSTA shape)."""
-    rp = 1.0 / r ** p
+    rp = 1.0 / math.pow(r, p)
     psi1 = alpha * rp + beta
     c = alpha * (1.0 - p) * rp + beta
     d1 = -p * alpha * rp / r
@@ -121,7 +118,7 @@ def _lower_radius(nw, c0, norm_g0, hk1, h2bk2, alpha, beta, p):
     if p < 0.5:
         terms.append((h2bk2 * alpha * alpha * (1.0 - p), 1.0 - 2.0 * p))
     share = (nw - c0) / len(terms)
-    low = min((share / coef) ** (1.0 / e) for coef, e in terms if coef > 0.0)
+    low = min(math.pow(share / coef, 1.0 / e) for coef, e in terms if coef > 0.0)
     return max(low, 1e-300)
 
 
@@ -146,7 +143,11 @@ def solve_radius(w, G0, h, par: ControllerParameters) -> RadiusSolution:
     if g > 4.0 * _EPS or not math.isfinite(g):
         nan = np.full(3, np.nan)
         return RadiusSolution(nan, nan, nan, 1, BRACKET_FAILED)
-    norm_g0 = math.sqrt(float(np.sum(G0 * G0)))   # Frobenius >= spectral
+    total = 0.0
+    for row in G0.tolist():
+        for x in row:
+            total = total + x * x
+    norm_g0 = math.sqrt(total)   # Frobenius >= spectral
     t_lo = math.log(_lower_radius(nw, c0, norm_g0, hk1, h2bk2, alpha, beta, p))
     t, iterations = t_hi, 1
     while abs(g) > 4.0 * _EPS and t_hi - t_lo > 4.0 * _EPS * (1.0 + abs(t)) \
@@ -182,5 +183,5 @@ def implicit_step(s, v, prediction, theta, h, par: ControllerParameters,
     sol = solve_radius(w, G0, h, par)
     v_next = v - h * par.k2 * sol.phi2
     G0inv = nominal_input_matrix_inv(theta, par.Mn, par.kan, par.ran, par.ren)
-    u = -par.k1 * sol.phi1 + par.b * (G0inv @ v_next)
+    u = -par.k1 * sol.phi1 + par.b * matvec3(G0inv, v_next)
     return ImplicitStep(u, v_next, sol.y - e, sol.iterations, sol.status)

@@ -14,25 +14,57 @@ voltages are nu = E^+ u.
 The functions broadcast over leading axes (x of shape (..., n)) so the
 design tool can evaluate them on many samples at once. At x = 0 they are
 defined by continuity: phi1(0) = phi2(0) = 0 exactly.
+
+The controller FMUs' path (`control`, `integrator_rate`, `voltages`) is a
+fixed sequence of IEEE double operations: elementwise arithmetic, norms
+summed left to right and square-rooted, libm's pow, cos and sin (Python's
+math module, not NumPy's vectorized ufuncs, whose SIMD implementations
+depend on the CPU), matrix-vector products written out (`matvec3`, no
+BLAS). The native controller (fmu_sources/native/mgsta/mgsta_model.c,
+compiled without FP contraction) performs the same operations in the same
+order, so both agree bit for bit on every CPU and BLAS.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
+import math
+
 import numpy as np
 
-from .robot import RobotParameters, constants, rotation, wheel_pinv
+from .robot import RobotParameters, constants, matvec, rotation, wheel_pinv
 
 __all__ = ["ControlOutputs", "ControllerParameters", "c_scalar", "control", "integrator_rate",
-           "jacobian_phi1", "matched_parameters", "nominal_input_matrix", "nominal_input_matrix_inv", "phi1", "phi2",
-           "scaled_jacobian", "sliding_variable"]
+           "jacobian_phi1", "matched_parameters", "matvec3", "nominal_input_matrix",
+           "nominal_input_matrix_inv", "phi1", "phi2", "scaled_jacobian", "sliding_variable",
+           "voltages"]
+
+_LIBM_POW = np.frompyfunc(math.pow, 2, 1)
+
+
+def _norm2(x):
+    """||x||^2 over the last axis, summed left to right (x_0^2 + x_1^2) + ...
+    (keepdims)."""
+    total = x[..., :1] * x[..., :1]
+    for i in range(1, x.shape[-1]):
+        total = total + x[..., i:i + 1] * x[..., i:i + 1]
+    return total
 
 
 def _norm_pow(x, p):
-    """||x||^-p over the last axis, with 0 where x = 0 (keepdims)."""
-    n = np.linalg.norm(x, axis=-1, keepdims=True)
-    return np.divide(1.0, n ** p, out=np.zeros_like(n), where=n > 0)
+    """||x||^-p = 1 / pow(||x||, p) over the last axis (libm's pow, the
+    norm the correctly rounded sqrt of `_norm2`), with 0 where x = 0
+    (keepdims)."""
+    n = np.sqrt(_norm2(x))
+    powered = np.asarray(_LIBM_POW(np.where(n > 0, n, 1.0), p), float)
+    return np.where(n > 0, 1.0 / powered, 0.0)
+
+
+def matvec3(A, x) -> np.ndarray:
+    """A x for a matrix A (rows of 3) and x (3,), each row by `robot.dot`
+    (fixed order, no BLAS). Returns an array (len(A),)."""
+    return np.array(matvec(np.asarray(A, float).tolist(), [float(v) for v in x]))
 
 
 def phi1(x, alpha, beta, p):
@@ -65,7 +97,7 @@ def jacobian_phi1(x, alpha, beta, p):
 
     x, alpha, beta, p as in `phi1`. Returns J(x), shape (..., n, n)."""
     x = np.asarray(x, float)
-    n2 = np.sum(x * x, axis=-1)[..., None, None]
+    n2 = _norm2(x)[..., None]
     r = _norm_pow(x, p)[..., None]
     eye = np.eye(x.shape[-1])
     return (alpha * r + beta) * eye - alpha * p * r * (x[..., :, None] * x[..., None, :]) / n2
@@ -160,10 +192,18 @@ def control(q, dq, qd, dqd, v, par: ControllerParameters, Epinv=None) -> Control
     wheel_pinv(par.L, par.r). Returns ControlOutputs(nu, u, s)."""
     s = sliding_variable(q, dq, qd, dqd, par.Theta)
     G0inv = nominal_input_matrix_inv(q[2], par.Mn, par.kan, par.ran, par.ren)
-    u = -par.k1 * phi1(s, par.alpha, par.beta, par.p) + par.b * (G0inv @ np.asarray(v, float))
+    u = -par.k1 * phi1(s, par.alpha, par.beta, par.p) + par.b * matvec3(G0inv, v)
+    return ControlOutputs(nu=voltages(u, par, Epinv), u=u, s=s)
+
+
+def voltages(u, par: ControllerParameters, Epinv=None) -> np.ndarray:
+    """The armature voltages nu = E^+ u (V), (4,), by `matvec3`.
+
+    u: MGSTA control (3,); par: the ControllerParameters; Epinv:
+    precomputed E^+ (4x3), default wheel_pinv(par.L, par.r)."""
     if Epinv is None:
         Epinv = wheel_pinv(par.L, par.r)
-    return ControlOutputs(nu=Epinv @ u, u=u, s=s)
+    return matvec3(Epinv, u)
 
 
 def integrator_rate(s, par: ControllerParameters):

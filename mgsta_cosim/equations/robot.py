@@ -6,8 +6,16 @@ Example", equation (eq:rob)).
 q = [x, y, theta] (m, m, rad), nu in R^4 armature voltages (V),
 w in R^3 external disturbance (N, N, N m).
 
-Pure functions of NumPy arrays; the plant FMU, the monolithic reference
-simulation and the design tool all call these.
+Pure functions; the plant FMU, the monolithic reference simulation and
+the design tool all call these. The per-step path of the plant (`constants`,
+`acceleration`, `disturbance_profile`) is a fixed sequence of IEEE double
+operations: products and the 3x3 inverse written out (`dot`, `matvec`,
+`adjugate3`: no BLAS, no fused multiply-add) and scalar libm sin, cos and
+tanh (Python's math module, not NumPy's vectorized ufuncs, whose SIMD
+implementations depend on the CPU). The native twin
+(fmu_sources/native/omnirobot/robot_model.c, compiled without FP
+contraction) performs the same operations in the same order, so both agree
+bit for bit on every CPU and BLAS.
 
 Plant effects (issue 11, `PlantEffects`): a payload adds payload_mass (kg)
 to the body mass m1 and payload_inertia (kg m^2) to the body inertia J1 in
@@ -24,16 +32,17 @@ defaults (no payload, effectiveness 1) `advance_with_effects` equals
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+import math
 from typing import Callable, NamedTuple
 
 import numpy as np
 
 __all__ = ["B_MATRIX", "INTEGRATORS", "Disturbance", "PlantEffects", "RobotConstants",
-           "RobotParameters", "SwitchedConstants", "acceleration", "advance",
+           "RobotParameters", "SwitchedConstants", "acceleration", "adjugate3", "advance",
            "advance_with_effects", "constants", "constants_at", "coriolis_matrix",
-           "disturbance_profile", "effective_voltages", "friction", "inertia_matrix",
-           "input_matrix", "loaded_parameters", "rotation", "step_euler", "step_rk4",
-           "switched_constants", "voltages_at", "wheel_matrix", "wheel_pinv"]
+           "disturbance_profile", "dot", "effective_voltages", "friction", "inertia_matrix",
+           "input_matrix", "inverse3", "loaded_parameters", "matvec", "rotation", "step_euler",
+           "step_rk4", "switched_constants", "voltages_at", "wheel_matrix", "wheel_pinv"]
 
 
 @dataclass(frozen=True)
@@ -119,6 +128,54 @@ class SwitchedConstants(NamedTuple):
 
 B_MATRIX = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 
+_LIBM_COS = np.frompyfunc(math.cos, 1, 1)
+_LIBM_SIN = np.frompyfunc(math.sin, 1, 1)
+_LIBM_TANH = np.frompyfunc(math.tanh, 1, 1)
+
+
+def _libm(f, x) -> np.ndarray:
+    """The scalar libm function f (a np.frompyfunc of math.*) elementwise on x, as floats."""
+    return np.asarray(f(np.asarray(x, float)), float)
+
+
+def dot(a, b) -> float:
+    """sum_j a_j b_j in the fixed order (((a_0 b_0 + a_1 b_1) + a_2 b_2) + ...),
+    each product and sum rounded (no fused multiply-add).
+
+    a, b: sequences of floats of one length >= 1."""
+    total = float(a[0]) * float(b[0])
+    for j in range(1, len(a)):
+        total = total + float(a[j]) * float(b[j])
+    return total
+
+
+def matvec(A, x) -> list:
+    """A x row by row with `dot` (A: rows of floats, x: floats). Returns a list."""
+    return [dot(row, x) for row in A]
+
+
+def adjugate3(M):
+    """The adjugate adj(M) (adj M = det(M) I) and det(M) of a 3x3 matrix M,
+    each cofactor a written-out difference of two products, det expanded
+    along the first row. Returns (adj as 3 lists of 3 floats, det)."""
+    m = [[float(M[i][j]) for j in range(3)] for i in range(3)]
+    c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1]
+    c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2]
+    c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0]
+    det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02
+    adj = [[c00, m[0][2] * m[2][1] - m[0][1] * m[2][2], m[0][1] * m[1][2] - m[0][2] * m[1][1]],
+           [c01, m[0][0] * m[2][2] - m[0][2] * m[2][0], m[0][2] * m[1][0] - m[0][0] * m[1][2]],
+           [c02, m[0][1] * m[2][0] - m[0][0] * m[2][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]]]
+    return adj, det
+
+
+def inverse3(M) -> np.ndarray:
+    """M^-1 = adj(M) / det(M) (`adjugate3`), entry by entry, for a 3x3 M.
+
+    Returns M^-1 (3x3)."""
+    adj, det = adjugate3(M)
+    return np.array([[adj[i][j] / det for j in range(3)] for i in range(3)])
+
 
 def wheel_matrix(L: float, r: float) -> np.ndarray:
     """E = (1/r) [[1,1,1,1],[1,-1,1,-1],[L,-L,-L,L]] of (eq:rob).
@@ -132,16 +189,26 @@ def wheel_matrix(L: float, r: float) -> np.ndarray:
 def wheel_pinv(L: float, r: float) -> np.ndarray:
     """Right pseudo-inverse E^+ = E^T (E E^T)^-1, so that E E^+ = I.
 
+    E E^T is diagonal (its off-diagonal sums cancel exactly), so
+    E^+[j][i] = E[i][j] * (1 / (E E^T)[i][i]), (E E^T)[i][i] summed from 0
+    in the order of the native controller (mgsta_model.c).
+
     L, r (m) as in `wheel_matrix`. Returns E^+ (4x3, m)."""
-    E = wheel_matrix(L, r)
-    return E.T @ np.linalg.inv(E @ E.T)
+    P = np.empty((4, 3))
+    for i, row in enumerate(wheel_matrix(L, r).tolist()):
+        d = 0.0
+        for e in row:
+            d = d + e * e
+        P[:, i] = [e * (1.0 / d) for e in row]
+    return P
 
 
 def rotation(theta):
     """Planar rotation R(theta) of (eq:rob) for the heading theta (rad).
 
-    Returns R, shape (..., 3, 3) (broadcasts over theta)."""
-    c, s = np.cos(theta), np.sin(theta)
+    Returns R, shape (..., 3, 3) (broadcasts over theta); cos and sin are
+    libm's (math.cos, math.sin), as in the native twins."""
+    c, s = _libm(_LIBM_COS, theta), _libm(_LIBM_SIN, theta)
     z, o = np.zeros_like(c), np.ones_like(c)
     return np.stack([np.stack([c, s, z], -1),
                      np.stack([-s, c, z], -1),
@@ -151,21 +218,26 @@ def rotation(theta):
 def inertia_matrix(par: RobotParameters) -> np.ndarray:
     """M = diag{M1, M2, M3} + (J2 + Jm r_e^2) E E^T of (eq:rob).
 
-    par: the RobotParameters. Returns M (3x3; kg, kg, kg m^2)."""
+    par: the RobotParameters. Returns M (3x3; kg, kg, kg m^2); entry i, j is
+    diag_ij + (J2 + Jm r_e^2) `dot`(E_i, E_j), squares as products."""
     M12 = par.m1 + 4.0 * par.m2
-    M3 = 4.0 * par.m2 * (par.l1 ** 2 + par.l2 ** 2) + par.J1 + 4.0 * par.J3
-    E = wheel_matrix(par.L, par.r)
-    return np.diag([M12, M12, M3]) + (par.J2 + par.Jm * par.re ** 2) * (E @ E.T)
+    M3 = 4.0 * par.m2 * (par.l1 * par.l1 + par.l2 * par.l2) + par.J1 + 4.0 * par.J3
+    diag = (M12, M12, M3)
+    shaft = par.J2 + par.Jm * (par.re * par.re)
+    E = wheel_matrix(par.L, par.r).tolist()
+    return np.array([[(diag[i] if i == j else 0.0) + shaft * dot(E[i], E[j]) for j in range(3)]
+                     for i in range(3)])
 
 
 def constants(par: RobotParameters) -> RobotConstants:
     """Precompute the state-independent part of (eq:rob) from the
-    RobotParameters par. Returns the RobotConstants."""
+    RobotParameters par: M, M^-1 (`inverse3`), E, gain, Coriolis factor.
+    Returns the RobotConstants."""
     M = inertia_matrix(par)
     return RobotConstants(
-        M=M, Minv=np.linalg.inv(M), E=wheel_matrix(par.L, par.r),
+        M=M, Minv=inverse3(M), E=wheel_matrix(par.L, par.r),
         gain=par.ka * par.re / par.ra,
-        coriolis=4.0 / par.r ** 2 * (par.J2 + par.Jm * par.re ** 2),
+        coriolis=4.0 / (par.r * par.r) * (par.J2 + par.Jm * (par.re * par.re)),
         fv=np.asarray(par.fv, float), fd=np.asarray(par.fd, float))
 
 
@@ -212,13 +284,14 @@ def coriolis_matrix(dq, k: RobotConstants) -> np.ndarray:
     """C(q') = 4/r^2 (J2 + Jm r_e^2) tanh(theta') B of (eq:rob).
 
     dq: velocity q' (m/s, m/s, rad/s), shape (..., 3); k: the RobotConstants.
-    Returns C, shape (..., 3, 3)."""
-    return k.coriolis * np.tanh(np.asarray(dq, float)[..., 2])[..., None, None] * B_MATRIX
+    Returns C, shape (..., 3, 3) (tanh: libm's)."""
+    return k.coriolis * _libm(_LIBM_TANH, np.asarray(dq, float)[..., 2])[..., None, None] * B_MATRIX
 
 
 def input_matrix(theta, k: RobotConstants) -> np.ndarray:
     """Mbar(q) = (k_a r_e / r_a) M^-1 R(theta)^T, the input matrix of the
-    s-dynamics (eq:S_dynamics) for u = E nu (section "Motivation Example").
+    s-dynamics (eq:S_dynamics) for u = E nu (section "Motivation Example");
+    for the design tool (a NumPy matrix product, not in the FMUs' path).
 
     theta: heading (rad), broadcasts; k: the RobotConstants. Returns Mbar,
     shape (..., 3, 3)."""
@@ -229,9 +302,9 @@ def friction(dq, k: RobotConstants) -> np.ndarray:
     """f_r(q') = f_v q' + f_d tanh(q') (viscous plus dry, elementwise).
 
     dq: velocity (m/s, m/s, rad/s); k: the RobotConstants. Returns f_r
-    (N, N, N m), shaped like dq."""
+    (N, N, N m), shaped like dq (tanh: libm's)."""
     dq = np.asarray(dq, float)
-    return k.fv * dq + k.fd * np.tanh(dq)
+    return k.fv * dq + k.fd * _libm(_LIBM_TANH, dq)
 
 
 def acceleration(q, dq, nu, w, k: RobotConstants) -> np.ndarray:
@@ -239,19 +312,32 @@ def acceleration(q, dq, nu, w, k: RobotConstants) -> np.ndarray:
 
     q: configuration (m, m, rad); dq: velocity (m/s, m/s, rad/s); nu:
     armature voltages (V), (4,); w: disturbance (N, N, N m); k: the
-    RobotConstants. Returns q'' (m/s^2, m/s^2, rad/s^2)."""
-    dq = np.asarray(dq, float)
-    force = (k.gain * (rotation(q[2]).T @ (k.E @ np.asarray(nu, float)))
-             - coriolis_matrix(dq, k) @ dq - friction(dq, k) + np.asarray(w, float))
-    return k.Minv @ force
+    RobotConstants. Returns q'' (m/s^2, m/s^2, rad/s^2), (3,).
+
+    In this order (the native twin's): E nu and M^-1 force by `matvec`;
+    R(theta)^T E nu = (c e_0 - s e_1, s e_0 + c e_1, e_2); C(q') q' =
+    (g q'_1, (-g) q'_0, 0) with g = coriolis tanh(theta'); force_i =
+    gain drive_i - (C q')_i - `friction`_i + w_i."""
+    theta = float(q[2])
+    fr = friction(dq, k).tolist()
+    dq = [float(x) for x in dq]
+    w = [float(x) for x in w]
+    c, s = math.cos(theta), math.sin(theta)
+    e = matvec(k.E.tolist(), [float(x) for x in nu])
+    drive = (c * e[0] - s * e[1], s * e[0] + c * e[1], e[2])
+    g = k.coriolis * math.tanh(dq[2])
+    coriolis = (g * dq[1], -g * dq[0], 0.0)
+    force = [k.gain * drive[i] - coriolis[i] - fr[i] + w[i] for i in range(3)]
+    return np.array(matvec(k.Minv.tolist(), force))
 
 
 def disturbance_profile(t: float, amp, freq, phase) -> np.ndarray:
     """Built-in disturbance w_i(t) = amp_i sin(freq_i t + phase_i).
 
     t: time (s); amp (N, N, N m), freq (rad/s), phase (rad): arrays (3,).
-    Returns w(t) (N, N, N m), (3,)."""
-    return np.asarray(amp, float) * np.sin(np.asarray(freq, float) * t + np.asarray(phase, float))
+    Returns w(t) (N, N, N m), (3,) (sin: libm's, as in the native plant)."""
+    return np.array([float(a) * math.sin(float(f) * t + float(p))
+                     for a, f, p in zip(amp, freq, phase)])
 
 
 Disturbance = Callable[[float], np.ndarray]

@@ -33,11 +33,13 @@ def fmi_headers() -> Path:
 
 def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (), libs=()) -> Path:
     """Compile C `sources` into the shared library `output` with the system
-    C compiler (ISO C99, -O2); `includes` are include folders, `libs` extra
+    C compiler (ISO C99, -O2, -ffp-contract=off: no fused multiply-add, so
+    the native twins round every operation as the Python equations do);
+    `includes` are include folders, `libs` extra
     linker arguments (e.g. "-lm"). Returns `output`; raises BuildError
     when no compiler is found or compiling fails."""
     cc = sysconfig.get_config_var("CC") or "cc"
-    cmd = [cc.split()[0], "-shared", "-fPIC", "-O2", "-std=c99", "-Wall",
+    cmd = [cc.split()[0], "-shared", "-fPIC", "-O2", "-std=c99", "-ffp-contract=off", "-Wall",
            *[f"-I{i}" for i in includes], "-o", str(output), *map(str, sources), *libs]
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)

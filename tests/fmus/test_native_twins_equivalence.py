@@ -1,24 +1,25 @@
 """The native plant and reference compute what the pythonfmu ones compute.
 
-Equations: the native plant's constants (M, its inverse, E, the gain and
-the Coriolis factor) equal robot.constants bit for bit, on Table I and on
-random parameter sets; its acceleration equals robot.acceleration bit for
-bit where tanh plays no part (q' = 0) and to 1e-15 of its size otherwise
-(NumPy's vectorized tanh and libm's differ by an ulp now and then).
+Both plants perform the same IEEE operations in the same order (products
+and the 3x3 inverse written out, no BLAS, no fused multiply-add) and call
+the same libm for sin, cos and tanh (mgsta_cosim/equations/robot.py), so
+they agree bit for bit on every CPU and BLAS. Equations: the native
+plant's constants (M, its inverse, E, the gain and the Coriolis factor)
+equal robot.constants bit for bit, on Table I and on random parameter
+sets; its acceleration equals robot.acceleration bit for bit, and that
+equals NumPy's products and solve to a few ulp (the inverse itself:
+tests/equations/test_robot_equations.py).
 
 Open loop, the plant: both FMUs are fed the armature voltages recorded in
 the paper run, with the disturbed scenario's built-in disturbance, in
-Euler and RK4 with and without substeps; per output vector
-||y_native - y_python||inf <= 1e-13 max(1, ||y_python||inf) at every step
-(measured: 3e-15 absolute on q, peak 5 m; 3e-16 on dq). The reference:
+Euler and RK4 with and without substeps; q and dq equal bit for bit at
+every step. The reference:
 line and circle equal bit for bit, and equal their closed forms at the
 core's time ((k-1) h + h after the step to t_k).
 
 Closed loop: the all-native paper and disturbed runs reproduce the
-all-pythonfmu runs to 1e-9 on every recorded signal (relative to the
-signal's peak where that exceeds 1; measured 1.9e-11 paper, 1.3e-11
-disturbed, both on nu, peak 12 V; q 2e-15). The native controller alone
-contributes most of it (see test_native_equivalence.py).
+all-pythonfmu runs bit for bit on every recorded signal (the controllers
+agree bit for bit too: test_native_equivalence.py).
 """
 import ctypes
 import math
@@ -66,17 +67,16 @@ def _random_parameters(rng) -> robot.RobotParameters:
                                  fv=tuple(rng.uniform(0, 1e-3, 3)), fd=tuple(rng.uniform(0, 1e-3, 3)))
 
 
-def test_constants_equal_numpy_bit_for_bit(library):
-    """M, np.linalg.inv(M), E, gain and Coriolis factor: Table I and 300
-    random parameter sets."""
+def test_constants_equal_python_bit_for_bit(library):
+    """M, M^-1 (robot.inverse3), E, gain and Coriolis factor: Table I and
+    300 random parameter sets."""
     rng = np.random.default_rng(10)
     for i in range(301):
         par = robot.RobotParameters() if i == 0 else _random_parameters(rng)
         c, k = _c_constants(library, par), robot.constants(par)
         for name in ("M", "Minv", "E", "fv", "fd"):
-            assert np.array_equal(c[name], getattr(k, name)), (i, name)
+            assert c[name].tobytes() == np.asarray(getattr(k, name), float).tobytes(), (i, name)
         assert (c["gain"], c["coriolis"]) == (k.gain, k.coriolis)
-    assert np.count_nonzero(k.Minv - np.diag(np.diag(k.Minv))) > 0  # a full inverse, not a diagonal
 
 
 def _c_acceleration(library, raw, q, dq, nu, w) -> np.ndarray:
@@ -86,20 +86,36 @@ def _c_acceleration(library, raw, q, dq, nu, w) -> np.ndarray:
     return np.array(out[:3])
 
 
-def test_acceleration_equals_numpy(library):
+def _numpy_acceleration(q, dq, nu, w, k):
+    """(eq:rob) by NumPy's own products and solve, an independent
+    computation; and the size of its terms, |M^-1| (gain |R^T| |E| |nu| +
+    |C| |q'| + f_v |q'| + f_d + |w|), which bounds the rounding of both."""
+    c, s = np.cos(q[2]), np.sin(q[2])
+    Rt = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    C = k.coriolis * np.tanh(dq[2]) * np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    force = k.gain * Rt @ (k.E @ nu) - C @ dq - (k.fv * dq + k.fd * np.tanh(dq)) + w
+    size = np.abs(np.linalg.inv(k.M)) @ (k.gain * np.abs(Rt) @ (np.abs(k.E) @ np.abs(nu))
+                                         + np.abs(C) @ np.abs(dq) + k.fv * np.abs(dq) + k.fd
+                                         + np.abs(w))
+    return np.linalg.solve(k.M, force), size
+
+
+def test_acceleration_equals_python_bit_for_bit(library):
+    """robot_acceleration (C) against robot.acceleration on 2000 random
+    states, tanh included (both call libm's); and robot.acceleration
+    against NumPy's products and solve, to 8 ulp of the size of the terms
+    (measured 4; the terms cancel, so not of |q''| itself)."""
     rng = np.random.default_rng(11)
-    par = robot.RobotParameters()
-    c, k = _c_constants(library, par), robot.constants(par)
-    worst = 0.0
-    for _ in range(2000):
-        q, nu, w = rng.normal(size=3) * 3, rng.normal(size=4) * 12, rng.normal(size=3)
-        dq = rng.normal(size=3)
-        assert np.array_equal(_c_acceleration(library, c["raw"], q, np.zeros(3), nu, w),
-                              robot.acceleration(q, np.zeros(3), nu, w, k))
-        a = robot.acceleration(q, dq, nu, w, k)
-        worst = max(worst, float(np.max(np.abs(_c_acceleration(library, c["raw"], q, dq, nu, w) - a))
-                                 / np.max(np.abs(a))))
-    assert worst <= 1e-15, worst
+    for i in range(4):
+        par = robot.RobotParameters() if i == 0 else _random_parameters(rng)
+        c, k = _c_constants(library, par), robot.constants(par)
+        for _ in range(500):
+            q, nu, w = rng.normal(size=3) * 3, rng.normal(size=4) * 12, rng.normal(size=3)
+            dq = rng.normal(size=3) * rng.choice([0.0, 1e-3, 1.0, 5.0])
+            a = robot.acceleration(q, dq, nu, w, k)
+            assert _c_acceleration(library, c["raw"], q, dq, nu, w).tobytes() == a.tobytes()
+            expected, size = _numpy_acceleration(q, dq, nu, w, k)
+            assert np.all(np.abs(a - expected) <= 8 * np.spacing(size))
 
 
 @pytest.fixture(scope="module")
@@ -130,9 +146,7 @@ def test_plant_open_loop_on_the_recorded_voltages(models, python_runs, integrato
     python = drive_plant(models / "OmniRobot.fmu", nu, integrator, substeps)
     native = drive_plant(models / f"{ROBOT_NATIVE}.fmu", nu, integrator, substeps)
     assert np.ptp(python[:, 0]) > 0.5  # the robot moved
-    for part in (slice(0, 3), slice(3, 6)):
-        scale = max(1.0, float(np.max(np.abs(python[:, part]))))
-        assert np.max(np.abs(native[:, part] - python[:, part])) <= 1e-13 * scale
+    assert native.tobytes() == python.tobytes()
 
 
 def drive_reference(fmu, parameters: dict, integers: dict, n: int) -> np.ndarray:
@@ -173,9 +187,7 @@ def test_all_native_closed_loop_reproduces_the_python_run(models, python_runs, s
     native = study.run(models, scenario, stop_time=10.0, step=H, fmus="native")
     assert native.error is None
     python = python_runs[scenario]
-    assert np.array_equal(native.data["time"], python["time"])
-    worst = {}
-    for name in python.dtype.names[1:]:
-        scale = max(1.0, float(np.max(np.abs(python[name]))))
-        worst[name] = float(np.max(np.abs(native.data[name] - python[name]))) / scale
-    assert max(worst.values()) <= 1e-9, sorted(worst.items(), key=lambda kv: -kv[1])[:3]
+    assert native.data.dtype == python.dtype
+    differ = [name for name in python.dtype.names
+              if native.data[name].tobytes() != python[name].tobytes()]
+    assert not differ, differ

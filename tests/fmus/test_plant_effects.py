@@ -160,7 +160,7 @@ def _flat(k: robot.RobotConstants) -> list:
     return [*k.M.ravel(), *k.Minv.ravel(), *k.E.ravel(), k.gain, k.coriolis, *k.fv, *k.fd]
 
 
-def test_native_switched_constants_equal_numpy_bit_for_bit(models, tmp_path):
+def test_native_switched_constants_equal_python_bit_for_bit(models, tmp_path):
     """robot_switched_constants (C) against robot.switched_constants on
     Table I with a payload and on 200 random plants and effects."""
     with zipfile.ZipFile(models / f"{ROBOT_NATIVE}.fmu") as z:

@@ -1,12 +1,14 @@
-/* The MGSTA equations (see mgsta_model.h). Operations follow the order of
- * mgsta_cosim/equations/mgsta.py so both agree to rounding. */
+/* The MGSTA equations (see mgsta_model.h): the operations of
+ * mgsta_cosim/equations/mgsta.py and implicit.py in their order, plain IEEE
+ * double arithmetic and libm's pow, sqrt, exp, log, cos and sin, which
+ * Python's math module calls too: both agree bit for bit on every CPU. */
 #include "mgsta_model.h"
 
 #include <math.h>
 #include <string.h>
 
-/* Compile in ISO C mode (-std=c99) or with -ffp-contract=off: no fused
- * multiply-add, so the rounding is NumPy's. */
+/* Compiled with -ffp-contract=off (mgsta_cosim/fmus/toolchain.py): every
+ * product and sum rounded, no fused multiply-add. */
 
 /* ||x||^-p, 0 at x = 0. */
 static double norm_pow(const double x[3], double p) {

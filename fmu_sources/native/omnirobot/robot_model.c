@@ -1,33 +1,21 @@
-/* The robot equations (see robot_model.h), in the order of operations of
- * mgsta_cosim/equations/robot.py as NumPy evaluates it on this build
- * (OpenBLAS): the matrix products are written out as OpenBLAS's kernels
- * sum them, fused multiply-adds (C99 fma) where those use them, so that
- * both agree bit for bit except for tanh (NumPy's vectorized tanh and
- * libm's differ by an ulp now and then). */
+/* The robot equations (see robot_model.h): the operations of
+ * mgsta_cosim/equations/robot.py in its order (its dot, matvec, adjugate3,
+ * inertia_matrix, constants, acceleration), plain IEEE double arithmetic
+ * and libm's sin, cos and tanh, which Python's math module calls too: both
+ * agree bit for bit on every CPU. */
 #include "robot_model.h"
 
 #include <math.h>
 #include <string.h>
 
-/* Compile in ISO C mode (-std=c99) or with -ffp-contract=off: no fused
- * multiply-add but the explicit fma() calls. */
+/* Compiled with -ffp-contract=off (mgsta_cosim/fmus/toolchain.py): every
+ * product and sum rounded, no fused multiply-add. */
 
-/* sum_j a[j] b[j] over j = 0..n-1 as s = fma(a_j, b_j, s) from s = 0: an
- * F-ordered matrix times a vector (OpenBLAS dgemv_n), and E E^T (dsyrk). */
-static double dot_fma(const double *a, const double *b, int n) {
-    double s = 0.0;
-    for (int j = 0; j < n; j++) s = fma(a[j], b[j], s);
+/* sum_j a[j] b[j] as ((a0 b0 + a1 b1) + a2 b2) + ... (robot.dot), n >= 1. */
+static double dot(const double *a, const double *b, int n) {
+    double s = a[0] * b[0];
+    for (int j = 1; j < n; j++) s = s + a[j] * b[j];
     return s;
-}
-
-/* A C-ordered 3x3 matrix row times a vector (OpenBLAS dgemv_t, n = 3). */
-static double dot3_rows(const double a[3], const double b[3]) {
-    return fma(a[2], b[2], fma(a[0], b[0], a[1] * b[1]));
-}
-
-/* A C-ordered 3x4 matrix row times a vector (OpenBLAS dgemv_t, n = 4). */
-static double dot4_rows(const double a[4], const double b[4]) {
-    return (a[0] * b[0] + a[2] * b[2]) + (a[1] * b[1] + a[3] * b[3]);
 }
 
 /* E = (1/r) [[1,1,1,1],[1,-1,1,-1],[L,-L,-L,L]] (wheel_matrix). */
@@ -38,62 +26,33 @@ static void wheel_matrix(double L, double r, double E[3][4]) {
         for (int j = 0; j < 4; j++) E[i][j] = (sign[i][j] > 0 ? scale[i] : -scale[i]) / r;
 }
 
-/* k->Minv, the inverse of k->M as np.linalg.inv computes it (LAPACK dgesv on the
- * identity, OpenBLAS): LU with partial pivoting, the column scaled by the
- * pivot's reciprocal (dgetf2), updates as fused multiply-adds, then per
- * column of the identity a forward substitution and a column-oriented
- * back substitution multiplying by the diagonal's reciprocal (dtrsm).
- * Measured equal to NumPy's bit for bit on Table I and 1000 random
- * parameter sets (tests/fmus/test_native_twins_equivalence.py). */
+/* k->Minv = adj(M) / det(M), entry by entry (robot.inverse3, adjugate3). */
 static void inverse3(RobotConstants *k) {
-    double A[3][3], (*X)[3] = k->Minv;
-    int perm[3] = {0, 1, 2};
-    memcpy(A, k->M, sizeof A);
-    for (int j = 0; j < 3; j++) {
-        int p = j;
-        for (int i = j + 1; i < 3; i++)
-            if (fabs(A[i][j]) > fabs(A[p][j])) p = i;
-        if (p != j) {
-            double row[3];
-            int t = perm[j];
-            memcpy(row, A[j], sizeof row);
-            memcpy(A[j], A[p], sizeof row);
-            memcpy(A[p], row, sizeof row);
-            perm[j] = perm[p];
-            perm[p] = t;
-        }
-        double inv = 1.0 / A[j][j];
-        for (int i = j + 1; i < 3; i++) {
-            A[i][j] = A[i][j] * inv;
-            for (int l = j + 1; l < 3; l++) A[i][l] = fma(-A[i][j], A[j][l], A[i][l]);
-        }
-    }
-    for (int c = 0; c < 3; c++) {
-        double y[3];
-        for (int i = 0; i < 3; i++) {
-            y[i] = perm[i] == c ? 1.0 : 0.0;
-            for (int l = 0; l < i; l++) y[i] = fma(-A[i][l], y[l], y[i]);
-        }
-        for (int i = 2; i >= 0; i--) {
-            y[i] = y[i] * (1.0 / A[i][i]);
-            for (int l = 0; l < i; l++) y[l] = fma(-A[l][i], y[i], y[l]);
-        }
-        for (int i = 0; i < 3; i++) X[i][c] = y[i];
-    }
+    const double (*m)[3] = k->M;
+    double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+    double c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+    double c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    double det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+    double adj[3][3] = {
+        {c00, m[0][2] * m[2][1] - m[0][1] * m[2][2], m[0][1] * m[1][2] - m[0][2] * m[1][1]},
+        {c01, m[0][0] * m[2][2] - m[0][2] * m[2][0], m[0][2] * m[1][0] - m[0][0] * m[1][2]},
+        {c02, m[0][1] * m[2][0] - m[0][0] * m[2][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]}};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) k->Minv[i][j] = adj[i][j] / det;
 }
 
 void robot_constants(const RobotParameters *par, RobotConstants *k) {
     double M12 = par->m1 + 4.0 * par->m2;
-    double M3 = 4.0 * par->m2 * (pow(par->l1, 2.0) + pow(par->l2, 2.0)) + par->J1 + 4.0 * par->J3;
-    double shaft = par->J2 + par->Jm * pow(par->re, 2.0);
+    double M3 = 4.0 * par->m2 * (par->l1 * par->l1 + par->l2 * par->l2) + par->J1 + 4.0 * par->J3;
+    double shaft = par->J2 + par->Jm * (par->re * par->re);
     double diag[3] = {M12, M12, M3};
     wheel_matrix(par->L, par->r, k->E);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
-            k->M[i][j] = (i == j ? diag[i] : 0.0) + shaft * dot_fma(k->E[i], k->E[j], 4);
+            k->M[i][j] = (i == j ? diag[i] : 0.0) + shaft * dot(k->E[i], k->E[j], 4);
     inverse3(k);
     k->gain = par->ka * par->re / par->ra;
-    k->coriolis = 4.0 / pow(par->r, 2.0) * shaft;
+    k->coriolis = 4.0 / (par->r * par->r) * shaft;
     memcpy(k->fv, par->fv, sizeof k->fv);
     memcpy(k->fd, par->fd, sizeof k->fd);
 }
@@ -101,11 +60,12 @@ void robot_constants(const RobotParameters *par, RobotConstants *k) {
 void robot_acceleration(const RobotConstants *k, const double q[3], const double dq[3],
                         const double nu[4], const double w[3], double a[3]) {
     double c = cos(q[2]), s = sin(q[2]);
-    const double Rt[3][3] = {{c, -s, 0.0}, {s, c, 0.0}, {0.0, 0.0, 1.0}};  /* R(theta)^T */
-    double Enu[3], drive[3], coriolis[3], force[3];
+    double e[3], drive[3], coriolis[3], force[3];
     double g = k->coriolis * tanh(dq[2]);  /* C(q') = g B, B = [[0,1,0],[-1,0,0],[0,0,0]] */
-    for (int i = 0; i < 3; i++) Enu[i] = dot4_rows(k->E[i], nu);
-    for (int i = 0; i < 3; i++) drive[i] = dot_fma(Rt[i], Enu, 3);
+    for (int i = 0; i < 3; i++) e[i] = dot(k->E[i], nu, 4);
+    drive[0] = c * e[0] - s * e[1];  /* R(theta)^T E nu */
+    drive[1] = s * e[0] + c * e[1];
+    drive[2] = e[2];
     coriolis[0] = g * dq[1];
     coriolis[1] = -g * dq[0];
     coriolis[2] = 0.0;
@@ -113,7 +73,7 @@ void robot_acceleration(const RobotConstants *k, const double q[3], const double
         double friction = k->fv[i] * dq[i] + k->fd[i] * tanh(dq[i]);
         force[i] = k->gain * drive[i] - coriolis[i] - friction + w[i];
     }
-    for (int i = 0; i < 3; i++) a[i] = dot3_rows(k->Minv[i], force);
+    for (int i = 0; i < 3; i++) a[i] = dot(k->Minv[i], force, 3);
 }
 
 /* w(t) = w + amp sin(freq t + phase). */

@@ -134,16 +134,3 @@ def drive(fmu, inputs: np.ndarray, h: float, parameters: dict | None = None) -> 
         fmu.close()
     return np.array(rows)
 
-
-def vector_relative_error(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
-    """Per output vector, the largest over steps of ||a_k - b_k||inf / ||b_k||inf
-    (0 where both are exactly equal)."""
-    errors, start = {}, 0
-    for name, n in OUTPUT_VECTORS.items():
-        da = np.max(np.abs(a[:, start:start + n] - b[:, start:start + n]), axis=1)
-        scale = np.max(np.abs(b[:, start:start + n]), axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            rel = np.where(da == 0, 0.0, da / scale)
-        errors[name] = float(np.max(rel))
-        start += n
-    return errors
