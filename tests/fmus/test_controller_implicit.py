@@ -1,6 +1,7 @@
 """The controllers' `discretization` parameter (issue 12, item 1): both
 controller FMUs run the implicit step of mgsta_cosim.equations.implicit in
-modes 2 and 3, agree with each other to 1e-12 on recorded inputs, keep the
+modes 2 and 3, agree with each other bit for bit on recorded inputs (the
+same IEEE operations in the same order, the same libm), keep the
 prediction p in their FMU state, report the solver's iterations, and refuse
 bad modes, bad h, a step size other than h and a failed solve."""
 import math
@@ -70,13 +71,7 @@ def test_python_controller_runs_the_pure_implicit_step(models, recorded, mode):
 def test_native_and_python_agree_on_recorded_inputs(models, recorded, mode):
     python = drive(models / "MGSTAController.fmu", recorded, mode)
     native = drive(models / "MGSTAControllerNative.fmu", recorded, mode)
-    for name in OUTPUT_VECTORS:
-        a, b = native[:, sl(name)], python[:, sl(name)]
-        da = np.max(np.abs(a - b), axis=1)
-        scale = np.max(np.abs(b), axis=1)
-        rel = np.where(da == 0, 0.0, da / np.where(scale > 0, scale, 1.0))
-        assert rel.max() <= 1e-12, (name, rel.max())
-    np.testing.assert_array_equal(native[:, -1], python[:, -1])   # iteration counts
+    assert native.tobytes() == python.tobytes()   # outputs and iteration counts
     if mode == im.EXPLICIT:
         assert not np.any(python[:, -1])
     else:
