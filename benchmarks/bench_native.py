@@ -118,11 +118,12 @@ def single_fmu(fmu: Path, repeat: int) -> None:
 
 
 def plain_c_loop() -> float:
-    """ns per step of benchmarks/plain_loop.c (compiled here, -O2)."""
+    """ns per step of benchmarks/plain_loop.c (compiled here, -O2, no FP contraction)."""
     native = source_dir() / "native"
     with tempfile.TemporaryDirectory() as tmp:
         exe = Path(tmp) / "plain_loop"
-        subprocess.run(["gcc", "-O2", "-std=c99", f"-I{native / 'mgsta'}", f"-I{native / 'omnirobot'}",
+        subprocess.run(["gcc", "-O2", "-std=c99", "-ffp-contract=off", f"-I{native / 'mgsta'}",
+                        f"-I{native / 'omnirobot'}",
                         "-o", str(exe), str(Path(__file__).with_name("plain_loop.c")),
                         str(native / "mgsta" / "mgsta_model.c"),
                         str(native / "omnirobot" / "robot_model.c"), "-lm"],

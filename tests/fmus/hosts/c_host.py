@@ -58,8 +58,8 @@ def recompile_shipped(folder: Path, rebuilt: Path, model: str) -> Path:
     sources = folder / "sources"
     binary = rebuilt / "binaries" / "linux64" / f"{model}.so"
     binary.unlink()
-    subprocess.run(["gcc", "-shared", "-fPIC", "-std=c99", "-O2", "-Wall", "-Werror",
-                    f"-I{sources}", "-o", str(binary), *map(str, sorted(sources.glob("*.c"))), "-lm"],
+    subprocess.run(["gcc", "-shared", "-fPIC", "-std=c99", "-O2", "-ffp-contract=off", "-Wall",
+                    "-Werror", f"-I{sources}", "-o", str(binary), *map(str, sorted(sources.glob("*.c"))), "-lm"],
                    check=True, capture_output=True, text=True, cwd=rebuilt.parent)
     assert binary.is_file()
     return rebuilt
