@@ -20,6 +20,8 @@ from mgsta_cosim.equations.mgsta import ControllerParameters
 from mgsta_cosim.equations.robot import wheel_pinv
 from mgsta_cosim.study import metrics
 
+pytestmark = pytest.mark.slow  # every test here needs the executed notebook (module fixture)
+
 NOTEBOOK = Path(__file__).resolve().parents[1] / "examples" / "paper_study.ipynb"
 KERNEL = "mgsta-cosim-tests"
 K1 = 60.0          # the notebook's changed gain

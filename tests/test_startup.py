@@ -73,6 +73,7 @@ def test_simulate_imports_neither_dask_nor_matplotlib(models, tmp_path):
     assert loaded(modules, DISTRIBUTED + ("matplotlib",)) == []
 
 
+@pytest.mark.slow
 def test_run_imports_no_dask(models, tmp_path):
     modules = imported(["run", "--models", str(models), "--stop-time", "0.01",
                         "--out", str(tmp_path)], cwd=tmp_path)

@@ -14,6 +14,8 @@ from mgsta_cosim.campaign import campaign, parse_spec, runner, sampled_values
 from mgsta_cosim.cosim import CoSimulationError, read_csv
 from mgsta_cosim.study import metrics
 
+pytestmark = pytest.mark.slow  # every test here runs a campaign of closed loops (module fixture)
+
 STOP = 0.5
 SPEC = {"scenario": "disturbed", "stop_time": STOP, "step": 1e-3, "fmus": "native", "runs": 6,
         "method": "lhs", "seed": 5,

@@ -40,6 +40,7 @@ def loop(fmus, k=-3.0, x0=2.0):
     return comps, [Connection("int.x", "g.u"), Connection("g.y", "int.u")]
 
 
+@pytest.mark.slow
 def test_a_third_algorithm_is_one_class():
     """x' = u by Euler, u fed from the gain's output read before the gain saw
     the new x, and nothing set at t_0: the integrator steps twice with its

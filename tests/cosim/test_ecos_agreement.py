@@ -42,6 +42,7 @@ def as_table(data: np.ndarray, names) -> np.ndarray:
 
 
 @pytest.mark.parametrize("scenario", ["paper", "disturbed"])
+@pytest.mark.slow
 def test_closed_loop_agrees_with_ecos(models, scenario):
     """ClosedLoop.ssp, 10 s at 1 ms. ecos adds the step up (t += h) where
     the master computes t_k = k h: with ecos's clock the master's Jacobi is

@@ -122,6 +122,7 @@ def test_a_file_removed_between_runs_is_reported(fmus, tmp_path):
             simulate([Component("g", path)], [], 0.1, H, library=library)
 
 
+@pytest.mark.slow
 def test_pythonfmu_closed_loop_reused_equals_fresh(models):
     """ClosedLoop.ssp opened once, three runs from one library, bit for bit
     the fresh run of the archive."""

@@ -99,6 +99,7 @@ def interrupt_cli(system, tmp_path, stop_time, rows_before):
     return proc.returncode, stderr, out
 
 
+@pytest.mark.slow
 def test_ctrl_c_leaves_a_complete_csv(fmus, tmp_path):
     """x' = -0.5 x: every saved row is complete and on the closed form."""
     loop = System("Loop", [Component("int", fmus["Integrator"]), Component("g", fmus["Gain"])],
@@ -114,6 +115,7 @@ def test_ctrl_c_leaves_a_complete_csv(fmus, tmp_path):
     assert np.allclose(data["int.x"], (1 - 0.5e-3) ** n, rtol=1e-9, atol=0)
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_the_python_closed_loop(models, tmp_path):
     """Ctrl-C while pythonfmu slaves run: a clean stop, not an FMU failure."""
     code, stderr, out = interrupt_cli(models / "ClosedLoop.ssp", tmp_path, 10.0, 1500)

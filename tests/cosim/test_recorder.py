@@ -27,6 +27,7 @@ def loop(fmus, name="g"):
     return comps, [Connection("int.x", f"{name}.u"), Connection(f"{name}.y", "int.u")]
 
 
+@pytest.mark.slow
 def test_streaming_memory_is_bounded_whatever_the_number_of_steps(fmus, tmp_path):
     """A run of 10^12 planned steps to CSV, stopped after 20000: the memory
     it holds while running does not grow with the steps done."""

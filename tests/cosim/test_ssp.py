@@ -83,6 +83,7 @@ BAD = {
 
 
 @pytest.mark.parametrize("case", sorted(BAD))
+@pytest.mark.slow
 def test_bad_system_file_gives_one_line_each(base, tmp_path, case):
     edits, lines = BAD[case]
     out = tmp_path / "out.csv"
@@ -92,6 +93,7 @@ def test_bad_system_file_gives_one_line_each(base, tmp_path, case):
     assert not out.exists()  # nothing ran
 
 
+@pytest.mark.slow
 def test_parameter_that_is_not_a_parameter(base, tmp_path):
     ssp = variant(base, tmp_path, ('<ssv:Parameter name="k">', '<ssv:Parameter name="y">'),
                   file="resources/base/g.ssv")
@@ -107,6 +109,7 @@ def test_parameter_that_is_not_a_parameter(base, tmp_path):
     (["--parameter-set", "nope"], "error: Loop: no parameter set 'nope' (the system has: base)"),
     (["--record", "g.nope"], "error: record: no variable 'nope' in g (Gain)"),
 ])
+@pytest.mark.slow
 def test_bad_option_gives_one_line(base, tmp_path, args, line):
     done = cli("simulate", variant(base, tmp_path), *args)
     assert done.returncode == 2 and "Traceback" not in done.stderr
@@ -114,6 +117,7 @@ def test_bad_option_gives_one_line(base, tmp_path, args, line):
     assert len(errors) == 1 and line in errors[0]
 
 
+@pytest.mark.slow
 def test_step_not_dividing_the_stop_time_says_where_it_stops(base, tmp_path):
     out = tmp_path / "out.csv"
     done = cli("simulate", variant(base, tmp_path), "--step", "0.3", "--out", out)
@@ -124,6 +128,7 @@ def test_step_not_dividing_the_stop_time_says_where_it_stops(base, tmp_path):
     assert np.allclose(data["time"], [0, 0.3, 0.6, 0.9]) and np.allclose(data["int.x"], 0.85 ** np.arange(4))
 
 
+@pytest.mark.slow
 def test_not_an_ssp(tmp_path):
     (tmp_path / "x.ssp").write_text("hello")
     done = cli("simulate", tmp_path / "x.ssp")

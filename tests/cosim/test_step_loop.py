@@ -57,6 +57,7 @@ def same_error(a, b):
 
 @pytest.mark.parametrize("clock", ["exact", "summed"])
 @pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+@pytest.mark.slow
 def test_compiled_loop_gives_the_python_loops_rows_bit_for_bit(fmus, algorithm, clock):
     comps, links, table = mixed(fmus)
     runs = both(lambda loop: simulate(comps, links, 3.0, H, algorithm=algorithm, inputs=table,
@@ -118,6 +119,7 @@ def test_an_fmu_asking_to_stop_ends_the_run_as_in_python(fmus):
     assert len(texts) == 2 and texts[0] == texts[1]
 
 
+@pytest.mark.slow
 def test_interrupt_from_progress_keeps_the_same_rows(fmus, tmp_path):
     """progress(k) is called at every multiple of 250 with both loops; a
     KeyboardInterrupt from it at k = 1500 keeps rows 0 ... 1500."""
@@ -139,6 +141,7 @@ def test_interrupt_from_progress_keeps_the_same_rows(fmus, tmp_path):
     assert (tmp_path / "python.csv").read_bytes() == (tmp_path / "compiled.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_streamed_csv_is_the_same_file(fmus, tmp_path):
     comps, links, table = mixed(fmus)
     for loop in LOOPS:
@@ -168,6 +171,7 @@ def test_an_unknown_loop_is_one_line(fmus):
 
 
 @pytest.mark.parametrize("cc", ["/nonexistent/gcc", "false", 'gcc "-O2'])
+@pytest.mark.slow
 def test_no_compiler_warns_once_and_runs_the_python_loop(fmus, tmp_path, monkeypatch, cc):
     """CC names a missing program (or one that fails): "auto" warns once
     and gives the Python loop's rows, "compiled" is refused in one line."""
@@ -207,6 +211,7 @@ def test_a_bad_system_compiles_nothing_and_warns_nothing(fmus, tmp_path, monkeyp
     assert not (tmp_path / "cache").exists()
 
 
+@pytest.mark.slow
 def test_a_damaged_library_in_the_cache_warns_and_runs_python(fmus, tmp_path, monkeypatch):
     """A cache file that is no library (truncated, overwritten): one warning
     naming it, the Python loop's rows."""
@@ -232,6 +237,7 @@ def test_the_library_is_compiled_once_into_the_cache_folder(fmus, tmp_path, monk
     assert built[0].stat().st_mtime_ns == stamp  # reused, not compiled again
 
 
+@pytest.mark.slow
 def test_a_compiler_command_with_options_is_used_whole(fmus, tmp_path, monkeypatch):
     """CC="gcc -O0 -g": a library of its own (the key holds the command),
     the same rows."""
@@ -285,6 +291,7 @@ def test_the_tests_cache_is_a_temporary_folder():
 
 
 @pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+@pytest.mark.slow
 def test_pythonfmu_closed_loop_is_bit_identical(models, algorithm):
     """The all-pythonfmu closed loop (ctypes into pythonfmu binaries, which
     take the GIL themselves) gives the same rows with both loops."""

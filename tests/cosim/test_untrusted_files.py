@@ -144,6 +144,7 @@ def ssp_with(tmp_path, fmu, name="Bad.ssp"):
 
 @pytest.mark.parametrize("case", ["not a zip", "truncated", "fmi3", "no binary", "foreign binary",
                                   "modelIdentifier '/tmp/evil'"])
+@pytest.mark.slow
 def test_simulate_gives_one_line_and_exit_2_for_a_bad_fmu_in_the_ssp(hostile, tmp_path, case):
     fmu, reason = hostile[case]
     out = tmp_path / "out.csv"
@@ -343,6 +344,7 @@ def test_only_the_files_the_system_uses_are_unpacked(tmp_path, private_tmp):
         system.unpacked.cleanup()
 
 
+@pytest.mark.slow
 def test_an_archive_over_the_size_limit_is_refused(tmp_path, private_tmp):
     size = 8 * 2**20  # 8 MiB of zeros: some 8 kB compressed
     ssp = padded_ssp(tmp_path, size)

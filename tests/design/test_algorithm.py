@@ -83,6 +83,7 @@ def test_q_matrix_reproduces_lyapunov_derivative():
     assert np.allclose(vdot, expected, rtol=1e-9, atol=1e-9 * np.abs(vdot).max())
 
 
+@pytest.mark.slow
 def test_best_q_certifies_designed_gains_but_not_tiny_ones():
     """2Q11 >= g_m p1 k1 - 2 k2 - ... needs k1 p1 large: k1 = k2 = 0.01 is never
     certified, the Algorithm-1 gains for gbar = 0.2 are."""

@@ -6,6 +6,7 @@ import pytest
 from mgsta_cosim.design.cli import main
 
 
+@pytest.mark.slow
 def test_academic_json(capsys):
     assert main(["design", "academic", "--gbar", "0.2", "--directions", "16", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -38,6 +39,7 @@ def test_bad_option_is_one_clear_line_and_a_hint(argv, capsys):
     assert hint == f"hint: {command} --help" and out == ""
 
 
+@pytest.mark.slow
 def test_robot_progress_goes_to_stderr_and_json_stays_valid(capsys):
     """The cheapest robot design that reaches every stage (the matched
     nominal is feasible, so the Q check runs)."""

@@ -50,6 +50,7 @@ def test_matched_nominal_is_feasible():
     assert feasibility_margin(c) > 0
 
 
+@pytest.mark.slow
 def test_delta1_at_rest_is_theta():
     """Delta_1 = Theta - M^-1 (C + f_v); at theta' = 0 its norm is 2 - 1e-4/M11 < 2,
     and the Coriolis term makes the sup larger than 2 for |theta'| <= 2."""

@@ -32,6 +32,7 @@ def test_perturbation_satisfies_assumption_1():
     assert np.linalg.norm(D2, 2, axis=(1, 2)).max() <= PLANT.h0 / (1 - PLANT.p) + 1e-12
 
 
+@pytest.mark.slow
 def test_finite_time_to_discretization_floor(gains):
     """||x|| from 2 reaches a floor that scales ~ h^2 (a discretisation floor,
     not slow asymptotic decay) at a reaching time independent of h."""
@@ -42,6 +43,7 @@ def test_finite_time_to_discretization_floor(gains):
     assert 0 < t1 < 1.5 and t2 == pytest.approx(t1, rel=0.1)
 
 
+@pytest.mark.slow
 def test_without_control_the_state_does_not_converge():
     """Sanity for the test above: with k1 = k2 = 0 the perturbation keeps ||x|| large."""
     r = simulate(PLANT, 0.0, 0.0, initial_ring(count=4), T=2.0, h=4e-4)

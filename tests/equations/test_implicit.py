@@ -123,12 +123,14 @@ def simulate_matched_disturbance(variant, f, h, steps, theta=0.3):
 F = np.array([0.5, -0.3, 0.2])
 
 
+@pytest.mark.slow
 def test_implicit_d_removes_a_constant_matched_disturbance():
     s, v = simulate_matched_disturbance(im.IMPLICIT_D, F, 1e-3, 20000)
     assert np.linalg.norm(s) <= 1e-12
     np.testing.assert_allclose(v, -F / PAR.b, rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_implicit_leaves_h_times_the_disturbance():
     h = 1e-3
     s, v = simulate_matched_disturbance(im.IMPLICIT, F, h, 20000)

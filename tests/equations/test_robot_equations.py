@@ -32,6 +32,7 @@ def test_inverse3_of_the_inertia_matrix():
     assert np.array_equal(robot.constants(PAR).Minv, robot.inverse3(M))
 
 
+@pytest.mark.slow
 def test_inverse3_of_full_matrices():
     """3000 random symmetric positive definite matrices (full, cond up to
     ~1e3) and 1000 general ones; measured 3 cond ulp from NumPy's inverse."""

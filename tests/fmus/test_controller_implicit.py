@@ -54,6 +54,7 @@ def recorded(models):
 
 
 @pytest.mark.parametrize("mode", [im.IMPLICIT, im.IMPLICIT_D])
+@pytest.mark.slow
 def test_python_controller_runs_the_pure_implicit_step(models, recorded, mode):
     out = drive(models / "MGSTAController.fmu", recorded[:400], mode)
     v, prediction = np.zeros(3), None
@@ -68,6 +69,7 @@ def test_python_controller_runs_the_pure_implicit_step(models, recorded, mode):
 
 
 @pytest.mark.parametrize("mode", [im.EXPLICIT, im.IMPLICIT, im.IMPLICIT_D])
+@pytest.mark.slow
 def test_native_and_python_agree_on_recorded_inputs(models, recorded, mode):
     python = drive(models / "MGSTAController.fmu", recorded, mode)
     native = drive(models / "MGSTAControllerNative.fmu", recorded, mode)

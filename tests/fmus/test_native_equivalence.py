@@ -18,6 +18,8 @@ import pytest
 from hosts.fmu_driver import INPUTS, OUTPUTS, drive
 from mgsta_cosim import study
 
+pytestmark = pytest.mark.slow  # every test here needs a full closed-loop run (module fixture)
+
 H = 1e-3
 
 

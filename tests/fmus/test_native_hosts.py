@@ -49,6 +49,7 @@ def test_c_host_prints_the_master_outputs(models, extracted, c_host):
     assert np.ptp(printed, axis=0).max() > 1.0  # a real trajectory, not constants
 
 
+@pytest.mark.slow
 def test_shipped_sources_compile_alone_to_the_same_results(models, extracted, c_host, tmp_path):
     """gcc on sources/ only (its own FMI headers, no -I to the project or
     fmpy): the binary it makes gives bit-identical outputs."""

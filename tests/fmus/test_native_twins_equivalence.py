@@ -141,6 +141,7 @@ def drive_plant(fmu, nu: np.ndarray, integrator: int, substeps: int) -> np.ndarr
 
 @pytest.mark.parametrize("integrator,substeps,steps", [(1, 1, 10001), (2, 1, 10001), (2, 7, 1501),
                                                        (1, 10, 1501)])
+@pytest.mark.slow
 def test_plant_open_loop_on_the_recorded_voltages(models, python_runs, integrator, substeps, steps):
     nu = np.stack([python_runs["paper"][f"robot.{n}"] for n in NU], axis=1)[:steps]
     python = drive_plant(models / "OmniRobot.fmu", nu, integrator, substeps)
@@ -183,6 +184,7 @@ def test_reference_equals_python_and_its_closed_form(models, shape):
 
 
 @pytest.mark.parametrize("scenario", ["paper", "disturbed"])
+@pytest.mark.slow
 def test_all_native_closed_loop_reproduces_the_python_run(models, python_runs, scenario):
     native = study.run(models, scenario, stop_time=10.0, step=H, fmus="native")
     assert native.error is None

@@ -56,6 +56,7 @@ def test_c_host_prints_the_master_outputs(models, c_host, tmp_path, name):
 
 
 @pytest.mark.parametrize("name", [ROBOT_NATIVE, REFERENCE_NATIVE])
+@pytest.mark.slow
 def test_shipped_sources_compile_alone_to_the_same_results(models, c_host, tmp_path, name):
     """gcc on sources/ only (its own FMI headers, no -I to the project or
     fmpy): the binary it makes gives bit-identical outputs."""
@@ -98,6 +99,7 @@ def test_ecos_cli_csv_matches_the_master(models, tmp_path, name):
         assert printed == [f"{x:f}" for x in expected[:, j]], variable
 
 
+@pytest.mark.slow
 def test_ecos_cli_runs_the_all_native_closed_loop(models, tmp_path):
     """`ecos simulate ClosedLoopNative.ssp --parameterSet disturbed`, no
     Python in its process: every input and output it prints (%f) is our

@@ -201,6 +201,7 @@ EFFECTS = {"payload_mass": 1.4, "payload_inertia": 0.03, "payload_time": 2.5,
 
 
 @pytest.mark.parametrize("integrator,substeps", [(1, 1), (2, 4)])
+@pytest.mark.slow
 def test_native_and_python_plants_agree_with_the_effects_on(models, recorded_voltages,
                                                           integrator, substeps):
     ints = {"integrator": integrator, "substeps": substeps}

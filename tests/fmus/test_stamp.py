@@ -42,6 +42,7 @@ def test_a_current_folder_is_left_alone(copied):
     (None, "no record of their sources"),
     ("not json", "no record of their sources"),
 ])
+@pytest.mark.slow
 def test_a_folder_built_from_other_sources_is_rebuilt(copied, record, reason):
     if record is None:
         (copied / stamp.BUILT_FROM).unlink()

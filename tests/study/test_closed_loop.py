@@ -6,6 +6,8 @@ import pytest
 from mgsta_cosim import study
 from mgsta_cosim.study import monolithic, vectors
 
+pytestmark = pytest.mark.slow  # every test here needs a full closed-loop run (module fixture)
+
 DISTURBANCE = ((0.5, 0.5, 0.05), (1.0, 1.0, 2.0), (0.0, np.pi / 2, 0.0))
 
 

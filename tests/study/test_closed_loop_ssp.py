@@ -52,6 +52,7 @@ def test_closed_loop_ssp_holds_the_paper_values(models):
 
 
 @pytest.mark.parametrize("scenario", ["paper", "disturbed"])
+@pytest.mark.slow
 def test_ssp_run_equals_the_monolithic_loop(models, scenario):
     data = simulate_system(models / "ClosedLoop.ssp", stop_time=2.0, parameter_set=scenario)
     mono = monolithic.simulate_closed_loop(
@@ -60,6 +61,7 @@ def test_ssp_run_equals_the_monolithic_loop(models, scenario):
         assert np.abs(vectors(data, name, size) - vectors(mono, name, size)).max() <= 1e-9
 
 
+@pytest.mark.slow
 def test_input_table_drives_the_disturbance(models, tmp_path):
     """The paper set plus w(t) from a table = the disturbed set (the robot
     holds w over each step, the table is sampled at the communication points)."""
@@ -76,6 +78,7 @@ def test_input_table_drives_the_disturbance(models, tmp_path):
     assert np.abs(vectors(driven, "controller.v", 3) - vectors(undisturbed, "controller.v", 3)).max() > 1e-2
 
 
+@pytest.mark.slow
 def test_run_is_simulate_of_the_ssp(models, tmp_path, capsys):
     """`mgsta-cosim run` is a thin layer: its CSV equals `simulate` of
     ClosedLoop.ssp. (In-process: a separate `run` process has been seen to

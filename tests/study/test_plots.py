@@ -47,6 +47,7 @@ def has_line(ax, x, y):
                for line in ax.get_lines())
 
 
+@pytest.mark.slow
 def test_figures_are_written_in_each_format(tmp_path):
     paths = plots.figures({"a": table(stop=1.0)}, tmp_path, "run", formats=("png", "pdf", "svg"))
     assert [p.name for p in paths] == plots.figure_names("run", ("png", "pdf", "svg"))
@@ -59,6 +60,7 @@ def test_figures_are_written_in_each_format(tmp_path):
         assert head.startswith(expected) if expected else b"<svg" in head, path.name
 
 
+@pytest.mark.slow
 def test_png_files_are_print_quality(tmp_path):
     figures = plots.draw({"a": table()})
     plots.figures({"a": table()}, tmp_path, "run")
@@ -190,6 +192,7 @@ def test_sliding_variables_have_units_and_norm_below_not_over_the_data():
     assert sliding.child_axes == [] and norm.child_axes == []  # no inset
 
 
+@pytest.mark.slow
 def test_legends_and_panels_never_cover_the_data():
     runs = {"paper": table(), "diverged": table(rate=-1.0)}
     for several in (False, True):
