@@ -14,7 +14,7 @@ from mgsta_cosim import study
 from mgsta_cosim.argparser import Parser
 from mgsta_cosim.cli import main, parser
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 FLAGS = (argparse._StoreTrueAction, argparse._StoreFalseAction)
 NO_HELP_NEEDED = (argparse._HelpAction, argparse._VersionAction, argparse._SubParsersAction)
 

@@ -15,7 +15,7 @@ from designs import robot_design
 from mgsta_cosim.cli import main
 from mgsta_cosim.cosim import read_csv
 
-EXAMPLE = Path(__file__).parents[1] / "examples" / "k1_40.toml"
+EXAMPLE = Path(__file__).parents[2] / "examples" / "k1_40.toml"
 DESIGN = robot_design(k1=40.5, k2=12.25)
 
 

@@ -14,10 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent / "cosim"))
-from c_fmus import built_fmus  # noqa: E402
-from mgsta_cosim.cosim import Component, Connection, System, read_csv, write_ssp  # noqa: E402
-from mgsta_cosim.outputs import staging_folder  # noqa: E402
+from c_fmus import built_fmus
+from mgsta_cosim.cosim import Component, Connection, System, read_csv, write_ssp
+from mgsta_cosim.outputs import staging_folder
 
 CLI = [sys.executable, "-m", "mgsta_cosim.cli"]
 
