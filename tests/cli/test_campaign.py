@@ -27,14 +27,16 @@ steady_s = {{max = 1.0}}
 """
 
 
-def cli(*args):
-    return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True, timeout=300)
-
-
 def write_spec(tmp_path, stop=0.3, fmus="native", runs=3):
     path = tmp_path / "spec.toml"
     path.write_text(SPEC.format(stop=stop, fmus=fmus, runs=runs))
     return path
+
+
+@pytest.fixture
+def campaign(cli):
+    """`campaign(*args)`: `mgsta-cosim campaign *args` in this process."""
+    return lambda *args: cli("campaign", *args)
 
 
 def rows(path):
@@ -42,9 +44,9 @@ def rows(path):
         return list(csv.DictReader(f))
 
 
-def test_a_run_writes_the_table_and_says_so(models, tmp_path):
+def test_a_run_writes_the_table_and_says_so(campaign, models, tmp_path):
     spec = write_spec(tmp_path)
-    done = cli(spec, "--out", tmp_path / "c", "--models", models, "--workers", "2")
+    done = campaign(spec, "--out", tmp_path / "c", "--models", models, "--workers", "2")
     assert done.returncode == 0, done.stderr
     assert done.stderr == ""
     table = rows(tmp_path / "c" / "runs.csv")
@@ -59,8 +61,8 @@ def test_a_run_writes_the_table_and_says_so(models, tmp_path):
     (["--workers", "-2"], "--workers: '-2' is not a positive whole number"),
     (["--scheduler", "somewhere"], "'somewhere' is neither local-dask nor an address"),
 ])
-def test_a_bad_option_is_exit_2(models, tmp_path, args, problem):
-    done = cli(write_spec(tmp_path), "--out", tmp_path / "c", "--models", models, *args)
+def test_a_bad_option_is_exit_2(campaign, models, tmp_path, args, problem):
+    done = campaign(write_spec(tmp_path), "--out", tmp_path / "c", "--models", models, *args)
     assert done.returncode == 2 and problem in done.stderr
     assert "Traceback" not in done.stderr and not (tmp_path / "c").exists()
 
@@ -70,28 +72,30 @@ def test_a_bad_option_is_exit_2(models, tmp_path, args, problem):
     ("[parameters\n", "not a TOML file"),
     ('[parameters]\n"robot.nothing" = {percent = 5}\n', "robot.nothing: no numeric nominal"),
 ])
-def test_a_bad_spec_is_one_line_and_exit_2(models, tmp_path, text, problem):
+def test_a_bad_spec_is_one_line_and_exit_2(campaign, models, tmp_path, text, problem):
     spec = tmp_path / "bad.toml"
     spec.write_text(text)
-    done = cli(spec, "--out", tmp_path / "c", "--models", models)
+    done = campaign(spec, "--out", tmp_path / "c", "--models", models)
     assert done.returncode == 2
     assert done.stderr.startswith("error: ") and problem in done.stderr
     assert len(done.stderr.splitlines()) == 1 and "Traceback" not in done.stderr
     assert not (tmp_path / "c" / "runs.csv").exists()
 
 
-def test_existing_results_are_kept_without_resume(models, tmp_path):
+def test_existing_results_are_kept_without_resume(campaign, models, tmp_path):
     spec = write_spec(tmp_path)
     (tmp_path / "c").mkdir()
     (tmp_path / "c" / "runs.csv").write_text("precious\n")
-    done = cli(spec, "--out", tmp_path / "c", "--models", models)
+    done = campaign(spec, "--out", tmp_path / "c", "--models", models)
     assert done.returncode == 2 and "use --resume" in done.stderr
     assert (tmp_path / "c" / "runs.csv").read_text() == "precious\n"
 
 
 @pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
-def test_a_signal_keeps_the_finished_rows_and_resume_completes(models, tmp_path, signum, code):
-    """pythonfmu FMUs (about 0.2 s a run): stopped after two rows, then resumed."""
+def test_a_signal_keeps_the_finished_rows_and_resume_completes(campaign, models, tmp_path, signum,
+                                                                 code):
+    """pythonfmu FMUs (about 0.2 s a run): stopped after two rows (a process
+    of its own, for the signal), then resumed."""
     spec = write_spec(tmp_path, stop=0.8, fmus="python", runs=10)
     out = tmp_path / "c"
     proc = subprocess.Popen([*CLI, str(spec), "--out", str(out), "--models", str(models),
@@ -107,7 +111,7 @@ def test_a_signal_keeps_the_finished_rows_and_resume_completes(models, tmp_path,
     assert "Traceback" not in stderr and f"interrupted ({signal.Signals(signum).name})" in stderr
     kept = rows(out / "runs.csv")
     assert 2 <= len(kept) < 10 and all(r["status"] == "ok" and r["message"] == "" for r in kept)
-    done = cli(spec, "--out", out, "--models", models, "--resume", "--workers", "2")
+    done = campaign(spec, "--out", out, "--models", models, "--resume", "--workers", "2")
     assert done.returncode == 0, done.stderr
     final = rows(out / "runs.csv")
     assert [int(r["id"]) for r in final] == list(range(10))

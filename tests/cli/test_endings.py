@@ -26,12 +26,13 @@ def fmus():
     return built_fmus()
 
 
-def cli(*args, limit=None):
-    """Run the CLI; `limit` (bytes): the largest file it may write (RLIMIT_FSIZE)."""
+def limited(*args, limit):
+    """The CLI in a process of its own (the limit applies to a whole
+    process) that may write files of `limit` bytes at most (RLIMIT_FSIZE)."""
     def restrict():
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
     return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True, timeout=300,
-                          preexec_fn=restrict if limit is not None else None)
+                          preexec_fn=restrict)
 
 
 def loop_ssp(fmus, tmp_path, columns=1):
@@ -56,7 +57,7 @@ def check_rows(lines, n_columns):
     return rows
 
 
-def test_an_fmu_that_asks_to_stop_is_exit_0_with_a_line(fmus, tmp_path):
+def test_an_fmu_that_asks_to_stop_is_exit_0_with_a_line(cli, fmus, tmp_path):
     comps = [Component("stopper", fmus["Stopper"]), Component("g", fmus["Gain"])]
     system = System("Stop", comps, [Connection("stopper.y", "g.u"), Connection("g.y", "stopper.u")],
                     {"base": {"stopper.end_at": 0.5, "g.k": 2.0}})
@@ -72,7 +73,7 @@ def test_an_fmu_that_asks_to_stop_is_exit_0_with_a_line(fmus, tmp_path):
 
 
 @pytest.mark.parametrize("room", ["for the note", "for no note"])
-def test_a_write_that_fails_mid_run_keeps_every_complete_row(fmus, tmp_path, room):
+def test_a_write_that_fails_mid_run_keeps_every_complete_row(cli, fmus, tmp_path, room):
     """The file may grow to a size that ends inside a row (RLIMIT_FSIZE, as
     a full disk): the CSV keeps the rows before it, whole, then the
     `# stopped` note if it fits in what is left; exit 1, one error line."""
@@ -84,7 +85,7 @@ def test_a_write_that_fails_mid_run_keeps_every_complete_row(fmus, tmp_path, roo
     size = sum(map(len, lines[:kept + 1]))
     limit = size + (len(lines[kept + 1]) - 1 if room == "for the note" else 10)
     out = tmp_path / "run.csv"
-    done = cli("simulate", ssp, "--stop-time", 5, "--out", out, limit=limit)
+    done = limited("simulate", ssp, "--stop-time", 5, "--out", out, limit=limit)
     assert done.returncode == 1, done.stderr
     errors = [line for line in done.stderr.splitlines() if line.startswith("error:")]
     assert len(errors) == 1 and errors[0].startswith(f"error: cannot write {out}: File too large at t = ")
@@ -110,8 +111,9 @@ def staged(csv: Path) -> Path:
 
 
 def signal_when(cmd, path, rows_before, signum):
-    """Start `cmd`, send `signum` once `path` holds more than `rows_before`
-    lines; returns the finished process and its stderr."""
+    """Start `cmd` (a process of its own, for the signal), send `signum`
+    once `path` holds more than `rows_before` lines; returns the finished
+    process and its stderr."""
     proc = subprocess.Popen([*CLI, *map(str, cmd)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
@@ -154,7 +156,8 @@ def test_run_exits_130_on_ctrl_c_and_143_on_sigterm(models, tmp_path, signum, co
 
 def test_the_csv_is_flushed_every_second_so_kill_9_loses_at_most_that(fmus, tmp_path):
     """5 ms a step: 1000 rows take 5 s, yet rows reach the file within
-    about a second; after kill -9 every line in it is complete."""
+    about a second; after kill -9 (of a process of its own) every line in
+    it is complete."""
     system = System("Slow", [Component("slow", fmus["Slow"])], [], {"base": {"slow.delay": 0.005}})
     out = tmp_path / "run.csv"
     unpacked = tmp_path / "tmp"  # what kill -9 leaves unpacked stays in tmp_path
@@ -186,7 +189,7 @@ def test_the_csv_is_flushed_every_second_so_kill_9_loses_at_most_that(fmus, tmp_
     assert np.allclose(rows[:, 1], rows[:, 0], rtol=0, atol=1e-15)
 
 
-def test_a_diverging_run_says_so(models, tmp_path):
+def test_a_diverging_run_says_so(cli, models, tmp_path):
     """At h = 1 s the explicit-Euler loop blows up (||s|| ~ 1e18)."""
     done = cli("run", "--models", models, "--out", tmp_path, "--step", 1)
     assert done.returncode == 0, done.stderr
@@ -198,7 +201,7 @@ def test_a_diverging_run_says_so(models, tmp_path):
 
 
 @pytest.mark.parametrize("command", ["run", "simulate"])
-def test_a_step_too_small_to_count_is_one_line(fmus, tmp_path, command):
+def test_a_step_too_small_to_count_is_one_line(cli, fmus, tmp_path, command):
     """--step 1e-320 over 10 s is 1e321 steps (today an OverflowError)."""
     target = ["--models", tmp_path / "models"] if command == "run" else [loop_ssp(fmus, tmp_path)]
     done = cli(command, *target, "--stop-time", 10, "--step", 1e-320,

@@ -5,6 +5,7 @@ import argparse
 import shlex
 import subprocess
 import sys
+import sysconfig
 from importlib import metadata
 from pathlib import Path
 
@@ -144,9 +145,13 @@ def test_the_hint_is_a_help_command(case, capsys):
     assert capsys.readouterr().out.startswith(f"usage: {prog} ")
 
 
-def test_a_usage_error_from_the_installed_command_line():
-    done = subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", "run", "--step", "abc"],
-                          capture_output=True, text=True, timeout=300)
+@pytest.mark.parametrize("command", [[str(Path(sysconfig.get_path("scripts")) / "mgsta-cosim")],
+                                     [sys.executable, "-m", "mgsta_cosim.cli"]],
+                         ids=["console script", "python -m"])
+def test_a_usage_error_from_the_installed_command_line(command):
+    """A process of its own: the installed entry points themselves."""
+    done = subprocess.run([*command, "run", "--step", "abc"], capture_output=True, text=True,
+                          timeout=300)
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.splitlines() == [
         "mgsta-cosim run: error: argument --step: 'abc' is not a positive number",

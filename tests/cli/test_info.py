@@ -7,6 +7,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import zipfile
 from xml.etree import ElementTree as ET
 
@@ -18,10 +19,16 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
 
 
-def cli(*args, tmpdir=None):
-    env = {**os.environ, "TMPDIR": str(tmpdir)} if tmpdir else None
-    return subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", "info", *map(str, args)],
-                          capture_output=True, text=True, timeout=300, env=env)
+@pytest.fixture
+def info(cli, monkeypatch):
+    """`info(*args, tmpdir=None)`: `mgsta-cosim info *args` in this process;
+    `tmpdir`: the folder for its temporary files (tempfile's)."""
+    def info(*args, tmpdir=None):
+        with monkeypatch.context() as patch:
+            if tmpdir:
+                patch.setattr(tempfile, "tempdir", str(tmpdir))
+            return cli("info", *args)
+    return info
 
 
 def md_root(fmu):
@@ -44,9 +51,9 @@ def table_rows(stdout: str) -> dict:
 
 
 @pytest.mark.parametrize("name", FMUS)
-def test_info_lists_every_variable_as_the_model_description_says(models, name):
+def test_info_lists_every_variable_as_the_model_description_says(info, models, name):
     fmu = models / f"{name}.fmu"
-    done = cli(fmu)
+    done = info(fmu)
     assert done.returncode == 0, done.stderr
     rows = table_rows(done.stdout)
     variables = md_root(fmu).findall("ModelVariables/ScalarVariable")
@@ -62,10 +69,10 @@ def test_info_lists_every_variable_as_the_model_description_says(models, name):
         assert row[6] == var.get("description")
 
 
-def test_info_shows_identity_capabilities_platforms_and_default_experiment(models):
+def test_info_shows_identity_capabilities_platforms_and_default_experiment(info, models):
     fmu = models / "MGSTAControllerNative.fmu"
     root = md_root(fmu)
-    out = cli(fmu).stdout.splitlines()
+    out = info(fmu).stdout.splitlines()
     for key in ("modelName", "guid", "generationTool", "description"):
         assert f"{key}: {root.get(key)}" in out
     capabilities = dict(line.split() for line in out if line.startswith("  can")
@@ -79,9 +86,9 @@ def test_info_shows_identity_capabilities_platforms_and_default_experiment(model
     assert "  V       kg m2 s-3 A-1" in out
 
 
-def test_info_json_is_the_model_description(models):
+def test_info_json_is_the_model_description(info, models):
     fmu = models / "OmniRobot.fmu"
-    done = cli(fmu, "--json")
+    done = info(fmu, "--json")
     assert done.returncode == 0, done.stderr
     info = json.loads(done.stdout)
     variables = md_root(fmu).findall("ModelVariables/ScalarVariable")
@@ -108,8 +115,9 @@ def ssv_sets(ssp):
 
 
 @pytest.mark.parametrize("ssp", ["ClosedLoop.ssp", "ClosedLoopNative.ssp"])
-def test_info_on_an_ssp_lists_components_connections_and_parameter_sets(models, tmp_path, ssp):
-    done = cli(models / ssp, tmpdir=tmp_path)
+def test_info_on_an_ssp_lists_components_connections_and_parameter_sets(info, models, tmp_path,
+                                                                       ssp):
+    done = info(models / ssp, tmpdir=tmp_path)
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
     ssd, sets = ssv_sets(models / ssp)
@@ -129,8 +137,8 @@ def test_info_on_an_ssp_lists_components_connections_and_parameter_sets(models, 
     assert os.listdir(tmp_path) == []  # the unpacked SSP was removed
 
 
-def test_info_components_shows_each_components_variables(models):
-    done = cli(models / "ClosedLoop.ssp", "--components")
+def test_info_components_shows_each_components_variables(info, models):
+    done = info(models / "ClosedLoop.ssp", "--components")
     assert done.returncode == 0, done.stderr
     for instance, fmu in (("robot", "OmniRobot"), ("controller", "MGSTAController"),
                           ("reference", "Reference")):
@@ -147,29 +155,29 @@ def one_error_line(done):
     return lines[0]
 
 
-def test_bad_files_give_one_line_and_exit_2(tmp_path, models):
+def test_bad_files_give_one_line_and_exit_2(info, tmp_path, models):
     private = tmp_path / "tmp"
     private.mkdir()
-    assert "file not found" in one_error_line(cli(tmp_path / "none.fmu", tmpdir=private))
-    assert "file not found" in one_error_line(cli(tmp_path / "none.ssp", tmpdir=private))
+    assert "file not found" in one_error_line(info(tmp_path / "none.fmu", tmpdir=private))
+    assert "file not found" in one_error_line(info(tmp_path / "none.ssp", tmpdir=private))
     (tmp_path / "text.fmu").write_text("not an FMU")
-    assert one_error_line(cli(tmp_path / "text.fmu")).endswith(
+    assert one_error_line(info(tmp_path / "text.fmu")).endswith(
         "not a zip archive (or a truncated one)")
     (tmp_path / "text.ssp").write_text("not an SSP")
-    assert "not an SSP archive (zip)" in one_error_line(cli(tmp_path / "text.ssp"))
+    assert "not an SSP archive (zip)" in one_error_line(info(tmp_path / "text.ssp"))
     with zipfile.ZipFile(tmp_path / "bare.fmu", "w") as z:
         z.writestr("binaries/linux64/bare.so", b"\x7fELF")
-    assert one_error_line(cli(tmp_path / "bare.fmu", tmpdir=private)).endswith(
+    assert one_error_line(info(tmp_path / "bare.fmu", tmpdir=private)).endswith(
         "no modelDescription.xml in the archive")
-    line = one_error_line(cli(models / "ClosedLoop.ssp", "--max-unpacked-size", "5000",
+    line = one_error_line(info(models / "ClosedLoop.ssp", "--max-unpacked-size", "5000",
                               tmpdir=private))
     assert "more than the limit of 5000 bytes" in line
-    assert "is not a positive whole number of bytes" in cli(
+    assert "is not a positive whole number of bytes" in info(
         models / "Reference.fmu", "--max-unpacked-size", "-1").stderr
     assert os.listdir(private) == []
 
 
-def test_a_hostile_ssp_is_described_with_its_problem_and_exit_2(tmp_path, models):
+def test_a_hostile_ssp_is_described_with_its_problem_and_exit_2(info, tmp_path, models):
     with zipfile.ZipFile(models / "ClosedLoop.ssp") as z:
         entries = {n: z.read(n) for n in z.namelist()}
     ssd = entries["SystemStructure.ssd"].decode()
@@ -180,7 +188,7 @@ def test_a_hostile_ssp_is_described_with_its_problem_and_exit_2(tmp_path, models
             z.writestr(name, data)
     private = tmp_path / "tmp"
     private.mkdir()
-    done = cli(tmp_path / "evil.ssp", tmpdir=private)
+    done = info(tmp_path / "evil.ssp", tmpdir=private)
     line = one_error_line(done)
     assert line == (f"error: {tmp_path / 'evil.ssp'}: the master cannot run this system: robot: "
                     "FMU source '/etc/passwd' is not a path inside the SSP: refused")
@@ -189,7 +197,8 @@ def test_a_hostile_ssp_is_described_with_its_problem_and_exit_2(tmp_path, models
 
 
 def test_a_reader_that_stops_early_gets_no_traceback(models):
-    """`info ... | head`: the pipe closes before the description is written."""
+    """`info ... | head`: the pipe closes before the description is written
+    (a process of its own: its stdout is the pipe)."""
     done = subprocess.Popen([sys.executable, "-m", "mgsta_cosim.cli", "info",
                              str(models / "ClosedLoop.ssp"), "--components", "--json"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

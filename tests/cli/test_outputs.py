@@ -26,14 +26,15 @@ RUN_FILES = {"paper.csv", "paper.json", "paper_sliding.png", "paper_configuratio
              "paper_voltages.png", "paper_summary.txt"}
 
 
-def simulate(ssp, out, preexec_fn=None):
-    """`mgsta-cosim simulate` of `ssp` at h = 0.1 s into `out`."""
-    return cli("simulate", ssp, "--step", "0.1", "--out", out, preexec_fn=preexec_fn)
+def simulate_args(ssp, out):
+    """The arguments of `mgsta-cosim simulate` of `ssp` at h = 0.1 s into `out`."""
+    return ["simulate", str(ssp), "--step", "0.1", "--out", str(out)]
 
 
-def cli(*args, preexec_fn=None):
-    return subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", *map(str, args)],
-                          capture_output=True, text=True, timeout=300, preexec_fn=preexec_fn)
+@pytest.fixture
+def simulate(cli):
+    """`simulate(ssp, out)`: that simulate (simulate_args) in this process."""
+    return lambda ssp, out: cli(*simulate_args(ssp, out))
 
 
 def snapshot(folder):
@@ -99,7 +100,7 @@ def assert_no_lock_or_staging(csv):
 
 # ---- 12: the output place is checked before any FMU is built or loaded
 
-def test_run_into_a_file_is_refused_before_building(tmp_path):
+def test_run_into_a_file_is_refused_before_building(cli, tmp_path):
     models, out = tmp_path / "models", tmp_path / "out"
     models.mkdir()
     out.write_text("not a folder")
@@ -109,7 +110,7 @@ def test_run_into_a_file_is_refused_before_building(tmp_path):
     assert out.read_text() == "not a folder"
 
 
-def test_run_under_a_file_is_refused(tmp_path):
+def test_run_under_a_file_is_refused(cli, tmp_path):
     models, parent = tmp_path / "models", tmp_path / "file.txt"
     models.mkdir()
     parent.write_text("x")
@@ -119,7 +120,7 @@ def test_run_under_a_file_is_refused(tmp_path):
     assert list(models.iterdir()) == [] and parent.read_text() == "x"
 
 
-def test_simulate_checks_the_output_before_the_system(tmp_path):
+def test_simulate_checks_the_output_before_the_system(cli, tmp_path):
     """The system file does not even exist: the output's line comes first and alone."""
     parent = tmp_path / "file.txt"
     parent.write_text("x")
@@ -127,13 +128,13 @@ def test_simulate_checks_the_output_before_the_system(tmp_path):
     assert line == f"error: cannot write in {parent}: it is a file, not a folder"
 
 
-def test_simulate_into_a_folder_is_refused(ssps, tmp_path):
+def test_simulate_into_a_folder_is_refused(cli, ssps, tmp_path):
     line = one_error_line(cli("simulate", ssps["good"], "--out", tmp_path))
     assert line == f"error: cannot write {tmp_path}: it is a folder, not a file"
     assert list(tmp_path.iterdir()) == []
 
 
-def test_simulate_into_a_device_is_refused(ssps):
+def test_simulate_into_a_device_is_refused(cli, ssps):
     """/dev/full (every write: No space left on device) is no regular file:
     refused before anything is written, nothing is made in /dev."""
     line = one_error_line(cli("simulate", ssps["good"], "--out", "/dev/full"))
@@ -142,7 +143,7 @@ def test_simulate_into_a_device_is_refused(ssps):
 
 
 @pytest.mark.parametrize("name", ["r.csv.lock", "r.csv.part"])
-def test_names_of_the_lock_and_the_staging_folder_are_refused(ssps, tmp_path, name):
+def test_names_of_the_lock_and_the_staging_folder_are_refused(cli, ssps, tmp_path, name):
     line = one_error_line(cli("simulate", ssps["good"], "--out", tmp_path / name))
     assert "kept for the lock and unfinished files" in line
     assert list(tmp_path.iterdir()) == []
@@ -150,7 +151,7 @@ def test_names_of_the_lock_and_the_staging_folder_are_refused(ssps, tmp_path, na
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root ignores permission bits (chmod cannot "
                                                "make a folder read-only for root)")
-def test_read_only_folder_is_refused(ssps, tmp_path):
+def test_read_only_folder_is_refused(cli, ssps, tmp_path):
     out = tmp_path / "ro"
     out.mkdir()
     out.chmod(0o555)
@@ -168,11 +169,16 @@ def limit_file_size(size):
     return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
 
 
-def test_no_room_for_the_lock_is_refused_and_keeps_the_old_result(ssps, tmp_path):
+def test_no_room_for_the_lock_is_refused_and_keeps_the_old_result(simulate, ssps, tmp_path):
     out = tmp_path / "r.csv"
     assert simulate(ssps["good"], out).returncode == 0
     before = snapshot(tmp_path)
-    line = one_error_line(simulate(ssps["good"], out, preexec_fn=limit_file_size(0)))
+    # a process of its own, for the limit applies to a whole process
+    limited = subprocess.run([sys.executable, "-m", "mgsta_cosim.cli",
+                              *simulate_args(ssps["good"], out)],
+                             capture_output=True, text=True, timeout=300,
+                             preexec_fn=limit_file_size(0))
+    line = one_error_line(limited)
     assert line == f"error: cannot write in {tmp_path}: File too large"
     assert snapshot(tmp_path) == before
 
@@ -224,7 +230,7 @@ def test_figures_that_cannot_be_written_keep_the_csv(models, tmp_path, capsys, m
 
 # ---- 13: a failed run does not destroy a good one
 
-def test_run_failing_before_its_first_step_leaves_the_folder(models, tmp_path):
+def test_run_failing_before_its_first_step_leaves_the_folder(cli, models, tmp_path):
     out = tmp_path / "out"
     assert cli("run", "--models", models, "--stop-time", "0.1", "--out", out).returncode == 0
     assert {p.name for p in out.iterdir()} == RUN_FILES
@@ -235,14 +241,14 @@ def test_run_failing_before_its_first_step_leaves_the_folder(models, tmp_path):
     assert snapshot(out) == before
 
 
-def test_run_failing_before_its_first_step_makes_no_folder(models, tmp_path):
+def test_run_failing_before_its_first_step_makes_no_folder(cli, models, tmp_path):
     out = tmp_path / "a" / "b" / "out"
     one_error_line(cli("run", "--models", models, "--stop-time", "0.1", "--out", out,
                        "--set", "controller.k1=-1"))
     assert list(tmp_path.iterdir()) == []
 
 
-def test_run_failing_part_way_replaces_the_whole_set(models, tmp_path):
+def test_run_failing_part_way_replaces_the_whole_set(cli, models, tmp_path):
     """A run that diverges to a NaN keeps its rows; the old run's figures
     and summary go with the old CSV (the folder never mixes two runs)."""
     out = tmp_path / "out"
@@ -256,7 +262,7 @@ def test_run_failing_part_way_replaces_the_whole_set(models, tmp_path):
     assert (out / "paper.csv").read_text().splitlines()[-1].startswith("# stopped after t = ")
 
 
-def test_simulate_failing_before_its_first_row_keeps_the_old_csv(ssps, tmp_path):
+def test_simulate_failing_before_its_first_row_keeps_the_old_csv(simulate, ssps, tmp_path):
     out = tmp_path / "r.csv"
     assert simulate(ssps["good"], out).returncode == 0
     before = snapshot(tmp_path)
@@ -267,7 +273,7 @@ def test_simulate_failing_before_its_first_row_keeps_the_old_csv(ssps, tmp_path)
     assert_closed_form(out, 11)
 
 
-def test_simulate_failing_part_way_replaces_the_csv(ssps, tmp_path):
+def test_simulate_failing_part_way_replaces_the_csv(simulate, ssps, tmp_path):
     out = tmp_path / "r.csv"
     assert simulate(ssps["good"], out).returncode == 0
     one_error_line(simulate(ssps["part-way"], out), code=1)
@@ -280,7 +286,8 @@ def test_simulate_failing_part_way_replaces_the_csv(ssps, tmp_path):
 
 def long_run(ssp, out, rows):
     """Start `simulate` of `ssp` over 1e4 s at 1 ms; return the process
-    once `rows` rows are in its staged CSV."""
+    once `rows` rows are in its staged CSV (a process of its own: it holds
+    the lock another process meets, and gets the SIGINT)."""
     proc = subprocess.Popen([sys.executable, "-m", "mgsta_cosim.cli", "simulate", str(ssp),
                              "--stop-time", "1e4", "--step", "0.001", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -294,7 +301,8 @@ def long_run(ssp, out, rows):
     pytest.fail(f"the run did not write {rows} rows: {proc.communicate()}")
 
 
-def test_second_run_is_refused_and_ctrl_c_moves_the_rows_in(ssps, models, tmp_path):
+def test_second_run_is_refused_and_ctrl_c_moves_the_rows_in(cli, simulate, ssps, models,
+                                                             tmp_path):
     out = tmp_path / "paper.csv"   # also the CSV of `run --out tmp_path`
     assert simulate(ssps["good"], out).returncode == 0
     old = out.read_bytes()
@@ -319,7 +327,7 @@ def test_second_run_is_refused_and_ctrl_c_moves_the_rows_in(ssps, models, tmp_pa
 
 # ---- 14: the lock
 
-def test_lock_is_removed_after_every_kind_of_end(ssps, tmp_path):
+def test_lock_is_removed_after_every_kind_of_end(simulate, ssps, tmp_path):
     out = tmp_path / "r.csv"
     for ssp, code in ((ssps["good"], 0), (ssps["before first row"], 1), (ssps["part-way"], 1),
                       (tmp_path / "missing.ssp", 2)):
@@ -337,7 +345,7 @@ def dead_pid():
     pytest.skip("the PID of a finished process was taken again")
 
 
-def test_stale_lock_is_taken_over_with_a_warning(ssps, tmp_path):
+def test_stale_lock_is_taken_over_with_a_warning(simulate, ssps, tmp_path):
     out = tmp_path / "r.csv"
     pid = dead_pid()
     lock_path(out).write_text(f"{pid}\n")
@@ -376,7 +384,7 @@ HOSTILE_LOCKS = {
 
 
 @pytest.mark.parametrize("case", sorted(HOSTILE_LOCKS))
-def test_a_lock_that_names_no_dead_process_is_never_taken(ssps, tmp_path, case):
+def test_a_lock_that_names_no_dead_process_is_never_taken(simulate, ssps, tmp_path, case):
     """A lock whose holder cannot be read refuses the run (it may be a run
     starting this instant), naming the lock; nothing is read without bound
     or blocks, nothing is touched."""
@@ -389,7 +397,7 @@ def test_a_lock_that_names_no_dead_process_is_never_taken(ssps, tmp_path, case):
     assert snapshot(tmp_path) == before
 
 
-def test_a_lock_of_a_running_process_is_kept(ssps, tmp_path):
+def test_a_lock_of_a_running_process_is_kept(simulate, ssps, tmp_path):
     out = tmp_path / "r.csv"
     lock_path(out).write_text(f"{os.getpid()}\n")    # this test process runs
     line = one_error_line(simulate(ssps["good"], out))

@@ -6,7 +6,8 @@ import sys
 
 def started(*args):
     """`mgsta-cosim *args` with its stdout a pipe whose reader reads one
-    line and leaves (as `| head -1` does)."""
+    line and leaves (as `| head -1` does): a process of its own, for the
+    pipe is its file descriptor 1."""
     process = subprocess.Popen([sys.executable, "-m", "mgsta_cosim.cli", *map(str, args)],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     first = process.stdout.readline()

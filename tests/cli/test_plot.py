@@ -4,6 +4,7 @@ bad input is one line, exit 2, and writes nothing; `run` draws its figures
 through the same code."""
 import csv
 import shutil
+from dataclasses import astuple
 
 import numpy as np
 import pytest
@@ -28,15 +29,11 @@ def snapshot(folder):
             if p.is_file()}
 
 
-def plot(capsys, *args):
-    """`mgsta-cosim plot args` in this process: (exit code, stdout, stderr)."""
-    capsys.readouterr()
-    try:
-        code = main(["plot", *map(str, args)])
-    except SystemExit as exc:  # argparse's usage errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
+@pytest.fixture
+def plot(cli):
+    """`plot(*args)`: `mgsta-cosim plot *args` in this process: (exit code,
+    stdout, stderr)."""
+    return lambda *args: astuple(cli("plot", *args))
 
 
 @pytest.fixture(scope="module")
@@ -93,10 +90,10 @@ def assert_drawn_from(figures, path, window=None):
         assert has_line(figures["voltages"].axes[0], t, cols[f"controller.nu[{j}]"][keep])
 
 
-def test_one_csv_gives_the_three_figures_beside_it(csvs, tmp_path, capsys, drawn):
+def test_one_csv_gives_the_three_figures_beside_it(plot, csvs, tmp_path, drawn):
     source = tmp_path / "paper.csv"
     shutil.copy(csvs["paper"], source)
-    code, out, err = plot(capsys, source)
+    code, out, err = plot(source)
     assert code == 0, err
     names = {f"paper_{kind}.png" for kind in KINDS}
     assert {p.name for p in tmp_path.iterdir()} == names | {"paper.csv"}
@@ -106,8 +103,8 @@ def test_one_csv_gives_the_three_figures_beside_it(csvs, tmp_path, capsys, drawn
     assert drawn[0]["sliding"].get_suptitle() == "Sliding variables — file: paper.csv"
 
 
-def test_an_overlay_of_two_csvs_has_both_runs_in_each_figure(csvs, tmp_path, capsys, drawn):
-    code, _, err = plot(capsys, csvs["paper"], csvs["disturbed"], "--out", tmp_path)
+def test_an_overlay_of_two_csvs_has_both_runs_in_each_figure(plot, csvs, tmp_path, drawn):
+    code, _, err = plot(csvs["paper"], csvs["disturbed"], "--out", tmp_path)
     assert code == 0, err
     assert {p.name for p in tmp_path.iterdir()} == {f"overlay_{kind}.png" for kind in KINDS}
     assert_drawn_from(drawn[0], csvs["paper"])
@@ -116,20 +113,20 @@ def test_an_overlay_of_two_csvs_has_both_runs_in_each_figure(csvs, tmp_path, cap
     assert {"paper", "disturbed"} <= set(legend)
 
 
-def test_labels_name_the_runs(csvs, tmp_path, capsys, drawn):
-    code, _, err = plot(capsys, csvs["paper"], csvs["disturbed"], "--out", tmp_path,
+def test_labels_name_the_runs(plot, csvs, tmp_path, drawn):
+    code, _, err = plot(csvs["paper"], csvs["disturbed"], "--out", tmp_path,
                         "--label", "k1 = 42", "--label", "with w(t)")
     assert code == 0, err
     legend = [t.get_text() for t in drawn[0]["sliding"].axes[0].get_legend().get_texts()]
     assert {"k1 = 42", "with w(t)"} <= set(legend)
 
 
-def test_two_csvs_of_the_same_name_are_labelled_by_their_paths(csvs, tmp_path, capsys, drawn):
+def test_two_csvs_of_the_same_name_are_labelled_by_their_paths(plot, csvs, tmp_path, drawn):
     for folder in ("native", "python"):
         (tmp_path / folder).mkdir()
         shutil.copy(csvs["paper"], tmp_path / folder / "paper.csv")
     first, second = tmp_path / "native" / "paper.csv", tmp_path / "python" / "paper.csv"
-    code, _, err = plot(capsys, first, second)
+    code, _, err = plot(first, second)
     assert code == 0, err
     assert {p.name for p in (tmp_path / "native").iterdir()} == \
         {"paper.csv"} | {f"overlay_{kind}.png" for kind in KINDS}
@@ -138,16 +135,16 @@ def test_two_csvs_of_the_same_name_are_labelled_by_their_paths(csvs, tmp_path, c
 
 
 @pytest.mark.parametrize("formats", [["pdf,svg"], ["pdf", "--format", "svg"]])
-def test_figures_in_each_format(csvs, tmp_path, capsys, formats):
-    code, _, err = plot(capsys, csvs["paper"], "--out", tmp_path, "--format", *formats)
+def test_figures_in_each_format(plot, csvs, tmp_path, formats):
+    code, _, err = plot(csvs["paper"], "--out", tmp_path, "--format", *formats)
     assert code == 0, err
     wanted = [f for given in formats if given != "--format" for f in given.split(",")]
     assert {p.name for p in tmp_path.iterdir()} == {f"paper_{k}.{f}" for k in KINDS for f in wanted}
     assert all(magic_ok(p) for p in tmp_path.iterdir())
 
 
-def test_the_window_restricts_every_figure(csvs, tmp_path, capsys, drawn):
-    code, _, err = plot(capsys, csvs["paper"], "--out", tmp_path, "--window", "1.5:3")
+def test_the_window_restricts_every_figure(plot, csvs, tmp_path, drawn):
+    code, _, err = plot(csvs["paper"], "--out", tmp_path, "--window", "1.5:3")
     assert code == 0, err
     assert_drawn_from(drawn[0], csvs["paper"], window=(1.5, 3.0))
     for figure in drawn[0].values():
@@ -157,7 +154,7 @@ def test_the_window_restricts_every_figure(csvs, tmp_path, capsys, drawn):
                 assert len(x) <= 2 or (x.min() >= 1.5 and x.max() <= 3.0)
 
 
-def test_a_csv_of_another_tool_plots(csvs, tmp_path, capsys, drawn):
+def test_a_csv_of_another_tool_plots(plot, csvs, tmp_path, drawn):
     """Same columns in another order, extra columns, no trailing note; its
     values a closed form, not a run of ours."""
     t = np.arange(0, 2001) * 2e-3
@@ -175,7 +172,7 @@ def test_a_csv_of_another_tool_plots(csvs, tmp_path, capsys, drawn):
         writer = csv.writer(file)
         writer.writerow(names)
         writer.writerows(zip(*(cols[n] for n in names)))
-    code, _, err = plot(capsys, path)
+    code, _, err = plot(path)
     assert code == 0, err
     assert all(magic_ok(tmp_path / f"other tool_{kind}.png") for kind in KINDS)
     assert_drawn_from(drawn[0], path)
@@ -242,12 +239,12 @@ def bad_cases(folder, paper):
     ]
 
 
-def test_each_bad_input_is_one_line_exit_2_and_writes_nothing(csvs, tmp_path, capsys):
+def test_each_bad_input_is_one_line_exit_2_and_writes_nothing(plot, csvs, tmp_path):
     paper = tmp_path / "paper.csv"
     shutil.copy(csvs["paper"], paper)
     for args, message in bad_cases(tmp_path, paper):
         before = snapshot(tmp_path)
-        code, out, err = plot(capsys, *args)
+        code, out, err = plot(*args)
         errors = [line for line in err.splitlines() if "error:" in line]
         assert code == 2 and "Traceback" not in err, (args, err)
         assert len(errors) == 1 and message in errors[0], (args, err)
@@ -255,8 +252,8 @@ def test_each_bad_input_is_one_line_exit_2_and_writes_nothing(csvs, tmp_path, ca
         assert out == ""
 
 
-def test_an_output_folder_that_is_a_file_is_one_line(csvs, tmp_path, capsys):
+def test_an_output_folder_that_is_a_file_is_one_line(plot, csvs, tmp_path):
     blocker = tmp_path / "out"
     blocker.write_text("a file")
-    code, _, err = plot(capsys, csvs["paper"], "--out", blocker)
+    code, _, err = plot(csvs["paper"], "--out", blocker)
     assert code == 2 and err.splitlines() == [f"error: cannot write {blocker}: File exists"]

@@ -1,20 +1,12 @@
 """`mgsta-cosim run` writes the CSV with named columns, the three figures
 and a summary; bad options give one clear line."""
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
 from mgsta_cosim.cosim import read_csv
 
 
-def cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=300)
-
-
-def test_run_builds_missing_fmus_and_writes_outputs(tmp_path):
+def test_run_builds_missing_fmus_and_writes_outputs(cli, tmp_path):
     models, out = tmp_path / "models", tmp_path / "out"
     done = cli("run", "--stop-time", "0.5", "--models", str(models), "--out", str(out))
     assert done.returncode == 0, done.stderr
@@ -38,7 +30,7 @@ def test_run_builds_missing_fmus_and_writes_outputs(tmp_path):
     assert "steady sup ||s||" in (out / "paper_summary.txt").read_text()
 
 
-def test_set_changes_a_parameter(models, tmp_path):
+def test_set_changes_a_parameter(cli, models, tmp_path):
     done = cli("run", "--stop-time", "0.2", "--models", str(models), "--out", str(tmp_path),
                "--scenario", "disturbed", "--set", "robot.q0[1]=0.3")
     assert done.returncode == 0, done.stderr
@@ -54,7 +46,7 @@ def test_set_changes_a_parameter(models, tmp_path):
     (["--set", "plant.k1=3"], "instance must be one of"),
     (["--set", "controller.nonsense=3"], "no variable 'nonsense'"),
 ])
-def test_bad_options_give_one_clear_line(models, tmp_path, args, message):
+def test_bad_options_give_one_clear_line(cli, models, tmp_path, args, message):
     done = cli("run", "--stop-time", "0.01", "--models", str(models), "--out", str(tmp_path), *args)
     assert done.returncode == 2
     assert message in done.stderr

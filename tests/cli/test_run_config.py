@@ -5,46 +5,37 @@ gives the same CSV as --set with those gains and names them as overrides;
 bad files are one line, exit 2, and write nothing."""
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from designs import robot_design
-from mgsta_cosim.cli import main
 from mgsta_cosim.cosim import read_csv
 
 EXAMPLE = Path(__file__).parents[2] / "examples" / "k1_40.toml"
 DESIGN = robot_design(k1=40.5, k2=12.25)
 
 
-def exit_code(argv):
-    """main(argv)'s exit code, also for a usage error (argparse exits)."""
-    try:
-        return main(argv)
-    except SystemExit as exc:
-        return exc.code
-
-
-def run(models, out, *args):
-    """`run` in this process into folder `out` with `args`; returns the exit code."""
-    return exit_code(["run", "--models", str(models), "--out", str(out), *map(str, args)])
+@pytest.fixture
+def run(cli):
+    """`run(models, out, *args)`: `mgsta-cosim run` into folder `out` with
+    `args`, in this process; a Done."""
+    return lambda models, out, *args: cli("run", "--models", models, "--out", out, *args)
 
 
 def record(path):
     return json.loads(Path(path).read_text())
 
 
-def test_a_config_run_equals_the_same_options(models, tmp_path):
+def test_a_config_run_equals_the_same_options(run, models, tmp_path):
     config = tmp_path / "run.toml"
     config.write_text('scenario = "disturbed"\nstop_time = 0.2\nstep = 1e-3\nfmus = "native"\n'
                       'plant = "python"\nname = "from_file"\n'
                       '[set]\n"controller.k1" = 40\n"robot.q0[1]" = 0.1\n')
-    assert run(models, tmp_path, "--config", config) == 0
+    assert run(models, tmp_path, "--config", config).returncode == 0
     assert run(models, tmp_path, "--scenario", "disturbed", "--stop-time", "0.2", "--step", "1e-3",
                "--fmus", "native", "--plant", "python", "--name", "from_options",
-               "--set", "controller.k1=40", "--set", "robot.q0[1]=0.1") == 0
+               "--set", "controller.k1=40", "--set", "robot.q0[1]=0.1").returncode == 0
     csv = (tmp_path / "from_file.csv").read_bytes()
     assert csv == (tmp_path / "from_options.csv").read_bytes()
     assert len(read_csv(tmp_path / "from_file.csv")) == 201
@@ -56,12 +47,12 @@ def test_a_config_run_equals_the_same_options(models, tmp_path):
         ("controller.k1", 40, f"--config {config}"), ("robot.q0[1]", 0.1, f"--config {config}")]
 
 
-def test_an_option_on_the_command_line_wins_over_the_file(models, tmp_path):
+def test_an_option_on_the_command_line_wins_over_the_file(run, models, tmp_path):
     config = tmp_path / "run.toml"
     config.write_text('scenario = "disturbed"\nstop_time = 0.3\n[set]\n"controller.k1" = 40\n')
     assert run(models, tmp_path, "--config", config, "--scenario", "paper", "--stop-time", "0.2",
-               "--set", "controller.k1=41", "--name", "mixed") == 0
-    assert run(models, tmp_path, "--stop-time", "0.2", "--set", "controller.k1=41") == 0
+               "--set", "controller.k1=41", "--name", "mixed").returncode == 0
+    assert run(models, tmp_path, "--stop-time", "0.2", "--set", "controller.k1=41").returncode == 0
     assert (tmp_path / "mixed.csv").read_bytes() == (tmp_path / "paper.csv").read_bytes()
     mixed = record(tmp_path / "mixed.json")
     assert mixed["scenario"] == "paper" and mixed["stop_time"] == 0.2 and mixed["rows"] == 201
@@ -69,8 +60,8 @@ def test_an_option_on_the_command_line_wins_over_the_file(models, tmp_path):
     assert mixed["title"] == "scenario 'paper' with controller.k1=41"
 
 
-def test_the_example_file_runs(models, tmp_path):
-    assert run(models, tmp_path, "--config", EXAMPLE, "--stop-time", "0.2") == 0
+def test_the_example_file_runs(run, models, tmp_path):
+    assert run(models, tmp_path, "--config", EXAMPLE, "--stop-time", "0.2").returncode == 0
     shown = record(tmp_path / "disturbed_k1_40.json")
     assert shown["scenario"] == "disturbed" and shown["stop_time"] == 0.2
     assert {(o["name"], o["value"]) for o in shown["overrides"]} == {("controller.k1", 40),
@@ -94,24 +85,26 @@ BAD_FILES = [
 
 
 @pytest.mark.parametrize("content,message", BAD_FILES)
-def test_a_bad_file_is_one_line_and_writes_nothing(models, tmp_path, capsys, content, message):
+def test_a_bad_file_is_one_line_and_writes_nothing(run, models, tmp_path, content, message):
     config = tmp_path / "run.toml"
     if content is not None:
         config.write_text(content)
     out = tmp_path / "out"
-    assert run(models, out, "--config", config) == 2
-    lines = capsys.readouterr().err.splitlines()
+    done = run(models, out, "--config", config)
+    assert done.returncode == 2
+    lines = done.stderr.splitlines()
     named = tmp_path / "missing.json" if "missing.json" in message else config
     assert len(lines) == 1 and lines[0].startswith(f"error: {named}: ") and message in lines[0], lines
     assert not out.exists()
 
 
-def test_the_gains_of_a_design_equal_set(models, tmp_path, capsys):
+def test_the_gains_of_a_design_equal_set(run, models, tmp_path):
     design = tmp_path / "design.json"
     design.write_text(json.dumps(DESIGN, indent=2))
-    assert run(models, tmp_path, "--stop-time", "0.2", "--gains", design, "--name", "gains") == 0
+    gains = run(models, tmp_path, "--stop-time", "0.2", "--gains", design, "--name", "gains")
+    assert gains.returncode == 0
     assert run(models, tmp_path, "--stop-time", "0.2", "--set", "controller.k1=40.5",
-               "--set", "controller.k2=12.25", "--name", "set") == 0
+               "--set", "controller.k2=12.25", "--name", "set").returncode == 0
     assert (tmp_path / "gains.csv").read_bytes() == (tmp_path / "set.csv").read_bytes()
     shown = record(tmp_path / "gains.json")
     assert shown["overrides"] == [
@@ -119,16 +112,16 @@ def test_the_gains_of_a_design_equal_set(models, tmp_path, capsys):
         {"name": "controller.k2", "value": 12.25, "source": f"--gains {design}", "used": True}]
     title = "Summary: scenario 'paper' with controller.k1=40.5, controller.k2=12.25"
     assert (tmp_path / "gains_summary.txt").read_text().splitlines()[0] == title
-    assert title in capsys.readouterr().out
+    assert title in gains.stdout
 
 
-def test_gains_from_the_file_and_set_over_them(models, tmp_path):
+def test_gains_from_the_file_and_set_over_them(run, models, tmp_path):
     (tmp_path / "d.json").write_text(json.dumps(DESIGN))
     config = tmp_path / "run.toml"
     config.write_text('gains = "d.json"\nstop_time = 0.2\nname = "f"\n')
-    assert run(models, tmp_path, "--config", config, "--set", "controller.k2=13") == 0
+    assert run(models, tmp_path, "--config", config, "--set", "controller.k2=13").returncode == 0
     assert run(models, tmp_path, "--stop-time", "0.2", "--set", "controller.k1=40.5",
-               "--set", "controller.k2=13") == 0
+               "--set", "controller.k2=13").returncode == 0
     assert (tmp_path / "f.csv").read_bytes() == (tmp_path / "paper.csv").read_bytes()
     assert record(tmp_path / "f.json")["title"] == \
         "scenario 'paper' with controller.k1=40.5, controller.k2=13"
@@ -148,37 +141,38 @@ def variant(**changes):
     ("controller.k1 = 40\n", "not a JSON file"),
     (None, "cannot read the gains file (No such file or directory)"),
 ])
-def test_a_bad_gains_file_is_one_line_and_writes_nothing(models, tmp_path, capsys, content,
-                                                          message):
+def test_a_bad_gains_file_is_one_line_and_writes_nothing(run, models, tmp_path, content, message):
     design = tmp_path / "design.json"
     if content is not None:
         design.write_text(content)
     out = tmp_path / "out"
-    assert run(models, out, "--gains", design) == 2
-    lines = capsys.readouterr().err.splitlines()
+    done = run(models, out, "--gains", design)
+    assert done.returncode == 2
+    lines = done.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {design}: ") and message in lines[0]
     assert not out.exists()
 
 
-def test_the_output_of_a_real_design_is_usable(models, tmp_path, capsys):
+def test_the_output_of_a_real_design_is_usable(run, cli, models, tmp_path):
     """`design robot --nominal matched --json` on a reduced sampling (the
     paper's nominal has no gains) feeds `run --gains` as it is; it names
     its nominal, and a scenario with another nominal model warns once."""
-    design = subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", "design", "robot",
-                             "--nominal", "matched", "--json", "--directions", "2", "--grid", "2"],
-                            capture_output=True, text=True, timeout=300)
+    design = cli("design", "robot", "--nominal", "matched", "--json", "--directions", "2",
+                 "--grid", "2")
     assert design.returncode == 0, design.stderr
     path = tmp_path / "design.json"
     path.write_text(design.stdout)
     gains = json.loads(design.stdout)["algorithm1"]
-    assert run(models, tmp_path, "--gains", path, "--stop-time", "0.02", "--scenario", "matched") == 0
+    matched = run(models, tmp_path, "--gains", path, "--stop-time", "0.02", "--scenario", "matched")
+    assert matched.returncode == 0
     shown = record(tmp_path / "matched.json")
     assert [(o["name"], o["value"]) for o in shown["overrides"]] == [
         ("controller.k1", gains["k1"]), ("controller.k2", gains["k2"])]
     assert json.loads(design.stdout)["nominal"] == "matched"
-    assert "warning" not in capsys.readouterr().err
-    assert run(models, tmp_path, "--gains", path, "--stop-time", "0.02", "--scenario", "paper") == 0
-    warned = [line for line in capsys.readouterr().err.splitlines()
+    assert "warning" not in matched.stderr
+    paper = run(models, tmp_path, "--gains", path, "--stop-time", "0.02", "--scenario", "paper")
+    assert paper.returncode == 0
+    warned = [line for line in paper.stderr.splitlines()
               if line.startswith("warning:") and "nominal" in line]   # (the run also diverges)
     assert warned == [f"warning: the gains of {path} were designed for the 'matched' nominal "
                       "model, but scenario 'paper' runs the controller with the 'paper' one; "

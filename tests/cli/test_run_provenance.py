@@ -9,7 +9,6 @@ import hashlib
 import json
 import os
 import shlex
-import subprocess
 import sys
 import time
 import xml.etree.ElementTree as ET
@@ -29,19 +28,6 @@ from mgsta_cosim.study import FMU_FILES, metrics, provenance
 FIGURES = ("sliding", "configuration", "voltages")
 
 
-def cli(*args):
-    return subprocess.run([sys.executable, "-m", "mgsta_cosim.cli", *args],
-                          capture_output=True, text=True, timeout=300)
-
-
-def exit_code(argv):
-    """main(argv)'s exit code, also for a usage error (argparse exits)."""
-    try:
-        return main(argv)
-    except SystemExit as exc:
-        return exc.code
-
-
 def files_of(name):
     """The files a run named `name` writes."""
     return {f"{name}.csv", f"{name}.json", f"{name}_summary.txt",
@@ -53,7 +39,7 @@ def summary_values(text):
     return {line[:25].strip(): line[25:].strip() for line in text.splitlines()[2:]}
 
 
-def test_the_record_holds_what_ran(models, tmp_path):
+def test_the_record_holds_what_ran(cli, models, tmp_path):
     args = ["run", "--models", str(models), "--out", str(tmp_path), "--stop-time", "0.2",
             "--controller", "python", "--set", "controller.k1=40", "--set", "robot.q0[1]=0.1"]
     before = datetime.now(timezone.utc)
@@ -148,7 +134,7 @@ def test_a_run_at_another_step_says_so(models, tmp_path, capsys):
     assert json.loads((tmp_path / "coarse.json").read_text())["step"] == 2e-3
 
 
-def test_name_sets_every_file_name(models, tmp_path):
+def test_name_sets_every_file_name(cli, models, tmp_path):
     done = cli("run", "--models", str(models), "--out", str(tmp_path), "--stop-time", "0.2",
                "--name", "k1_40+trial.2", "--set", "controller.k1=40")
     assert done.returncode == 0, done.stderr
@@ -172,16 +158,16 @@ def test_name_sets_every_file_name(models, tmp_path):
     ("naïve", "is not safe in a file name"),
     ("a" * 101, "is longer than 100 characters"),
 ])
-def test_a_bad_name_is_one_line_and_writes_nothing(models, tmp_path, capsys, name, message):
+def test_a_bad_name_is_one_line_and_writes_nothing(cli, models, tmp_path, name, message):
     out = tmp_path / "out"
-    assert exit_code(["run", "--models", str(models), "--out", str(out), "--stop-time", "0.2",
-                      f"--name={name}"]) == 2
-    errors = [line for line in capsys.readouterr().err.splitlines() if "error:" in line]
+    done = cli("run", "--models", models, "--out", out, "--stop-time", "0.2", f"--name={name}")
+    assert done.returncode == 2
+    errors = [line for line in done.stderr.splitlines() if "error:" in line]
     assert len(errors) == 1 and message in errors[0] and "--name" in errors[0]
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_run_that_stops_early_records_why(models, tmp_path):
+def test_a_run_that_stops_early_records_why(cli, models, tmp_path):
     """At h = 1 s the loop blows up to a NaN on a connection part-way."""
     done = cli("run", "--models", str(models), "--out", str(tmp_path), "--step", "1",
                "--stop-time", "400")
@@ -195,7 +181,7 @@ def test_a_run_that_stops_early_records_why(models, tmp_path):
     assert record["metrics"] is None and record["wall_time"] > 0
 
 
-def test_a_diverged_run_says_so_in_its_record(models, tmp_path):
+def test_a_diverged_run_says_so_in_its_record(cli, models, tmp_path):
     done = cli("run", "--models", str(models), "--out", str(tmp_path), "--step", "1")
     assert done.returncode == 0, done.stderr
     record = json.loads((tmp_path / "paper.json").read_text())
