@@ -44,6 +44,7 @@ def rows(path):
         return list(csv.DictReader(f))
 
 
+@pytest.mark.slow
 def test_a_run_writes_the_table_and_says_so(campaign, models, tmp_path):
     spec = write_spec(tmp_path)
     done = campaign(spec, "--out", tmp_path / "c", "--models", models, "--workers", "2")
@@ -92,6 +93,7 @@ def test_existing_results_are_kept_without_resume(campaign, models, tmp_path):
 
 
 @pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+@pytest.mark.slow
 def test_a_signal_keeps_the_finished_rows_and_resume_completes(campaign, models, tmp_path, signum,
                                                                  code):
     """pythonfmu FMUs (about 0.2 s a run): stopped after two rows (a process

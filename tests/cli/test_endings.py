@@ -57,6 +57,7 @@ def check_rows(lines, n_columns):
     return rows
 
 
+@pytest.mark.slow
 def test_an_fmu_that_asks_to_stop_is_exit_0_with_a_line(cli, fmus, tmp_path):
     comps = [Component("stopper", fmus["Stopper"]), Component("g", fmus["Gain"])]
     system = System("Stop", comps, [Connection("stopper.y", "g.u"), Connection("g.y", "stopper.u")],
@@ -73,6 +74,7 @@ def test_an_fmu_that_asks_to_stop_is_exit_0_with_a_line(cli, fmus, tmp_path):
 
 
 @pytest.mark.parametrize("room", ["for the note", "for no note"])
+@pytest.mark.slow
 def test_a_write_that_fails_mid_run_keeps_every_complete_row(cli, fmus, tmp_path, room):
     """The file may grow to a size that ends inside a row (RLIMIT_FSIZE, as
     a full disk): the CSV keeps the rows before it, whole, then the
@@ -142,6 +144,7 @@ def test_sigterm_stops_simulate_like_ctrl_c(fmus, tmp_path, signum, code, reason
 
 @pytest.mark.parametrize("signum,code,reason", [(signal.SIGINT, 130, "interrupted"),
                                                 (signal.SIGTERM, 143, "interrupted by SIGTERM")])
+@pytest.mark.slow
 def test_run_exits_130_on_ctrl_c_and_143_on_sigterm(models, tmp_path, signum, code, reason):
     out = tmp_path / "paper.csv"
     proc, stderr = signal_when(["run", "--models", models, "--out", tmp_path, "--controller",
@@ -154,6 +157,7 @@ def test_run_exits_130_on_ctrl_c_and_143_on_sigterm(models, tmp_path, signum, co
     assert np.allclose(data["time"], np.arange(len(data)) * 1e-3, rtol=1e-15, atol=0)
 
 
+@pytest.mark.slow
 def test_the_csv_is_flushed_every_second_so_kill_9_loses_at_most_that(fmus, tmp_path):
     """5 ms a step: 1000 rows take 5 s, yet rows reach the file within
     about a second; after kill -9 (of a process of its own) every line in
@@ -189,6 +193,7 @@ def test_the_csv_is_flushed_every_second_so_kill_9_loses_at_most_that(fmus, tmp_
     assert np.allclose(rows[:, 1], rows[:, 0], rtol=0, atol=1e-15)
 
 
+@pytest.mark.slow
 def test_a_diverging_run_says_so(cli, models, tmp_path):
     """At h = 1 s the explicit-Euler loop blows up (||s|| ~ 1e18)."""
     done = cli("run", "--models", models, "--out", tmp_path, "--step", 1)

@@ -203,6 +203,7 @@ def test_write_refused_by_the_file_system(ssps, tmp_path, capsys, monkeypatch, f
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_figures_that_cannot_be_written_keep_the_csv(models, tmp_path, capsys, monkeypatch):
     """The disk fills while the figures are written (injected after the
     first one): the complete CSV and its record are moved into place, the
@@ -230,6 +231,7 @@ def test_figures_that_cannot_be_written_keep_the_csv(models, tmp_path, capsys, m
 
 # ---- 13: a failed run does not destroy a good one
 
+@pytest.mark.slow
 def test_run_failing_before_its_first_step_leaves_the_folder(cli, models, tmp_path):
     out = tmp_path / "out"
     assert cli("run", "--models", models, "--stop-time", "0.1", "--out", out).returncode == 0
@@ -248,6 +250,7 @@ def test_run_failing_before_its_first_step_makes_no_folder(cli, models, tmp_path
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_run_failing_part_way_replaces_the_whole_set(cli, models, tmp_path):
     """A run that diverges to a NaN keeps its rows; the old run's figures
     and summary go with the old CSV (the folder never mixes two runs)."""
@@ -301,6 +304,7 @@ def long_run(ssp, out, rows):
     pytest.fail(f"the run did not write {rows} rows: {proc.communicate()}")
 
 
+@pytest.mark.slow
 def test_second_run_is_refused_and_ctrl_c_moves_the_rows_in(cli, simulate, ssps, models,
                                                              tmp_path):
     out = tmp_path / "paper.csv"   # also the CSV of `run --out tmp_path`

@@ -3,6 +3,10 @@ the command finishes, writes its files and exits 0, without a traceback."""
 import subprocess
 import sys
 
+import pytest
+
+pytestmark = pytest.mark.slow  # every test here starts a process of its own (the pipe is its stdout)
+
 
 def started(*args):
     """`mgsta-cosim *args` with its stdout a pipe whose reader reads one

@@ -90,6 +90,7 @@ def assert_drawn_from(figures, path, window=None):
         assert has_line(figures["voltages"].axes[0], t, cols[f"controller.nu[{j}]"][keep])
 
 
+@pytest.mark.slow
 def test_one_csv_gives_the_three_figures_beside_it(plot, csvs, tmp_path, drawn):
     source = tmp_path / "paper.csv"
     shutil.copy(csvs["paper"], source)
@@ -103,6 +104,7 @@ def test_one_csv_gives_the_three_figures_beside_it(plot, csvs, tmp_path, drawn):
     assert drawn[0]["sliding"].get_suptitle() == "Sliding variables — file: paper.csv"
 
 
+@pytest.mark.slow
 def test_an_overlay_of_two_csvs_has_both_runs_in_each_figure(plot, csvs, tmp_path, drawn):
     code, _, err = plot(csvs["paper"], csvs["disturbed"], "--out", tmp_path)
     assert code == 0, err
@@ -113,6 +115,7 @@ def test_an_overlay_of_two_csvs_has_both_runs_in_each_figure(plot, csvs, tmp_pat
     assert {"paper", "disturbed"} <= set(legend)
 
 
+@pytest.mark.slow
 def test_labels_name_the_runs(plot, csvs, tmp_path, drawn):
     code, _, err = plot(csvs["paper"], csvs["disturbed"], "--out", tmp_path,
                         "--label", "k1 = 42", "--label", "with w(t)")
@@ -121,6 +124,7 @@ def test_labels_name_the_runs(plot, csvs, tmp_path, drawn):
     assert {"k1 = 42", "with w(t)"} <= set(legend)
 
 
+@pytest.mark.slow
 def test_two_csvs_of_the_same_name_are_labelled_by_their_paths(plot, csvs, tmp_path, drawn):
     for folder in ("native", "python"):
         (tmp_path / folder).mkdir()
@@ -135,6 +139,7 @@ def test_two_csvs_of_the_same_name_are_labelled_by_their_paths(plot, csvs, tmp_p
 
 
 @pytest.mark.parametrize("formats", [["pdf,svg"], ["pdf", "--format", "svg"]])
+@pytest.mark.slow
 def test_figures_in_each_format(plot, csvs, tmp_path, formats):
     code, _, err = plot(csvs["paper"], "--out", tmp_path, "--format", *formats)
     assert code == 0, err
@@ -143,6 +148,7 @@ def test_figures_in_each_format(plot, csvs, tmp_path, formats):
     assert all(magic_ok(p) for p in tmp_path.iterdir())
 
 
+@pytest.mark.slow
 def test_the_window_restricts_every_figure(plot, csvs, tmp_path, drawn):
     code, _, err = plot(csvs["paper"], "--out", tmp_path, "--window", "1.5:3")
     assert code == 0, err
@@ -154,6 +160,7 @@ def test_the_window_restricts_every_figure(plot, csvs, tmp_path, drawn):
                 assert len(x) <= 2 or (x.min() >= 1.5 and x.max() <= 3.0)
 
 
+@pytest.mark.slow
 def test_a_csv_of_another_tool_plots(plot, csvs, tmp_path, drawn):
     """Same columns in another order, extra columns, no trailing note; its
     values a closed form, not a run of ours."""
@@ -178,6 +185,7 @@ def test_a_csv_of_another_tool_plots(plot, csvs, tmp_path, drawn):
     assert_drawn_from(drawn[0], path)
 
 
+@pytest.mark.slow
 def test_run_draws_its_figures_through_the_same_code(models, tmp_path, capsys, drawn):
     out = tmp_path / "out"
     assert main(["run", "--models", str(models), "--stop-time", "0.5", "--out", str(out),
@@ -190,6 +198,7 @@ def test_run_draws_its_figures_through_the_same_code(models, tmp_path, capsys, d
     assert drawn[0]["voltages"].get_suptitle() == "Armature voltages — scenario 'paper'"
 
 
+@pytest.mark.slow
 def test_run_writes_png_by_default_and_several_formats_on_request(models, tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["run", "--models", str(models), "--stop-time", "0.1", "--out", str(out),

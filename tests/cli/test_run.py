@@ -6,6 +6,7 @@ import pytest
 from mgsta_cosim.cosim import read_csv
 
 
+@pytest.mark.slow
 def test_run_builds_missing_fmus_and_writes_outputs(cli, tmp_path):
     models, out = tmp_path / "models", tmp_path / "out"
     done = cli("run", "--stop-time", "0.5", "--models", str(models), "--out", str(out))
@@ -30,6 +31,7 @@ def test_run_builds_missing_fmus_and_writes_outputs(cli, tmp_path):
     assert "steady sup ||s||" in (out / "paper_summary.txt").read_text()
 
 
+@pytest.mark.slow
 def test_set_changes_a_parameter(cli, models, tmp_path):
     done = cli("run", "--stop-time", "0.2", "--models", str(models), "--out", str(tmp_path),
                "--scenario", "disturbed", "--set", "robot.q0[1]=0.3")

@@ -27,6 +27,7 @@ def record(path):
     return json.loads(Path(path).read_text())
 
 
+@pytest.mark.slow
 def test_a_config_run_equals_the_same_options(run, models, tmp_path):
     config = tmp_path / "run.toml"
     config.write_text('scenario = "disturbed"\nstop_time = 0.2\nstep = 1e-3\nfmus = "native"\n'
@@ -47,6 +48,7 @@ def test_a_config_run_equals_the_same_options(run, models, tmp_path):
         ("controller.k1", 40, f"--config {config}"), ("robot.q0[1]", 0.1, f"--config {config}")]
 
 
+@pytest.mark.slow
 def test_an_option_on_the_command_line_wins_over_the_file(run, models, tmp_path):
     config = tmp_path / "run.toml"
     config.write_text('scenario = "disturbed"\nstop_time = 0.3\n[set]\n"controller.k1" = 40\n')
@@ -60,6 +62,7 @@ def test_an_option_on_the_command_line_wins_over_the_file(run, models, tmp_path)
     assert mixed["title"] == "scenario 'paper' with controller.k1=41"
 
 
+@pytest.mark.slow
 def test_the_example_file_runs(run, models, tmp_path):
     assert run(models, tmp_path, "--config", EXAMPLE, "--stop-time", "0.2").returncode == 0
     shown = record(tmp_path / "disturbed_k1_40.json")
@@ -98,6 +101,7 @@ def test_a_bad_file_is_one_line_and_writes_nothing(run, models, tmp_path, conten
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_the_gains_of_a_design_equal_set(run, models, tmp_path):
     design = tmp_path / "design.json"
     design.write_text(json.dumps(DESIGN, indent=2))
@@ -115,6 +119,7 @@ def test_the_gains_of_a_design_equal_set(run, models, tmp_path):
     assert title in gains.stdout
 
 
+@pytest.mark.slow
 def test_gains_from_the_file_and_set_over_them(run, models, tmp_path):
     (tmp_path / "d.json").write_text(json.dumps(DESIGN))
     config = tmp_path / "run.toml"
@@ -153,6 +158,7 @@ def test_a_bad_gains_file_is_one_line_and_writes_nothing(run, models, tmp_path, 
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_the_output_of_a_real_design_is_usable(run, cli, models, tmp_path):
     """`design robot --nominal matched --json` on a reduced sampling (the
     paper's nominal has no gains) feeds `run --gains` as it is; it names

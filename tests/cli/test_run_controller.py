@@ -1,8 +1,11 @@
 """`mgsta-cosim run --controller native|python`: the native controller is
 the default once built, and both runs write the same closed loop."""
 import numpy as np
+import pytest
 
 from mgsta_cosim.cli import main
+
+pytestmark = pytest.mark.slow  # every test here runs a closed loop
 
 
 def _run(models, out, capsys, *extra):

@@ -39,6 +39,7 @@ def _run(models, tmp_path, capsys, plant, *settings):
 
 
 @pytest.mark.parametrize("plant", ["native", "python"])
+@pytest.mark.slow
 def test_effects_change_the_closed_loop_from_their_time_on(models, tmp_path, capsys, plant):
     """A payload and a weak wheel from t = 0.5 s: the rows before equal the
     nominal run's, the later ones differ."""

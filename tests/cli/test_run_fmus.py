@@ -31,6 +31,7 @@ def _chosen(printed: str) -> dict[str, str]:
     return chosen
 
 
+@pytest.mark.slow
 def test_default_is_all_native_with_the_paper_summary(models, tmp_path, capsys):
     printed, data = _run(models, tmp_path, capsys, stop="10")
     assert _chosen(printed) == NATIVE
@@ -50,6 +51,7 @@ def test_default_is_all_native_with_the_paper_summary(models, tmp_path, capsys):
     (["--controller", "python", "--plant", "python"],
      {**PYTHON, "reference": NATIVE["reference"]}),
 ])
+@pytest.mark.slow
 def test_choices_pick_the_fmus_and_agree(models, tmp_path, capsys, options, expected):
     printed, data = _run(models, tmp_path / "chosen", capsys, *options)
     assert _chosen(printed) == expected

@@ -39,6 +39,7 @@ def summary_values(text):
     return {line[:25].strip(): line[25:].strip() for line in text.splitlines()[2:]}
 
 
+@pytest.mark.slow
 def test_the_record_holds_what_ran(cli, models, tmp_path):
     args = ["run", "--models", str(models), "--out", str(tmp_path), "--stop-time", "0.2",
             "--controller", "python", "--set", "controller.k1=40", "--set", "robot.q0[1]=0.1"]
@@ -91,6 +92,7 @@ def test_the_record_holds_what_ran(cli, models, tmp_path):
     assert 0 < values["wall time (s)"] < record["wall_time"] < elapsed
 
 
+@pytest.mark.slow
 def test_a_run_with_overrides_names_them_everywhere(models, tmp_path, capsys, monkeypatch):
     """Summary title, printed lines, the record and the figures' titles."""
     titles = []
@@ -113,6 +115,7 @@ def test_a_run_with_overrides_names_them_everywhere(models, tmp_path, capsys, mo
     assert len(titles) == 3 and all(any(described in t for t in fig) for fig in titles)
 
 
+@pytest.mark.slow
 def test_a_plain_run_is_the_plain_scenario(models, tmp_path, capsys):
     assert main(["run", "--models", str(models), "--out", str(tmp_path), "--stop-time", "0.2",
                  "--scenario", "disturbed"]) == 0
@@ -123,6 +126,7 @@ def test_a_plain_run_is_the_plain_scenario(models, tmp_path, capsys):
     assert record["title"] == "scenario 'disturbed'" and record["overrides"] == []
 
 
+@pytest.mark.slow
 def test_a_run_at_another_step_says_so(models, tmp_path, capsys):
     """Not the paper's h = 1 ms: the title says which, and the run's figures
     are labelled with its name."""
@@ -134,6 +138,7 @@ def test_a_run_at_another_step_says_so(models, tmp_path, capsys):
     assert json.loads((tmp_path / "coarse.json").read_text())["step"] == 2e-3
 
 
+@pytest.mark.slow
 def test_name_sets_every_file_name(cli, models, tmp_path):
     done = cli("run", "--models", str(models), "--out", str(tmp_path), "--stop-time", "0.2",
                "--name", "k1_40+trial.2", "--set", "controller.k1=40")
@@ -181,6 +186,7 @@ def test_a_run_that_stops_early_records_why(cli, models, tmp_path):
     assert record["metrics"] is None and record["wall_time"] > 0
 
 
+@pytest.mark.slow
 def test_a_diverged_run_says_so_in_its_record(cli, models, tmp_path):
     done = cli("run", "--models", str(models), "--out", str(tmp_path), "--step", "1")
     assert done.returncode == 0, done.stderr

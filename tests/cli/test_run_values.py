@@ -54,6 +54,7 @@ def test_set_on_a_connected_input_is_refused(run, name, source):
                                         f"comes from there and cannot be set"]
 
 
+@pytest.mark.slow
 def test_set_on_an_unconnected_input_still_works(run):
     done = run("--set", "robot.w[1]=0.5")
     assert done.returncode == 0, done.stderr
