@@ -2,7 +2,8 @@
 current sources into a temporary folder (never the user's models/); the
 engine's compiled step loop is cached in a session temporary folder too
 (MGSTA_COSIM_CACHE, inherited by the CLI subprocesses), never the user's
-cache."""
+cache. The slow tests run first, so that under pytest-xdist the last tests
+a worker takes are short ones and the workers end together."""
 from __future__ import annotations
 
 import os
@@ -31,3 +32,8 @@ def compile_cache(tmp_path_factory):
         del os.environ["MGSTA_COSIM_CACHE"]
     else:
         os.environ["MGSTA_COSIM_CACHE"] = before
+
+
+def pytest_collection_modifyitems(items):
+    """Put the tests marked slow first, each group in its collected order."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
