@@ -18,9 +18,11 @@ into set i's slice, checking them), SEND i (fmi2Set<Type> of the slice),
 SET i (TRANSFER then SEND), DRIVE (the table-driven inputs at t_k; its
 transfer is None); i is an index into `coupling.ops`.
 
-The C is compiled on first use (`compiler.cached_library`); where it
-cannot be (no compiler, a failed compile), `choose_loop` says so once, in
-a warning, and the master runs its Python loop.
+The C is compiled on first use (`compiler.cached_library`, which checks
+the digest of what it returns); where it cannot be (no compiler, a failed
+or too long compile, a cache folder that is not private, a library that
+does not load or lacks mgsta_run), `choose_loop` says so once, in a
+warning, and the master runs its Python loop.
 """
 from __future__ import annotations
 
@@ -84,14 +86,18 @@ def library():
     key = (compiler(), str(cache_dir()))
     if key not in _LOADED:
         try:
-            lib = ctypes.CDLL(str(cached_library(SOURCE)))
+            path = cached_library(SOURCE)
+            lib = ctypes.CDLL(str(path))
+            run = lib.mgsta_run
         except (CompileError, OSError) as exc:
             _LOADED[key] = (None, str(exc))
+        except AttributeError:
+            _LOADED[key] = (None, f"{path} has no function mgsta_run")
         else:
-            lib.mgsta_run.argtypes = [ctypes.POINTER(_Plan), ctypes.c_long, ctypes.c_long,
-                                      ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
-                                      ctypes.POINTER(Outcome)]
-            lib.mgsta_run.restype = ctypes.c_int
+            run.argtypes = [ctypes.POINTER(_Plan), ctypes.c_long, ctypes.c_long,
+                            ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                            ctypes.POINTER(Outcome)]
+            run.restype = ctypes.c_int
             _LOADED[key] = (lib, None)
     return _LOADED[key]
 

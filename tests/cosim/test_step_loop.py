@@ -207,16 +207,18 @@ def test_a_bad_system_compiles_nothing_and_warns_nothing(fmus, tmp_path, monkeyp
     assert not (tmp_path / "cache").exists()
 
 
-def test_a_damaged_library_in_the_cache_warns_and_runs_python(fmus, tmp_path, monkeypatch):
-    """A cache file that is no library (truncated, overwritten): one warning
-    naming it, the Python loop's rows."""
+def test_a_damaged_library_in_the_cache_is_compiled_again(fmus, tmp_path, monkeypatch):
+    """A cache file that is no library (overwritten): its digest is not the
+    recorded one, so it is compiled again, no warning, the same rows."""
     monkeypatch.setenv("MGSTA_COSIM_CACHE", str(tmp_path / "cache"))
     built = compiler.cached_library(step_loop.SOURCE)
+    whole = built.read_bytes()
     built.write_bytes(b"\x7fELF not really")
     comps, links, table = mixed(fmus)
-    with pytest.warns(UserWarning, match="compiled step loop is not available") as seen:
-        rows = simulate(comps, links, 0.5, H, inputs=table)
-    assert built.name in str(seen[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rows = simulate(comps, links, 0.5, H, inputs=table, loop="compiled")
+    assert built.read_bytes() == whole
     assert same_rows(rows, simulate(comps, links, 0.5, H, inputs=table, loop="python"))
 
 
@@ -225,8 +227,9 @@ def test_the_library_is_compiled_once_into_the_cache_folder(fmus, tmp_path, monk
     monkeypatch.setenv("MGSTA_COSIM_CACHE", str(cache))
     comps, links, _ = mixed(fmus)
     simulate(comps, links, 0.1, H, loop="compiled")
-    built = list(cache.iterdir())
+    built = list(cache.glob("*.so"))
     assert len(built) == 1 and built[0].name.startswith("step_loop-")
+    assert sorted(cache.iterdir()) == [built[0], built[0].with_name(built[0].name + ".sha256")]
     stamp = built[0].stat().st_mtime_ns
     assert compiler.cached_library(step_loop.SOURCE) == built[0]
     assert built[0].stat().st_mtime_ns == stamp  # reused, not compiled again
