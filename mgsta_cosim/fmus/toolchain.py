@@ -1,10 +1,12 @@
 """The C toolchain the FMU builds use: the system compiler and FMI headers."""
 from __future__ import annotations
 
+import shlex
 import subprocess
-import sysconfig
 from importlib import resources
 from pathlib import Path
+
+from ..cosim.compiler import TIMEOUT_VARIABLE, CompileError, compile_timeout, compiler, run_compiler
 
 __all__ = ["BuildError", "compile_shared", "fmi_headers", "source_dir"]
 
@@ -31,19 +33,30 @@ def fmi_headers() -> Path:
 
 
 def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (), libs=()) -> Path:
-    """Compile C `sources` into the shared library `output` with the system
-    C compiler (ISO C99, -O2, -ffp-contract=off: no fused multiply-add, so
-    the native twins round every operation as the Python equations do);
-    `includes` are include folders, `libs` extra
-    linker arguments (e.g. "-lm"). Returns `output`; raises BuildError
-    when no compiler is found or compiling fails."""
-    cc = sysconfig.get_config_var("CC") or "cc"
-    cmd = [cc.split()[0], "-shared", "-fPIC", "-O2", "-std=c99", "-ffp-contract=off", "-Wall",
+    """Compile C `sources` into the shared library `output` with the C
+    compiler of the engine's step loop (cosim.compiler.compiler: $CC, else
+    Python's build compiler; ISO C99, -O2, -ffp-contract=off: no fused
+    multiply-add, so the native twins round every operation as the Python
+    equations do), stopped after $MGSTA_COSIM_CC_TIMEOUT s (default 120);
+    `includes` are include folders, `libs` extra linker arguments (e.g.
+    "-lm"). Returns `output`; raises BuildError when no compiler is found,
+    compiling fails or takes too long."""
+    cc = compiler()
+    try:
+        words, timeout = shlex.split(cc), compile_timeout()
+    except ValueError:
+        raise BuildError(f"the compiler command {cc!r} is not a valid command line") from None
+    except CompileError as exc:
+        raise BuildError(str(exc)) from None
+    cmd = [*words, "-shared", "-fPIC", "-O2", "-std=c99", "-ffp-contract=off", "-Wall",
            *[f"-I{i}" for i in includes], "-o", str(output), *map(str, sources), *libs]
     try:
-        subprocess.run(cmd, check=True, capture_output=True, text=True)
-    except FileNotFoundError as exc:
-        raise BuildError(f"no C compiler found ({cmd[0]}): install gcc") from exc
-    except subprocess.CalledProcessError as exc:
-        raise BuildError(f"compiling {output.name} failed:\n{exc.stderr.strip()}") from exc
+        status, err = run_compiler(cmd, timeout)
+    except OSError as exc:
+        raise BuildError(f"no C compiler found ({cc}): install gcc or set CC") from exc
+    except subprocess.TimeoutExpired:
+        raise BuildError(f"compiling {output.name} with {cc} took longer than {timeout:g} s "
+                         f"(${TIMEOUT_VARIABLE})") from None
+    if status != 0:
+        raise BuildError(f"compiling {output.name} failed:\n{err.strip()}")
     return output
