@@ -6,7 +6,8 @@ picks the law: 1 explicit Euler (the paper's, the default: v <- v + h (-k2
 phi2(s)) over each doStep), 2 "implicit", 3 "implicit-d" (issue 12:
 u_k from the implicit step at the sampling period `h`, v and the prediction
 p advanced by it at doStep; doStep with another step size is refused, and
-so is the step after a failed solve, whose nu and u read NaN).
+so is the step after a failed solve; its nu and u are NaN, and reading
+them is fmi2Error, as for every output that is not finite: vector_slave).
 Output `iterations`: the scalar solve's iteration count (0 when explicit).
 Equations: mgsta_equations.mgsta and mgsta_equations.implicit.
 """

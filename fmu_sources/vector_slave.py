@@ -8,7 +8,12 @@ the call's fmi2Error. (Raising instead would make pythonfmu return
 fmi2Fatal and destroy the instance.) Outputs are computed on demand from the
 current inputs and state (cached until something is set or stepped), so
 they are right even when read straight after initialization; a model
-advances its state in `advance` (fmi2DoStep is here).
+advances its state in `advance` (fmi2DoStep is here). Nothing non-finite
+is handed out or kept, as in the native core (fmi2_core.c): reading an
+output that is not finite is fmi2Error, and so is a step whose state or
+outputs are not finite, which is undone (the instance stays at t); an
+ArithmeticError of Python's floats (1/0, where C gives inf) is the same
+fmi2Error, never an exception (pythonfmu's fmi2Fatal).
 
 Each output declares the inputs it depends on directly (`depends_on`), and
 `to_xml` writes them into ModelStructure/Outputs with the InitialUnknowns:
@@ -44,6 +49,7 @@ class VectorSlave(Fmi2Slave):
         self.initialized = False
         self.depends_on: dict[str, tuple] = {}  # output vector -> input vectors (feedthrough)
         self.units: dict[str, str] = {}  # Real variable name -> its unit
+        self.output_elements: dict[str, tuple[str, int]] = {}  # label -> (vector, index)
 
     # --- registration -------------------------------------------------
     def _add(self, name, start, causality, variability, check, description, kind=Real, unit=None):
@@ -79,11 +85,13 @@ class VectorSlave(Fmi2Slave):
         directly (direct feedthrough)."""
         self.depends_on[name] = tuple(depends_on)
         for i in range(size):
-            self._unit(f"{name}[{i + 1}]", unit, i)
+            label = f"{name}[{i + 1}]"
+            self._unit(label, unit, i)
+            self.output_elements[label] = (name, i)
             self.register_variable(Real(
-                f"{name}[{i + 1}]", causality=Fmi2Causality.output,
+                label, causality=Fmi2Causality.output,
                 variability=Fmi2Variability.continuous, description=description,
-                getter=self._output_getter(name, i)))
+                getter=self._output_getter(name, i, label)))
 
     def to_xml(self, model_options=None):
         """pythonfmu's modelDescription with the units (see `add_units`) and
@@ -142,14 +150,41 @@ class VectorSlave(Fmi2Slave):
             self.changed(name)
         return set_value
 
-    def _output_getter(self, name, i):
-        return lambda: self.current()[name][i]
+    def _output_getter(self, name, i, label):
+        def get_value():
+            try:
+                value = self.current()[name][i]
+            except ArithmeticError as exc:
+                self.fail(f"fmi2GetReal: output {label} cannot be computed for the present "
+                          f"inputs and state ({exc})")
+                return math.nan
+            if not math.isfinite(value):
+                self.fail(f"fmi2GetReal: output {label} = {value:g} is not finite for the "
+                          "present inputs and state")
+            return value
+        return get_value
 
     def current(self) -> dict[str, np.ndarray]:
         """The outputs for the present inputs and state (cached)."""
         if self._cache is None:
             self._cache = self.outputs()
         return self._cache
+
+    def not_finite(self) -> str | None:
+        """The first output (in the order of the value references), then
+        internal state value, that is not finite, as "name = value"; None
+        if all are finite."""
+        out = self.current()
+        for label, (name, i) in self.output_elements.items():
+            if not math.isfinite(out[name][i]):
+                return f"{label} = {out[name][i]:g}"
+        for key, values in self.internal_state().items():
+            if values is None:
+                continue
+            for value in np.ravel(np.asarray(values, float)):
+                if not math.isfinite(value):
+                    return f"{key} = {value:g}"
+        return None
 
     def changed(self, name: str):
         """Called after `name` was set; invalidates the output cache."""
@@ -173,10 +208,28 @@ class VectorSlave(Fmi2Slave):
         raise NotImplementedError
 
     def do_step(self, current_time, step_size):
-        """fmi2DoStep: `advance`; the outputs are those of the new state."""
-        advanced = self.advance(current_time, step_size)
-        self._cache = None
-        return advanced
+        """fmi2DoStep: `advance`; the outputs are those of the new state. A
+        step that fails, raises an ArithmeticError or gives a state or
+        outputs that are not finite is refused (the reason logged) and
+        undone: `advance` assigns new state objects, never changes them in
+        place, so restoring the attributes keeps the state at t."""
+        kept = dict(vars(self))
+        try:
+            advanced = self.advance(current_time, step_size)
+            self._cache = None
+            bad = self.not_finite() if advanced else None
+            if bad is not None:
+                bad += ", not finite"
+        except ArithmeticError as exc:
+            advanced, bad = False, f"an ArithmeticError ({exc})"
+        if advanced and bad is None:
+            return True
+        if bad is not None:
+            self.fail(f"fmi2DoStep: the step from t = {current_time:g} over h = {step_size:g} "
+                      f"gives {bad}: refused, the state at t = {current_time:g} is kept")
+        vars(self).clear()
+        vars(self).update(kept)
+        return False
 
     def internal_state(self) -> dict:
         """Model state that is no registered variable (e.g. an integrator),

@@ -175,9 +175,11 @@ def test_implicit_step_size_must_equal_h(models, fmu, mode):
 def test_heading_beyond_half_pi_fails_the_step_with_a_reason(models, fmu):
     inst = start(models / fmu, im.IMPLICIT)
     inst.set(INPUTS, [0.1, 0.0, math.pi, 0, 0, 0, 0, 0, math.pi, 0, 0, 0])
-    assert np.all(np.isnan(inst.get(ALL)[sl("u")]))
-    v = inst.get(ALL)[sl("v")]
+    u = [inst.vr[n] for n in OUTPUTS[sl("u")]]
+    assert inst.status_of(inst.slave.getReal, u) == "error"     # no NaN handed out
+    assert "is not finite" in inst.errors()[-1], inst.log
+    v = inst.get(OUTPUTS[sl("v")])
     assert inst.status_of(inst.slave.doStep, 0.0, H) == "error"
-    np.testing.assert_array_equal(inst.get(ALL)[sl("v")], v)    # the state is kept
+    np.testing.assert_array_equal(inst.get(OUTPUTS[sl("v")]), v)    # the state is kept
     assert any("no bracket" in e for e in inst.errors()), inst.log
     inst.close()

@@ -5,8 +5,9 @@
  *
  * A bad value, a NULL pointer or a call in the wrong mode returns
  * fmi2Error with a logged reason and changes nothing: a set call checks
- * its whole batch before it sets anything, and a state to restore passes
- * the setters' checks (state_refused) before it replaces the instance's.
+ * its whole batch before it sets anything, a state to restore passes
+ * the setters' checks (state_refused) before it replaces the instance's,
+ * and a step is computed into a copy kept only when it is finite.
  */
 #include <limits.h>
 #include <math.h>
@@ -85,6 +86,9 @@ static void reset_values(ModelState *st) {
     st->outputs_valid = 0;
     model_reset(st);
 }
+
+/* `x`, a NaN without its sign (printed "nan" as Python does, not "-nan"). */
+static double unsigned_nan(double x) { return isnan(x) ? fabs(x) : x; }
 
 static void update_outputs(ModelState *st) {
     if (st->outputs_valid) return;
@@ -295,7 +299,9 @@ fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values, from any m
 /* --- FMI 2.0: variables -------------------------------------------------- */
 
 /* The body of fmi2Get<Type>: every reference checked first, then the
- * outputs brought up to date, then the values copied. */
+ * outputs brought up to date, then the values copied; an output that is
+ * not finite (inputs or parameters too large for the equations) makes the
+ * call fmi2Error, copying none. */
 #define GET_VALUES(function, type, ctype)                                           \
     INSTANCE(#function, ANY_MODE);                                                  \
     if (nvr > 0 && !has_type(type))                                                 \
@@ -304,6 +310,11 @@ fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values, from any m
     for (size_t k = 0; k < nvr; k++)                                                \
         if (check_reference(inst, #function, vr[k], type) != fmi2OK) return fmi2Error; \
     update_outputs(&inst->st);                                                      \
+    for (size_t k = 0; k < nvr; k++)                                                \
+        if (!isfinite(inst->st.values[vr[k]]))                                      \
+            return fail(inst, #function ": output %s = %g is not finite for the "   \
+                        "present inputs and state", VARIABLES[vr[k]].name,          \
+                        unsigned_nan(inst->st.values[vr[k]]));                      \
     for (size_t k = 0; k < nvr; k++) value[k] = (ctype)inst->st.values[vr[k]];      \
     return fmi2OK
 
@@ -433,10 +444,33 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
 
 /* --- FMI 2.0: co-simulation ---------------------------------------------- */
 
+/* 1 if every values[vr] and extra[i] of `st` is finite, else 0 with the
+ * first that is not, as "<name> = <value>", in what[]. */
+static int finite_state(const ModelState *st, char what[REASON_SIZE]) {
+    for (int vr = 0; vr < N_VARIABLES; vr++)
+        if (!isfinite(st->values[vr])) {
+            snprintf(what, REASON_SIZE, "%s = %g", VARIABLES[vr].name,
+                     unsigned_nan(st->values[vr]));
+            return 0;
+        }
+    for (int i = 0; i < N_EXTRA; i++)
+        if (!isfinite(st->extra[i])) {
+            snprintf(what, REASON_SIZE, "extra[%d] = %g", i, unsigned_nan(st->extra[i]));
+            return 0;
+        }
+    return 1;
+}
+
+/* The step is computed into a copy of the state, its outputs at t + h
+ * with it: committed only when all of it is finite, else refused with the
+ * instance at t (a too large step, inputs or parameters too large or
+ * small for the equations). */
+
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    ModelState before;
+    ModelState next;
     const char *reason;
+    char what[REASON_SIZE];
     INSTANCE("fmi2DoStep", MODE_STEP);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!isfinite(currentCommunicationPoint))
@@ -444,14 +478,17 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     if (!(communicationStepSize > 0.0 && isfinite(communicationStepSize)))
         return fail(inst, "fmi2DoStep: step size %g must be > 0 and finite", communicationStepSize);
     update_outputs(&inst->st);
-    before = inst->st;
-    reason = model_step(&inst->st, currentCommunicationPoint, communicationStepSize);
-    if (reason) {
-        inst->st = before;
-        return fail(inst, "fmi2DoStep: %s", reason);
-    }
-    inst->st.time = currentCommunicationPoint + communicationStepSize;
-    inst->st.outputs_valid = 0;
+    next = inst->st;
+    reason = model_step(&next, currentCommunicationPoint, communicationStepSize);
+    if (reason) return fail(inst, "fmi2DoStep: %s", reason);
+    next.time = currentCommunicationPoint + communicationStepSize;
+    next.outputs_valid = 0;
+    update_outputs(&next);
+    if (!finite_state(&next, what))
+        return fail(inst, "fmi2DoStep: the step from t = %g over h = %g gives %s, not finite: "
+                    "refused, the state at t = %g is kept", currentCommunicationPoint,
+                    communicationStepSize, what, currentCommunicationPoint);
+    inst->st = next;
     return fmi2OK;
 }
 

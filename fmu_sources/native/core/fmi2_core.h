@@ -28,6 +28,9 @@
  * fmi2Integer, finite extra[], and model_check_state's approval; else it
  * is refused with the reason logged and the instance is unchanged. The
  * outputs are recomputed after a restore, never taken from the state.
+ * Nothing non-finite is handed out or kept: an fmi2Get<Type> of an output
+ * that is not finite and an fmi2DoStep whose state or outputs are not are
+ * fmi2Error with the reason logged, the instance unchanged.
  * fmi2FreeInstance, fmi2Reset and fmi2FreeFMUstate work in every mode.
  */
 #ifndef FMI2_CORE_H
@@ -88,9 +91,12 @@ void model_value_set(ModelState *st, fmi2ValueReference vr);
 void model_outputs(ModelState *st);
 
 /* Advance the state over the communication step [t, t + h] (s); the
- * outputs at t are up to date on entry. NULL on success (the core then
- * sets st->time = t + h and marks the outputs stale), else the reason:
- * fmi2DoStep logs it, returns fmi2Error and restores the state. */
+ * outputs at t are up to date on entry. `st` is a copy of the instance's
+ * state. NULL on success (the core then sets st->time = t + h, computes
+ * the outputs at t + h and keeps the copy only if every value and extra[]
+ * is finite, else fmi2DoStep is fmi2Error naming the first that is not),
+ * else the reason: fmi2DoStep logs it and returns fmi2Error; either way a
+ * refused step leaves the instance as it was. */
 const char *model_step(ModelState *st, double t, double h);
 
 #endif
