@@ -111,10 +111,10 @@ def _unpack(archive: Path, folder: Path, limit: int) -> None:
             entries = _entries(z, archive.name, limit)
             if SSD not in entries:
                 raise CoSimulationError(f"{archive.name}: {SSD} not found")
-            _extract(z, entries[SSD], folder / SSD)
+            _extract(z, entries[SSD], folder / SSD, archive.name)
             root = _parse(folder / SSD, archive.name)
             for name in sorted(set(_references(root, folder)) & set(entries)):
-                _extract(z, entries[name], folder / name)
+                _extract(z, entries[name], folder / name, archive.name)
     except CoSimulationError:
         raise
     except (zipfile.BadZipFile, zlib.error, EOFError, ValueError, RuntimeError) as exc:
@@ -123,13 +123,20 @@ def _unpack(archive: Path, folder: Path, limit: int) -> None:
 
 def _entries(z: zipfile.ZipFile, label: str, limit: int) -> dict[str, zipfile.ZipInfo]:
     """The file entries of the open archive `z` by normalized name, once
-    checked: no name twice, at most `limit` bytes declared uncompressed in
-    all; `label` names the archive in the one-line CoSimulationError."""
+    checked: no name twice, no name both a file and a folder (a.fmu and
+    a.fmu/x), at most `limit` bytes declared uncompressed in all; `label`
+    names the archive in the one-line CoSimulationError."""
     infos = z.infolist()
     names = Counter(posixpath.normpath(i.filename) for i in infos)
     twice = sorted(name for name, count in names.items() if count > 1)
     if twice:
         raise CoSimulationError(f"{label}: the archive holds {twice[0]} more than once")
+    files = {posixpath.normpath(i.filename) for i in infos if not i.is_dir()}
+    folders = {parent for name in files for parent in _parents(name)}
+    both = sorted(files & folders)
+    if both:
+        raise CoSimulationError(f"{label}: the archive holds {both[0]} both as a file and as a "
+                                f"folder")
     size = sum(info.file_size for info in infos)
     if size > limit:
         raise CoSimulationError(f"{label}: the archive would unpack to {size} bytes, "
@@ -137,12 +144,25 @@ def _entries(z: zipfile.ZipFile, label: str, limit: int) -> dict[str, zipfile.Zi
     return {posixpath.normpath(i.filename): i for i in infos if not i.is_dir()}
 
 
-def _extract(z: zipfile.ZipFile, info: zipfile.ZipInfo, target: Path) -> None:
+def _parents(name: str):
+    """The folders the archive name `name` lies in (a/b/c: a/b, a)."""
+    parent = posixpath.dirname(name)
+    while parent not in ("", name):
+        yield parent
+        name, parent = parent, posixpath.dirname(parent)
+
+
+def _extract(z: zipfile.ZipFile, info: zipfile.ZipInfo, target: Path, label: str) -> None:
     """Write entry `info` of the open archive `z` to `target` (a path built
-    from a contained, normalized name; never the entry's own name)."""
-    target.parent.mkdir(parents=True, exist_ok=True)
-    with z.open(info) as source, open(target, "wb") as sink:
-        shutil.copyfileobj(source, sink)
+    from a contained, normalized name; never the entry's own name); a
+    failed write (a full disk) is one line naming the archive `label`."""
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with z.open(info) as source, open(target, "wb") as sink:
+            shutil.copyfileobj(source, sink)
+    except OSError as exc:
+        raise CoSimulationError(f"{label}: cannot unpack {posixpath.normpath(info.filename)} "
+                                f"into a temporary folder ({exc.strerror or one_line(exc)})") from None
 
 
 def _references(root: ET.Element, folder: Path) -> list[str]:
@@ -175,8 +195,8 @@ def _parse(file: Path, label: str) -> ET.Element:
         raise CoSimulationError(f"{label}: {file.name} not found")
     try:
         return ET.parse(file).getroot()
-    except ET.ParseError as exc:
-        raise CoSimulationError(f"{label}: {file.name} is not valid XML ({exc})") from None
+    except (ET.ParseError, LookupError, ValueError) as exc:  # LookupError: unknown encoding
+        raise CoSimulationError(f"{label}: {file.name} is not valid XML ({one_line(exc)})") from None
 
 
 def _value(node: ET.Element, context: str):
