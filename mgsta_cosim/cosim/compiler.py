@@ -187,13 +187,8 @@ def cached_library(source: Path) -> Path:
     _private_folder(folder)
     if _verified(library):
         return library
-    digest = []
-
-    def build(partial: Path) -> None:
-        _compile(source, partial, cc)
-        digest.append(_digest(partial))
-
-    _write_atomically(folder, library, f".{source.stem}-", build)
-    _write_atomically(folder, _sidecar(library), f".{source.stem}-",
-                      lambda partial: partial.write_text(digest[0]))
+    prefix = f".{source.stem}-"
+    _write_atomically(folder, library, prefix, lambda partial: _compile(source, partial, cc))
+    _write_atomically(folder, _sidecar(library), prefix,
+                      lambda partial: partial.write_text(_digest(library)))
     return library
