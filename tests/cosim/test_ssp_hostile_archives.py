@@ -15,6 +15,13 @@ from mgsta_cosim.cosim import Component, CoSimulationError, System, read_ssp, wr
 from test_untrusted_files import archive, cli, ssp_with
 
 
+@pytest.fixture
+def gain():
+    """The test Gain FMU, built before a test's private_tmp (built_fmus
+    makes its folder with tempfile on first use)."""
+    return built_fmus()["Gain"]
+
+
 def entries_of(path):
     with zipfile.ZipFile(path) as z:
         return {n: z.read(n) for n in z.namelist()}
@@ -67,7 +74,7 @@ def test_a_hostile_archive_is_one_line_and_exit_2(tmp_path, case, command):
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_a_hostile_archive_leaves_no_temporary_folder(tmp_path, private_tmp, case):
+def test_a_hostile_archive_leaves_no_temporary_folder(tmp_path, gain, private_tmp, case):
     make, reason = CASES[case]
     with pytest.raises(CoSimulationError) as info:
         read_ssp(make(tmp_path))
@@ -92,11 +99,11 @@ def full_disk(*args, **kwargs):
 
 
 @pytest.mark.parametrize("command", ["simulate", "info"])
-def test_a_full_disk_while_unpacking_is_one_line_and_exit_2(tmp_path, private_tmp, monkeypatch,
+def test_a_full_disk_while_unpacking_is_one_line_and_exit_2(tmp_path, gain, private_tmp, monkeypatch,
                                                            capsys, command):
     """ENOSPC from the write of an unpacked entry (monkeypatched: no real
     full disk here)."""
-    good = ssp_with(tmp_path, built_fmus()["Gain"], "good.ssp")
+    good = ssp_with(tmp_path, gain, "good.ssp")
     monkeypatch.setattr(shutil, "copyfileobj", full_disk)
     code = main([command, str(good), *(["--out", str(tmp_path / "o.csv")]
                                        if command == "simulate" else [])])

@@ -112,9 +112,15 @@ def build(dest: Path) -> dict[str, Path]:
     return built
 
 
+SYSTEM_TMP = tempfile.gettempdir()
+"""The temporary folder as the process starts: the FMUs are built there even
+when a test has pointed tempfile at a private folder it checks."""
+
+
 @functools.cache
 def built_fmus() -> dict[str, Path]:
-    """The test FMUs, built once per process into a temporary folder."""
-    folder = Path(tempfile.mkdtemp(prefix="mgsta_test_fmus_"))
+    """The test FMUs, built once per process into a temporary folder (under
+    SYSTEM_TMP)."""
+    folder = Path(tempfile.mkdtemp(prefix="mgsta_test_fmus_", dir=SYSTEM_TMP))
     atexit.register(shutil.rmtree, folder, True)
     return build(folder)
