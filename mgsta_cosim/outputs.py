@@ -16,8 +16,10 @@ same run (figures, a summary). `OutputFiles` guards them:
 - the run writes every file under its own name in the staging folder
   `<csv>.part/` beside the CSV, and `commit` moves them into place together
   at the end (an output of the set without a new version is removed, so the
-  folder never mixes two runs); without a commit (a run that failed before
-  its first step) the folder is left as it was;
+  folder never mixes two runs); a run may commit in steps (its CSV and
+  record first, once complete, its figures later): a file moved in by an
+  earlier step stays; without a commit (a run that failed before its first
+  step) the folder is left as it was;
 - the staging folder and the lock are removed at the end, also on failure
   and Ctrl-C.
 """
@@ -102,6 +104,7 @@ class OutputFiles:
         self.token = f"{os.getpid()}\n"
         self.created: list[Path] = []   # folders made for the output, innermost first
         self.locked = self.committed = False
+        self.moved: set[str] = set()   # names of the set moved into place so far
         self.kept = False   # a commit failed: the staging folder stays for the user
 
     @property
@@ -156,9 +159,14 @@ class OutputFiles:
 
     def commit(self, complete: Iterable[str] | None = None) -> list[Path]:
         """Move the staged files named in `complete` (default: every file
-        of the set) into place, one rename each, and remove the old files of
-        the set that have no new version. Returns the paths moved in."""
-        complete = set(self.names if complete is None else complete)
+        of the set but one moved in earlier and not staged again) into
+        place, one rename each, and remove the old files of the set that
+        have no new version (a file moved in by an earlier commit stays).
+        Returns the paths moved in."""
+        if complete is None:
+            complete = [name for name in self.names
+                        if name not in self.moved or self.staged(name).exists()]
+        complete = set(complete)
         moved = []
         try:
             for name in self.names:
@@ -166,7 +174,8 @@ class OutputFiles:
                 if name in complete:
                     os.replace(self.staging / name, final)
                     moved.append(final)
-                elif final.is_file() or final.is_symlink():
+                    self.moved.add(name)
+                elif name not in self.moved and (final.is_file() or final.is_symlink()):
                     final.unlink()
         except OSError as exc:
             self.kept = True

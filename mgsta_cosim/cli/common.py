@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
 
 from .. import study
@@ -11,7 +12,7 @@ from ..cosim.options import MAX_UNPACKED_SIZE
 from ..cosim.values import parse_number
 from ..outputs import OutputError, check_base_name
 
-__all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code", "figure_formats",
+__all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code", "stopped_after_run", "figure_formats",
            "time_window", "add_format_option", "base_name", "add_unpacked_size_option"]
 
 
@@ -63,6 +64,16 @@ def exit_code(failure: CoSimulationError) -> int:
     (130 Ctrl-C, 143 SIGTERM) if it was interrupted, else 1."""
     return 128 + failure.signum if isinstance(failure, Interrupted) else 1
 
+
+def stopped_after_run(exc: BaseException) -> tuple[str, int]:
+    """What stopped a command after its run's CSV was in place, `exc` (a
+    KeyboardInterrupt, a SIGTERM's with `signum`, or a MemoryError): (its
+    words, e.g. "interrupted (SIGTERM)", the exit code: 128 + the signal,
+    1 for a MemoryError)."""
+    if isinstance(exc, MemoryError):
+        return "out of memory", 1
+    signum = getattr(exc, "signum", signal.SIGINT)
+    return f"interrupted ({signal.Signals(signum).name})", 128 + signum
 
 
 def figure_formats(text: str) -> tuple[str, ...]:

@@ -13,7 +13,8 @@ from ..argtypes import positive
 from ..cosim import CoSimulationError
 from ..outputs import OutputFiles
 from ..study.options import IMPLEMENTATIONS, PAPER_STEP, SCENARIO_NAMES
-from .common import add_format_option, assignment, base_name, exit_code, step_progress
+from .common import (add_format_option, assignment, base_name, exit_code, step_progress,
+                     stopped_after_run)
 
 __all__ = ["cmd_run", "register", "CONFIGURABLE"]
 
@@ -46,9 +47,11 @@ def _settings(args) -> study.run_config.RunSettings:
 
 def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles, start) -> int:
     """`run` of `settings` into `files` (checked and locked), begun at
-    `start` (UTC datetime, perf_counter s): the CSV, record, figures and
-    summary are written in the staging folder and moved into place
-    together; a run that stopped before its first row leaves the output
+    `start` (UTC datetime, perf_counter s): the CSV and record are moved
+    into place as soon as the last row is written, the figures and summary
+    once made (an interruption or MemoryError in between keeps the CSV and
+    record, see _not_drawn); a run that stopped early moves its rows and
+    record in; one that stopped before its first row leaves the output
     folder as it was."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the run itself warns about the step
@@ -60,43 +63,72 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
     print(f"run: {title}")
     for instance, choice in chosen.items():
         print(f"{instance}: {choice} ({study.FMU_FILES[instance][choice]})")
-    result = study.run(args.models, settings.scenario, settings.stop_time, settings.step,
-                       settings.start_values(), controller=chosen["controller"],
-                       progress=step_progress(n_steps), output_file=files.staged_csv,
-                       plant=chosen["robot"], fmus=fmus)
-    if result.error and len(result.data) == 0:
-        raise CoSimulationError(result.error)
-    rows = f"({len(result.data)} rows)"
-    error = files.public(result.error) if result.error else None
-    diverged = None if error else study.metrics.divergence(result.data)
-    values = None if error else study.metrics.summary(result.data, result.wall_time)
-    record = study.provenance.run_record(
-        settings, args.argv, study.provenance.fmus_used(args.models, chosen),
-        *study.provenance.run_status(error, diverged), values, len(result.data), start[0],
-        time.perf_counter() - start[1])
     json_name = f"{settings.name}.json"
-    if error:
-        _print_written(files.commit([files.csv.name, *_recorded(files, json_name, record)]),
-                       files.csv, rows)
-        print(f"error: the run stopped early: {error}", file=sys.stderr)
-        return exit_code(result.failure)
-    if diverged:
-        print(f"warning: {diverged} (try a smaller --step)", file=sys.stderr)
-    complete = [files.csv.name]
+    used = study.provenance.fmus_used(args.models, chosen)
+
+    def record(error, diverged, values, rows):
+        return study.provenance.run_record(
+            settings, args.argv, used, *study.provenance.run_status(error, diverged), values,
+            rows, start[0], time.perf_counter() - start[1])
+
+    kept = []  # the CSV and record of a complete run, once in place
+
+    def keep(rows: int) -> Path:
+        recorded = _recorded(files, json_name, record(None, None, None, rows))
+        _print_written(files.commit([files.csv.name, *recorded]), files.csv, f"({rows} rows)")
+        kept.extend([files.csv.name, *recorded])
+        return files.csv
+
     try:
-        study.provenance.write_record(files.staged(json_name), record)
-        complete.append(json_name)
-        table = _figures_and_summary(result, values, files, settings.name, title,
-                                     args.format)
-    except OSError as exc:
-        _print_written(files.commit(complete), files.csv, rows)
-        where = files.final(exc.filename) if exc.filename else f"the figures and summary in {files.folder}"
-        print(f"error: cannot write {where}: {exc.strerror or exc} "
-              f"(the CSV is in place, without figures and summary)", file=sys.stderr)
-        return 1
-    _print_written(files.commit(), files.csv, rows)
+        result = study.run(args.models, settings.scenario, settings.stop_time, settings.step,
+                           settings.start_values(), controller=chosen["controller"],
+                           progress=step_progress(n_steps), output_file=files.staged_csv,
+                           plant=chosen["robot"], fmus=fmus, on_complete=keep)
+        if result.error and len(result.data) == 0:
+            raise CoSimulationError(result.error)
+        rows = f"({len(result.data)} rows)"
+        if result.error:
+            error = files.public(result.error)
+            written = [files.csv.name, *_recorded(files, json_name,
+                                                  record(error, None, None, len(result.data)))]
+            _print_written(files.commit(written), files.csv, rows)
+            print(f"error: the run stopped early: {error}", file=sys.stderr)
+            return exit_code(result.failure)
+        diverged = study.metrics.divergence(result.data)
+        if diverged:
+            print(f"warning: {diverged} (try a smaller --step)", file=sys.stderr)
+        values = study.metrics.summary(result.data, result.wall_time)
+        try:
+            study.provenance.write_record(files.staged(json_name),
+                                          record(None, diverged, values, len(result.data)))
+            table = _figures_and_summary(result, values, files, settings.name, title,
+                                         args.format)
+        except OSError as exc:
+            where = (files.final(exc.filename) if exc.filename
+                     else f"the figures and summary in {files.folder}")
+            print(f"error: cannot write {where}: {exc.strerror or exc} "
+                  f"(the CSV is in place, without figures and summary)", file=sys.stderr)
+            return 1
+    except (KeyboardInterrupt, MemoryError) as exc:
+        if not kept:
+            raise
+        return _not_drawn(exc, files.folder, kept)
+    _print_written([p for p in files.commit() if p.name not in kept], files.csv, rows)
     print(table)
     return 0
+
+
+def _not_drawn(exc: BaseException, folder: Path, kept: list[str]) -> int:
+    """Say in one line that the run's files `kept` (names in `folder`) are
+    in place but its figures and summary were not made, because of `exc`
+    (KeyboardInterrupt or MemoryError); returns the exit code
+    (common.stopped_after_run)."""
+    why, code = stopped_after_run(exc)
+    csv = folder / kept[0]
+    print(f"error: {why} after the run: {', '.join(str(folder / n) for n in kept)} in place, "
+          f"the figures and summary not made (draw the figures with `mgsta-cosim plot {csv}`)",
+          file=sys.stderr)
+    return code
 
 
 def _recorded(files: OutputFiles, name: str, record: dict) -> list[str]:

@@ -11,7 +11,7 @@ from ..argtypes import positive
 from ..cosim import CoSimulationError, System
 from ..cosim.options import ALGORITHM_NAMES
 from ..outputs import OutputFiles
-from .common import add_unpacked_size_option, exit_code, step_progress
+from .common import add_unpacked_size_option, exit_code, step_progress, stopped_after_run
 
 __all__ = ["cmd_simulate", "default_csv", "register"]
 
@@ -26,15 +26,28 @@ def cmd_simulate(args) -> int:
 
 def _simulate_into(args, files: OutputFiles) -> int:
     """`simulate` into `files` (checked and locked): the CSV is written in
-    the staging folder and moved into place at the end, also after an early
-    stop with rows; a run that stopped before its first row leaves it as it was."""
+    the staging folder and moved into place as soon as its last row is
+    (before it is read back: an interruption or MemoryError then keeps it,
+    exit 130/143 or 1), also after an early stop with rows; a run that
+    stopped before its first row leaves it as it was."""
+    rows = []  # the rows of the complete CSV, once in place
+
+    def keep(count: int) -> Path:
+        files.commit()
+        rows.append(count)
+        print(f"wrote {files.csv} ({count} rows)")
+        return files.csv
+
     try:
         with cosim.open_ssp(args.system, args.max_unpacked_size) as system:
             data = cosim.simulate_system(system, args.stop_time, args.step,
                                          algorithm=args.algorithm,
                                          parameter_set=args.parameter_set, input=args.input,
                                          record=args.record, output_file=files.staged_csv,
-                                         progress=_progress(system, args.stop_time, args.step))
+                                         progress=_progress(system, args.stop_time, args.step),
+                                         on_complete=keep)
+            if not rows:  # an FMU ended the run and a row did not reach the file
+                keep(len(data))
     except CoSimulationError as exc:
         if exc.result is None:
             raise
@@ -45,8 +58,13 @@ def _simulate_into(args, files: OutputFiles) -> int:
             print(f"wrote {files.csv} ({len(exc.result)} rows; the run stopped early)")
         print(f"error: {files.public(str(exc))}", file=sys.stderr)
         return exit_code(exc)
-    files.commit()
-    print(f"wrote {files.csv} ({len(data)} rows)")
+    except (KeyboardInterrupt, MemoryError) as exc:
+        if not rows:
+            raise
+        why, code = stopped_after_run(exc)
+        print(f"error: {why} after the run, reading back {files.csv}, which is complete",
+              file=sys.stderr)
+        return code
     return 0
 
 

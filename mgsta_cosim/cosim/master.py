@@ -74,7 +74,8 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
              record: Sequence[str] | None = None, output_file: Path | str | None = None,
              check_finite: bool = True, progress: Callable[[int], None] | None = None,
              clock: str = "exact", problems: Sequence[str] = (), loop: str = "auto",
-             library: FmuLibrary | None = None) -> np.ndarray:
+             library: FmuLibrary | None = None,
+             on_complete: Callable[[int], Path | None] | None = None) -> np.ndarray:
     """Co-simulate `components` coupled by `connections` with a fixed step.
 
     Parameters: components, Component list (their start_values are set
@@ -89,7 +90,10 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
     "auto" (the compiled step loop where it can run, else the Python one,
     see `step_loop`), "compiled" or "python", the same rows either way;
     library, an FmuLibrary keeping the FMUs loaded across runs (None: each
-    FMU is unpacked and loaded for this run and removed after it).
+    FMU is unpacked and loaded for this run and removed after it);
+    on_complete(rows), called once the output_file holds every row of a
+    complete run and is closed, before it is read back (it may move
+    the file: it returns the new path, else None).
     Returns: a structured array, `time` and one field per recorded name,
     rows t_0 ... t_N (fewer if an FMU asked to stop); with an output_file,
     the rows read back from it (see `recorder`). Raises CoSimulationError
@@ -111,7 +115,8 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
         coupling = Coupling(instances, components, list(connections), chosen, inputs,
                             list(record) if record is not None else None, check_finite,
                             Clock(start_time, step, n_steps, clock))
-        recorder = Recorder(n_steps + 1, coupling.columns, coupling.record_slots, output_file)
+        recorder = Recorder(n_steps + 1, coupling.columns, coupling.record_slots, output_file,
+                            on_complete)
         return _execute(coupling, chosen, recorder, start_time, stop_time, step, n_steps,
                         progress, compiled)
     finally:

@@ -9,13 +9,17 @@ appends complete rows to the file every CHUNK rows and at least every
 FLUSH_SECONDS, and ends the file with a `# stopped ...` note when the run
 stops early; the table it returns is then the file read back (exact: the
 values are written as round-trip reprs) plus any row the file could not
-take.
+take. Once a complete run's file is closed, and before it is read back,
+`on_complete(rows)` is called: it may move the file into place (returning
+its new path, read back from there), which is then final whatever happens
+to the read-back.
 """
 from __future__ import annotations
 
 import time
 import warnings
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -56,13 +60,18 @@ class Recorder:
     """Rows t_0 ... t_N of the recorded columns, in memory or streamed to CSV."""
 
     def __init__(self, n_rows: int, columns: list[str], slots: np.ndarray,
-                 output_file: Path | str | None = None):
+                 output_file: Path | str | None = None,
+                 on_complete: Callable[[int], Path | None] | None = None):
         """n_rows: the rows the run will record (N + 1); columns: the recorded
         names; slots: where each column's value sits in the master's row;
-        output_file: CSV file to stream to (None: the whole table in memory).
+        output_file: CSV file to stream to (None: the whole table in memory);
+        on_complete(rows): called once the output file holds every row of a
+        complete run and is closed, before it is read back; returns the
+        file's new path if it moved it, else None.
         Raises CoSimulationError if the table cannot be held or the file
         cannot be written."""
         self.columns, self.slots = columns, slots
+        self.on_complete = on_complete
         width = len(columns) + 1
         if output_file is None:
             need = table_size(n_rows, width)
@@ -150,6 +159,8 @@ class Recorder:
             text = f"stopped after t = {self.last_time(start_time):.9g} s: {note}" if stopped else note
             self.writer.note(text)
         self.writer.close()
+        if (note is None or not stopped) and not len(self.unwritten) and self.on_complete:
+            self.writer.path = Path(self.on_complete(self.done) or self.writer.path)
         return as_structured(np.concatenate([self._read_back(), self.unwritten]), self.columns)
 
     def _read_back(self) -> np.ndarray:

@@ -75,7 +75,8 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
                     progress: Callable[[int], None] | None = None,
                     clock: str = "exact",
                     max_unpacked_size: int = MAX_UNPACKED_SIZE, loop: str = "auto",
-                    library: FmuLibrary | None = None) -> np.ndarray:
+                    library: FmuLibrary | None = None,
+                    on_complete: Callable[[int], Path | None] | None = None) -> np.ndarray:
     """Co-simulate a System or an SSP file with a fixed communication step.
 
     Parameters: system, a System or the path of an .ssp archive or folder;
@@ -93,7 +94,8 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
     "python" (see master.simulate); library, an FmuLibrary keeping the
     FMUs loaded across runs, by file (an SSP archive given by path is
     unpacked anew each run, into new files: open it once with `open_ssp`
-    and pass the System, or pass an SSP folder).
+    and pass the System, or pass an SSP folder); on_complete(rows), called
+    once the output_file holds every row and is closed (see master.simulate).
     Returns: a structured array with `time` and one field per recorded
     variable. Raises CoSimulationError (with the completed rows in
     `.result`) on a bad system or an FMU failure.
@@ -104,7 +106,7 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
                                    parameter_set=parameter_set, start_values=start_values,
                                    input=input, record=record, output_file=output_file,
                                    check_finite=check_finite, progress=progress, clock=clock,
-                                   loop=loop, library=library)
+                                   loop=loop, library=library, on_complete=on_complete)
     start = system.start_time if start_time is None else start_time
     stop = system.stop_time if stop_time is None else stop_time
     if stop is None:
@@ -114,4 +116,5 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
     return simulate(with_start_values(system, parameter_set, start_values), system.connections,
                     stop, step, start, algorithm=algorithm, inputs=table, record=record,
                     output_file=output_file, check_finite=check_finite, progress=progress,
-                    clock=clock, problems=system.problems, loop=loop, library=library)
+                    clock=clock, problems=system.problems, loop=loop, library=library,
+                    on_complete=on_complete)

@@ -31,7 +31,7 @@ class StudyRun:
 def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: float = PAPER_STEP,
         start_values: dict | None = None, controller: str | None = None, progress=None,
         output_file: Path | None = None, plant: str | None = None,
-        fmus: str = "python") -> StudyRun:
+        fmus: str = "python", on_complete=None) -> StudyRun:
     """Co-simulate a scenario of the closed loop.
 
     Parameters: models, the folder of the built FMUs; scenario, a key of
@@ -40,7 +40,9 @@ def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: fl
     three FMUs, "python" or "native"; controller and plant (the robot),
     that of one, overriding fmus when given (see closed_loop.system);
     progress(k), called with the steps done; output_file, a CSV the rows
-    stream to. Returns a StudyRun; on an FMU failure the partial table is
+    stream to; on_complete(rows), called once that file holds every row
+    and is closed, before it is read back (returning the file's new path
+    if it moved it). Returns a StudyRun; on an FMU failure the partial table is
     kept and the reason is in `error`.
     """
     if scenario not in SCENARIOS:
@@ -49,7 +51,8 @@ def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: fl
     start = time.perf_counter()
     try:
         data = simulate_system(closed_loop, stop_time, step, parameter_set=scenario,
-                               start_values=start_values, output_file=output_file, progress=progress)
+                               start_values=start_values, output_file=output_file, progress=progress,
+                               on_complete=on_complete)
     except CoSimulationError as exc:
         if exc.result is None:
             raise

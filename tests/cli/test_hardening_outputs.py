@@ -1,0 +1,110 @@
+"""Hardening round 2 (issue 18) of the outputs of `run`, `simulate` and
+`plot`: a finished run keeps its CSV and record whatever happens after its
+last row (A); plot refuses rows of another width (J) and bad headers or
+encodings in one line; user text quoted in an error cannot forge lines (S);
+a run file or gains file that is no regular file is refused, never read
+for ever (P)."""
+import json
+import os
+import signal
+import subprocess
+import sys
+
+import pytest
+
+from mgsta_cosim import cosim
+from mgsta_cosim.cli import main
+from mgsta_cosim.study import plots
+
+STOP = "0.05"
+"""Stop time of the runs here (s): 50 steps, enough for figures."""
+
+
+def run_cli(capsys, *args):
+    """main(args) in process: (exit code, stdout, stderr lines)."""
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err.splitlines()
+
+
+def error_line(lines):
+    """The only stderr line, checked to be one `error:` line."""
+    assert len(lines) == 1 and lines[0].startswith("error: "), lines
+    return lines[0]
+
+
+@pytest.mark.parametrize("failure, code", [(KeyboardInterrupt, 130), (MemoryError, 1)])
+def test_run_keeps_csv_and_record_when_drawing_fails(models, tmp_path, monkeypatch, capsys,
+                                                     failure, code):
+    monkeypatch.chdir(tmp_path)
+
+    def draw(*args, **kwargs):
+        raise failure
+
+    monkeypatch.setattr(plots, "draw", draw)
+    got, out, err = run_cli(capsys, "run", "--stop-time", STOP, "--models", models, "--out", "o")
+    assert got == code
+    line = error_line(err)
+    assert "figures" in line and "mgsta-cosim plot o/paper.csv" in line
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["paper.csv", "paper.json"]
+    assert len(cosim.read_csv(tmp_path / "o" / "paper.csv")) == 51
+    record = json.loads((tmp_path / "o" / "paper.json").read_text())
+    assert record["status"] == "ok" and record["rows"] == 51
+
+
+@pytest.mark.parametrize("failure, code", [(KeyboardInterrupt, 130), (MemoryError, 1)])
+def test_run_keeps_csv_and_record_when_read_back_fails(models, tmp_path, monkeypatch, capsys,
+                                                       failure, code):
+    monkeypatch.chdir(tmp_path)
+
+    def read_back(self):
+        raise failure
+
+    monkeypatch.setattr(cosim.recorder.Recorder, "_read_back", read_back)
+    got, out, err = run_cli(capsys, "run", "--stop-time", STOP, "--models", models, "--out", "o")
+    assert got == code
+    error_line(err)
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["paper.csv", "paper.json"]
+    assert json.loads((tmp_path / "o" / "paper.json").read_text())["status"] == "ok"
+
+
+@pytest.mark.parametrize("failure, code", [(KeyboardInterrupt, 130), (MemoryError, 1)])
+def test_simulate_keeps_csv_when_read_back_fails(models, tmp_path, monkeypatch, capsys,
+                                                 failure, code):
+    monkeypatch.chdir(tmp_path)
+
+    def read_back(self):
+        raise failure
+
+    monkeypatch.setattr(cosim.recorder.Recorder, "_read_back", read_back)
+    ssp = models / "ClosedLoop.ssp"
+    got, out, err = run_cli(capsys, "simulate", ssp, "--stop-time", STOP, "--out", "o/c.csv")
+    assert got == code
+    error_line(err)
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["c.csv"]
+    assert len(cosim.read_csv(tmp_path / "o" / "c.csv")) == 51
+
+
+SLOW_DRAW = """\
+import os, signal, sys
+from mgsta_cosim.study import plots
+def draw(*args, **kwargs):
+    os.kill(os.getpid(), signal.SIGTERM)
+    raise AssertionError("SIGTERM did not stop the drawing")
+plots.draw = draw
+from mgsta_cosim.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_sigterm_while_drawing_keeps_csv_and_record(models, tmp_path):
+    done = subprocess.run([sys.executable, "-c", SLOW_DRAW, "run", "--stop-time", STOP,
+                           "--models", str(models), "--out", "o"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 143, done.stderr
+    assert "Traceback" not in done.stderr
+    error_line(done.stderr.splitlines())
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["paper.csv", "paper.json"]
