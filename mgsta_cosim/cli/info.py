@@ -6,6 +6,7 @@ import json
 import sys
 
 from .. import cosim
+from ..textfiles import shown
 from .common import add_unpacked_size_option
 
 __all__ = ["cmd_info", "register"]
@@ -20,7 +21,7 @@ def cmd_info(args) -> int:
     problems = info.get("problems")
     if problems:
         more = f" (and {len(problems) - 1} more, listed above)" if len(problems) > 1 else ""
-        print(f"error: {args.file}: the master cannot run this system: {problems[0]}{more}",
+        print(f"error: {args.file}: the master cannot run this system: {shown(problems[0])}{more}",
               file=sys.stderr)
         return 2
     return 0

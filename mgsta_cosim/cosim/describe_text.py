@@ -10,6 +10,7 @@ notes, then each component's FMU if it was described in full.
 """
 from __future__ import annotations
 
+from ..textfiles import shown
 from .describe import IDENTITY
 
 __all__ = ["format_fmu", "format_ssp", "format_description", "COLUMNS"]
@@ -120,7 +121,7 @@ def format_ssp(info: dict) -> str:
     for title in ("problems", "notes"):
         if info[title]:
             lines.append(f"{title} ({len(info[title])}):")
-            lines += [f"  {line}" for line in info[title]]
+            lines += [f"  {shown(line)}" for line in info[title]]
     for component in info["components"]:
         if "fmu" in component:
             lines += ["", f"component {component['name']}:", format_fmu(component["fmu"])]

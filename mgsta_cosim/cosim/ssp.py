@@ -37,6 +37,7 @@ from xml.etree import ElementTree as ET
 
 from fmpy import read_model_description
 
+from ..textfiles import shown
 from .errors import CoSimulationError
 from .instance import one_line, read_description, value_type
 from .model import Component, Connection, System
@@ -199,7 +200,7 @@ def _value(node: ET.Element, context: str):
             except (TypeError, ValueError):
                 what = ("an Integer (a whole number in [-2147483648, 2147483647])"
                         if kind in ("Integer", "Enumeration") else f"a valid {kind}")
-                raise CoSimulationError(f"{context}: '{text}' is not {what}") from None
+                raise CoSimulationError(f"{context}: '{shown(text)}' is not {what}") from None
     raise CoSimulationError(f"{context}: no Real, Integer, Enumeration, Boolean or String value")
 
 
@@ -214,9 +215,10 @@ def _parameter_set(node: ET.Element, prefix: str, context: str) -> tuple[str, di
         name = p.get("name", "")
         if prefix:
             if not name.startswith(prefix):
-                raise CoSimulationError(f"{context}: parameter '{name}' lacks the prefix '{prefix}'")
+                raise CoSimulationError(f"{context}: parameter '{shown(name)}' lacks the prefix "
+                                        f"'{shown(prefix)}'")
             name = name[len(prefix):]
-        values[name] = _value(p, f"{context}: parameter '{name}'")
+        values[name] = _value(p, f"{context}: parameter '{shown(name)}'")
     return node.get("name", ""), values
 
 
@@ -241,7 +243,7 @@ def _bindings(comp: ET.Element, root: Path, context: str) -> dict[str, dict]:
         if inline is not None:
             node = inline
         elif _inside(root, source) is None:
-            raise CoSimulationError(f"{context}: parameter file '{source}' is not a path inside "
+            raise CoSimulationError(f"{context}: parameter file '{shown(source)}' is not a path inside "
                                     f"the SSP: refused")
         else:
             node = _parse(root / source, context)
@@ -329,7 +331,7 @@ def _experiment(root: ET.Element, label: str) -> tuple[float, float | None]:
         try:
             times.append(None if text is None else parse_double(text))
         except ValueError:
-            raise CoSimulationError(f"{label}: DefaultExperiment {attribute} '{text}' is not a "
+            raise CoSimulationError(f"{label}: DefaultExperiment {attribute} '{shown(text)}' is not a "
                                     f"number") from None
     return times[0], times[1]
 
@@ -362,7 +364,7 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
             problems.append(f"{label}: component '{name}' is of type {element.get('type')}, not an FMU")
             continue
         fmu = _component_fmu(element, folder, problems)  # None: reported, the master skips it
-        for set_name, values in _bindings(element, folder, f"{label}: {name}").items():
+        for set_name, values in _bindings(element, folder, f"{label}: {shown(name)}").items():
             parameter_sets.setdefault(set_name, {}).update(
                 {f"{name}.{var}": value for var, value in values.items()})
         components.append(Component(name, fmu))

@@ -14,6 +14,7 @@ import numbers
 import warnings
 from pathlib import Path
 
+from ..textfiles import shown
 from .errors import CoSimulationError
 from .instance import SETTABLE, TYPES, FmuInstance, value_type
 from .values import INT32, is_int32
@@ -184,7 +185,7 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
                 problems.append(f"record: {name} is {value_type(var)}, only Real, Integer and "
                                 f"Boolean can be recorded")
     if problems:
-        raise CoSimulationError("\n".join(problems))
+        raise CoSimulationError("\n".join(map(shown, problems)))  # one line each
 
 
 def _check_start_values(comp, inst, sources: dict, problems: list) -> None:

@@ -17,7 +17,7 @@ import math
 from pathlib import Path
 
 from ..cosim import CoSimulationError
-from ..textfiles import read_text
+from ..textfiles import read_text, shown
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
            "design_nominal", "load_design", "nominal_warning"]
@@ -72,7 +72,8 @@ def design_gains(data, source: str = "design") -> dict[str, float]:
         raise GainsError(f"{source}: a design of the {str(data['model'])!r} example, not of "
                          f"the robot ({usage})")
     if design["feasible"] is not True:
-        raise GainsError(f"{source}: the design found no gains: {design.get('message', 'infeasible')}")
+        raise GainsError(f"{source}: the design found no gains: "
+                         f"{shown(design.get('message', 'infeasible'))}")
     gains = {}
     for key, variable in GAINS.items():
         value = design.get(key)

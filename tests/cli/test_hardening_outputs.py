@@ -108,3 +108,55 @@ def test_sigterm_while_drawing_keeps_csv_and_record(models, tmp_path):
     assert "Traceback" not in done.stderr
     error_line(done.stderr.splitlines())
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["paper.csv", "paper.json"]
+
+
+FORGED = "&#10;error: forged"
+"""A line break and a forged error line, as an XML attribute holds them."""
+
+
+@pytest.fixture
+def loop_folder(tmp_path):
+    """An unpacked SSP folder of two C FMUs in a loop: int.x -> g.u, g.y -> int.u."""
+    import zipfile
+
+    from c_fmus import built_fmus
+    from mgsta_cosim.cosim import Component, Connection, System, write_ssp
+    fmus = built_fmus()
+    ssp = write_ssp(System("Loop", [Component("int", fmus["Integrator"]),
+                                    Component("g", fmus["Gain"])],
+                           [Connection("int.x", "g.u"), Connection("g.y", "int.u")],
+                           stop_time=1.0), tmp_path / "Loop.ssp")
+    with zipfile.ZipFile(ssp) as z:
+        z.extractall(tmp_path / "Loop")
+    return tmp_path / "Loop"
+
+
+def test_gains_message_cannot_forge_error_lines(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    design = {"model": "robot", "algorithm1": {"feasible": False,
+                                               "message": "none\nerror: forged\r\x1b[2K"}}
+    (tmp_path / "d.json").write_text(json.dumps(design))
+    code, out, err = run_cli(capsys, "run", "--gains", "d.json", "--out", "o")
+    assert code == 2
+    assert error_line(err).endswith("none\\nerror: forged\\r\\x1b[2K")
+    assert not (tmp_path / "o").exists()
+
+
+def test_connector_names_cannot_forge_error_lines(loop_folder, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    ssd = loop_folder / "SystemStructure.ssd"
+    ssd.write_text(ssd.read_text().replace('endConnector="u"', f'endConnector="u{FORGED}"'))
+    code, out, err = run_cli(capsys, "simulate", loop_folder, "--out", "x.csv")
+    assert code == 2
+    assert len(err) == 2 and all(line.startswith("error: connection ") for line in err), err
+
+
+def test_info_component_name_cannot_forge_error_lines(loop_folder, capsys):
+    ssd = loop_folder / "SystemStructure.ssd"
+    ssd.write_text(ssd.read_text().replace(
+        '<ssd:Component name="g" type="application/x-fmu-sharedlibrary"',
+        f'<ssd:Component name="g{FORGED}" type="application/x-ssp-package"'))
+    code, out, err = run_cli(capsys, "info", loop_folder)
+    assert code == 2
+    assert "component 'g\\nerror: forged'" in error_line(err)
+    assert "\nerror: forged" not in out
