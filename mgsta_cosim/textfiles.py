@@ -3,6 +3,8 @@ with one line for what goes wrong, and showing a user's text in a message
 (`shown`: one line, whatever it holds)."""
 from __future__ import annotations
 
+import os
+import stat
 import sys
 from pathlib import Path
 
@@ -11,7 +13,11 @@ if sys.version_info >= (3, 11):
 else:  # Python 3.10: the same parser as a package
     import tomli as tomllib
 
-__all__ = ["read_text", "read_toml", "shown"]
+__all__ = ["MAX_TEXT", "read_text", "read_toml", "shown"]
+
+MAX_TEXT = 16 * 2**20
+"""The largest user text file read (bytes): a run file, gains file or
+campaign spec is a few kB."""
 
 _ESCAPES = {code: ascii(chr(code))[1:-1]
             for code in (*range(0x20), *range(0x7f, 0xa0), 0x2028, 0x2029)}
@@ -29,13 +35,26 @@ def shown(text) -> str:
 def read_text(path: Path, what: str, kind: str, error: type[Exception]) -> str:
     """The UTF-8 text of file `path`, `what` it is for the message ("the run
     file"); raises `error` with one line naming the file when it cannot be
-    read or is not UTF-8 ("not a `kind` file", e.g. kind "TOML")."""
+    read, is no regular file (a FIFO, /dev/zero: never read), holds more
+    than MAX_TEXT bytes or is not UTF-8 ("not a `kind` file", e.g. kind
+    "TOML")."""
     try:
-        return path.read_text(encoding="utf-8")
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)  # a FIFO opens without a writer
+        with os.fdopen(fd, "rb") as file:
+            mode = os.fstat(fd).st_mode
+            if not stat.S_ISREG(mode):
+                kind_of = "a folder" if stat.S_ISDIR(mode) else "not a regular file"
+                raise error(f"{path}: cannot read {what} ({kind_of})")
+            data = file.read(MAX_TEXT + 1)
     except OSError as exc:
         raise error(f"{path}: cannot read {what} ({exc.strerror or exc})") from None
+    if len(data) > MAX_TEXT:
+        raise error(f"{path}: cannot read {what} (larger than {MAX_TEXT} bytes)")
+    try:
+        text = data.decode("utf-8")
     except UnicodeDecodeError:
         raise error(f"{path}: not a {kind} file (not UTF-8 text)") from None
+    return text.replace("\r\n", "\n").replace("\r", "\n")  # as text mode reads it
 
 
 def read_toml(path: Path, what: str, error: type[Exception]) -> dict:

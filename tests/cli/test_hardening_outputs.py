@@ -160,3 +160,50 @@ def test_info_component_name_cannot_forge_error_lines(loop_folder, capsys):
     assert code == 2
     assert "component 'g\\nerror: forged'" in error_line(err)
     assert "\nerror: forged" not in out
+
+
+class _Hung(Exception):
+    """A read that did not return within the guard's time."""
+
+
+@pytest.fixture
+def guard():
+    """Fail a test whose command has not returned after 20 s (SIGALRM)."""
+    def hung(signum, frame):
+        raise _Hung("the command did not return within 20 s")
+    previous = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(20)
+    yield
+    signal.alarm(0)
+    signal.signal(signal.SIGALRM, previous)
+
+
+@pytest.mark.parametrize("option", ["--config", "--gains"])
+def test_run_refuses_a_fifo(option, tmp_path, monkeypatch, capsys, guard):
+    monkeypatch.chdir(tmp_path)
+    os.mkfifo(tmp_path / "fifo")
+    code, out, err = run_cli(capsys, "run", option, "fifo", "--out", "o")
+    assert code == 2
+    assert error_line(err).endswith("fifo: cannot read the "
+                                    f"{'run' if option == '--config' else 'gains'} file "
+                                    "(not a regular file)")
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("option", ["--config", "--gains"])
+def test_run_refuses_dev_zero(option, tmp_path, monkeypatch, capsys, guard):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run_cli(capsys, "run", option, "/dev/zero", "--out", "o")
+    assert code == 2
+    assert "/dev/zero: cannot read the" in error_line(err)
+
+
+def test_run_refuses_a_run_file_too_large(tmp_path, monkeypatch, capsys, guard):
+    from mgsta_cosim.textfiles import MAX_TEXT
+    monkeypatch.chdir(tmp_path)
+    with open(tmp_path / "big.toml", "wb") as file:
+        file.truncate(MAX_TEXT + 1)
+    code, out, err = run_cli(capsys, "run", "--config", "big.toml", "--out", "o")
+    assert code == 2
+    assert error_line(err).endswith(f"big.toml: cannot read the run file (larger than "
+                                    f"{MAX_TEXT} bytes)")
