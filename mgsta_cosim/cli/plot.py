@@ -4,15 +4,11 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-from .. import cosim, study
+from .. import study
 from ..cosim import CoSimulationError
 from ..outputs import OutputError
 from .common import add_format_option, time_window
-
-if TYPE_CHECKING:
-    import numpy as np
 
 __all__ = ["OVERLAY", "cmd_plot", "register"]
 
@@ -21,20 +17,20 @@ OVERLAY = "overlay"
 
 
 def cmd_plot(args) -> int:
-    """`plot` with parsed `args`: every CSV read and checked, then the
-    figures written into --out; the exit code (bad input raises
+    """`plot` with parsed `args`: every CSV read (streamed, decimated) and
+    checked, then the figures written into --out; the exit code (bad input raises
     CoSimulationError before anything is written)."""
     labels = _labels(args.csv, args.label)
-    runs = {label: _read(path) for label, path in zip(labels, args.csv)}
-    if args.window is not None:
-        for path, data in zip(args.csv, runs.values()):
-            _check_window(path, data, args.window)
+    read = {label: _read(path, args.window) for label, path in zip(labels, args.csv)}
+    runs = {label: got.data for label, got in read.items()}
+    reached = {label: got.reached for label, got in read.items()}
     out = args.out if args.out is not None else args.csv[0].parent
     name = args.csv[0].stem if len(args.csv) == 1 else OVERLAY
     title = ("file: " if len(args.csv) == 1 else "files: ") + ", ".join(p.name for p in args.csv)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        paths = study.plots.figures(runs, out, name, args.format, args.window, title)
+        paths = study.plots.figures(runs, out, name, args.format, args.window, title,
+                                     reached)
     except OSError as exc:
         raise OutputError(f"cannot write {exc.filename or out}: {exc.strerror or exc}") from None
     for path in paths:
@@ -58,34 +54,21 @@ def _labels(paths: list[Path], given: list[str] | None) -> list[str]:
     return labels
 
 
-def _read(path: Path) -> np.ndarray:
-    """The run table in CSV file `path`, with every column a figure needs
-    (one line CoSimulationError naming the file otherwise)."""
+def _read(path: Path, window: tuple[float, float] | None) -> study.plot_input.PlotInput:
+    """The run CSV `path` as its figures draw it (streamed and decimated,
+    see study.plot_input), only the rows in the time `window` (T0, T1 in
+    s) if given; one line CoSimulationError naming the file for a file
+    that is no run table, or with fewer than two rows (in the window)."""
     if not path.is_file():
         raise CoSimulationError(f"{path}: no such file")
-    try:
-        data = cosim.read_csv(path)
-    except (ValueError, CoSimulationError) as exc:  # UnicodeDecodeError is a ValueError
-        reason = " ".join(str(exc).replace(f"{path}: ", "").split())
-        raise CoSimulationError(f"{path}: not a CSV table of numbers under a header of column "
-                                f"names ({reason})") from None
-    missing = study.plots.missing_columns(data)
-    if missing:
-        raise CoSimulationError(f"{path}: lacks the columns the figures need: {', '.join(missing)}")
-    if len(data) < 2:
-        raise CoSimulationError(f"{path}: {len(data)} rows; the figures need at least 2")
-    return data
-
-
-def _check_window(path: Path, data: np.ndarray, window: tuple[float, float]) -> None:
-    """Refuse (CoSimulationError) a time `window` (T0, T1 in s) that holds
-    fewer than two rows of run table `data`, read from `path`."""
-    rows = len(study.plots.in_window(data, window))
-    if rows < 2:
-        t = data["time"]
-        raise CoSimulationError(f"--window {window[0]:g}:{window[1]:g} holds {rows} rows of {path} "
-                                f"(its time runs from {t[0]:g} to {t[-1]:g} s); the figures need "
-                                "at least 2")
+    got = study.plot_input.read_for_plot(path, window)
+    if got.total < 2:
+        raise CoSimulationError(f"{path}: {got.total} rows; the figures need at least 2")
+    if got.rows < 2:
+        raise CoSimulationError(f"--window {window[0]:g}:{window[1]:g} holds {got.rows} rows of "
+                                f"{path} (its time runs from {got.first:g} to {got.last:g} s); "
+                                "the figures need at least 2")
+    return got
 
 
 def register(sub) -> argparse.ArgumentParser:

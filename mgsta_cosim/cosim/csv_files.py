@@ -135,13 +135,21 @@ def write_csv(data: np.ndarray, path: Path) -> Path:
 def read_csv(path: Path) -> np.ndarray:
     """Read the CSV at `path` (written by write_csv or CsvWriter) back into
     a structured array, one float64 field per column; the header's names
-    are taken verbatim (RFC 4180 quoting undone), `#` lines are skipped."""
+    are taken verbatim (RFC 4180 quoting undone), `#` lines are skipped.
+    Rows of another width than the header, or a header the csv module
+    refuses, raise CoSimulationError (one line)."""
     with open(path, encoding="utf-8", newline="") as file:
-        names = next(csv.reader(file), None)
+        try:
+            names = next(csv.reader(file, strict=True), None)
+        except csv.Error as exc:
+            raise CoSimulationError(f"{path}: not a CSV header of column names ({exc})") from None
         if not names:
             raise CoSimulationError(f"{path}: no header of column names")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # a header without rows
             rows = np.loadtxt((line for line in file), delimiter=",", comments="#", ndmin=2)
+    if rows.size and rows.shape[1] != len(names):
+        raise CoSimulationError(f"{path}: {rows.shape[1]} fields a row, the header has "
+                                f"{len(names)}")
     dtype = np.dtype([(name, "f8") for name in names])
     return np.ascontiguousarray(rows.reshape(-1, len(names))).view(dtype).reshape(-1)

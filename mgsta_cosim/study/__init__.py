@@ -2,7 +2,8 @@
 
 `closed_loop`: the three-FMU closed loop, its scenarios and ClosedLoop.ssp;
 `runner`: one call from the models folder to the recorded table;
-`metrics`: the run summary; `plots`: the paper's figures; `monolithic`:
+`metrics`: the run summary; `plots`: the paper's figures; `plot_input`:
+a run CSV read for them, streamed and decimated; `monolithic`:
 the independent NumPy simulation the tests compare with; `run_config`: a
 run's settings from a TOML file and the command line, `gains`: the gains
 of a design JSON; `provenance`: a run's record (`<name>.json`); `options`:

@@ -91,18 +91,23 @@ def in_window(data: np.ndarray, window: tuple[float, float] | None) -> np.ndarra
 
 
 def draw(runs: Mapping[str, np.ndarray], title: str = "",
-         window: tuple[float, float] | None = None) -> dict[str, Figure]:
+         window: tuple[float, float] | None = None,
+         reached: Mapping[str, float] | None = None) -> dict[str, Figure]:
     """The three figures of `runs` (label -> run table), each overlaying
     every run, restricted to the time `window` (T0, T1) in s if given;
-    `title` (e.g. "scenario: paper") follows each figure's own title.
-    Returns kind (FIGURES) -> matplotlib Figure. Raises ValueError if a run
-    lacks columns (see missing_columns) or there is no run."""
+    `title` (e.g. "scenario: paper") follows each figure's own title;
+    `reached`, label -> reaching time (s) where the tables are decimated
+    (default: from the tables). Returns kind (FIGURES) -> matplotlib
+    Figure. Raises ValueError if a run lacks columns (see missing_columns)
+    or there is no run."""
     if not runs:
         raise ValueError("no run to draw")
     for label, data in runs.items():
         if missing_columns(data):
             raise ValueError(f"run '{label}' lacks the columns {', '.join(missing_columns(data))}")
-    reached = {label: reaching_time(data["time"], sliding_norm(data)) for label, data in runs.items()}
+    if reached is None:
+        reached = {label: reaching_time(data["time"], sliding_norm(data))
+                   for label, data in runs.items()}
     shown = {label: in_window(data, window) for label, data in runs.items()}
     looks = _Looks(list(runs))
     return {"sliding": _sliding(shown, looks, title),
@@ -112,15 +117,15 @@ def draw(runs: Mapping[str, np.ndarray], title: str = "",
 
 def figures(runs: Mapping[str, np.ndarray], out: Path | str, name: str,
             formats: Sequence[str] = ("png",), window: tuple[float, float] | None = None,
-            title: str = "") -> list[Path]:
-    """Draw `runs` (label -> run table; see draw, with `window` in s and
-    `title`) and write each figure into folder `out` as
+            title: str = "", reached: Mapping[str, float] | None = None) -> list[Path]:
+    """Draw `runs` (label -> run table; see draw, with `window` in s,
+    `title` and `reached`) and write each figure into folder `out` as
     `<name>_<kind>.<format>` for every format of `formats` (FORMATS; PNG at
     DPI). Returns the paths written, in figure_names's order."""
     unknown = [fmt for fmt in formats if fmt not in FORMATS]
     if unknown:
         raise ValueError(f"unknown figure format {unknown[0]!r} (one of {', '.join(FORMATS)})")
-    drawn = draw(runs, title, window)
+    drawn = draw(runs, title, window, reached)
     paths = []
     for kind in FIGURES:
         for fmt in formats:

@@ -10,12 +10,15 @@ import signal
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from mgsta_cosim import cosim
 from mgsta_cosim.cli import main
 from mgsta_cosim.study import plots
 
+NEEDED = list(dict.fromkeys(c for columns in plots.COLUMNS.values() for c in columns))
+"""The columns the figures need, time first."""
 STOP = "0.05"
 """Stop time of the runs here (s): 50 steps, enough for figures."""
 
@@ -207,3 +210,71 @@ def test_run_refuses_a_run_file_too_large(tmp_path, monkeypatch, capsys, guard):
     assert code == 2
     assert error_line(err).endswith(f"big.toml: cannot read the run file (larger than "
                                     f"{MAX_TEXT} bytes)")
+
+
+def plot_table(path, rows, names=None, extra=""):
+    """Write a run CSV at `path`: a header of the columns the figures need
+    (or `names`), then `rows` (a 2-D array) as repr'd values; `extra`
+    ends the header line."""
+    with open(path, "w") as file:
+        file.write(",".join(names or NEEDED) + extra + "\n")
+        file.writelines(",".join(map(repr, row)) + "\n" for row in rows.tolist())
+
+
+def test_plot_refuses_rows_of_another_width(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    rows = np.random.default_rng(1).random((6, 28))
+    plot_table(tmp_path / "wide.csv", rows)
+    code, out, err = run_cli(capsys, "plot", "wide.csv", "--out", "o")
+    assert code == 2
+    assert err == ["error: wide.csv line 2: 28 fields, the header has 14"]
+    assert not (tmp_path / "o").exists()
+
+
+BAD_HEADERS = {
+    "a 200 kB column name": (b",x" + b"y" * 200_000, b"0"),
+    "an unterminated quote": (b',"never closed', b"0"),
+    "Latin-1 text": (",caf\xe9".encode("latin-1"), b"0"),
+    "binary bytes": (b"," + bytes(range(1, 256)), b"0"),
+}
+
+
+@pytest.mark.parametrize("case", BAD_HEADERS)
+def test_plot_of_a_bad_header_or_encoding_is_one_line(case, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    extra, field = BAD_HEADERS[case]
+    with open(tmp_path / "bad.csv", "wb") as file:
+        file.write(",".join(NEEDED).encode() + extra + b"\n")
+        for k in range(5):
+            file.write(",".join([str(k)] + ["0.5"] * (len(NEEDED) - 1)).encode() + b"," + field
+                       + b"\n")
+    code, out, err = run_cli(capsys, "plot", "bad.csv", "--out", "o")
+    assert code == 2
+    assert error_line(err).startswith("error: bad.csv: not a CSV table of numbers")
+    assert len(err[0]) < 300
+    assert not (tmp_path / "o").exists()
+
+
+def test_plot_of_a_million_rows_has_bounded_memory(tmp_path, monkeypatch, capsys):
+    import tracemalloc
+
+    monkeypatch.chdir(tmp_path)
+    rng = np.random.default_rng(5)
+    pool = [",".join(f"{v:.6f}" for v in rng.normal(0, 1, len(NEEDED) - 1)) for _ in range(997)]
+    with open("long.csv", "w") as file:
+        file.write(",".join(NEEDED) + "\n")
+        file.writelines(f"{k // 1000}.{k % 1000:03d},{pool[k % 997]}\n" for k in range(10**6))
+    size = (tmp_path / "long.csv").stat().st_size
+    with open("short.csv", "w") as file:  # a first plot imports matplotlib, loads the fonts
+        file.write(",".join(NEEDED) + "\n")
+        file.writelines(f"{k},{pool[k]}\n" for k in range(3))
+    assert run_cli(capsys, "plot", "short.csv", "--out", "warm")[0] == 0
+    tracemalloc.start()
+    try:
+        code, out, err = run_cli(capsys, "plot", "long.csv", "--out", "o")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert code == 0, err
+    assert len(list((tmp_path / "o").iterdir())) == 3
+    assert peak < size / 4, (peak, size)
