@@ -46,7 +46,7 @@ def _simulate_into(args, files: OutputFiles) -> int:
                                          record=args.record, output_file=files.staged_csv,
                                          progress=_progress(system, args.stop_time, args.step),
                                          on_complete=keep)
-            if not rows:  # an FMU ended the run and a row did not reach the file
+            if not rows:  # an FMU ended the run before the stop time
                 keep(len(data))
     except CoSimulationError as exc:
         if exc.result is None:

@@ -148,7 +148,9 @@ class Recorder:
         """Write what is left and close the file, with `note` as the closing
         comment line if given: `# stopped after t = ... s: note` if `stopped`
         (start_time, s, is the time named when no row was recorded), else
-        `# note`. Returns the rows recorded, as a structured array."""
+        `# note`; without a note (the run is complete) it then calls
+        on_complete, and reads the file back from where that left it.
+        Returns the rows recorded, as a structured array."""
         if self.writer is None:
             return as_structured(self.data[:self.done], self.columns)
         try:
@@ -159,7 +161,7 @@ class Recorder:
             text = f"stopped after t = {self.last_time(start_time):.9g} s: {note}" if stopped else note
             self.writer.note(text)
         self.writer.close()
-        if (note is None or not stopped) and not len(self.unwritten) and self.on_complete:
+        if note is None and not len(self.unwritten) and self.on_complete:
             self.writer.path = Path(self.on_complete(self.done) or self.writer.path)
         return as_structured(np.concatenate([self._read_back(), self.unwritten]), self.columns)
 
