@@ -104,6 +104,9 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
             table = _figures_and_summary(result, values, files, settings.name, title,
                                          args.format)
         except OSError as exc:
+            late = [name for name in (files.csv.name, json_name)  # no hook: an FMU ended the run
+                    if name not in kept and files.staged(name).exists()]
+            _print_written(files.commit(late), files.csv, rows)
             where = (files.final(exc.filename) if exc.filename
                      else f"the figures and summary in {files.folder}")
             print(f"error: cannot write {where}: {exc.strerror or exc} "
