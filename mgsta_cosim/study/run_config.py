@@ -30,7 +30,7 @@ from pathlib import Path
 
 from ..cosim import CoSimulationError
 from ..outputs import OutputError, check_base_name
-from ..textfiles import read_toml
+from ..textfiles import read_toml, shown
 from .closed_loop import IMPLEMENTATIONS, INSTANCES, SCENARIOS
 from .gains import load_design, nominal_warning
 
@@ -130,7 +130,7 @@ def parse_config(data: dict, path: Path | str) -> RunConfig:
         table = {}
     problems += [f"set: {p}" for name, value in table.items() for p in [_start_value(name, value)] if p]
     if problems:
-        raise ConfigError(f"{path}: " + "; ".join(problems))
+        raise ConfigError(shown(f"{path}: " + "; ".join(problems)))  # one line, whatever the keys
     return RunConfig(path, settings, dict(table))
 
 

@@ -145,6 +145,15 @@ def test_gains_message_cannot_forge_error_lines(tmp_path, monkeypatch, capsys):
     assert not (tmp_path / "o").exists()
 
 
+def test_run_file_keys_cannot_forge_error_lines(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "run.toml").write_text('"k\\nerror: forged" = 1\n[set]\n"a.b\\rerror: x" = 2\n')
+    code, out, err = run_cli(capsys, "run", "--config", "run.toml", "--out", "o")
+    assert code == 2
+    line = error_line(err)
+    assert "unknown key 'k\\nerror: forged'" in line and "a.b\\rerror: x" in line
+
+
 def test_connector_names_cannot_forge_error_lines(loop_folder, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     ssd = loop_folder / "SystemStructure.ssd"
