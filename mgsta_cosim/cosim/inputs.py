@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..textfiles import shown
 from .errors import CoSimulationError
 from .values import parse_number
 
@@ -46,7 +47,7 @@ class InputTable:
                 continue
             values = np.asarray(data[name], float).reshape(-1)
             if not np.all(np.isfinite(values)):
-                raise CoSimulationError(f"{source}: column {name} holds a non-finite value")
+                raise CoSimulationError(f"{source}: column {shown(name)} holds a non-finite value")
             self.columns[name] = values
         self.source = source
 
@@ -70,7 +71,7 @@ class InputTable:
             raise CoSimulationError(f"{path}: column {names.index('') + 1} of the header has no name")
         twice = sorted({name for name in names if names.count(name) > 1})
         if twice:
-            raise CoSimulationError(f"{path}: column {twice[0]} appears more than once")
+            raise CoSimulationError(f"{path}: column {shown(twice[0])} appears more than once")
         data = np.empty(len(lines) - 1, dtype=[(name, float) for name in names])
         for k, (line, row) in enumerate(lines[1:]):
             data[k] = _numbers(row, names, f"{path}: line {line}")
@@ -114,9 +115,9 @@ def _numbers(row: list[str], names: list[str], context: str) -> tuple:
         try:
             values.append(float(parse_number(cell)))
         except ValueError:
-            raise CoSimulationError(f"{context}, column {name}: '{cell.strip()}' is not a "
-                                    f"number") from None
+            raise CoSimulationError(f"{context}, column {shown(name)}: '{shown(cell.strip())}' "
+                                    f"is not a number") from None
         except OverflowError:
-            raise CoSimulationError(f"{context}, column {name}: {cell.strip()[:20]}... is too "
-                                    f"large for a double") from None
+            raise CoSimulationError(f"{context}, column {shown(name)}: "
+                                    f"{shown(cell.strip()[:20])}... is too large for a double") from None
     return tuple(values)

@@ -287,3 +287,11 @@ def test_plot_of_a_million_rows_has_bounded_memory(tmp_path, monkeypatch, capsys
     assert code == 0, err
     assert len(list((tmp_path / "o").iterdir())) == 3
     assert peak < size / 4, (peak, size)
+
+
+def test_input_table_cells_cannot_forge_error_lines(loop_folder, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "in.csv").write_text('time,"int.u"\n0,"1\nerror: forged"\n')
+    code, out, err = run_cli(capsys, "simulate", loop_folder, "--input", "in.csv", "--out", "x.csv")
+    assert code == 2
+    assert error_line(err).endswith("column int.u: '1\\nerror: forged' is not a number")
