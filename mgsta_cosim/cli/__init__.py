@@ -77,8 +77,8 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Run the command line `argv` (default: sys.argv[1:]); returns the exit
-    code: 0 done, 1 a run failed part-way, 2 a bad option or file, 130
-    Ctrl-C, 143 SIGTERM."""
+    code: 0 done, 1 a run failed part-way (or ran out of memory once its
+    CSV was in place), 2 a bad option or file, 130 Ctrl-C, 143 SIGTERM."""
     args = parser().parse_args(argv)
     args.argv = sys.argv[1:] if argv is None else list(argv)  # as typed, for run's record
     previous, warnings.showwarning = warnings.showwarning, _warning_line
