@@ -1,6 +1,5 @@
 """Reading a user's text file (a run file, a gains file, a campaign spec)
-with one line for what goes wrong, and showing a user's text in a message
-(`shown`: one line, whatever it holds)."""
+with one line for what goes wrong."""
 from __future__ import annotations
 
 import os
@@ -13,24 +12,11 @@ if sys.version_info >= (3, 11):
 else:  # Python 3.10: the same parser as a package
     import tomli as tomllib
 
-__all__ = ["MAX_TEXT", "read_text", "read_toml", "shown"]
+__all__ = ["MAX_TEXT", "read_text", "read_toml"]
 
 MAX_TEXT = 16 * 2**20
 """The largest user text file read (bytes): a run file, gains file or
 campaign spec is a few kB."""
-
-_ESCAPES = {code: ascii(chr(code))[1:-1]
-            for code in (*range(0x20), *range(0x7f, 0xa0), 0x2028, 0x2029)}
-"""Control characters and line or paragraph separators (everything
-str.splitlines splits at, and ESC) -> their Python escapes (\\n, \\x1b)."""
-
-
-def shown(text) -> str:
-    """`text` (str() of it) as a message quotes it: control characters and
-    line breaks escaped as Python writes them (a newline as \\n, ESC as
-    \\x1b), so text from a user's file stays on its line of the message."""
-    return str(text).translate(_ESCAPES)
-
 
 def read_text(path: Path, what: str, kind: str, error: type[Exception]) -> str:
     """The UTF-8 text of file `path`, `what` it is for the message ("the run

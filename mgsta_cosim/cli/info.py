@@ -6,7 +6,7 @@ import json
 import sys
 
 from .. import cosim
-from ..textfiles import shown
+from ..cosim.errors import shown
 from .common import add_unpacked_size_option
 
 __all__ = ["cmd_info", "register"]

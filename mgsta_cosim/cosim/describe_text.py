@@ -10,8 +10,8 @@ notes, then each component's FMU if it was described in full.
 """
 from __future__ import annotations
 
-from ..textfiles import shown
 from .describe import IDENTITY
+from .errors import shown
 
 __all__ = ["format_fmu", "format_ssp", "format_description", "COLUMNS"]
 

@@ -1,7 +1,20 @@
-"""What the master reports: errors that stop a run, and an early stop."""
+"""What the master reports: errors that stop a run, and an early stop; and
+`shown`, a user's text as an error quotes it (on one line)."""
 from __future__ import annotations
 
-__all__ = ["CoSimulationError", "Interrupted", "StoppedEarly"]
+__all__ = ["CoSimulationError", "Interrupted", "StoppedEarly", "shown"]
+
+_ESCAPES = {code: ascii(chr(code))[1:-1]
+            for code in (*range(0x20), *range(0x7f, 0xa0), 0x2028, 0x2029)}
+"""Control characters and line or paragraph separators (everything
+str.splitlines splits at, and ESC) -> their Python escapes (\\n, \\x1b)."""
+
+
+def shown(text) -> str:
+    """`text` (str() of it) as a message quotes it: control characters and
+    line breaks escaped as Python writes them (a newline as \\n, ESC as
+    \\x1b), so text from a user's file stays on its line of the message."""
+    return str(text).translate(_ESCAPES)
 
 
 class CoSimulationError(RuntimeError):

@@ -20,8 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..textfiles import shown
-from .errors import CoSimulationError
+from .errors import CoSimulationError, shown
 from .values import parse_number
 
 __all__ = ["InputTable"]

@@ -37,8 +37,7 @@ from xml.etree import ElementTree as ET
 
 from fmpy import read_model_description
 
-from ..textfiles import shown
-from .errors import CoSimulationError
+from .errors import CoSimulationError, shown
 from .instance import one_line, read_description, value_type
 from .model import Component, Connection, System
 from .options import MAX_UNPACKED_SIZE

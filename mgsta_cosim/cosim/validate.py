@@ -14,8 +14,7 @@ import numbers
 import warnings
 from pathlib import Path
 
-from ..textfiles import shown
-from .errors import CoSimulationError
+from .errors import CoSimulationError, shown
 from .instance import SETTABLE, TYPES, FmuInstance, value_type
 from .values import INT32, is_int32
 

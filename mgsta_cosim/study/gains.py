@@ -16,8 +16,8 @@ import json
 import math
 from pathlib import Path
 
-from ..cosim import CoSimulationError
-from ..textfiles import read_text, shown
+from ..cosim.errors import CoSimulationError, shown
+from ..textfiles import read_text
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
            "design_nominal", "load_design", "nominal_warning"]

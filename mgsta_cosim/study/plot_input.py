@@ -24,8 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cosim import CoSimulationError
-from ..textfiles import shown
+from ..cosim.errors import CoSimulationError, shown
 from .metrics import REACHED
 from .plots import COLUMNS
 
