@@ -16,7 +16,7 @@ import json
 import math
 from pathlib import Path
 
-from ..cosim import CoSimulationError
+from ..cosim.errors import CoSimulationError, shown
 from ..textfiles import read_text
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
@@ -72,7 +72,8 @@ def design_gains(data, source: str = "design") -> dict[str, float]:
         raise GainsError(f"{source}: a design of the {str(data['model'])!r} example, not of "
                          f"the robot ({usage})")
     if design["feasible"] is not True:
-        raise GainsError(f"{source}: the design found no gains: {design.get('message', 'infeasible')}")
+        raise GainsError(f"{source}: the design found no gains: "
+                         f"{shown(design.get('message', 'infeasible'))}")
     gains = {}
     for key, variable in GAINS.items():
         value = design.get(key)

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..cosim import CoSimulationError
+from ..cosim.errors import shown
 from ..outputs import OutputError, check_base_name
 from ..textfiles import read_toml
 from .closed_loop import IMPLEMENTATIONS, INSTANCES, SCENARIOS
@@ -130,7 +131,7 @@ def parse_config(data: dict, path: Path | str) -> RunConfig:
         table = {}
     problems += [f"set: {p}" for name, value in table.items() for p in [_start_value(name, value)] if p]
     if problems:
-        raise ConfigError(f"{path}: " + "; ".join(problems))
+        raise ConfigError(shown(f"{path}: " + "; ".join(problems)))  # one line, whatever the keys
     return RunConfig(path, settings, dict(table))
 
 
