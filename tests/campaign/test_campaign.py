@@ -157,8 +157,8 @@ def test_an_unreachable_scheduler_is_one_line(spec, models, tmp_path, monkeypatc
 
 def test_a_diverging_and_a_non_finite_run_are_rows(models, tmp_path):
     """Explicit Euler at h = 10 ms: k1 = 40 tracks, k1 = 400 diverges
-    (||s|| grows without bound); at h = 1 ms k1 = 5000 puts NaN on a
-    connection: the master stops that run, a failed row."""
+    (||s|| grows without bound); at h = 1 ms k1 = 5000 drives an output to
+    infinity, which the controller refuses (fmi2Error): a failed row."""
     grid = parse_spec({"stop_time": 2.0, "step": 1e-2, "method": "grid",
                        "parameters": {"controller.k1": {"choices": [40.0, 400.0]}}})
     ok, diverged = campaign(grid, workers=1, out=tmp_path / "a", models=models)
@@ -168,5 +168,5 @@ def test_a_diverging_and_a_non_finite_run_are_rows(models, tmp_path):
     nan = parse_spec({"stop_time": 1.0, "step": 1e-3, "method": "grid",
                       "parameters": {"controller.k1": {"choices": [5000.0]}}})
     (row,) = campaign(nan, workers=1, out=tmp_path / "b", models=models)
-    assert row["status"] == "failed" and "non-finite value" in row["message"]
+    assert row["status"] == "failed" and "is not finite" in row["message"]
     assert "worst run: none ran to the end" in (tmp_path / "b" / "summary.txt").read_text()
