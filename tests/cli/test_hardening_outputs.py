@@ -103,6 +103,7 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
+@pytest.mark.slow
 def test_sigterm_while_drawing_keeps_csv_and_record(models, tmp_path):
     done = subprocess.run([sys.executable, "-c", SLOW_DRAW, "run", "--stop-time", STOP,
                            "--models", str(models), "--out", "o"],
@@ -264,6 +265,7 @@ def test_plot_of_a_bad_header_or_encoding_is_one_line(case, tmp_path, monkeypatc
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_plot_of_a_million_rows_has_bounded_memory(tmp_path, monkeypatch, capsys):
     import tracemalloc
 

@@ -55,6 +55,7 @@ def test_a_third_algorithm_is_one_class():
     assert np.allclose(data["int.x"], x, rtol=1e-13, atol=0)
 
 
+@pytest.mark.slow
 def test_algorithm_object_and_name_agree():
     fmus = built_fmus()
     by_name = simulate(*loop(fmus), 0.5, 0.01, algorithm="gauss-seidel")

@@ -55,6 +55,7 @@ def planted(tmp_path, marker):
     return library.read_bytes()
 
 
+@pytest.mark.slow
 def test_a_planted_library_is_never_loaded_and_is_compiled_again(fmus, tmp_path, monkeypatch):
     """A library put at the keyed name after the build: its digest differs,
     so it is compiled again (no warning) and the run is the Python loop's."""
@@ -110,6 +111,7 @@ print(lib is not None, built.stat().st_size == whole, len(seen))
 
 
 @pytest.mark.parametrize("fraction", [0.0, 0.3, 0.6, 0.9, 0.99])
+@pytest.mark.slow
 def test_a_truncated_library_is_compiled_again(tmp_path, fraction):
     """In a subprocess (loading a truncated ELF file can kill the process
     with SIGBUS): the truncated file is compiled again, no warning."""

@@ -29,6 +29,7 @@ def hanging_cc(fmus, tmp_path, monkeypatch):
     return str(script)
 
 
+@pytest.mark.slow
 def test_a_hanging_compiler_is_stopped_then_the_python_loop(fmus, tmp_path, monkeypatch,
                                                             hanging_cc):
     monkeypatch.setenv("MGSTA_COSIM_CACHE", str(tmp_path / "cache"))

@@ -65,6 +65,7 @@ CASES = {
 
 @pytest.mark.parametrize("command", ["simulate", "info"])
 @pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.slow
 def test_a_hostile_archive_is_one_line_and_exit_2(tmp_path, case, command):
     make, reason = CASES[case]
     done = cli(command, make(tmp_path))

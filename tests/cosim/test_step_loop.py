@@ -155,6 +155,7 @@ class Own(GaussSeidel):
     program = None
 
 
+@pytest.mark.slow
 def test_an_algorithm_without_a_program_runs_in_python(fmus):
     comps, links, table = mixed(fmus)
     rows = simulate(comps, links, 0.5, H, algorithm=Own(), inputs=table)

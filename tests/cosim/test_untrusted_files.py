@@ -200,6 +200,7 @@ def test_an_ssp_archive_with_an_entry_twice_is_refused(tmp_path, private_tmp, se
     assert os.listdir(private_tmp) == []
 
 
+@pytest.mark.slow
 def test_default_experiment_that_is_not_a_number(tmp_path):
     ssp = ssp_with(tmp_path, built_fmus()["Gain"])
     with zipfile.ZipFile(ssp) as z:
@@ -215,6 +216,7 @@ def test_default_experiment_that_is_not_a_number(tmp_path):
                                         "a number"]
 
 
+@pytest.mark.slow
 def test_connection_to_a_system_connector_names_the_system(tmp_path):
     ssp = ssp_with(tmp_path, built_fmus()["Gain"])
     with zipfile.ZipFile(ssp) as z:

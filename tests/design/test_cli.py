@@ -16,6 +16,7 @@ def test_academic_json(capsys):
     assert out["q_check"]["min_eig_exact"] > 0
 
 
+@pytest.mark.slow
 def test_academic_infeasible_table_names_the_step(capsys):
     assert main(["design", "academic", "--gbar", "0.3", "--directions", "16"]) == 0
     text = capsys.readouterr().out

@@ -43,6 +43,7 @@ def test_gamma5_is_the_inertia_mismatch(paper_nominal):
     assert feasibility_margin(paper_nominal) < 0
 
 
+@pytest.mark.slow
 def test_matched_nominal_is_feasible():
     """Delta_M = 0 (M_n = M, r_en = r_e): gamma4 = gamma5 = 0, (eq:FeasibCond) holds."""
     c = estimate_constants(robot_model(BOX, ctrl=robot_controller("matched")), FAST)

@@ -2,9 +2,12 @@
 sleeps): stopped after $MGSTA_COSIM_CC_TIMEOUT s, one line, exit 2."""
 import time
 
+import pytest
+
 from mgsta_cosim.cli import main
 
 
+@pytest.mark.slow
 def test_a_hanging_compiler_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys):
     script = tmp_path / "slow-cc"
     script.write_text("#!/bin/sh\nsleep 60\n")
