@@ -1,5 +1,5 @@
 """Command line: `mgsta-cosim build | run | plot | simulate | campaign | design | info`
-(see README). One module per command, each with `register(subparsers)`,
+(docs/cli.md). One module per command, each with `register(subparsers)`,
 which needs only light modules: what a command runs is imported when it
 runs (through the lazy packages), so `--version` and `--help` start fast."""
 from __future__ import annotations

@@ -34,7 +34,7 @@ def test_same_variables_and_modelstructure(models, native):
 
 
 def test_the_plant_interface_is_the_readme_table(models):
-    """The plant's variables as the README states them, by causality."""
+    """The plant's variables as docs/fmus.md states them, by causality."""
     py, nat = _descriptions(models, ROBOT_NATIVE)
     by = {}
     for v in nat.modelVariables:
@@ -85,7 +85,7 @@ def test_start_values_read_back_equal(models, native):
 
 NAN, INF = math.nan, math.inf
 FINITE, POSITIVE, NONNEGATIVE = "is not finite", "must be > 0", "must be >= 0"
-BAD = [  # (FMU, variable, value, the reason the issue / README states)
+BAD = [  # (FMU, variable, value, the reason the issue / docs/fmus.md states)
     (ROBOT_NATIVE, "m1", 0.0, POSITIVE), (ROBOT_NATIVE, "m2", -1.0, POSITIVE),
     (ROBOT_NATIVE, "J1", NAN, FINITE), (ROBOT_NATIVE, "L", INF, FINITE),
     (ROBOT_NATIVE, "r", 0.0, POSITIVE), (ROBOT_NATIVE, "ka", -0.013, POSITIVE),
