@@ -10,7 +10,8 @@ import numpy as np
 
 from ..cosim import CoSimulationError, write_csv, write_ssp
 from ..study import build_models, plots, run, system
-from .results import SUMMARY, Table, passes, summary_text, worst_run, write_figures
+from ..outputs import OutputError, OutputFiles
+from .results import ENVELOPE, FIGURES, RUNS, SUMMARY, Table, passes, summary_text, worst_run, write_figures
 from .runner import Closed, Job, RunResult, dask_runs, default_workers, local_runs
 from .sampling import grid_size, run_seed, unit_points
 from .spec import METRICS, Spec, distributions, load_spec
@@ -54,15 +55,34 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     runs.csv (id, seed, each sampled value, the metrics of spec.METRICS,
     pass, status, message). A run that fails or diverges is a row, never
     an exception; Ctrl-C (KeyboardInterrupt) keeps every finished row in
-    out/runs.csv. Raises SpecError / CoSimulationError (one line each) for
-    a bad spec, a results folder in the way, or a scheduler out of reach.
+    out/runs.csv. The folder is locked (out/runs.csv.lock, as `run` does)
+    while the campaign writes there. Raises SpecError / CoSimulationError
+    (one line each) for a bad spec, a bad runs.csv to resume or a
+    scheduler out of reach, OutputError for a results folder in use, in
+    the way, holding symbolic links, or that cannot be written.
     """
     spec = spec if isinstance(spec, Spec) else load_spec(spec)
     build_models(Path(models), force=False, log=lambda *_: None)
     loop = system(Path(models), spec.controller, spec.plant, spec.fmus)
     values = sampled_values(spec, loop.parameter_sets[spec.scenario], runs)
     names = list(spec.parameters)
-    table = Table(Path(out), names) if out is not None else None
+    with contextlib.ExitStack() as stack:
+        table = None
+        if out is not None:
+            stack.enter_context(OutputFiles(Path(out) / RUNS, (ENVELOPE, SUMMARY, *FIGURES)))
+            table = Table(Path(out), names)
+            table.check_links(WORST)
+        try:
+            return _run(spec, loop, values, names, table, resume, workers, scheduler,
+                        progress, Path(models))
+        except OSError as exc:
+            raise OutputError(f"cannot write in {out}: {exc.strerror or exc}; the finished runs "
+                              f"are kept (--resume completes the campaign)") from None
+
+
+def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | None,
+         resume: bool, workers: int | None, scheduler: str | None, progress, models: Path):
+    """The body of `campaign`, with the results folder's lock held."""
     done, envelope = _previous(table, values, resume)
     jobs = [_job(spec, i, v) for i, v in enumerate(values) if i not in done]
     if -1 not in envelope:
@@ -88,7 +108,8 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
                 progress(len(done), failed, len(values))
     rows = [done[i] for i in sorted(done)]
     if table:
-        _write_results(table, rows, envelope, spec, Path(models))
+        table.check_links(WORST)
+        _write_results(table, rows, envelope, spec, models)
     return rows
 
 
@@ -117,26 +138,30 @@ def _results(closed: Closed, jobs: list[Job], workers: int, scheduler: str | Non
 
 def _previous(table: Table | None, values: list[dict], resume: bool):
     """The rows (by id) and envelope samples already in `table` if
-    `resume`; raises CoSimulationError if its runs.csv is there without
-    `resume`, or holds other sampled values than `values`."""
+    `resume`: a run is done only if all its records are there (its row,
+    and its envelope sample unless it failed); the files are rewritten to
+    hold just those. Raises CoSimulationError if its runs.csv is there
+    without `resume`, is not a table of this campaign, or holds other
+    sampled values than `values`."""
     if table is None:
         return {}, {}
-    table.out.mkdir(parents=True, exist_ok=True)
     if not resume:
         if table.runs.exists():
             raise CoSimulationError(f"{table.runs} exists: use --resume to complete it, "
                                     f"or another --out")
         table.envelope.unlink(missing_ok=True)
         return {}, {}
-    rows, envelope = table.rows()
-    rows = {i: row for i, row in rows.items() if i < len(values)}
+    rows, envelope = table.rows(len(values))
     for i, row in rows.items():
         for name, value in values[i].items():
             if row[name] != value:
                 raise CoSimulationError(f"{table.runs}: run {i} has {name} = {row[name]!r}, "
                                         f"this spec samples {value!r} (another spec, seed or "
                                         f"--runs?); use another --out")
-    return rows, {i: s for i, s in envelope.items() if i in rows or i == -1}
+    rows = {i: row for i, row in rows.items() if i in envelope or row["status"] == "failed"}
+    envelope = {i: s for i, s in envelope.items() if i in rows or i == -1}
+    table.keep(rows, envelope)
+    return rows, envelope
 
 
 def _row(spec: Spec, result: RunResult, values: dict, names: list[str]) -> dict:

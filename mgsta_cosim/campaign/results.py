@@ -15,12 +15,14 @@ import csv
 import io
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
 from scipy.stats import spearmanr
 
 from ..cosim import CoSimulationError
+from ..outputs import OutputError
 from .runner import ENVELOPE_STEP
 from .spec import METRICS
 
@@ -32,6 +34,8 @@ FIGURES = ("envelope.png", "histograms.png", "sensitivity.png")
 SENSITIVITY = ("steady_s", "reaching_time")
 """Metrics shown against the parameter that explains each best."""
 PERCENTILES = (5, 50, 95)
+STATUSES = ("ok", "diverged", "failed")
+"""The statuses of a row of runs.csv."""
 
 
 def columns(parameters: list[str]) -> list[str]:
@@ -42,67 +46,164 @@ def columns(parameters: list[str]) -> list[str]:
 class Table:
     """runs.csv and envelope.csv in folder `out` for the sampled
     `parameters`: rows appended and flushed one by one (`append`), the
-    rows already there read back (`rows`, for resume)."""
+    rows already there read back and checked (`rows`, for resume). Never
+    writes through a symbolic link (`check_links`, O_NOFOLLOW)."""
 
     def __init__(self, out: Path, parameters: list[str]):
         self.out = Path(out)
+        self.parameters = list(parameters)
         self.header = columns(parameters)
         self.runs, self.envelope = self.out / RUNS, self.out / ENVELOPE
 
-    def rows(self) -> tuple[dict[int, dict], dict[int, np.ndarray]]:
+    def check_links(self, worst: str) -> None:
+        """Raise OutputError (one line) if a file of the campaign (or the
+        folder `worst`, or a file in it) is a symbolic link."""
+        names = [RUNS, ENVELOPE, SUMMARY, *FIGURES, worst]
+        paths = [self.out / name for name in names]
+        if (self.out / worst).is_dir() and not (self.out / worst).is_symlink():
+            paths += sorted((self.out / worst).iterdir())
+        for path in paths:
+            if path.is_symlink():
+                raise OutputError(f"{path} is a symbolic link: a campaign never writes through "
+                                  f"one (remove it, or use another --out)")
+
+    def rows(self, count: int) -> tuple[dict[int, dict], dict[int, np.ndarray]]:
         """The rows of runs.csv by id and the envelope samples by id of the
-        files there (empty if none). Raises CoSimulationError (one line)
-        for a runs.csv of other columns."""
+        files there (empty if none), of a campaign of `count` runs; a torn
+        last line (no newline yet) is left out. Raises CoSimulationError
+        (one line naming the file and line) for anything else that is not
+        what the campaign writes."""
         rows, envelope = {}, {}
-        if self.runs.is_file():
-            reader = csv.DictReader(io.StringIO(_complete(self.runs)))
-            if reader.fieldnames not in (None, self.header):
+        lines = _lines(self.runs)
+        if lines:
+            header = next(csv.reader([lines[0]]))
+            if header != self.header:
                 raise CoSimulationError(f"{self.runs}: its columns are not this campaign's "
                                         f"(another spec?); use another --out")
-            for line in reader:
-                if line["id"] and line["message"] is not None:
-                    rows[int(line["id"])] = _typed(line)
-        if self.envelope.is_file():
-            for line in _complete(self.envelope).splitlines():
-                fields = line.split(",")
-                envelope[int(fields[0])] = np.array([float(x) for x in fields[1:]])
+        for number, text in enumerate(lines[1:], 2):
+            where = f"{self.runs}, line {number}"
+            try:
+                (cells,) = csv.reader([text])
+            except (csv.Error, ValueError):
+                raise CoSimulationError(f"{where}: not a row of the campaign") from None
+            if len(cells) != len(self.header):
+                raise CoSimulationError(f"{where}: {len(cells)} fields, the header has "
+                                        f"{len(self.header)}")
+            row = _typed(dict(zip(self.header, cells)), where)
+            _check_id(row["id"], 0, count, rows, where)
+            rows[row["id"]] = row
+        for number, text in enumerate(_lines(self.envelope), 1):
+            where = f"{self.envelope}, line {number}"
+            fields = text.rstrip("\n").split(",")
+            run_id = _integer(fields[0], where)
+            _check_id(run_id, -1, count, envelope, where)
+            envelope[run_id] = np.array([_real(x, where) for x in fields[1:]])
         return rows, envelope
 
+    def keep(self, rows: dict[int, dict], envelope: dict[int, np.ndarray]) -> None:
+        """Replace runs.csv by `rows` and envelope.csv by `envelope` (by id;
+        each atomically): what resume keeps, torn and orphan lines gone."""
+        self.rewrite([rows[i] for i in sorted(rows)])
+        staged = self.envelope.with_suffix(".csv.tmp")
+        with _open(staged, "w") as f:
+            f.writelines(_envelope_line(i, s) for i, s in sorted(envelope.items()))
+        os.replace(staged, self.envelope)
+
     def append(self, row: dict, s_norm: np.ndarray) -> None:
-        """Append `row` (column -> value) to runs.csv and `s_norm` to
-        envelope.csv, flushed to the disk."""
+        """Append `s_norm` to envelope.csv, then `row` (column -> value) to
+        runs.csv, each flushed to the disk: a run is in runs.csv only once
+        its envelope sample is on the disk."""
+        self.append_envelope(row["id"], s_norm)
         new = not self.runs.is_file() or self.runs.stat().st_size == 0
-        with self.runs.open("a", newline="") as f:
+        with _open(self.runs, "a") as f:
             writer = csv.writer(f)
             if new:
                 writer.writerow(self.header)
             writer.writerow([_text(row[c]) for c in self.header])
             f.flush()
             os.fsync(f.fileno())
-        self.append_envelope(row["id"], s_norm)
 
     def append_envelope(self, run_id: int, s_norm: np.ndarray) -> None:
-        """Append `s_norm` (||s|| samples) of run `run_id` to envelope.csv
-        (nothing if empty)."""
+        """Append `s_norm` (||s|| samples) of run `run_id` to envelope.csv,
+        flushed to the disk (nothing if empty)."""
         if len(s_norm):
-            with self.envelope.open("a") as f:
-                f.write(",".join([str(run_id), *map(repr, map(float, s_norm))]) + "\n")
+            with _open(self.envelope, "a") as f:
+                f.write(_envelope_line(run_id, s_norm))
+                f.flush()
+                os.fsync(f.fileno())
 
     def rewrite(self, rows: list[dict]) -> None:
         """Replace runs.csv by `rows` (sorted by id by the caller), atomically."""
         staged = self.runs.with_suffix(".csv.tmp")
-        with staged.open("w", newline="") as f:
+        with _open(staged, "w") as f:
             writer = csv.writer(f)
             writer.writerow(self.header)
             writer.writerows([_text(row[c]) for c in self.header] for row in rows)
-        staged.replace(self.runs)
+        os.replace(staged, self.runs)
 
 
-def _complete(path: Path) -> str:
-    """The text of `path` up to its last newline: a line torn by a kill
-    (no newline yet) is left out, so its run is done again."""
-    text = path.read_text()
-    return text[:text.rfind("\n") + 1]
+def _open(path: Path, mode: str):
+    """`path` opened as text for mode "a" or "w" (truncated), never
+    through a symbolic link (OSError ELOOP if it is one)."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | (os.O_APPEND if mode == "a" else os.O_TRUNC)
+    return os.fdopen(os.open(path, flags, 0o644), mode, newline="")
+
+
+def _envelope_line(run_id: int, s_norm: np.ndarray) -> str:
+    """The envelope.csv line of run `run_id`'s ||s|| samples."""
+    return ",".join([str(run_id), *map(repr, map(float, s_norm))]) + "\n"
+
+
+def _lines(path: Path) -> list[str]:
+    """The lines of the UTF-8 text file `path` (none if it is missing) up
+    to its last newline: a line torn by a kill is left out, so its run is
+    done again. Raises CoSimulationError (one line) for a file that is no
+    UTF-8 text."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW)
+    except FileNotFoundError:
+        return []
+    with os.fdopen(fd, "rb") as f:
+        data = f.read()
+    data = data[:data.rfind(b"\n") + 1]
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise CoSimulationError(f"{path}, line {line}: not UTF-8 text (not written by a "
+                                f"campaign); use another --out") from None
+    if "\0" in text:
+        line = text[:text.index("\0")].count("\n") + 1
+        raise CoSimulationError(f"{path}, line {line}: a NUL byte (not written by a campaign); "
+                                f"use another --out")
+    return text.splitlines(keepends=True)
+
+
+_INTEGER = re.compile(r"-?[0-9]{1,19}")
+_REAL = re.compile(r"[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]{1,4})?|-?inf|nan")
+
+
+def _integer(text: str, where: str) -> int:
+    """The whole number `text` (decimal digits), else CoSimulationError."""
+    if not _INTEGER.fullmatch(text):
+        raise CoSimulationError(f"{where}: {text[:30]!r} is not a whole number")
+    return int(text)
+
+
+def _real(text: str, where: str) -> float:
+    """The number `text` as the campaign writes it (repr), else CoSimulationError."""
+    if not _REAL.fullmatch(text):
+        raise CoSimulationError(f"{where}: {text[:30]!r} is not a number")
+    return float(text)
+
+
+def _check_id(run_id: int, low: int, count: int, seen: dict, where: str) -> None:
+    """CoSimulationError unless `run_id` is in [low, count) and not in `seen`."""
+    if not low <= run_id < count:
+        raise CoSimulationError(f"{where}: run id {run_id} is not one of this campaign's "
+                                f"{low}..{count - 1} (another spec or --runs?)")
+    if run_id in seen:
+        raise CoSimulationError(f"{where}: run {run_id} is there twice")
 
 
 def _text(value) -> str:
@@ -114,16 +215,27 @@ def _text(value) -> str:
     return str(value)
 
 
-def _typed(line: dict) -> dict:
-    """A runs.csv line with its numbers as numbers (int if whole text)."""
+def _typed(line: dict, where: str) -> dict:
+    """A runs.csv line (column -> text) with its numbers as numbers (int
+    if whole text); CoSimulationError (one line, at `where`) for a cell
+    the campaign does not write."""
     row = {}
     for key, text in line.items():
-        if key in ("status", "message"):
+        if key == "message":
+            row[key] = text
+        elif key == "status":
+            if text not in STATUSES:
+                raise CoSimulationError(f"{where}: status {text[:30]!r} is none of "
+                                        f"{', '.join(STATUSES)}")
             row[key] = text
         elif key == "pass":
+            if text not in ("0", "1"):
+                raise CoSimulationError(f"{where}: pass {text[:30]!r} is neither 0 nor 1")
             row[key] = text == "1"
+        elif key in ("id", "seed"):
+            row[key] = _integer(text, where)
         else:
-            row[key] = int(text) if text.lstrip("-").isdigit() else float(text)
+            row[key] = int(text) if _INTEGER.fullmatch(text) else _real(text, where)
     return row
 
 
