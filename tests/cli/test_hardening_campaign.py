@@ -1,0 +1,156 @@
+"""`mgsta-cosim campaign` hardening (issue 18): a folder in use, links,
+bad places, specs that cannot run and sizes out of bounds are refused
+with one line and exit 2 before any run; signals end the workers too."""
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from mgsta_cosim.cli import main
+
+SPEC = """stop_time = {stop}
+step = 1e-3
+fmus = "native"
+runs = {runs}
+method = "random"
+seed = 3
+[parameters]
+"controller.k2" = {{uniform = [8.0, 12.0]}}
+"""
+
+
+def write_spec(tmp_path, stop=0.2, runs=2, text=None):
+    path = tmp_path / "spec.toml"
+    path.write_text(text if text is not None else SPEC.format(stop=stop, runs=runs))
+    return path
+
+
+def one_line(capsys, code, *args):
+    """Run the campaign in-process; assert exit `code` and one error line; return it."""
+    assert main(["campaign", *map(str, args)]) == code
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("error: ") and "Traceback" not in err, err
+    return err
+
+
+def start(spec, out, models, *more):
+    """A campaign in a process (a session of its own) of its own."""
+    return subprocess.Popen([sys.executable, "-m", "mgsta_cosim.cli", "campaign", str(spec),
+                             "--out", str(out), "--models", str(models), *map(str, more)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+
+
+def wait_for(condition, seconds):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def children(pid):
+    """The pids of the child processes of `pid` (from /proc)."""
+    found = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            found += map(int, (task / "children").read_text().split())
+        except OSError:
+            pass
+    return found
+
+
+def running(pid):
+    """Whether `pid` is a live process (not a zombie)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+# B: the lock
+
+def test_a_second_campaign_into_the_same_folder_is_refused(models, tmp_path, capsys):
+    spec = write_spec(tmp_path, stop=20.0, runs=2)
+    first = start(spec, tmp_path / "c", models, "--workers", "1")
+    try:
+        assert wait_for(lambda: (tmp_path / "c" / "runs.csv.lock").exists(), 60)
+        err = one_line(capsys, 2, spec, "--out", tmp_path / "c", "--models", models)
+        assert f"another run (process {first.pid}) is writing this output" in err
+        one_line(capsys, 2, spec, "--out", tmp_path / "c", "--models", models, "--resume")
+    finally:
+        _, err = first.communicate(timeout=300)
+    assert first.returncode == 0, err
+    ids = [line.split(",")[0] for line in (tmp_path / "c" / "envelope.csv").read_text().splitlines()]
+    assert sorted(ids) == ["-1", "0", "1"]
+    assert not (tmp_path / "c" / "runs.csv.lock").exists()
+
+
+# E: symbolic links
+
+@pytest.mark.parametrize("name", ["envelope.csv", "runs.csv", "summary.txt", "worst"])
+def test_a_link_in_the_folder_is_never_written_through(models, tmp_path, capsys, name):
+    spec = write_spec(tmp_path)
+    out = tmp_path / "c"
+    out.mkdir()
+    elsewhere = tmp_path / "elsewhere"
+    if name == "worst":
+        elsewhere.mkdir()
+    else:
+        elsewhere.write_text("keep\n")
+    (out / name).symlink_to(elsewhere)
+    args = [spec, "--out", out, "--models", models, "--workers", "1"]
+    err = one_line(capsys, 2, *args, *(["--resume"] if name == "runs.csv" else []))
+    assert f"{out / name} is a symbolic link" in err
+    assert list(elsewhere.iterdir()) == [] if name == "worst" else elsewhere.read_text() == "keep\n"
+
+
+def test_a_link_in_the_worst_folder_is_never_written_through(models, tmp_path, capsys):
+    spec = write_spec(tmp_path)
+    (tmp_path / "c" / "worst").mkdir(parents=True)
+    (tmp_path / "c" / "worst" / "worst.csv").symlink_to(tmp_path / "elsewhere.csv")
+    err = one_line(capsys, 2, spec, "--out", tmp_path / "c", "--models", models)
+    assert "worst.csv is a symbolic link" in err
+    assert not (tmp_path / "elsewhere.csv").exists()
+
+
+# L: places that cannot take the results
+
+def test_an_out_that_is_a_file_or_dev_full_is_one_line(models, tmp_path, capsys):
+    spec = write_spec(tmp_path)
+    (tmp_path / "file").write_text("x")
+    assert "is a file, not a folder" in one_line(capsys, 2, spec, "--out", tmp_path / "file",
+                                                 "--models", models)
+    assert "is a file, not a folder" in one_line(capsys, 2, spec, "--out", "/dev/full",
+                                                 "--models", models)
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into a read-only folder")
+def test_a_read_only_out_is_one_line(models, tmp_path, capsys):
+    spec = write_spec(tmp_path)
+    (tmp_path / "ro").mkdir(mode=0o500)
+    assert "cannot write in" in one_line(capsys, 2, spec, "--out", tmp_path / "ro", "--models", models)
+
+
+def test_a_disk_full_while_writing_is_one_line_and_keeps_the_runs(models, tmp_path, capsys,
+                                                                  monkeypatch):
+    """ENOSPC at the end (runs.csv rewritten sorted): one line, and --resume completes."""
+    from mgsta_cosim.campaign import results
+
+    def full(*_):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(results.Table, "rewrite", full)
+    spec = write_spec(tmp_path)
+    err = one_line(capsys, 2, spec, "--out", tmp_path / "c", "--models", models, "--workers", "1")
+    assert "No space left on device; the finished runs are kept" in err
+    monkeypatch.undo()
+    assert main(["campaign", str(spec), "--out", str(tmp_path / "c"), "--models", str(models),
+                 "--resume", "--workers", "1"]) == 0
