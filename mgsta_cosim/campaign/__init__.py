@@ -10,5 +10,5 @@ from ..cosim.lazy import exports
 __all__, __getattr__ = exports(__name__, {
     "driver": ["WORST", "campaign", "sampled_values"],
     "sampling": ["METHODS", "Distribution", "run_seed", "unit_points"],
-    "spec": ["METRICS", "Spec", "SpecError", "load_spec", "parse_spec"],
+    "spec": ["MAX_RUNS", "METRICS", "Spec", "SpecError", "load_spec", "parse_spec"],
 })

@@ -14,7 +14,7 @@ from ..outputs import OutputError, OutputFiles
 from .results import ENVELOPE, FIGURES, RUNS, SUMMARY, Table, passes, summary_text, worst_run, write_figures
 from .runner import Closed, Job, RunResult, dask_runs, default_workers, local_runs
 from .sampling import grid_size, run_seed, unit_points
-from .spec import METRICS, Spec, distributions, load_spec
+from .spec import MAX_RUNS, METRICS, Spec, SpecError, check_against, distributions, load_spec, shown
 
 __all__ = ["campaign", "sampled_values", "WORST"]
 
@@ -33,6 +33,11 @@ def sampled_values(spec: Spec, nominal: dict, runs: int | None = None) -> list[d
     count = runs or spec.runs
     if spec.method == "grid":
         count = min(runs or grid_size(dists), grid_size(dists))
+    if count > MAX_RUNS:
+        what = f"the grid has {shown(count)} points" if count != (runs or spec.runs) \
+            else f"{shown(count)} runs"
+        raise SpecError(f"{what}, more than the most a campaign runs ({MAX_RUNS:.0e}): "
+                        f"fewer runs or levels")
     points = unit_points(spec.method, dists, count, spec.seed)
     return [{d.name: _plain(d.value(u)) for d, u in zip(dists, point)} for point in points]
 
@@ -43,8 +48,9 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
              models: Path | str = "models") -> list[dict]:
     """Run the campaign `spec` (a Spec or the path of its TOML file).
 
-    Parameters: runs, the number of runs (default the spec's); workers,
-    parallel runs (default: the cores); scheduler, None (local processes),
+    Parameters: runs, the number of runs (default the spec's, at most
+    MAX_RUNS); workers, parallel runs (default: the cores; at most one per
+    run); scheduler, None (local processes),
     "local-dask" (a Dask LocalCluster started here) or the address of a
     Dask scheduler (tcp://host:port); out, the results folder (None: write
     nothing, return the table only); resume, skip the run ids already in
@@ -65,6 +71,7 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     build_models(Path(models), force=False, log=lambda *_: None)
     loop = system(Path(models), spec.controller, spec.plant, spec.fmus)
     values = sampled_values(spec, loop.parameter_sets[spec.scenario], runs)
+    check_against(spec, loop)
     names = list(spec.parameters)
     with contextlib.ExitStack() as stack:
         table = None
@@ -87,7 +94,8 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
     jobs = [_job(spec, i, v) for i, v in enumerate(values) if i not in done]
     if -1 not in envelope:
         jobs.insert(0, _job(spec, -1, {}))
-    results = _results(_closed(loop), jobs, workers or default_workers(), scheduler)
+    workers = max(1, min(workers or default_workers(), len(jobs)))  # no idle processes
+    results = _results(_closed(loop), jobs, workers, scheduler)
     failed = sum(r["status"] != "ok" for r in done.values())
     with contextlib.closing(results):
         for result in results:

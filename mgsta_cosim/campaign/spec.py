@@ -32,11 +32,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..cosim import CoSimulationError
+from ..cosim.instance import SETTABLE, read_description, value_type
+from ..cosim.values import INT32, is_int32
 from ..textfiles import read_toml
 from ..study import IMPLEMENTATIONS, SCENARIOS
 from .sampling import METHODS, Distribution
 
-__all__ = ["METRICS", "SpecError", "Spec", "load_spec", "parse_spec", "distributions"]
+__all__ = ["METRICS", "MAX_RUNS", "SpecError", "Spec", "load_spec", "parse_spec", "distributions",
+           "check_against", "shown"]
 
 METRICS = {
     "reaching_time": "reaching time (s)",
@@ -46,6 +49,8 @@ METRICS = {
     "chattering": "chattering index (V/s)",
 }
 """Metric column of runs.csv -> its name in study.metrics.summary."""
+MAX_RUNS = 10**7
+"""The most runs of a campaign (a spec's runs, --runs, a grid's points)."""
 KINDS = ("uniform", "percent", "normal", "choices")
 KEYS = {"scenario", "stop_time", "step", "fmus", "controller", "plant", "runs", "method", "seed",
         "parameters", "criteria"}
@@ -81,7 +86,13 @@ def load_spec(path: Path | str) -> Spec:
     per problem) for a file that cannot be read, is no TOML, or breaks a
     rule."""
     path = Path(path)
-    return parse_spec(read_toml(path, "the campaign spec", SpecError), str(path))
+    try:
+        data = read_toml(path, "the campaign spec", SpecError)
+    except RecursionError:
+        raise SpecError(f"{path}: not a campaign spec (arrays or tables nested too deeply)") from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise SpecError(f"{path}: not a campaign spec ({exc})") from None
+    return parse_spec(data, str(path))
 
 
 def parse_spec(data: dict, source: str = "spec") -> Spec:
@@ -107,6 +118,8 @@ def parse_spec(data: dict, source: str = "spec") -> Spec:
         problems += [f"{table}.{name}: {p}" for name, entry in entries.items()
                      for p in [check(name, entry)] if p]
         setattr(spec, table, entries)
+    if not problems and spec.step > spec.stop_time:
+        problems.append(f"step: {spec.step:g} s is longer than stop_time {spec.stop_time:g} s")
     if problems:
         raise SpecError("\n".join(f"{source}: {p}" for p in problems))
     return spec
@@ -143,33 +156,47 @@ def distributions(spec: Spec, nominal: dict) -> list[Distribution]:
 
 
 def _number(x) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+    """Whether `x` is a finite number a double holds (not a bool, not a huge int)."""
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and abs(x) <= 1e308 \
+        and math.isfinite(x)
+
+
+def shown(x) -> str:
+    """`x` as a short repr for a message (at most 40 characters)."""
+    try:
+        text = repr(x)
+    except (ValueError, RecursionError):  # a huge int, a deeply nested list
+        return "a value too large to show"
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _scenario(x):
-    return None if x in SCENARIOS else f"unknown scenario {x!r} (choose from {', '.join(SCENARIOS)})"
+    return None if isinstance(x, str) and x in SCENARIOS \
+        else f"unknown scenario {shown(x)} (choose from {', '.join(SCENARIOS)})"
 
 
 def _positive(x):
-    return None if _number(x) and x > 0 else f"must be a positive number of seconds, not {x!r}"
+    return None if _number(x) and x > 0 else f"must be a positive number of seconds, not {shown(x)}"
 
 
 def _implementation(x):
-    return None if x in IMPLEMENTATIONS else f"must be one of {', '.join(IMPLEMENTATIONS)}, not {x!r}"
+    return None if isinstance(x, str) and x in IMPLEMENTATIONS \
+        else f"must be one of {', '.join(IMPLEMENTATIONS)}, not {shown(x)}"
 
 
 def _count(x):
-    return None if isinstance(x, int) and not isinstance(x, bool) and x > 0 \
-        else f"must be a positive whole number, not {x!r}"
+    return None if isinstance(x, int) and not isinstance(x, bool) and 0 < x <= MAX_RUNS \
+        else f"must be a positive whole number (at most {MAX_RUNS:.0e}), not {shown(x)}"
 
 
 def _method(x):
-    return None if x in METHODS else f"unknown method {x!r} (choose from {', '.join(METHODS)})"
+    return None if isinstance(x, str) and x in METHODS \
+        else f"unknown method {shown(x)} (choose from {', '.join(METHODS)})"
 
 
 def _seed(x):
     return None if isinstance(x, int) and not isinstance(x, bool) and 0 <= x < 2 ** 63 \
-        else f"must be a whole number in [0, 2^63), not {x!r}"
+        else f"must be a whole number in [0, 2^63), not {shown(x)}"
 
 
 def _pair(x) -> bool:
@@ -182,15 +209,15 @@ def _parameter(name: str, entry) -> str | None:
     if not dot or not instance or not variable:
         return "must be named instance.variable (e.g. robot.m1, robot.fv[1])"
     if not isinstance(entry, dict):
-        return f"must be a table such as {{uniform = [low, high]}}, not {entry!r}"
+        return f"must be a table such as {{uniform = [low, high]}}, not {shown(entry)}"
     kinds = [k for k in KINDS if k in entry]
     extra = set(entry) - set(KINDS) - {"clip", "levels"}
     if len(kinds) != 1 or extra:
         return f"needs exactly one of {', '.join(KINDS)} (and optionally clip, levels)"
     value, kind = entry[kinds[0]], kinds[0]
     levels = entry.get("levels", 3)
-    if not isinstance(levels, int) or isinstance(levels, bool) or levels < 1:
-        return f"levels must be a positive whole number, not {levels!r}"
+    if not isinstance(levels, int) or isinstance(levels, bool) or not 0 < levels <= MAX_RUNS:
+        return f"levels must be a positive whole number (at most {MAX_RUNS:.0e}), not {shown(levels)}"
     if "clip" in entry and (kind != "normal" or not _pair(entry["clip"])
                             or entry["clip"][0] > entry["clip"][1]):
         return "clip = [low, high] (low <= high) is for a normal distribution only"
@@ -200,14 +227,14 @@ def _parameter(name: str, entry) -> str | None:
 def _distribution_problem(kind: str, value) -> str | None:
     """The problem of the value of distribution `kind`, or None."""
     if kind == "uniform" and not (_pair(value) and value[0] <= value[1]):
-        return f"uniform = [low, high] with finite low <= high, not {value!r}"
+        return f"uniform = [low, high] with finite low <= high, not {shown(value)}"
     if kind == "percent" and not (_number(value) and value >= 0):
-        return f"percent must be a finite number >= 0, not {value!r}"
+        return f"percent must be a finite number >= 0, not {shown(value)}"
     if kind == "normal" and not (_pair(value) and value[1] > 0):
-        return f"normal = [mean, sd] with finite mean and sd > 0, not {value!r}"
+        return f"normal = [mean, sd] with finite mean and sd > 0, not {shown(value)}"
     if kind == "choices" and not (isinstance(value, list) and value
                                   and all(_number(v) or isinstance(v, bool) for v in value)):
-        return f"choices must be a non-empty list of numbers, not {value!r}"
+        return f"choices must be a non-empty list of numbers, not {shown(value)}"
     return None
 
 
@@ -217,5 +244,50 @@ def _criterion(name: str, entry) -> str | None:
         return f"unknown metric (choose from {', '.join(METRICS)})"
     if not isinstance(entry, dict) or not entry or set(entry) - {"max", "min"} \
             or not all(map(_number, entry.values())):
-        return f"must be a table such as {{max = 0.05}} (max, min: finite numbers), not {entry!r}"
+        return f"must be a table such as {{max = 0.05}} (max, min: finite numbers), not {shown(entry)}"
     return None
+
+
+def check_against(spec: Spec, loop) -> None:
+    """Check the parameters of `spec` against the System `loop` (the
+    closed loop, its FMUs' model descriptions) before any run: each must
+    be a parameter (or an unconnected input) of an instance, an Integer
+    or Boolean sampled by choices that fit it. Raises SpecError, one line
+    per problem."""
+    variables = {comp.name: {v.name: v for v in read_description(comp.fmu).modelVariables}
+                 for comp in loop.components}
+    fed = {c.target: c.source for c in loop.connections}
+    problems = []
+    for name, entry in spec.parameters.items():
+        instance, _, variable = name.partition(".")
+        problem = _settable(name, entry, variables.get(instance), variable, fed)
+        if problem:
+            problems.append(f"parameters.{name}: {problem}")
+    if problems:
+        raise SpecError("\n".join(problems))
+
+
+def _settable(name: str, entry: dict, variables: dict | None, variable: str, fed: dict):
+    """The problem of sampling parameter `name` (`entry`, its table) of an
+    instance of `variables` (None: no such instance), or None."""
+    if variables is None:
+        return "no such instance in the closed loop"
+    var = variables.get(variable)
+    if var is None:
+        return f"no variable '{variable}' in {name.partition('.')[0]}"
+    if var.causality not in SETTABLE or var.variability == "constant":
+        what = "a constant" if var.variability == "constant" else f"{var.causality}"
+        return f"is {what}, not a parameter: its value cannot be set"
+    if name in fed:
+        return f"is connected to {fed[name]}: its value comes from there and cannot be set"
+    kind = value_type(var)
+    if kind == "String":
+        return "is a String: only numbers are sampled"
+    if kind == "Real":
+        return None
+    if "choices" not in entry:
+        return f"is {kind}: sample it with choices = [...] (a sampled number is not whole)"
+    fits = is_int32 if kind == "Integer" else (lambda v: v in (0, 1))
+    bad = [v for v in entry["choices"] if not fits(v)]
+    need = f"a whole number in [{INT32[0]}, {INT32[1]}]" if kind == "Integer" else "0 or 1"
+    return f"is {kind}: choice {shown(bad[0])} is not {need}" if bad else None

@@ -29,6 +29,15 @@ def cmd_campaign(args) -> int:
     return 0
 
 
+def _runs(text: str) -> int:
+    """`text` as a number of runs: a whole number from 1 to MAX_RUNS."""
+    count = whole(text)
+    if count > campaigns.MAX_RUNS:
+        raise argparse.ArgumentTypeError(f"'{text}' runs are more than the most a campaign runs "
+                                         f"({campaigns.MAX_RUNS:.0e})")
+    return count
+
+
 def _scheduler(text: str) -> str:
     """`local-dask` or a Dask scheduler address (tcp://host:port, tls://...)."""
     if text == "local-dask" or ("://" in text and text.rpartition(":")[2].isdigit()):
@@ -43,8 +52,10 @@ def register(sub) -> argparse.ArgumentParser:
     c = sub.add_parser("campaign", help=about, description=about)
     c.add_argument("spec", metavar="SPEC",
                    help="campaign spec (TOML), e.g. campaigns/robustness.toml")
-    c.add_argument("--runs", type=whole, default=None, help="number of runs (default: the spec's)")
-    c.add_argument("--workers", type=whole, default=None, help="parallel runs (default: the cores)")
+    c.add_argument("--runs", type=_runs, default=None,
+                   help="number of runs (default: the spec's; at most 1e7)")
+    c.add_argument("--workers", type=whole, default=None,
+                   help="parallel runs (default: the cores; never more than the runs)")
     c.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS|local-dask",
                    help="run on Dask: a scheduler address (tcp://host:port) or local-dask "
                         "(a LocalCluster started here) (default: local processes)")

@@ -154,3 +154,75 @@ def test_a_disk_full_while_writing_is_one_line_and_keeps_the_runs(models, tmp_pa
     monkeypatch.undo()
     assert main(["campaign", str(spec), "--out", str(tmp_path / "c"), "--models", str(models),
                  "--resume", "--workers", "1"]) == 0
+
+
+# K: the spec checked against the closed loop before any run
+
+@pytest.mark.parametrize("entry, problem", [
+    ('"robot.nonsense" = {uniform = [0, 1]}', "parameters.robot.nonsense: no variable 'nonsense' in robot"),
+    ('"plant.m1" = {uniform = [0, 1]}', "parameters.plant.m1: no such instance in the closed loop"),
+    ('"robot.q[1]" = {uniform = [0, 1]}', "parameters.robot.q[1]: is output, not a parameter"),
+    ('"controller.q[1]" = {uniform = [0, 1]}', "parameters.controller.q[1]: is connected to robot.q[1]"),
+    ('"reference.shape" = {uniform = [0, 2]}', "parameters.reference.shape: is Integer: sample it with choices"),
+    ('"reference.shape" = {choices = [0, 4294967296]}', "choice 4294967296 is not a whole number in"),
+    ('"reference.shape" = {choices = [0, 1.5]}', "choice 1.5 is not a whole number in"),
+])
+def test_a_parameter_the_loop_cannot_take_is_refused_before_any_run(models, tmp_path, capsys,
+                                                                     entry, problem):
+    spec = write_spec(tmp_path, text=SPEC.format(stop=0.2, runs=2) + entry + "\n")
+    err = one_line(capsys, 2, spec, "--out", tmp_path / "c", "--models", models)
+    assert problem in err
+    assert not (tmp_path / "c" / "runs.csv").exists()
+
+
+def test_a_step_longer_than_the_stop_time_is_refused(models, tmp_path, capsys):
+    spec = write_spec(tmp_path, text=SPEC.format(stop=0.2, runs=2).replace("step = 1e-3", "step = 0.5"))
+    err = one_line(capsys, 2, spec, "--out", tmp_path / "c", "--models", models)
+    assert "step: 0.5 s is longer than stop_time 0.2 s" in err
+
+
+# L: specs that are no campaign spec
+
+@pytest.mark.parametrize("text, problem", [
+    ('scenario = ["paper"]\n', "scenario: unknown scenario ['paper']"),
+    ('method = ["lhs"]\n', "method: unknown method ['lhs']"),
+    ('fmus = {a = 1}\n', "fmus: must be one of"),
+    ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nested too deeply"),
+    ("runs = " + "9" * 5000 + "\n", "not a campaign spec (Exceeds the limit"),
+    ("stop_time = " + "9" * 4000 + "\n", "stop_time: must be a positive number of seconds, not 9999999999"),
+])
+def test_a_spec_of_the_wrong_shape_is_one_line(models, tmp_path, capsys, text, problem):
+    spec = write_spec(tmp_path, text=text)
+    assert problem in one_line(capsys, 2, spec, "--models", models)
+
+
+# N: sizes
+
+@pytest.mark.parametrize("text, problem", [
+    (SPEC.format(stop=0.2, runs=10**18), "runs: must be a positive whole number (at most 1e+07)"),
+    (SPEC.format(stop=0.2, runs=2).replace('"random"', '"grid"') + "".join(
+        f'"robot.fv[{i}]" = {{percent = 5, levels = 1000000}}\n' for i in (1, 2, 3)),
+     "the grid has 3000000000000000000 points, more than the most a campaign runs (1e+07)"),
+])
+def test_too_many_runs_are_refused(models, tmp_path, capsys, text, problem):
+    spec = write_spec(tmp_path, text=text)
+    assert problem in one_line(capsys, 2, spec, "--out", tmp_path / "c", "--models", models)
+
+
+@pytest.mark.parametrize("runs", ["1" + "0" * 20, "1e20", "20000000"])
+def test_too_many_runs_on_the_command_line_are_a_usage_error(tmp_path, capsys, runs):
+    with pytest.raises(SystemExit) as exit:
+        main(["campaign", str(write_spec(tmp_path)), "--runs", runs])
+    assert exit.value.code == 2
+    assert f"--runs: '{runs}'" in capsys.readouterr().err
+
+
+def test_no_more_workers_than_runs(models, tmp_path, monkeypatch, capsys):
+    from mgsta_cosim.campaign import driver
+
+    asked = []
+    real = driver.local_runs
+    monkeypatch.setattr(driver, "local_runs", lambda c, jobs, w: asked.append(w) or real(c, jobs, w))
+    assert main(["campaign", str(write_spec(tmp_path, runs=2)), "--out", str(tmp_path / "c"),
+                 "--models", str(models), "--workers", "64"]) == 0
+    assert asked == [3]  # the nominal run and the 2 runs
