@@ -20,6 +20,7 @@ import shutil
 import signal
 import tempfile
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -143,19 +144,45 @@ def local_runs(closed: Closed, jobs: list[Job], workers: int):
     processes (ProcessPoolExecutor);
     yields each RunResult as it finishes (in no set order). Closing the
     generator (e.g. on Ctrl-C) cancels the runs not started."""
-    pool = futures.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    pool = futures.ProcessPoolExecutor(max_workers=workers, initializer=_worker_start,
+                                       initargs=(os.getpid(),))
     try:
         pending = [pool.submit(execute_run, closed, job) for job in jobs]
         for done in futures.as_completed(pending):
             yield done.result()
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        try:
+            pool.shutdown(wait=True, cancel_futures=True)
+        except KeyboardInterrupt:  # a second Ctrl-C: stop the runs now
+            _kill_workers(pool)
+            raise
 
 
-def _ignore_sigint() -> None:
-    """In a worker process: Ctrl-C on the terminal reaches the whole group;
-    the parent handles it, a run in progress stops as Interrupted."""
+def _kill_workers(pool: futures.ProcessPoolExecutor) -> None:
+    """Kill the worker processes of `pool` and let it go."""
+    for process in list((pool._processes or {}).values()):  # no public way before Python 3.14
+        process.kill()
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+WATCH_PERIOD = 0.2
+"""How often (s) a worker process checks that the campaign still runs."""
+
+
+def _worker_start(parent: int) -> None:
+    """In a worker process of the campaign process `parent`: Ctrl-C on the
+    terminal reaches the whole group, the parent handles it (a run in
+    progress stops as Interrupted); and a watchdog thread ends the worker
+    once the campaign is gone (even killed with SIGKILL)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch, args=(parent,), daemon=True, name="campaign-watchdog").start()
+
+
+def _watch(parent: int) -> None:
+    """End this process as soon as its parent is no longer `parent`."""
+    while os.getppid() == parent:
+        time.sleep(WATCH_PERIOD)
+    os._exit(1)
 
 
 def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):

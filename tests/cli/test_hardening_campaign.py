@@ -226,3 +226,45 @@ def test_no_more_workers_than_runs(models, tmp_path, monkeypatch, capsys):
     assert main(["campaign", str(write_spec(tmp_path, runs=2)), "--out", str(tmp_path / "c"),
                  "--models", str(models), "--workers", "64"]) == 0
     assert asked == [3]  # the nominal run and the 2 runs
+
+
+# H, I: the worker processes end with the campaign
+
+def started_workers(campaign, count):
+    """The pids of the `count` workers `campaign` (a Popen) started."""
+    assert wait_for(lambda: len(children(campaign.pid)) >= count, 60), campaign.poll()
+    return children(campaign.pid)
+
+
+def test_workers_end_when_the_campaign_is_killed(models, tmp_path):
+    campaign = start(write_spec(tmp_path, stop=200.0, runs=4), tmp_path / "c", models,
+                     "--workers", "2")
+    workers = started_workers(campaign, 2)
+    time.sleep(1.0)  # the runs are under way
+    campaign.kill()
+    campaign.communicate(timeout=30)
+    try:
+        assert wait_for(lambda: not any(map(running, workers)), 10), "workers outlive the campaign"
+    finally:
+        for pid in filter(running, workers):
+            os.kill(pid, signal.SIGKILL)
+
+
+def test_a_second_ctrl_c_ends_the_campaign_at_once(models, tmp_path):
+    campaign = start(write_spec(tmp_path, stop=200.0, runs=4), tmp_path / "c", models,
+                     "--workers", "2")
+    workers = started_workers(campaign, 2)
+    time.sleep(1.0)
+    try:
+        os.killpg(campaign.pid, signal.SIGINT)
+        time.sleep(0.3)
+        os.killpg(campaign.pid, signal.SIGINT)
+        _, err = campaign.communicate(timeout=15)
+        assert campaign.returncode == 130, err
+        assert "Traceback" not in err and err.strip().splitlines()[-1] == "error: interrupted (SIGINT)"
+        assert wait_for(lambda: not any(map(running, workers)), 10)
+    finally:
+        if campaign.poll() is None:
+            os.killpg(campaign.pid, signal.SIGKILL)
+        for pid in filter(running, workers):
+            os.kill(pid, signal.SIGKILL)
