@@ -251,14 +251,16 @@ def test_workers_end_when_the_campaign_is_killed(models, tmp_path):
 
 
 def test_a_second_ctrl_c_ends_the_campaign_at_once(models, tmp_path):
+    """SIGINT to the campaign process alone (kill -INT, twice): its workers
+    do not see it and run on; the second one ends them."""
     campaign = start(write_spec(tmp_path, stop=200.0, runs=4), tmp_path / "c", models,
                      "--workers", "2")
     workers = started_workers(campaign, 2)
     time.sleep(1.0)
     try:
-        os.killpg(campaign.pid, signal.SIGINT)
-        time.sleep(0.3)
-        os.killpg(campaign.pid, signal.SIGINT)
+        campaign.send_signal(signal.SIGINT)
+        time.sleep(0.5)
+        campaign.send_signal(signal.SIGINT)
         _, err = campaign.communicate(timeout=15)
         assert campaign.returncode == 130, err
         assert "Traceback" not in err and err.strip().splitlines()[-1] == "error: interrupted (SIGINT)"
