@@ -203,7 +203,7 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
                                        dashboard_address=None, local_directory=scratch)
                 client = Client(cluster)
             else:
-                client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+                client = _connect(Client, scheduler)
         except (OSError, TimeoutError, ValueError) as exc:
             if cluster is not None:
                 cluster.close()
@@ -218,6 +218,33 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def _connect(client_class, address: str):
+    """A `client_class` (distributed.Client) of the scheduler at `address`
+    within CONNECT_TIMEOUT, the handshake included (a peer that never
+    answers would hold Client forever): the attempt runs in a thread of its
+    own, left behind if it does not finish. Raises TimeoutError, or
+    OSError for whatever the attempt raised (a peer sending garbage, a
+    tls:// address without a TLS configuration)."""
+    from dask.utils import parse_timedelta
+
+    found = {}
+
+    def attempt():
+        try:
+            found["client"] = client_class(address, timeout=CONNECT_TIMEOUT)
+        except Exception as exc:  # noqa: BLE001 - any failure here means: not reached
+            found["error"] = exc
+
+    thread = threading.Thread(target=attempt, daemon=True, name="dask-connect")
+    thread.start()
+    thread.join(parse_timedelta(CONNECT_TIMEOUT) + 1.0)
+    if "client" in found:
+        return found["client"]
+    if "error" in found:
+        raise OSError(f"{type(found['error']).__name__}: {found['error']}")
+    raise TimeoutError(f"no answer within {CONNECT_TIMEOUT}")
 
 
 def default_workers() -> int:

@@ -270,3 +270,52 @@ def test_a_second_ctrl_c_ends_the_campaign_at_once(models, tmp_path):
             os.killpg(campaign.pid, signal.SIGKILL)
         for pid in filter(running, workers):
             os.kill(pid, signal.SIGKILL)
+
+
+# Q: Dask addresses
+
+@pytest.fixture
+def peer(request):
+    """A local server (127.0.0.1) that sends `request.param` bytes to each
+    client (None: says nothing), then stays silent; yields its port."""
+    server = socket.create_server(("127.0.0.1", 0))
+    kept = []
+
+    def serve():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            kept.append(conn)
+            if request.param is not None:
+                conn.sendall(request.param)
+
+    threading.Thread(target=serve, daemon=True).start()
+    yield server.getsockname()[1]
+    server.close()
+    for conn in kept:
+        conn.close()
+
+
+@pytest.mark.parametrize("peer", [
+    b"\xff" * 64,
+    (1).to_bytes(8, "little") + (2**44).to_bytes(8, "little") + b"x" * 64,  # a 16 TB frame
+    None,
+], indirect=True, ids=["garbage", "huge-frame", "silent"])
+def test_a_peer_that_is_no_scheduler_is_one_line(models, tmp_path, capsys, monkeypatch, peer):
+    from mgsta_cosim.campaign import runner
+
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT", "2s")
+    began = time.monotonic()
+    err = one_line(capsys, 2, write_spec(tmp_path), "--out", tmp_path / "c", "--models", models,
+                   "--scheduler", f"tcp://127.0.0.1:{peer}")
+    assert f"cannot reach the Dask scheduler tcp://127.0.0.1:{peer}" in err
+    assert time.monotonic() - began < 30
+
+
+@pytest.mark.parametrize("peer", [None], indirect=True)
+def test_a_tls_address_without_tls_configuration_is_one_line(models, tmp_path, capsys, peer):
+    err = one_line(capsys, 2, write_spec(tmp_path), "--out", tmp_path / "c", "--models", models,
+                   "--scheduler", f"tls://127.0.0.1:{peer}")
+    assert f"cannot reach the Dask scheduler tls://127.0.0.1:{peer}" in err
