@@ -191,7 +191,8 @@ def test_a_step_longer_than_the_stop_time_is_refused(models, tmp_path, capsys):
     ("runs = " + "9" * 5000 + "\n", "not a campaign spec (Exceeds the limit"),
     ("stop_time = " + "9" * 4000 + "\n", "stop_time: must be a positive number of seconds, not 9999999999"),
 ])
-def test_a_spec_of_the_wrong_shape_is_one_line(models, tmp_path, capsys, text, problem):
+def test_a_spec_of_the_wrong_shape_is_one_line(models, tmp_path, capsys, monkeypatch, text, problem):
+    monkeypatch.chdir(tmp_path)  # the default --out
     spec = write_spec(tmp_path, text=text)
     assert problem in one_line(capsys, 2, spec, "--models", models)
 
@@ -210,7 +211,8 @@ def test_too_many_runs_are_refused(models, tmp_path, capsys, text, problem):
 
 
 @pytest.mark.parametrize("runs", ["1" + "0" * 20, "1e20", "20000000"])
-def test_too_many_runs_on_the_command_line_are_a_usage_error(tmp_path, capsys, runs):
+def test_too_many_runs_on_the_command_line_are_a_usage_error(tmp_path, capsys, monkeypatch, runs):
+    monkeypatch.chdir(tmp_path)  # the default --out
     with pytest.raises(SystemExit) as exit:
         main(["campaign", str(write_spec(tmp_path)), "--runs", runs])
     assert exit.value.code == 2
