@@ -199,8 +199,7 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
         cluster = None
         try:
             if scheduler == "local-dask":
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, local_directory=scratch)
+                cluster = _local_cluster(LocalCluster, workers, scratch)
                 client = Client(cluster)
             else:
                 client = _connect(Client, scheduler)
@@ -218,6 +217,21 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def _local_cluster(cluster_class, workers: int, scratch: str):
+    """A `cluster_class` (distributed.LocalCluster) of `workers`
+    single-threaded worker processes, started with SIGINT ignored, which
+    they inherit: Ctrl-C is the campaign's (it closes the cluster), not a
+    traceback from every worker."""
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+    try:
+        return cluster_class(n_workers=workers, threads_per_worker=1, processes=True,
+                             dashboard_address=None, local_directory=scratch)
+    finally:
+        if in_main:
+            signal.signal(signal.SIGINT, previous)
 
 
 def _connect(client_class, address: str):

@@ -321,3 +321,19 @@ def test_a_tls_address_without_tls_configuration_is_one_line(models, tmp_path, c
     err = one_line(capsys, 2, write_spec(tmp_path), "--out", tmp_path / "c", "--models", models,
                    "--scheduler", f"tls://127.0.0.1:{peer}")
     assert f"cannot reach the Dask scheduler tls://127.0.0.1:{peer}" in err
+
+
+def test_ctrl_c_of_a_local_dask_campaign_prints_no_worker_traceback(models, tmp_path):
+    campaign = start(write_spec(tmp_path, stop=5000.0, runs=4), tmp_path / "c", models,
+                     "--workers", "2", "--scheduler", "local-dask")
+    try:
+        started_workers(campaign, 2)
+        time.sleep(5.0)  # the client connected, the runs under way
+        os.killpg(campaign.pid, signal.SIGINT)
+        _, err = campaign.communicate(timeout=60)
+    finally:
+        if campaign.poll() is None:
+            os.killpg(campaign.pid, signal.SIGKILL)
+            campaign.communicate()
+    assert campaign.returncode == 130, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1] == "error: interrupted (SIGINT)"
