@@ -328,7 +328,7 @@ def test_ctrl_c_of_a_local_dask_campaign_prints_no_worker_traceback(models, tmp_
                      "--workers", "2", "--scheduler", "local-dask")
     try:
         started_workers(campaign, 2)
-        time.sleep(5.0)  # the client connected, the runs under way
+        time.sleep(15.0)  # the client connected, the runs under way
         os.killpg(campaign.pid, signal.SIGINT)
         _, err = campaign.communicate(timeout=60)
     finally:
