@@ -323,12 +323,28 @@ def test_a_tls_address_without_tls_configuration_is_one_line(models, tmp_path, c
     assert f"cannot reach the Dask scheduler tls://127.0.0.1:{peer}" in err
 
 
+def ignores_sigint(pid):
+    """Whether process `pid` ignores SIGINT (its SigIgn mask in /proc)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("SigIgn:"):
+            return bool(int(line.split()[1], 16) & 1 << (signal.SIGINT - 1))
+    return False
+
+
 def test_ctrl_c_of_a_local_dask_campaign_prints_no_worker_traceback(models, tmp_path):
+    """The Dask workers ignore SIGINT (when one caught it while running
+    its event loop, it printed a traceback): the campaign closes them."""
     campaign = start(write_spec(tmp_path, stop=5000.0, runs=4), tmp_path / "c", models,
                      "--workers", "2", "--scheduler", "local-dask")
+
+    def workers():
+        return [pid for pid in children(campaign.pid)
+                if b"multiprocessing.spawn" in Path(f"/proc/{pid}/cmdline").read_bytes()]
+
     try:
-        started_workers(campaign, 2)
-        time.sleep(15.0)  # the client connected, the runs under way
+        assert wait_for(lambda: len(workers()) >= 2, 60), campaign.poll()
+        assert all(map(ignores_sigint, workers()))
+        time.sleep(5.0)  # the client connected, the runs under way
         os.killpg(campaign.pid, signal.SIGINT)
         _, err = campaign.communicate(timeout=60)
     finally:
