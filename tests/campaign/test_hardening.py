@@ -51,8 +51,9 @@ def test_resume_drops_an_envelope_sample_without_its_row(done, models, tmp_path)
 
 
 def test_the_envelope_sample_is_written_before_the_row(models, tmp_path, monkeypatch):
-    """A campaign stopped between a run's two records (here: the disk full
-    on runs.csv) has the sample, never the row alone."""
+    """When a run's envelope sample is written its row is not yet in
+    runs.csv: a campaign stopped between the two has the sample alone
+    (dropped on resume), never the row alone."""
     from mgsta_cosim.campaign import results
 
     real = results.Table.append_envelope
