@@ -20,6 +20,7 @@ import shutil
 import signal
 import tempfile
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -143,19 +144,45 @@ def local_runs(closed: Closed, jobs: list[Job], workers: int):
     processes (ProcessPoolExecutor);
     yields each RunResult as it finishes (in no set order). Closing the
     generator (e.g. on Ctrl-C) cancels the runs not started."""
-    pool = futures.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    pool = futures.ProcessPoolExecutor(max_workers=workers, initializer=_worker_start,
+                                       initargs=(os.getpid(),))
     try:
         pending = [pool.submit(execute_run, closed, job) for job in jobs]
         for done in futures.as_completed(pending):
             yield done.result()
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        try:
+            pool.shutdown(wait=True, cancel_futures=True)
+        except KeyboardInterrupt:  # a second Ctrl-C: stop the runs now
+            _kill_workers(pool)
+            raise
 
 
-def _ignore_sigint() -> None:
-    """In a worker process: Ctrl-C on the terminal reaches the whole group;
-    the parent handles it, a run in progress stops as Interrupted."""
+def _kill_workers(pool: futures.ProcessPoolExecutor) -> None:
+    """Kill the worker processes of `pool` and let it go."""
+    for process in list((pool._processes or {}).values()):  # no public way before Python 3.14
+        process.kill()
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+WATCH_PERIOD = 0.2
+"""How often (s) a worker process checks that the campaign still runs."""
+
+
+def _worker_start(parent: int) -> None:
+    """In a worker process of the campaign process `parent`: Ctrl-C on the
+    terminal reaches the whole group, the parent handles it (a run in
+    progress stops as Interrupted); and a watchdog thread ends the worker
+    once the campaign is gone (even killed with SIGKILL)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch, args=(parent,), daemon=True, name="campaign-watchdog").start()
+
+
+def _watch(parent: int) -> None:
+    """End this process as soon as its parent is no longer `parent`."""
+    while os.getppid() == parent:
+        time.sleep(WATCH_PERIOD)
+    os._exit(1)
 
 
 def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
@@ -172,11 +199,10 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
         cluster = None
         try:
             if scheduler == "local-dask":
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, local_directory=scratch)
+                cluster = _local_cluster(LocalCluster, workers, scratch)
                 client = Client(cluster)
             else:
-                client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+                client = _connect(Client, scheduler)
         except (OSError, TimeoutError, ValueError) as exc:
             if cluster is not None:
                 cluster.close()
@@ -191,6 +217,48 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def _local_cluster(cluster_class, workers: int, scratch: str):
+    """A `cluster_class` (distributed.LocalCluster) of `workers`
+    single-threaded worker processes, started with SIGINT ignored, which
+    they inherit: Ctrl-C is the campaign's (it closes the cluster), not a
+    traceback from every worker."""
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+    try:
+        return cluster_class(n_workers=workers, threads_per_worker=1, processes=True,
+                             dashboard_address=None, local_directory=scratch)
+    finally:
+        if in_main:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _connect(client_class, address: str):
+    """A `client_class` (distributed.Client) of the scheduler at `address`
+    within CONNECT_TIMEOUT, the handshake included (a peer that never
+    answers would hold Client forever): the attempt runs in a thread of its
+    own, left behind if it does not finish. Raises TimeoutError, or
+    OSError for whatever the attempt raised (a peer sending garbage, a
+    tls:// address without a TLS configuration)."""
+    from dask.utils import parse_timedelta
+
+    found = {}
+
+    def attempt():
+        try:
+            found["client"] = client_class(address, timeout=CONNECT_TIMEOUT)
+        except Exception as exc:  # noqa: BLE001 - any failure here means: not reached
+            found["error"] = exc
+
+    thread = threading.Thread(target=attempt, daemon=True, name="dask-connect")
+    thread.start()
+    thread.join(parse_timedelta(CONNECT_TIMEOUT) + 1.0)
+    if "client" in found:
+        return found["client"]
+    if "error" in found:
+        raise OSError(f"{type(found['error']).__name__}: {found['error']}")
+    raise TimeoutError(f"no answer within {CONNECT_TIMEOUT}")
 
 
 def default_workers() -> int:
