@@ -11,6 +11,7 @@ from .cosim.lazy import exports
 
 __all__, __getattr__ = exports(__name__, {
     "cosim": ["ALGORITHMS", "Component", "Connection", "CoSimulationError", "GaussSeidel",
-              "InputTable", "Interrupted", "Jacobi", "StoppedEarly", "System", "open_ssp",
-              "read_csv", "read_ssp", "simulate", "simulate_system", "write_csv", "write_ssp"],
+              "InputTable", "Interrupted", "Jacobi", "RunOptions", "StoppedEarly", "System",
+              "open_ssp", "read_csv", "read_ssp", "simulate", "simulate_system", "write_csv",
+              "write_ssp"],
 })

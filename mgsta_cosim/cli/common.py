@@ -35,15 +35,19 @@ def byte_count(text: str) -> int:
     return whole(text, " of bytes")
 
 
-def step_progress(total: int):
-    """A progress callback update(k) for `total` steps: a tqdm bar on a
-    terminal, nothing in logs/CI."""
-    from tqdm import tqdm  # only here: tqdm costs tens of ms at the start
-    bar = tqdm(total=total, unit="step", disable=not sys.stderr.isatty(), leave=False)
+def step_progress():
+    """A progress callback update(k, n) for step k of a run's n steps: a
+    tqdm bar of n steps (made at the first call) on a terminal, nothing in
+    logs/CI."""
+    bar = None
 
-    def update(k: int):
+    def update(k: int, n: int):
+        nonlocal bar
+        if bar is None:
+            from tqdm import tqdm  # only here: tqdm costs tens of ms at the start
+            bar = tqdm(total=n, unit="step", disable=not sys.stderr.isatty(), leave=False)
         bar.update(k - bar.n)
-        if k >= total:
+        if k >= n:
             bar.close()
     return update
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-import warnings
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -53,9 +52,7 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
     record, see _not_drawn); a run that stopped early moves its rows and
     record in; one that stopped before its first row leaves the output
     folder as it was."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the run itself warns about the step
-        n_steps = cosim.validate.step_count(0.0, settings.stop_time, settings.step)
+    cosim.validate.check_span(0.0, settings.stop_time, settings.step)  # before building
     study.build_models(args.models, force=False)
     fmus = settings.fmus or _default_fmus(args.models)
     chosen = study.implementations(fmus, settings.controller, settings.plant)
@@ -82,7 +79,7 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
     try:
         result = study.run(args.models, settings.scenario, settings.stop_time, settings.step,
                            settings.start_values(), controller=chosen["controller"],
-                           progress=step_progress(n_steps), output_file=files.staged_csv,
+                           progress=step_progress(), output_file=files.staged_csv,
                            plant=chosen["robot"], fmus=fmus, on_complete=keep)
         if result.error and len(result.data) == 0:
             raise CoSimulationError(result.error)

@@ -3,12 +3,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
 from pathlib import Path
 
 from .. import cosim
 from ..argtypes import positive
-from ..cosim import CoSimulationError, System
+from ..cosim import CoSimulationError
 from ..cosim.options import ALGORITHM_NAMES
 from ..outputs import OutputFiles
 from .common import add_unpacked_size_option, exit_code, step_progress, stopped_after_run
@@ -42,9 +41,9 @@ def _simulate_into(args, files: OutputFiles) -> int:
         with cosim.open_ssp(args.system, args.max_unpacked_size) as system:
             data = cosim.simulate_system(system, args.stop_time, args.step,
                                          algorithm=args.algorithm,
-                                         parameter_set=args.parameter_set, input=args.input,
+                                         parameter_set=args.parameter_set, inputs=args.input,
                                          record=args.record, output_file=files.staged_csv,
-                                         progress=_progress(system, args.stop_time, args.step),
+                                         progress=step_progress(),
                                          on_complete=keep)
             if not rows:  # an FMU ended the run before the stop time
                 keep(len(data))
@@ -72,22 +71,6 @@ def default_csv(system: Path | str) -> Path:
     """The result file of `simulate` without --out: out/<stem>.csv for the
     SSP file or folder `system` (a path), relative to the current folder."""
     return Path("out") / f"{Path(system).stem}.csv"
-
-
-def _progress(system: System, stop_time: float | None, step: float):
-    """The progress bar of `run` (common.step_progress) over the steps of
-    `system` up to `stop_time` (s; None: its DefaultExperiment) with the
-    communication step `step` (s); None if they cannot be counted (the run
-    itself then says why)."""
-    stop = system.stop_time if stop_time is None else stop_time
-    if stop is None:
-        return None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the run itself warns about the step
-        try:
-            return step_progress(cosim.validate.step_count(system.start_time, stop, step))
-        except CoSimulationError:
-            return None
 
 
 def register(sub) -> argparse.ArgumentParser:

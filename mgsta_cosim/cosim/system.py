@@ -11,16 +11,14 @@ from __future__ import annotations
 import warnings
 from dataclasses import replace
 from pathlib import Path
-from typing import Callable, Sequence
 
 import numpy as np
 
 from .errors import CoSimulationError
 from .inputs import InputTable
-from .instance import FmuLibrary
 from .master import simulate
 from .model import System
-from .options import MAX_UNPACKED_SIZE
+from .options import RunOptions, run_options
 from .ssp import open_ssp
 
 __all__ = ["simulate_system", "with_start_values"]
@@ -67,54 +65,41 @@ def _warn_unapplied(system: System, chosen: str | None) -> None:
 
 
 def simulate_system(system: System | Path | str, stop_time: float | None = None,
-                    step: float = 1e-3, start_time: float | None = None, *,
-                    algorithm: str = "gauss-seidel", parameter_set: str | None = None,
-                    start_values: dict | None = None, input=None,
-                    record: Sequence[str] | None = None,
-                    output_file: Path | str | None = None, check_finite: bool = True,
-                    progress: Callable[[int], None] | None = None,
-                    clock: str = "exact",
-                    max_unpacked_size: int = MAX_UNPACKED_SIZE, loop: str = "auto",
-                    library: FmuLibrary | None = None,
-                    on_complete: Callable[[int], Path | None] | None = None) -> np.ndarray:
+                    step: float | None = None, start_time: float | None = None, *,
+                    options: RunOptions | None = None, **settings) -> np.ndarray:
     """Co-simulate a System or an SSP file with a fixed communication step.
 
-    Parameters: system, a System or the path of an .ssp archive or folder;
-    stop_time / start_time (s), default the system's DefaultExperiment;
-    step, the communication step (s); algorithm, "gauss-seidel" or "jacobi";
-    parameter_set, a named set (default: the first); start_values,
-    "instance.variable" -> value set on top; input, a CSV path or
-    InputTable driving unconnected inputs; record, the recorded variables
-    (default: every input and output); output_file, a CSV receiving the
-    rows while the run goes; check_finite, stop on NaN/inf on a
-    connection; progress(k), called with the steps done; clock, "exact"
-    (t_k = t0 + k h) or "summed" (t_k = t_k-1 + h, as ecos);
-    max_unpacked_size, the largest declared uncompressed size (bytes) of
-    an SSP archive it unpacks (see read_ssp); loop, "auto", "compiled" or
-    "python" (see master.simulate); library, an FmuLibrary keeping the
-    FMUs loaded across runs, by file (an SSP archive given by path is
-    unpacked anew each run, into new files: open it once with `open_ssp`
-    and pass the System, or pass an SSP folder); on_complete(rows), called
-    once the output_file holds every row and is closed (see master.simulate).
+    Parameters
+    ----------
+    system : a System or the path of an .ssp archive or folder (an archive
+        given by path is unpacked anew each run, into new files: with a
+        `library`, open it once with `open_ssp` and pass the System)
+    stop_time, step, start_time : t_N, h and t_0 in s (None: those of
+        `options`, else t_N and t_0 of the system's DefaultExperiment, h = 1e-3 s)
+    options : a RunOptions, the run's settings (None: the defaults)
+    settings : RunOptions fields by keyword, over `options` (algorithm,
+        parameter_set, start_values, inputs (or `input`): a CSV path or an
+        InputTable, record, output_file, check_finite, progress(k, n),
+        clock, max_unpacked_size, loop, library, on_complete; see RunOptions)
+
     Returns: a structured array with `time` and one field per recorded
     variable. Raises CoSimulationError (with the completed rows in
     `.result`) on a bad system or an FMU failure.
     """
+    if "input" in settings:
+        settings["inputs"] = settings.pop("input")
+    chosen = run_options(options, {"stop_time": stop_time, "step": step,
+                                   "start_time": start_time}, settings)
     if not isinstance(system, System):
-        with open_ssp(system, max_unpacked_size) as loaded:
-            return simulate_system(loaded, stop_time, step, start_time, algorithm=algorithm,
-                                   parameter_set=parameter_set, start_values=start_values,
-                                   input=input, record=record, output_file=output_file,
-                                   check_finite=check_finite, progress=progress, clock=clock,
-                                   loop=loop, library=library, on_complete=on_complete)
-    start = system.start_time if start_time is None else start_time
-    stop = system.stop_time if stop_time is None else stop_time
+        with open_ssp(system, chosen.max_unpacked_size) as loaded:
+            return simulate_system(loaded, options=chosen)
+    start = system.start_time if chosen.start_time is None else chosen.start_time
+    stop = system.stop_time if chosen.stop_time is None else chosen.stop_time
     if stop is None:
         raise CoSimulationError(f"{system.name}: no stop time given and none in the "
                                 f"system's DefaultExperiment")
-    table = InputTable.from_csv(input) if isinstance(input, (str, Path)) else input
-    return simulate(with_start_values(system, parameter_set, start_values), system.connections,
-                    stop, step, start, algorithm=algorithm, inputs=table, record=record,
-                    output_file=output_file, check_finite=check_finite, progress=progress,
-                    clock=clock, problems=system.problems, loop=loop, library=library,
-                    on_complete=on_complete)
+    given = chosen.inputs
+    table = InputTable.from_csv(given) if isinstance(given, (str, Path)) else given
+    return simulate(with_start_values(system, chosen.parameter_set, chosen.start_values),
+                    system.connections, problems=system.problems,
+                    options=replace(chosen, start_time=start, stop_time=stop, inputs=table))

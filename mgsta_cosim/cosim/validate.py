@@ -18,10 +18,26 @@ from .errors import CoSimulationError, shown
 from .instance import SETTABLE, TYPES, FmuInstance, value_type
 from .values import INT32, is_int32
 
-__all__ = ["check_system", "step_count", "MAX_STEPS"]
+__all__ = ["check_system", "check_span", "step_count", "MAX_STEPS"]
 
 MAX_STEPS = 2**53
 """Most communication steps of a run (k h is exact for integers k up to 2**53)."""
+
+
+def check_span(start_time: float, stop_time: float, step: float) -> float:
+    """Refuse (CoSimulationError) a run from start_time to stop_time with
+    `step` (all in s) that cannot count its steps: a step that is not a
+    positive number, a stop time not after the start time, more than
+    MAX_STEPS steps. Returns the span (s)."""
+    if not (isinstance(step, numbers.Real) and step > 0 and math.isfinite(step)):
+        raise CoSimulationError(f"communication step must be a positive number, got {step!r}")
+    span = stop_time - start_time
+    if not (span > 0 and math.isfinite(span)):
+        raise CoSimulationError(f"stop time {stop_time!r} must be after start time {start_time!r}")
+    if not span / step <= MAX_STEPS:
+        raise CoSimulationError(f"step {step:g} s is too small for the span {span:g} s: more than "
+                                f"{MAX_STEPS:.3g} steps (the most t_k = t0 + k h counts exactly)")
+    return span
 
 
 def step_count(start_time: float, stop_time: float, step: float) -> int:
@@ -32,14 +48,7 @@ def step_count(start_time: float, stop_time: float, step: float) -> int:
     will stop (the last whole step before stop_time).
     Returns: N, so that the communication points are t_0 ... t_N.
     """
-    if not (isinstance(step, numbers.Real) and step > 0 and math.isfinite(step)):
-        raise CoSimulationError(f"communication step must be a positive number, got {step!r}")
-    span = stop_time - start_time
-    if not (span > 0 and math.isfinite(span)):
-        raise CoSimulationError(f"stop time {stop_time!r} must be after start time {start_time!r}")
-    if not span / step <= MAX_STEPS:
-        raise CoSimulationError(f"step {step:g} s is too small for the span {span:g} s: more than "
-                                f"{MAX_STEPS:.3g} steps (the most t_k = t0 + k h counts exactly)")
+    span = check_span(start_time, stop_time, step)
     n = round(span / step)
     if n >= 1 and abs(n * step - span) <= 1e-9 * span:
         return n
@@ -48,7 +57,7 @@ def step_count(start_time: float, stop_time: float, step: float) -> int:
         raise CoSimulationError(f"step {step:g} s is longer than the simulated span {span:g} s")
     warnings.warn(f"step {step:g} s does not divide the span {span:g} s into whole steps: "
                   f"the run stops at t = {start_time + n * step:.9g} s after {n} step(s)",
-                  stacklevel=3)
+                  stacklevel=4)  # the caller of master.simulate (through Execution)
     return n
 
 

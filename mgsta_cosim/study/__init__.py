@@ -16,5 +16,5 @@ __all__, __getattr__ = exports(__name__, {
                     "build_models", "connections", "implementations", "system", "vectors",
                     "write_closed_loop"],
     "options": ["IMPLEMENTATIONS", "PAPER_STEP"],
-    "runner": ["StudyRun", "run"],
+    "runner": ["STUDY_OPTIONS", "StudyRun", "run"],
 })

@@ -8,11 +8,14 @@ from pathlib import Path
 import numpy as np
 
 from ..cosim import CoSimulationError, simulate_system
+from ..cosim.options import RunOptions, run_options
 from .closed_loop import SCENARIOS, system
 from .options import PAPER_STEP
 
-__all__ = ["PAPER_STEP", "StudyRun", "run"]
+__all__ = ["PAPER_STEP", "STUDY_OPTIONS", "StudyRun", "run"]
 
+STUDY_OPTIONS = RunOptions(stop_time=10.0, step=PAPER_STEP)
+"""The study's run settings where none are given: 10 s at PAPER_STEP."""
 
 
 @dataclass
@@ -28,31 +31,40 @@ class StudyRun:
     failure: CoSimulationError | None = None
 
 
-def run(models: Path, scenario: str = "paper", stop_time: float = 10.0, step: float = PAPER_STEP,
-        start_values: dict | None = None, controller: str | None = None, progress=None,
-        output_file: Path | None = None, plant: str | None = None,
-        fmus: str = "python", on_complete=None) -> StudyRun:
+def run(models: Path, scenario: str = "paper", stop_time: float | None = None,
+        step: float | None = None, start_values: dict | None = None, *,
+        controller: str | None = None, plant: str | None = None, fmus: str = "python",
+        options: RunOptions | None = None, **settings) -> StudyRun:
     """Co-simulate a scenario of the closed loop.
 
-    Parameters: models, the folder of the built FMUs; scenario, a key of
-    SCENARIOS; stop_time and step in s; start_values, "instance.variable"
-    -> value on top of the scenario's; fmus, the implementation of all
-    three FMUs, "python" or "native"; controller and plant (the robot),
-    that of one, overriding fmus when given (see closed_loop.system);
-    progress(k), called with the steps done; output_file, a CSV the rows
-    stream to; on_complete(rows), called once that file holds every row
-    and is closed, before it is read back (returning the file's new path
-    if it moved it). Returns a StudyRun; on an FMU failure the partial table is
-    kept and the reason is in `error`.
+    Parameters
+    ----------
+    models : the folder of the built FMUs
+    scenario : a key of SCENARIOS (the run's parameter_set)
+    stop_time, step : in s (None: those of `options`, default 10 s and PAPER_STEP)
+    start_values : "instance.variable" -> value on top of the scenario's
+    controller, plant : the implementation of the controller, of the robot,
+        "python" or "native", overriding fmus when given (see closed_loop.system)
+    fmus : the implementation of all three FMUs, "python" or "native"
+    options : a RunOptions, the run's settings (None: STUDY_OPTIONS)
+    settings : RunOptions fields by keyword, over `options`: e.g.
+        progress(k, n), output_file (a CSV the rows stream to),
+        on_complete(rows) (called once that file holds every row and is
+        closed, before it is read back; it returns the file's new path if
+        it moved it)
+
+    Returns a StudyRun; on an FMU failure the partial table is kept and the
+    reason is in `error`.
     """
     if scenario not in SCENARIOS:
         raise CoSimulationError(f"unknown scenario '{scenario}' (choose from {', '.join(SCENARIOS)})")
+    chosen = run_options(options or STUDY_OPTIONS,
+                         {"stop_time": stop_time, "step": step, "start_values": start_values},
+                         {**settings, "parameter_set": scenario})
     closed_loop = system(models, controller, plant, fmus)
     start = time.perf_counter()
     try:
-        data = simulate_system(closed_loop, stop_time, step, parameter_set=scenario,
-                               start_values=start_values, output_file=output_file, progress=progress,
-                               on_complete=on_complete)
+        data = simulate_system(closed_loop, options=chosen)
     except CoSimulationError as exc:
         if exc.result is None:
             raise

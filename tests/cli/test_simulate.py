@@ -40,22 +40,23 @@ def test_progress_is_the_run_bar_up_to_the_last_step(models, tmp_path, monkeypat
     """With --stop-time and without it (the SSP's DefaultExperiment: 10 s)."""
     bars = []
 
-    def recording_progress(total):
-        update = step_progress(total)
+    def recording_progress():
+        update = step_progress()
         calls = []
-        bars.append((total, calls))
+        bars.append(calls)
 
-        def progress(k):
-            calls.append(k)
-            update(k)
+        def progress(k, n):
+            calls.append((k, n))
+            update(k, n)
         return progress
 
     monkeypatch.setattr(simulate_command, "step_progress", recording_progress)
     argv = ["simulate", str(models / "ClosedLoopNative.ssp"), "--step", step,
             "--out", str(tmp_path / "r.csv")] + (["--stop-time", stop] if stop else [])
     assert main(argv) == 0
-    ((total, calls),) = bars
-    assert total == steps and calls[-1] == steps and calls == sorted(calls)
+    (calls,) = bars
+    assert {n for _, n in calls} == {steps} and calls[0][0] == 0 and calls[-1][0] == steps
+    assert calls == sorted(calls)
     assert len(read_csv(tmp_path / "r.csv")) == steps + 1
 
 

@@ -34,7 +34,7 @@ def test_streaming_memory_is_bounded_whatever_the_number_of_steps(fmus, tmp_path
     comps, links = loop(fmus)
     held = {}
 
-    def progress(k):
+    def progress(k, n):
         held[k] = tracemalloc.get_traced_memory()[0]
         if k >= 20000:
             raise KeyboardInterrupt

@@ -121,13 +121,15 @@ def test_an_fmu_asking_to_stop_ends_the_run_as_in_python(fmus):
 
 @pytest.mark.slow
 def test_interrupt_from_progress_keeps_the_same_rows(fmus, tmp_path):
-    """progress(k) is called at every multiple of 250 with both loops; a
-    KeyboardInterrupt from it at k = 1500 keeps rows 0 ... 1500."""
+    """progress(k, n) is called after initialization and at every multiple
+    of 250 with both loops, n the run's 10000 steps; a KeyboardInterrupt
+    from it at k = 1500 keeps rows 0 ... 1500."""
     comps, links, table = mixed(fmus)
     seen = {loop: [] for loop in LOOPS}
 
     def run(loop):
-        def progress(k):
+        def progress(k, n):
+            assert n == 10000
             seen[loop].append(k)
             if k >= 1500:
                 raise KeyboardInterrupt
@@ -137,7 +139,7 @@ def test_interrupt_from_progress_keeps_the_same_rows(fmus, tmp_path):
     runs = both(run)
     same_error(runs["python"], runs["compiled"])
     assert isinstance(runs["compiled"], Interrupted) and len(runs["compiled"].result) == 1501
-    assert seen["compiled"] == seen["python"] == list(range(250, 1501, 250))
+    assert seen["compiled"] == seen["python"] == list(range(0, 1501, 250))
     assert (tmp_path / "python.csv").read_bytes() == (tmp_path / "compiled.csv").read_bytes()
 
 
