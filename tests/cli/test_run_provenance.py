@@ -173,7 +173,8 @@ def test_a_bad_name_is_one_line_and_writes_nothing(cli, models, tmp_path, name, 
 
 
 def test_a_run_that_stops_early_records_why(cli, models, tmp_path):
-    """At h = 1 s the loop blows up to a NaN on a connection part-way."""
+    """At h = 1 s the loop blows up part-way: a step gives a non-finite
+    value, which the FMU refuses (or the master finds on a connection)."""
     done = cli("run", "--models", str(models), "--out", str(tmp_path), "--step", "1",
                "--stop-time", "400")
     assert done.returncode == 1
@@ -181,7 +182,7 @@ def test_a_run_that_stops_early_records_why(cli, models, tmp_path):
     record = json.loads((tmp_path / "paper.json").read_text())
     reason = done.stderr.splitlines()[-1].removeprefix("error: the run stopped early: ")
     assert record["status"] == "stopped early" and record["reason"] == reason
-    assert "non-finite" in reason
+    assert "non-finite" in reason or "not finite" in reason
     assert record["rows"] == len(read_csv(tmp_path / "paper.csv")) < 401
     assert record["metrics"] is None and record["wall_time"] > 0
 
