@@ -27,6 +27,7 @@ def ids(text):
     return sorted(int(line.split(",")[0]) for line in text.splitlines())
 
 
+@pytest.mark.slow
 def test_resume_redoes_a_run_whose_envelope_sample_was_lost(done, models, tmp_path):
     _, runs, envelope = done
     out = tmp_path / "c"
@@ -39,6 +40,7 @@ def test_resume_redoes_a_run_whose_envelope_sample_was_lost(done, models, tmp_pa
     assert (out / "runs.csv").read_text() == runs
 
 
+@pytest.mark.slow
 def test_resume_drops_an_envelope_sample_without_its_row(done, models, tmp_path):
     _, runs, envelope = done
     out = tmp_path / "c"
@@ -50,6 +52,7 @@ def test_resume_drops_an_envelope_sample_without_its_row(done, models, tmp_path)
     assert (out / "runs.csv").read_text() == runs
 
 
+@pytest.mark.slow
 def test_the_envelope_sample_is_written_before_the_row(models, tmp_path, monkeypatch):
     """When a run's envelope sample is written its row is not yet in
     runs.csv: a campaign stopped between the two has the sample alone

@@ -77,6 +77,7 @@ def running(pid):
 
 # B: the lock
 
+@pytest.mark.slow
 def test_a_second_campaign_into_the_same_folder_is_refused(models, tmp_path, capsys):
     spec = write_spec(tmp_path, stop=20.0, runs=2)
     first = start(spec, tmp_path / "c", models, "--workers", "1")
@@ -139,6 +140,7 @@ def test_a_read_only_out_is_one_line(models, tmp_path, capsys):
     assert "cannot write in" in one_line(capsys, 2, spec, "--out", tmp_path / "ro", "--models", models)
 
 
+@pytest.mark.slow
 def test_a_disk_full_while_writing_is_one_line_and_keeps_the_runs(models, tmp_path, capsys,
                                                                   monkeypatch):
     """ENOSPC at the end (runs.csv rewritten sorted): one line, and --resume completes."""
@@ -219,6 +221,7 @@ def test_too_many_runs_on_the_command_line_are_a_usage_error(tmp_path, capsys, m
     assert f"--runs: '{runs}'" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_no_more_workers_than_runs(models, tmp_path, monkeypatch, capsys):
     from mgsta_cosim.campaign import driver
 
@@ -238,6 +241,7 @@ def started_workers(campaign, count):
     return children(campaign.pid)
 
 
+@pytest.mark.slow
 def test_workers_end_when_the_campaign_is_killed(models, tmp_path):
     campaign = start(write_spec(tmp_path, stop=200.0, runs=4), tmp_path / "c", models,
                      "--workers", "2")
@@ -252,6 +256,7 @@ def test_workers_end_when_the_campaign_is_killed(models, tmp_path):
             os.kill(pid, signal.SIGKILL)
 
 
+@pytest.mark.slow
 def test_a_second_ctrl_c_ends_the_campaign_at_once(models, tmp_path):
     """SIGINT to the campaign process alone (kill -INT, twice): its workers
     do not see it and run on; the second one ends them."""
@@ -305,6 +310,7 @@ def peer(request):
     (1).to_bytes(8, "little") + (2**44).to_bytes(8, "little") + b"x" * 64,  # a 16 TB frame
     None,
 ], indirect=True, ids=["garbage", "huge-frame", "silent"])
+@pytest.mark.slow
 def test_a_peer_that_is_no_scheduler_is_one_line(models, tmp_path, capsys, monkeypatch, peer):
     from mgsta_cosim.campaign import runner
 
@@ -331,6 +337,7 @@ def ignores_sigint(pid):
     return False
 
 
+@pytest.mark.slow
 def test_ctrl_c_of_a_local_dask_campaign_prints_no_worker_traceback(models, tmp_path):
     """The Dask workers ignore SIGINT (when one caught it while running
     its event loop, it printed a traceback): the campaign closes them."""

@@ -248,6 +248,7 @@ def bad_cases(folder, paper):
     ]
 
 
+@pytest.mark.slow
 def test_each_bad_input_is_one_line_exit_2_and_writes_nothing(plot, csvs, tmp_path):
     paper = tmp_path / "paper.csv"
     shutil.copy(csvs["paper"], paper)
