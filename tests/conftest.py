@@ -2,8 +2,9 @@
 current sources into a temporary folder (never the user's models/); the
 engine's compiled step loop is cached in a session temporary folder too
 (MGSTA_COSIM_CACHE, inherited by the CLI subprocesses), never the user's
-cache. The slow tests run first, so that under pytest-xdist the last tests
-a worker takes are short ones and the workers end together."""
+cache. The slow tests come first, so that under pytest-xdist (a file to a
+worker) the files with long tests are handed out first and the workers end
+together."""
 from __future__ import annotations
 
 import os
