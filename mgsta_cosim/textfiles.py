@@ -45,8 +45,14 @@ def read_text(path: Path, what: str, kind: str, error: type[Exception]) -> str:
 
 def read_toml(path: Path, what: str, error: type[Exception]) -> dict:
     """The table of TOML file `path` (`what` it is, see read_text); raises
-    `error` with one line, giving the line of a TOML syntax error."""
+    `error` with one line, giving the line of a TOML syntax error, and for
+    arrays or tables nested too deeply and integers of over 4300 digits."""
+    text = read_text(path, what, "TOML", error)
     try:
-        return tomllib.loads(read_text(path, what, "TOML", error))
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{path}: not a TOML file ({exc})") from None
+    except RecursionError:
+        raise error(f"{path}: {what} has arrays or tables nested too deeply") from None
+    except ValueError as exc:  # an integer of over 4300 digits
+        raise error(f"{path}: {what} has a value that cannot be read ({exc})") from None

@@ -86,13 +86,7 @@ def load_spec(path: Path | str) -> Spec:
     per problem) for a file that cannot be read, is no TOML, or breaks a
     rule."""
     path = Path(path)
-    try:
-        data = read_toml(path, "the campaign spec", SpecError)
-    except RecursionError:
-        raise SpecError(f"{path}: not a campaign spec (arrays or tables nested too deeply)") from None
-    except ValueError as exc:  # e.g. an integer of more than 4300 digits
-        raise SpecError(f"{path}: not a campaign spec ({exc})") from None
-    return parse_spec(data, str(path))
+    return parse_spec(read_toml(path, "the campaign spec", SpecError), str(path))
 
 
 def parse_spec(data: dict, source: str = "spec") -> Spec:

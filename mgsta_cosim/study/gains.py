@@ -46,8 +46,10 @@ def load_design(path: Path | str) -> tuple[dict[str, float], str | None]:
     text = read_text(path, "the gains file", "JSON", GainsError)
     try:
         data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise GainsError(f"{path}: not a JSON file ({exc})") from None
+    except RecursionError:
+        raise GainsError(f"{path}: not a gain design (its JSON is nested too deeply)") from None
+    except ValueError as exc:  # JSONDecodeError, or an integer of over 4300 digits
+        raise GainsError(f"{path}: not a JSON file ({shown(exc)})") from None
     gains, nominal = design_gains(data, str(path)), data.get("nominal")
     return gains, nominal if isinstance(nominal, str) else None
 
@@ -78,15 +80,28 @@ def design_gains(data, source: str = "design") -> dict[str, float]:
     for key, variable in GAINS.items():
         value = design.get(key)
         if not _positive(value):
-            raise GainsError(f"{source}: the design's {key} is {value!r}, not a positive number")
+            raise GainsError(f"{source}: the design's {key} is {_brief(value)}, not a positive number")
         gains[variable] = value
     return gains
 
 
 def _positive(value) -> bool:
-    """Whether `value` (decoded JSON) is a positive finite number."""
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(value) and value > 0)
+    """Whether `value` (decoded JSON) is a positive number finite as a float."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return False
+    try:
+        return math.isfinite(float(value)) and value > 0
+    except OverflowError:  # an integer beyond the floats
+        return False
+
+
+def _brief(value) -> str:
+    """`value` (decoded JSON) as an error shows it: its repr, at most 60
+    characters, control characters escaped (a long integer by its digits)."""
+    if isinstance(value, int) and abs(value) > 10 ** 60:
+        return f"an integer of {len(str(abs(value)))} digits"
+    text = repr(value)
+    return shown(text if len(text) <= 60 else text[:57] + "...")
 
 
 def design_nominal(path: Path | str) -> str | None:
