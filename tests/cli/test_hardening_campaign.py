@@ -269,7 +269,9 @@ def test_a_second_ctrl_c_ends_the_campaign_at_once(models, tmp_path):
         time.sleep(0.5)
         campaign.send_signal(signal.SIGINT)
         _, err = campaign.communicate(timeout=15)
-        assert campaign.returncode == 130, err
+        # 130, or death by SIGINT when the second one lands after main has
+        # returned 130 (while the interpreter exits): a shell shows 130 for both
+        assert campaign.returncode in (130, -signal.SIGINT), err
         assert "Traceback" not in err and err.strip().splitlines()[-1] == "error: interrupted (SIGINT)"
         assert wait_for(lambda: not any(map(running, workers)), 10)
     finally:
