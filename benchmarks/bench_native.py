@@ -123,7 +123,7 @@ def plain_c_loop() -> float:
     with tempfile.TemporaryDirectory() as tmp:
         exe = Path(tmp) / "plain_loop"
         subprocess.run(["gcc", "-O2", "-std=c99", "-ffp-contract=off", f"-I{native / 'mgsta'}",
-                        f"-I{native / 'omnirobot'}",
+                        f"-I{native / 'omnirobot'}", f"-I{native / 'core'}",
                         "-o", str(exe), str(Path(__file__).with_name("plain_loop.c")),
                         str(native / "mgsta" / "mgsta_model.c"),
                         str(native / "omnirobot" / "robot_model.c"), "-lm"],

@@ -11,28 +11,21 @@ from mgsta_cosim.study.gains import GainsError, load_design
 from mgsta_cosim.study.run_config import ConfigError, load_config
 
 
-@pytest.mark.parametrize("text, problem", [
-    ("x = " + "[" * 5000 + "]" * 5000 + "\n", "the run file has arrays or tables nested too deeply"),
-    ("stop_time = " + "9" * 5000 + "\n", "the run file has a value that cannot be read (Exceeds"),
+@pytest.mark.parametrize("name, load, error, text, problem", [
+    ("run.toml", load_config, ConfigError, "x = " + "[" * 5000 + "]" * 5000 + "\n",
+     "the run file has arrays or tables nested too deeply"),
+    ("run.toml", load_config, ConfigError, "stop_time = " + "9" * 5000 + "\n",
+     "the run file has a value that cannot be read (Exceeds"),
+    ("design.json", load_design, GainsError, "[" * 5000 + "]" * 5000,
+     "its JSON is nested too deeply"),
+    ("design.json", load_design, GainsError, '{"k1": ' + "9" * 5000 + "}",
+     "not a JSON file (Exceeds the limit"),
 ])
-def test_a_run_file_that_breaks_the_reader_is_one_line(tmp_path, text, problem):
-    path = tmp_path / "run.toml"
+def test_a_file_that_breaks_the_reader_is_one_line(tmp_path, name, load, error, text, problem):
+    path = tmp_path / name
     path.write_text(text)
-    with pytest.raises(ConfigError) as info:
-        load_config(path)
-    message = str(info.value)
-    assert message.startswith(f"{path}: ") and problem in message and "\n" not in message
-
-
-@pytest.mark.parametrize("text, problem", [
-    ("[" * 5000 + "]" * 5000, "its JSON is nested too deeply"),
-    ('{"k1": ' + "9" * 5000 + "}", "not a JSON file (Exceeds the limit"),
-])
-def test_a_design_that_breaks_the_reader_is_one_line(tmp_path, text, problem):
-    path = tmp_path / "design.json"
-    path.write_text(text)
-    with pytest.raises(GainsError) as info:
-        load_design(path)
+    with pytest.raises(error) as info:
+        load(path)
     message = str(info.value)
     assert message.startswith(f"{path}: ") and problem in message and "\n" not in message
 

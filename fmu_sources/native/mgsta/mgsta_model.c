@@ -4,6 +4,8 @@
  * Python's math module calls too: both agree bit for bit on every CPU. */
 #include "mgsta_model.h"
 
+#include "adjugate3.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -113,14 +115,8 @@ static void nominal_input_matrix(const MgstaParameters *par, double theta, doubl
 
 /* x = M^-1 w by the adjugate (implicit.solve3). */
 static void solve3(const double m[3][3], const double w[3], double x[3]) {
-    double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
-    double c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
-    double c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
-    double det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
-    double adj[3][3] = {
-        {c00, m[0][2] * m[2][1] - m[0][1] * m[2][2], m[0][1] * m[1][2] - m[0][2] * m[1][1]},
-        {c01, m[0][0] * m[2][2] - m[0][2] * m[2][0], m[0][2] * m[1][0] - m[0][0] * m[1][2]},
-        {c02, m[0][1] * m[2][0] - m[0][0] * m[2][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]}};
+    double adj[3][3];
+    double det = adjugate3(m, adj);
     for (int i = 0; i < 3; i++) x[i] = (adj[i][0] * w[0] + adj[i][1] * w[1] + adj[i][2] * w[2]) / det;
 }
 

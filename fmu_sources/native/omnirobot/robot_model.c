@@ -5,6 +5,8 @@
  * agree bit for bit on every CPU. */
 #include "robot_model.h"
 
+#include "adjugate3.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -26,17 +28,10 @@ static void wheel_matrix(double L, double r, double E[3][4]) {
         for (int j = 0; j < 4; j++) E[i][j] = (sign[i][j] > 0 ? scale[i] : -scale[i]) / r;
 }
 
-/* k->Minv = adj(M) / det(M), entry by entry (robot.inverse3, adjugate3). */
+/* k->Minv = adj(M) / det(M), entry by entry (robot.inverse3). */
 static void inverse3(RobotConstants *k) {
-    const double (*m)[3] = k->M;
-    double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
-    double c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
-    double c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
-    double det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
-    double adj[3][3] = {
-        {c00, m[0][2] * m[2][1] - m[0][1] * m[2][2], m[0][1] * m[1][2] - m[0][2] * m[1][1]},
-        {c01, m[0][0] * m[2][2] - m[0][2] * m[2][0], m[0][2] * m[1][0] - m[0][0] * m[1][2]},
-        {c02, m[0][1] * m[2][0] - m[0][0] * m[2][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]}};
+    double adj[3][3];
+    double det = adjugate3((const double (*)[3])k->M, adj);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) k->Minv[i][j] = adj[i][j] / det;
 }
