@@ -3,18 +3,20 @@ from __future__ import annotations
 
 import contextlib
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from ..cosim import CoSimulationError, write_csv, write_ssp
-from ..study import build_models, plots, run, system
+from ..study import build_models, default_fmus, plots, run, system
 from ..outputs import OutputError, OutputFiles
 from .results import ENVELOPE, FIGURES, RUNS, SUMMARY, Table, passes, summary_text, worst_run, write_figures
 from .runner import Closed, Job, RunResult, dask_runs, default_workers, local_runs
 from .sampling import grid_size, run_seed, unit_points
-from .spec import MAX_RUNS, METRICS, Spec, SpecError, check_against, distributions, load_spec, shown
+from .spec import MAX_RUNS, METRICS, Spec, SpecError, check_against, distributions, load_spec
+from ..study.settings import brief
 
 __all__ = ["campaign", "sampled_values", "WORST"]
 
@@ -34,8 +36,8 @@ def sampled_values(spec: Spec, nominal: dict, runs: int | None = None) -> list[d
     if spec.method == "grid":
         count = min(runs or grid_size(dists), grid_size(dists))
     if count > MAX_RUNS:
-        what = f"the grid has {shown(count)} points" if count != (runs or spec.runs) \
-            else f"{shown(count)} runs"
+        what = f"the grid has {brief(count)} points" if count != (runs or spec.runs) \
+            else f"{brief(count)} runs"
         raise SpecError(f"{what}, more than the most a campaign runs ({MAX_RUNS:.0e}): "
                         f"fewer runs or levels")
     points = unit_points(spec.method, dists, count, spec.seed)
@@ -69,8 +71,9 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     """
     spec = spec if isinstance(spec, Spec) else load_spec(spec)
     build_models(Path(models), force=False, log=lambda *_: None)
+    spec = replace(spec, fmus=spec.fmus or default_fmus(Path(models)))
     loop = system(Path(models), spec.controller, spec.plant, spec.fmus)
-    values = sampled_values(spec, loop.parameter_sets[spec.scenario], runs)
+    values = sampled_values(spec, {**loop.parameter_sets[spec.scenario], **spec.start_values}, runs)
     check_against(spec, loop)
     names = list(spec.parameters)
     with contextlib.ExitStack() as stack:
@@ -127,8 +130,9 @@ def _plain(value):
 
 
 def _job(spec: Spec, run_id: int, values: dict) -> Job:
-    """The Job of run `run_id` of `spec` with start `values`."""
-    return Job(run_id, values, spec.scenario, spec.stop_time, spec.step)
+    """The Job of run `run_id` of `spec` with the sampled `values`, on top
+    of the spec's fixed start values."""
+    return Job(run_id, {**spec.start_values, **values}, spec.scenario, spec.stop_time, spec.step)
 
 
 def _closed(loop) -> Closed:
@@ -200,7 +204,8 @@ def _write_all(table: Table, rows: list[dict], envelope: dict, spec: Spec, model
         folder = table.out / WORST
         folder.mkdir(exist_ok=True)
         again = run(models, spec.scenario, spec.stop_time, spec.step,
-                    {name: worst[name] for name in names}, controller=spec.controller,
+                    {**spec.start_values, **{name: worst[name] for name in names}},
+                    controller=spec.controller,
                     plant=spec.plant, fmus=spec.fmus)
         write_csv(again.data, folder / f"{WORST}.csv")
         if len(again.data) > 1:

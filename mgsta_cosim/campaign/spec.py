@@ -1,11 +1,9 @@
 """The campaign spec (TOML) and its checks.
 
-    scenario = "disturbed"        # a key of study.SCENARIOS (default "paper")
-    stop_time = 10.0              # s
-    step = 1e-3                   # communication step, s
-    fmus = "native"               # all three FMUs: "native" or "python"
-    # controller = "python"       # optional, overrides fmus for one instance
-    # plant = "python"            #   (the robot)
+    scenario = "disturbed"        # the run settings of study.settings, as a run file's:
+    stop_time = 10.0              #   scenario, stop_time, step, fmus, controller,
+    step = 1e-3                   #   plant, name (the results folder's default),
+    fmus = "native"               #   gains (a design JSON, relative to the spec)
     runs = 1000
     method = "lhs"                # "lhs", "random" or "grid"
     seed = 11
@@ -17,13 +15,18 @@
     "robot.integrator" = {choices = [1, 2]}
     # levels = 5: grid points of a continuous parameter (method "grid", default 3)
 
+    [set]                         # fixed start values of every run, as a run file's
+    "controller.k1" = 60
+
     [criteria]                    # a run passes if every metric is within bounds
     steady_s = {max = 0.05}
     reaching_time = {max = 3.0}
 
 The nominal of a `percent` parameter is its value in the scenario's
-parameter set (the FMU's start value unless the scenario sets it). Every
-problem is reported on a line of its own (SpecError).
+parameter set (the FMU's start value unless the scenario sets it). Start
+values, from the lowest to the highest: the scenario's, the gains file's,
+[set], the sampled ones; a variable is either fixed or sampled, not both.
+A bad spec is one line naming the file and every problem (SpecError).
 """
 from __future__ import annotations
 
@@ -31,15 +34,17 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..cosim import CoSimulationError
 from ..cosim.instance import SETTABLE, read_description, value_type
+from ..cosim.names import split_name
 from ..cosim.values import INT32, is_int32
+from ..study.gains import gain_values
+from ..study.settings import (DEFAULTS, SETTINGS, SettingsError, brief, check_settings,
+                              check_start_values, one_line)
 from ..textfiles import read_toml
-from ..study import IMPLEMENTATIONS, SCENARIOS
 from .sampling import METHODS, Distribution
 
-__all__ = ["METRICS", "MAX_RUNS", "SpecError", "Spec", "load_spec", "parse_spec", "distributions",
-           "check_against", "shown"]
+__all__ = ["METRICS", "MAX_RUNS", "KEYS", "SpecError", "Spec", "load_spec", "parse_spec",
+           "distributions", "check_against"]
 
 METRICS = {
     "reaching_time": "reaching time (s)",
@@ -52,28 +57,32 @@ METRICS = {
 MAX_RUNS = 10**7
 """The most runs of a campaign (a spec's runs, --runs, a grid's points)."""
 KINDS = ("uniform", "percent", "normal", "choices")
-KEYS = {"scenario", "stop_time", "step", "fmus", "controller", "plant", "runs", "method", "seed",
-        "parameters", "criteria"}
+KEYS = (*SETTINGS, "set", "runs", "method", "seed", "parameters", "criteria")
+"""The top-level keys of a campaign spec."""
 
 
-class SpecError(CoSimulationError):
-    """A bad campaign spec: one line per problem."""
+class SpecError(SettingsError):
+    """A bad campaign spec: one line naming it and every problem."""
 
 
 @dataclass
 class Spec:
-    """A checked campaign spec: `scenario` (a study scenario), `stop_time`
-    and `step` (s), `fmus`, `controller`, `plant` (implementations, see
-    study.implementations), `runs`, `method` (sampling.METHODS), `seed`,
-    `parameters` ("instance.variable" -> its TOML table, checked), and
-    `criteria` (metric -> {"max": bound, "min": bound})."""
+    """A checked campaign spec: the run settings of study.settings
+    (`scenario`, `stop_time` and `step` in s, the implementations `fmus`,
+    `controller`, `plant`, None: as a run chooses them; `name`, None: the
+    spec's file name), `start_values` ("instance.variable" -> number fixed
+    in every run: the gains file's, then [set]), `runs`, `method`
+    (sampling.METHODS), `seed`, `parameters` ("instance.variable" -> its
+    TOML table, checked), and `criteria` (metric -> {"max": bound, "min": bound})."""
 
-    scenario: str = "paper"
-    stop_time: float = 10.0
-    step: float = 1e-3
-    fmus: str = "native"
-    controller: str | None = None
-    plant: str | None = None
+    scenario: str = DEFAULTS["scenario"]
+    stop_time: float = DEFAULTS["stop_time"]
+    step: float = DEFAULTS["step"]
+    fmus: str | None = DEFAULTS["fmus"]
+    controller: str | None = DEFAULTS["controller"]
+    plant: str | None = DEFAULTS["plant"]
+    name: str | None = DEFAULTS["name"]
+    start_values: dict = field(default_factory=dict)
     runs: int = 100
     method: str = "lhs"
     seed: int = 0
@@ -90,14 +99,17 @@ def load_spec(path: Path | str) -> Spec:
 
 
 def parse_spec(data: dict, source: str = "spec") -> Spec:
-    """The checked Spec of the TOML table `data` (read from `source`, the
-    name the problems start with). Raises SpecError, one line per problem."""
-    problems = [f"unknown key '{k}' (known: {', '.join(sorted(KEYS))})" for k in data if k not in KEYS]
-    spec = Spec()
-    for key, check in (("scenario", _scenario), ("stop_time", _positive), ("step", _positive),
-                       ("fmus", _implementation), ("controller", _implementation),
-                       ("plant", _implementation), ("runs", _count), ("method", _method),
-                       ("seed", _seed)):
+    """The checked Spec of the TOML table `data` read from the file
+    `source` (named in the error; a relative gains file is taken from its
+    folder). Reads the gains file, if any (GainsError for a bad one).
+    Raises SpecError, one line with every problem."""
+    problems = [f"unknown key '{k}' (allowed: {', '.join(KEYS)})" for k in data if k not in KEYS]
+    settings, found = check_settings(data, Path(source).parent)
+    fixed, wrong = check_start_values(data.get("set", {}))
+    problems += found + wrong
+    gains = settings.pop("gains", None)
+    spec = Spec(**settings)
+    for key, check in (("runs", _count), ("method", _method), ("seed", _seed)):
         if key in data:
             problem = check(data[key])
             if problem:
@@ -115,7 +127,12 @@ def parse_spec(data: dict, source: str = "spec") -> Spec:
     if not problems and spec.step > spec.stop_time:
         problems.append(f"step: {spec.step:g} s is longer than stop_time {spec.stop_time:g} s")
     if problems:
-        raise SpecError("\n".join(f"{source}: {p}" for p in problems))
+        raise SpecError(one_line(source, problems))
+    spec.start_values = {**(gain_values(gains, spec.scenario) if gains else {}), **fixed}
+    both = [name for name in spec.parameters if name in spec.start_values]
+    if both:
+        raise SpecError(one_line(source, [f"parameters.{name}: also fixed (by [set] or gains); "
+                                          f"sample it or fix it, not both" for name in both]))
     return spec
 
 
@@ -145,7 +162,7 @@ def distributions(spec: Spec, nominal: dict) -> list[Distribution]:
         else:
             found.append(Distribution(name, "choices", choices=tuple(entry["choices"])))
     if problems:
-        raise SpecError("\n".join(problems))
+        raise SpecError("; ".join(problems))
     return found
 
 
@@ -155,42 +172,19 @@ def _number(x) -> bool:
         and math.isfinite(x)
 
 
-def shown(x) -> str:
-    """`x` as a short repr for a message (at most 40 characters)."""
-    try:
-        text = repr(x)
-    except (ValueError, RecursionError):  # a huge int, a deeply nested list
-        return "a value too large to show"
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
-def _scenario(x):
-    return None if isinstance(x, str) and x in SCENARIOS \
-        else f"unknown scenario {shown(x)} (choose from {', '.join(SCENARIOS)})"
-
-
-def _positive(x):
-    return None if _number(x) and x > 0 else f"must be a positive number of seconds, not {shown(x)}"
-
-
-def _implementation(x):
-    return None if isinstance(x, str) and x in IMPLEMENTATIONS \
-        else f"must be one of {', '.join(IMPLEMENTATIONS)}, not {shown(x)}"
-
-
 def _count(x):
     return None if isinstance(x, int) and not isinstance(x, bool) and 0 < x <= MAX_RUNS \
-        else f"must be a positive whole number (at most {MAX_RUNS:.0e}), not {shown(x)}"
+        else f"must be a positive whole number (at most {MAX_RUNS:.0e}), not {brief(x)}"
 
 
 def _method(x):
     return None if isinstance(x, str) and x in METHODS \
-        else f"unknown method {shown(x)} (choose from {', '.join(METHODS)})"
+        else f"unknown method {brief(x)} (choose from {', '.join(METHODS)})"
 
 
 def _seed(x):
     return None if isinstance(x, int) and not isinstance(x, bool) and 0 <= x < 2 ** 63 \
-        else f"must be a whole number in [0, 2^63), not {shown(x)}"
+        else f"must be a whole number in [0, 2^63), not {brief(x)}"
 
 
 def _pair(x) -> bool:
@@ -199,11 +193,12 @@ def _pair(x) -> bool:
 
 def _parameter(name: str, entry) -> str | None:
     """The problem of parameter `name`'s table `entry`, or None."""
-    instance, dot, variable = name.partition(".")
-    if not dot or not instance or not variable:
+    try:
+        split_name(name)
+    except ValueError:
         return "must be named instance.variable (e.g. robot.m1, robot.fv[1])"
     if not isinstance(entry, dict):
-        return f"must be a table such as {{uniform = [low, high]}}, not {shown(entry)}"
+        return f"must be a table such as {{uniform = [low, high]}}, not {brief(entry)}"
     kinds = [k for k in KINDS if k in entry]
     extra = set(entry) - set(KINDS) - {"clip", "levels"}
     if len(kinds) != 1 or extra:
@@ -211,7 +206,7 @@ def _parameter(name: str, entry) -> str | None:
     value, kind = entry[kinds[0]], kinds[0]
     levels = entry.get("levels", 3)
     if not isinstance(levels, int) or isinstance(levels, bool) or not 0 < levels <= MAX_RUNS:
-        return f"levels must be a positive whole number (at most {MAX_RUNS:.0e}), not {shown(levels)}"
+        return f"levels must be a positive whole number (at most {MAX_RUNS:.0e}), not {brief(levels)}"
     if "clip" in entry and (kind != "normal" or not _pair(entry["clip"])
                             or entry["clip"][0] > entry["clip"][1]):
         return "clip = [low, high] (low <= high) is for a normal distribution only"
@@ -221,14 +216,14 @@ def _parameter(name: str, entry) -> str | None:
 def _distribution_problem(kind: str, value) -> str | None:
     """The problem of the value of distribution `kind`, or None."""
     if kind == "uniform" and not (_pair(value) and value[0] <= value[1]):
-        return f"uniform = [low, high] with finite low <= high, not {shown(value)}"
+        return f"uniform = [low, high] with finite low <= high, not {brief(value)}"
     if kind == "percent" and not (_number(value) and value >= 0):
-        return f"percent must be a finite number >= 0, not {shown(value)}"
+        return f"percent must be a finite number >= 0, not {brief(value)}"
     if kind == "normal" and not (_pair(value) and value[1] > 0):
-        return f"normal = [mean, sd] with finite mean and sd > 0, not {shown(value)}"
+        return f"normal = [mean, sd] with finite mean and sd > 0, not {brief(value)}"
     if kind == "choices" and not (isinstance(value, list) and value
                                   and all(_number(v) or isinstance(v, bool) for v in value)):
-        return f"choices must be a non-empty list of numbers, not {shown(value)}"
+        return f"choices must be a non-empty list of numbers, not {brief(value)}"
     return None
 
 
@@ -238,27 +233,33 @@ def _criterion(name: str, entry) -> str | None:
         return f"unknown metric (choose from {', '.join(METRICS)})"
     if not isinstance(entry, dict) or not entry or set(entry) - {"max", "min"} \
             or not all(map(_number, entry.values())):
-        return f"must be a table such as {{max = 0.05}} (max, min: finite numbers), not {shown(entry)}"
+        return f"must be a table such as {{max = 0.05}} (max, min: finite numbers), not {brief(entry)}"
     return None
 
 
 def check_against(spec: Spec, loop) -> None:
-    """Check the parameters of `spec` against the System `loop` (the
-    closed loop, its FMUs' model descriptions) before any run: each must
-    be a parameter (or an unconnected input) of an instance, an Integer
-    or Boolean sampled by choices that fit it. Raises SpecError, one line
-    per problem."""
+    """Check the sampled parameters and the fixed start values of `spec`
+    against the System `loop` (the closed loop, its FMUs' model
+    descriptions) before any run: each must be a parameter (or an
+    unconnected input) of an instance, an Integer or Boolean sampled by
+    choices, or fixed to a value, that fits it. Raises SpecError, one line
+    with every problem."""
     variables = {comp.name: {v.name: v for v in read_description(comp.fmu).modelVariables}
                  for comp in loop.components}
     fed = {c.target: c.source for c in loop.connections}
     problems = []
     for name, entry in spec.parameters.items():
-        instance, _, variable = name.partition(".")
+        instance, variable = split_name(name)
         problem = _settable(name, entry, variables.get(instance), variable, fed)
         if problem:
             problems.append(f"parameters.{name}: {problem}")
+    for name, value in spec.start_values.items():
+        instance, variable = split_name(name)
+        problem = _settable(name, {"choices": [value]}, variables.get(instance), variable, fed)
+        if problem:
+            problems.append(f"set.{name}: {problem.replace('choice ', 'value ')}")
     if problems:
-        raise SpecError("\n".join(problems))
+        raise SpecError("; ".join(problems))
 
 
 def _settable(name: str, entry: dict, variables: dict | None, variable: str, fed: dict):
@@ -284,4 +285,4 @@ def _settable(name: str, entry: dict, variables: dict | None, variable: str, fed
     fits = is_int32 if kind == "Integer" else (lambda v: v in (0, 1))
     bad = [v for v in entry["choices"] if not fits(v)]
     need = f"a whole number in [{INT32[0]}, {INT32[1]}]" if kind == "Integer" else "0 or 1"
-    return f"is {kind}: choice {shown(bad[0])} is not {need}" if bad else None
+    return f"is {kind}: choice {brief(bad[0])} is not {need}" if bad else None

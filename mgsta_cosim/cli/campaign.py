@@ -12,9 +12,10 @@ __all__ = ["cmd_campaign", "register"]
 
 def cmd_campaign(args) -> int:
     """`campaign SPEC.toml` with parsed `args`: the runs into --out (default:
-    the spec's name), rows kept as they finish; prints the summary."""
+    the spec's `name`, else its file name without .toml), rows kept as they
+    finish; prints the summary."""
     spec = campaigns.load_spec(args.spec)
-    out = Path(args.out) if args.out else Path(Path(args.spec).stem)
+    out = Path(args.out) if args.out else Path(spec.name or Path(args.spec).stem)
     update, close = campaigns.progress.progress_bar(args.runs or spec.runs)
     try:
         rows = campaigns.campaign(spec, args.runs, args.workers, args.scheduler, out,
@@ -59,7 +60,8 @@ def register(sub) -> argparse.ArgumentParser:
     c.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS|local-dask",
                    help="run on Dask: a scheduler address (tcp://host:port) or local-dask "
                         "(a LocalCluster started here) (default: local processes)")
-    c.add_argument("--out", default=None, help="results folder (default: the spec's name)")
+    c.add_argument("--out", default=None, help="results folder (default: the spec's name setting, else its file name "
+                        "without .toml)")
     c.add_argument("--resume", action="store_true",
                    help="skip the runs already in the --out folder's runs.csv")
     c.add_argument("--models", type=Path, default=Path("models"),

@@ -7,27 +7,51 @@ import signal
 import sys
 
 from .. import study
+from ..study import settings
 from ..cosim import CoSimulationError, Interrupted
 from ..cosim.options import MAX_UNPACKED_SIZE
 from ..cosim.values import parse_number
-from ..outputs import OutputError, check_base_name
 
-__all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code", "stopped_after_run",
-           "figure_formats", "time_window", "add_format_option", "base_name",
+__all__ = ["assignment", "setting_type", "byte_count", "whole", "step_progress", "exit_code", "stopped_after_run",
+           "figure_formats", "time_window", "add_format_option",
            "add_unpacked_size_option"]
 
 
 def assignment(text: str) -> tuple[str, int | float]:
-    """`text` "instance.variable=value" as (name, value): an int for a whole
-    decimal literal (kept exact, so the checks see 4294967297 as it is),
-    else a float."""
+    """`text` "instance.variable=value" as (name, value), checked as a run
+    file's [set] entry (study.settings): an int for a whole decimal literal
+    (kept exact, so the checks see 4294967297 as it is), else a float."""
     name, sep, value = text.partition("=")
-    if not sep or "." not in name:
+    if not sep:
         raise argparse.ArgumentTypeError(f"'{text}' is not instance.variable=value")
     try:
-        return name.strip(), parse_number(value)
+        number = parse_number(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"'{text}': value '{value}' is not a number") from None
+    problem = settings.start_value_problem(name.strip(), number)
+    if problem:
+        raise argparse.ArgumentTypeError(problem)
+    return name.strip(), number
+
+
+def setting_type(key: str):
+    """The argparse type of the run setting `key` (of study.settings.SETTINGS):
+    the option's text as the setting's value (a float for stop_time and
+    step), refused with the setting's own problem text."""
+    def convert(text: str):
+        value = text
+        if key in ("stop_time", "step"):
+            try:
+                value = float(text)
+            except ValueError:
+                pass   # the setting's check names the text
+        problem = settings.problem(key, value)
+        if problem:
+            raise argparse.ArgumentTypeError(problem)
+        return value
+
+    convert.__name__ = key.replace("_", " ")   # argparse names the option's type by it
+    return convert
 
 
 def byte_count(text: str) -> int:
@@ -124,15 +148,6 @@ def time_window(text: str) -> tuple[float, float]:
     if window[0] >= window[1]:
         raise argparse.ArgumentTypeError(f"'{text}': T0 must be less than T1")
     return window
-
-
-def base_name(text: str) -> str:
-    """`text` as the base name of a run's files (argparse type; the rules:
-    outputs.check_base_name)."""
-    try:
-        return check_base_name(text)
-    except OutputError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_unpacked_size_option(p: argparse.ArgumentParser) -> None:

@@ -8,18 +8,18 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from .. import cosim, study
-from ..argtypes import positive
 from ..cosim import CoSimulationError
 from ..outputs import OutputFiles
-from ..study.options import IMPLEMENTATIONS, PAPER_STEP, SCENARIO_NAMES
-from .common import (add_format_option, assignment, base_name, exit_code, step_progress,
+from ..study.options import IMPLEMENTATIONS, SCENARIO_NAMES
+from ..study.settings import DEFAULTS, SETTINGS
+from .common import (add_format_option, assignment, exit_code, setting_type, step_progress,
                      stopped_after_run)
 
 __all__ = ["cmd_run", "register", "CONFIGURABLE"]
 
 CONFIGURABLE = ("scenario", "stop_time", "step")
 """Options with a default that a --config file can set too: their parsed
-value is None when not given (the default is applied by run_config.resolve)."""
+value is None when not given (run_config.resolve applies settings.DEFAULTS)."""
 
 
 def cmd_run(args) -> int:
@@ -37,11 +37,11 @@ def cmd_run(args) -> int:
 
 def _settings(args) -> study.run_config.RunSettings:
     """The RunSettings of parsed `args`: the command line over --config's
-    file over the defaults (args.run_defaults)."""
+    file over the defaults (settings.DEFAULTS)."""
     run_config = study.run_config
     config = run_config.load_config(args.config) if args.config is not None else None
-    given = {key: getattr(args, key) for key in run_config.SETTINGS}
-    return run_config.resolve(given, args.set or [], config, args.run_defaults)
+    given = {key: getattr(args, key) for key in SETTINGS}
+    return run_config.resolve(given, args.set or [], config)
 
 
 def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles, start) -> int:
@@ -54,7 +54,7 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
     folder as it was."""
     cosim.validate.check_span(0.0, settings.stop_time, settings.step)  # before building
     study.build_models(args.models, force=False)
-    fmus = settings.fmus or _default_fmus(args.models)
+    fmus = settings.fmus or study.default_fmus(args.models)
     chosen = study.implementations(fmus, settings.controller, settings.plant)
     title = study.provenance.describe(settings.scenario, settings.used(), settings.step)
     print(f"run: {title}")
@@ -150,13 +150,6 @@ def _print_written(paths: list[Path], csv: Path, rows: str) -> None:
         print(f"wrote {path}" + (f" {rows}" if path == csv else ""))
 
 
-def _default_fmus(models: Path) -> str:
-    """"native" when the native twins of all three FMUs are in folder
-    `models`, else "python"."""
-    native = [models / files["native"] for files in study.FMU_FILES.values()]
-    return "native" if all(path.is_file() for path in native) else "python"
-
-
 def _figures_and_summary(result: study.StudyRun, values: dict, files: OutputFiles, name: str,
                          title: str, formats) -> str:
     """Write the figures of `result` (a finished StudyRun, labelled `name`) in `formats` and
@@ -173,12 +166,13 @@ def register(sub) -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="co-simulate the paper's robot study",
                        description="co-simulate the paper's robot study: CSV, figures and "
                                    "summary into --out")
-    r.add_argument("--scenario", choices=sorted(SCENARIO_NAMES), default="paper",
+    r.add_argument("--scenario", choices=sorted(SCENARIO_NAMES), default=DEFAULTS["scenario"],
                    help="parameter set: paper, disturbed (with w(t)), matched or "
                         "matched-disturbed (the true plant as nominal) (default: paper)")
-    r.add_argument("--stop-time", type=positive, default=10.0, help="stop time, s (default: 10)")
-    r.add_argument("--step", type=positive, default=PAPER_STEP,
-                   help="communication step, s (default: 1e-3)")
+    r.add_argument("--stop-time", type=setting_type("stop_time"), default=DEFAULTS["stop_time"],
+                   help=f"stop time, s (default: {DEFAULTS['stop_time']:g})")
+    r.add_argument("--step", type=setting_type("step"), default=DEFAULTS["step"],
+                   help=f"communication step, s (default: {DEFAULTS['step']:g})")
     r.add_argument("--out", default="out", help="output folder (default: out)")
     add_format_option(r)
     r.add_argument("--models", type=Path, default=Path("models"),
@@ -193,7 +187,7 @@ def register(sub) -> argparse.ArgumentParser:
                    help="MGSTA controller FMU: native or python (default: as --fmus)")
     r.add_argument("--plant", choices=IMPLEMENTATIONS, default=None,
                    help="robot plant FMU: native or python (default: as --fmus)")
-    r.add_argument("--name", type=base_name, default=None,
+    r.add_argument("--name", type=setting_type("name"), default=None,
                    help="base name of the output files NAME.csv, NAME.json (the run's record), "
                         "NAME_summary.txt and the figures NAME_*.png (default: the scenario)")
     r.add_argument("--config", type=Path, default=None, metavar="FILE.toml",
@@ -203,7 +197,6 @@ def register(sub) -> argparse.ArgumentParser:
                    help="set controller.k1 and k2 to the gains of the JSON of "
                         "`mgsta-cosim design robot --json`; --set wins over it "
                         "(default: none, the scenario's gains)")
-    r.set_defaults(func=cmd_run, run_defaults={key: r.get_default(key) for key in CONFIGURABLE},
-                   **dict.fromkeys(CONFIGURABLE))
+    r.set_defaults(func=cmd_run, **dict.fromkeys(CONFIGURABLE))
 
     return r

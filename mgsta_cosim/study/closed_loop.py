@@ -27,10 +27,10 @@ from ..equations import mgsta
 from ..equations.robot import RobotParameters
 from ..fmus import (CONTROLLER, CONTROLLER_NATIVE, REFERENCE, REFERENCE_NATIVE, ROBOT,
                     ROBOT_NATIVE, build_all)
-from .options import IMPLEMENTATIONS
+from .options import IMPLEMENTATIONS, INSTANCES
 
 __all__ = ["SCENARIOS", "DISTURBANCE", "matched_nominal", "INSTANCES", "IMPLEMENTATIONS", "FMU_FILES", "CONTROLLER_FMUS",
-           "SSP_FILES", "connections", "implementations", "system", "write_closed_loop",
+           "SSP_FILES", "connections", "default_fmus", "implementations", "system", "write_closed_loop",
            "build_models", "vectors"]
 
 FMU_FILES = {
@@ -75,8 +75,6 @@ SCENARIOS: dict[str, dict] = {
 the controller's nominal model (`matched_nominal`), to compare the
 discretizations like with like (docs/discretization.md)."""
 
-INSTANCES = ("robot", "controller", "reference")
-
 
 def connections() -> list[Connection]:
     """The closed loop of the paper's study, as a Connection list."""
@@ -88,6 +86,13 @@ def connections() -> list[Connection]:
                   Connection(f"reference.dqd[{i}]", f"controller.dqd[{i}]")]
     links += [Connection(f"controller.nu[{j}]", f"robot.nu[{j}]") for j in range(1, 5)]
     return links
+
+
+def default_fmus(models: Path) -> str:
+    """The implementation of a run that chooses none: "native" when the
+    native twins of all three FMUs are in the folder `models`, else "python"."""
+    native = [Path(models) / files["native"] for files in FMU_FILES.values()]
+    return "native" if all(path.is_file() for path in native) else "python"
 
 
 def implementations(fmus: str = "python", controller: str | None = None,

@@ -14,13 +14,15 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from pathlib import Path
 
 from ..cosim.errors import CoSimulationError, shown
 from ..textfiles import read_text
+from .settings import brief
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
-           "design_nominal", "load_design", "nominal_warning"]
+           "design_nominal", "gain_values", "load_design", "nominal_warning"]
 
 GAINS = {"k1": "controller.k1", "k2": "controller.k2"}
 """Gain of the design -> the controller variable it sets."""
@@ -54,6 +56,17 @@ def load_design(path: Path | str) -> tuple[dict[str, float], str | None]:
     return gains, nominal if isinstance(nominal, str) else None
 
 
+def gain_values(path: Path | str, scenario: str) -> dict[str, float]:
+    """The controller start values of the design JSON file `path` for a run
+    of `scenario`: warns once (UserWarning) when the design was made for
+    another nominal model than the scenario's controller runs."""
+    gains, nominal = load_design(path)
+    mismatch = nominal_warning(nominal, scenario, str(path))
+    if mismatch:
+        warnings.warn(mismatch, stacklevel=3)
+    return gains
+
+
 def load_gains(path: Path | str) -> dict[str, float]:
     """The controller start values of the design JSON file `path` (see
     load_design)."""
@@ -80,7 +93,7 @@ def design_gains(data, source: str = "design") -> dict[str, float]:
     for key, variable in GAINS.items():
         value = design.get(key)
         if not _positive(value):
-            raise GainsError(f"{source}: the design's {key} is {_brief(value)}, not a positive number")
+            raise GainsError(f"{source}: the design's {key} is {brief(value, 60)}, not a positive number")
         gains[variable] = value
     return gains
 
@@ -93,15 +106,6 @@ def _positive(value) -> bool:
         return math.isfinite(float(value)) and value > 0
     except OverflowError:  # an integer beyond the floats
         return False
-
-
-def _brief(value) -> str:
-    """`value` (decoded JSON) as an error shows it: its repr, at most 60
-    characters, control characters escaped (a long integer by its digits)."""
-    if isinstance(value, int) and abs(value) > 10 ** 60:
-        return f"an integer of {len(str(abs(value)))} digits"
-    text = repr(value)
-    return shown(text if len(text) <= 60 else text[:57] + "...")
 
 
 def design_nominal(path: Path | str) -> str | None:

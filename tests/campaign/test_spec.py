@@ -20,7 +20,7 @@ HOSTILE = [
     ("runs = 2.5", "runs: must be a positive whole number"),
     ('method = "sobol"', "unknown method 'sobol'"),
     ("seed = -3", "seed: must be a whole number"),
-    ('fmus = "fortran"', "fmus: must be one of native, python"),
+    ('fmus = "fortran"', "fmus: unknown implementation 'fortran' (choose from native, python)"),
     ('[parameters]\nm1 = {uniform = [1, 2]}', "parameters.m1: must be named instance.variable"),
     ('[parameters]\n"robot.m1" = {uniform = [2, 1]}', "low <= high"),
     ('[parameters]\n"robot.m1" = {uniform = [1, nan]}', "low <= high"),
@@ -52,12 +52,15 @@ def test_a_bad_entry_is_one_line_naming_it(tmp_path, text, problem):
     assert message.startswith(str(path))
 
 
-def test_every_problem_is_a_line_of_its_own(tmp_path):
+def test_every_problem_is_named_on_one_line(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text('runs = 0\nstep = -1\n[parameters]\n"robot.m1" = {uniform = [2, 1]}\n')
     with pytest.raises(SpecError) as info:
         load_spec(path)
-    assert len(str(info.value).splitlines()) == 3
+    message = str(info.value)
+    assert len(message.splitlines()) == 1 and message.startswith(f"{path}: ")
+    problems = message.removeprefix(f"{path}: ").split("; ")
+    assert [p.split(":")[0] for p in problems] == ["step", "runs", "parameters.robot.m1"]
 
 
 @pytest.mark.parametrize("content", [b"runs = = 3\n", b"\xff\xfe\x00binary", b"[parameters\n"])

@@ -188,10 +188,10 @@ def test_a_step_longer_than_the_stop_time_is_refused(models, tmp_path, capsys):
 @pytest.mark.parametrize("text, problem", [
     ('scenario = ["paper"]\n', "scenario: unknown scenario ['paper']"),
     ('method = ["lhs"]\n', "method: unknown method ['lhs']"),
-    ('fmus = {a = 1}\n', "fmus: must be one of"),
+    ('fmus = {a = 1}\n', "fmus: unknown implementation {'a': 1}"),
     ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nested too deeply"),
     ("runs = " + "9" * 5000 + "\n", "the campaign spec has a value that cannot be read (Exceeds the limit"),
-    ("stop_time = " + "9" * 4000 + "\n", "stop_time: must be a positive number of seconds, not 9999999999"),
+    ("stop_time = " + "9" * 4000 + "\n", "stop_time: must be a positive number of seconds, not an integer of 4000 digits"),
 ])
 def test_a_spec_of_the_wrong_shape_is_one_line(models, tmp_path, capsys, monkeypatch, text, problem):
     monkeypatch.chdir(tmp_path)  # the default --out

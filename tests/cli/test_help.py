@@ -112,7 +112,7 @@ USAGE_ERRORS = {
     "unknown option before the command": (["--bogus", "build"], "mgsta-cosim",
                                           "unrecognized arguments: --bogus"),
     "bad value": (["run", "--step", "abc"], "mgsta-cosim run",
-                  "argument --step: 'abc' is not a positive number"),
+                  "argument --step: must be a positive number of seconds, not 'abc'"),
     "missing positional": (["simulate"], "mgsta-cosim simulate",
                            "the following arguments are required: SYSTEM"),
     "bad choice": (["run", "--scenario", "nope"], "mgsta-cosim run",
@@ -154,5 +154,5 @@ def test_a_usage_error_from_the_installed_command_line(command):
                           timeout=300)
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.splitlines() == [
-        "mgsta-cosim run: error: argument --step: 'abc' is not a positive number",
+        "mgsta-cosim run: error: argument --step: must be a positive number of seconds, not 'abc'",
         "hint: mgsta-cosim run --help"]

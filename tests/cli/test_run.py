@@ -41,7 +41,7 @@ def test_set_changes_a_parameter(cli, models, tmp_path):
 
 
 @pytest.mark.parametrize("args,message", [
-    (["--set", "k1=3"], "is not instance.variable=value"),
+    (["--set", "k1=3"], "'k1' is not of the form instance.variable"),
     (["--set", "controller.k1=abc"], "is not a number"),
     (["--step", "-1"], "must be a positive number"),
     (["--scenario", "nope"], "invalid choice"),

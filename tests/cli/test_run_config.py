@@ -78,10 +78,10 @@ BAD_FILES = [
     ('scenario = "paper"\nstop_time =\n', "not a TOML file (Invalid value (at line 2"),
     ('stop-time = 2\n', "unknown key 'stop-time' (allowed: scenario, stop_time, step, fmus, "
                         "controller, plant, name, gains, set)"),
-    ('stop_time = "2"\n', "stop_time: must be a positive number (s), not '2'"),
+    ('stop_time = "2"\n', "stop_time: must be a positive number of seconds, not '2'"),
     ('scenario = "papr"\n', "scenario: unknown scenario 'papr'"),
     ('controller = "C"\n', "controller: unknown implementation 'C' (choose from native, python)"),
-    ('[set]\nk1 = 40\n', "set: 'k1' is not instance.variable"),
+    ('[set]\nk1 = 40\n', "set: 'k1' is not of the form instance.variable"),
     ('name = "../elsewhere"\n', "name: the name '../elsewhere' holds a path separator"),
     ('gains = "missing.json"\n', "missing.json: cannot read the gains file"),
 ]

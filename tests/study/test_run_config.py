@@ -9,7 +9,6 @@ import pytest
 from mgsta_cosim.study.run_config import (KEYS, ConfigError, Override, RunConfig, load_config,
                                           parse_config, resolve)
 
-DEFAULTS = {"scenario": "paper", "stop_time": 10.0, "step": 1e-3}
 NOTHING = dict.fromkeys(["scenario", "stop_time", "step", "fmus", "controller", "plant", "name",
                          "gains"])
 EXAMPLE = Path(__file__).parents[2] / "examples" / "k1_40.toml"
@@ -48,10 +47,10 @@ def test_the_example_file_is_valid():
 
 @pytest.mark.parametrize("text,problems", [
     ('scenarioo = "paper"\n', [f"unknown key 'scenarioo' (allowed: {', '.join(KEYS)})"]),
-    ('stop_time = "ten"\n', ["stop_time: must be a positive number (s), not 'ten'"]),
-    ('step = -1e-3\n', ["step: must be a positive number (s), not -0.001"]),
-    ('step = inf\n', ["step: must be a positive number (s), not inf"]),
-    ('stop_time = true\n', ["stop_time: must be a positive number (s), not True"]),
+    ('stop_time = "ten"\n', ["stop_time: must be a positive number of seconds, not 'ten'"]),
+    ('step = -1e-3\n', ["step: must be a positive number of seconds, not -0.001"]),
+    ('step = inf\n', ["step: must be a positive number of seconds, not inf"]),
+    ('stop_time = true\n', ["stop_time: must be a positive number of seconds, not True"]),
     ('scenario = "nope"\n', ["scenario: unknown scenario 'nope' (choose from paper, disturbed, "
                              "matched, matched-disturbed)"]),
     ('fmus = "c"\n', ["fmus: unknown implementation 'c' (choose from native, python)"]),
@@ -61,12 +60,12 @@ def test_the_example_file_is_valid():
     ('name = 3\n', ["name: must be a string, not 3"]),
     ('gains = 3\n', ["gains: must be the path of a design JSON file, not 3"]),
     ('set = 3\n', ['set: must be a table of "instance.variable" = number']),
-    ('[set]\nk1 = 3\n', ["set: 'k1' is not instance.variable"]),
-    ('[set]\n"controller." = 3\n', ["set: 'controller.' is not instance.variable"]),
+    ('[set]\nk1 = 3\n', ["set: 'k1' is not of the form instance.variable"]),
+    ('[set]\n"controller." = 3\n', ["set: 'controller.' is not of the form instance.variable"]),
     ('[set]\n"plant.k1" = 3\n', ["set: 'plant.k1': instance must be one of robot, controller, "
                                  "reference"]),
     ('[set]\n"controller.k1" = "40"\n', ["set: 'controller.k1': value '40' is not a number"]),
-    ('fmus = "c"\nstep = 0\n', ["step: must be a positive number (s), not 0",
+    ('fmus = "c"\nstep = 0\n', ["step: must be a positive number of seconds, not 0",
                                 "fmus: unknown implementation 'c'"]),
 ])
 def test_bad_entries_are_one_line_naming_the_file_and_each_problem(tmp_path, text, problems):
@@ -97,7 +96,7 @@ def test_files_that_are_no_toml_are_one_line_with_the_line(tmp_path, content, me
 
 
 def test_without_file_or_options_the_defaults():
-    settings = resolve(NOTHING, [], None, DEFAULTS)
+    settings = resolve(NOTHING, [], None)
     assert (settings.scenario, settings.stop_time, settings.step) == ("paper", 10.0, 1e-3)
     assert (settings.fmus, settings.controller, settings.plant) == (None, None, None)
     assert settings.name == "paper" and settings.overrides == () and settings.start_values() == {}
@@ -106,14 +105,13 @@ def test_without_file_or_options_the_defaults():
 def test_the_command_line_wins_over_the_file_and_the_file_over_the_defaults(tmp_path):
     config = RunConfig(tmp_path / "r.toml", {"scenario": "disturbed", "stop_time": 2.0,
                                              "fmus": "python", "name": "f"})
-    settings = resolve({**NOTHING, "stop_time": 0.5, "plant": "native"}, [], config, DEFAULTS)
+    settings = resolve({**NOTHING, "stop_time": 0.5, "plant": "native"}, [], config)
     assert (settings.scenario, settings.stop_time, settings.step) == ("disturbed", 0.5, 1e-3)
     assert (settings.fmus, settings.controller, settings.plant) == ("python", None, "native")
     assert settings.name == "f"
-    assert resolve({**NOTHING, "name": "c"}, [], config, DEFAULTS).name == "c"
+    assert resolve({**NOTHING, "name": "c"}, [], config).name == "c"
     # the name defaults to the scenario, wherever that came from
-    assert resolve(NOTHING, [], RunConfig(Path("r.toml"), {"scenario": "matched"}),
-                   DEFAULTS).name == "matched"
+    assert resolve(NOTHING, [], RunConfig(Path("r.toml"), {"scenario": "matched"})).name == "matched"
 
 
 def test_start_values_gains_then_set_then_command_line_gains_then_set(tmp_path):
@@ -121,7 +119,7 @@ def test_start_values_gains_then_set_then_command_line_gains_then_set(tmp_path):
     cli_gains = design(tmp_path / "cli.json", 50.0, 20.0)
     config = RunConfig(tmp_path / "r.toml", {"gains": file_gains},
                        {"controller.k1": 40, "robot.q0[1]": 0.3})
-    settings = resolve(NOTHING, [("controller.k2", 13)], config, DEFAULTS)
+    settings = resolve(NOTHING, [("controller.k2", 13)], config)
     assert settings.overrides == (
         Override("controller.k1", 30.0, f"gains {file_gains} of --config {config.path}"),
         Override("controller.k2", 10.0, f"gains {file_gains} of --config {config.path}"),
@@ -134,14 +132,14 @@ def test_start_values_gains_then_set_then_command_line_gains_then_set(tmp_path):
                                Override("controller.k2", 13, "--set"),
                                Override("robot.q0[1]", 0.3, f"--config {config.path}")]
     # --gains on the command line replaces the file's gains file and beats its [set]
-    settings = resolve({**NOTHING, "gains": cli_gains}, [], config, DEFAULTS)
+    settings = resolve({**NOTHING, "gains": cli_gains}, [], config)
     assert settings.start_values() == {"controller.k1": 50.0, "controller.k2": 20.0,
                                        "robot.q0[1]": 0.3}
     assert all("file.json" not in o.source for o in settings.overrides)
 
 
 def test_the_last_set_of_a_variable_wins():
-    settings = resolve(NOTHING, [("controller.k1", 40), ("controller.k1", 41)], None, DEFAULTS)
+    settings = resolve(NOTHING, [("controller.k1", 40), ("controller.k1", 41)], None)
     assert settings.start_values() == {"controller.k1": 41}
     assert settings.used() == [Override("controller.k1", 41, "--set")]
 
