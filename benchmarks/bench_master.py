@@ -18,6 +18,7 @@ Goals: master <= 1.5x ecos; single-FMU step <= FMPy's; overhead < 25 %.
 """
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -30,7 +31,9 @@ from mgsta_cosim.cosim import Component, GaussSeidel, open_ssp, simulate, simula
 from mgsta_cosim.cosim.coupling import Coupling
 from mgsta_cosim.cosim.instance import FmuInstance, release, shared_callbacks
 from mgsta_cosim.cosim.system import with_start_values
-from mgsta_cosim.ecos_env import load_ecospy
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "fmus"))
+from ecos_env import load_ecospy  # noqa: E402  (the tests' helper: ecospy without system packages)
 
 STOP, STEP = 10.0, 1e-3
 

@@ -35,11 +35,12 @@ from timing import alternate, benchmark_args, best_median, timed
 
 from mgsta_cosim.cosim import (Component, Connection, FmuLibrary, System, open_ssp, simulate,
                                simulate_system, write_ssp)
-from mgsta_cosim.ecos_env import load_ecospy
 from mgsta_cosim.fmus.toolchain import source_dir
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "cosim"))
+TESTS = Path(__file__).resolve().parents[1] / "tests"
+sys.path[:0] = [str(TESTS / "cosim"), str(TESTS / "fmus")]
 from c_fmus import built_fmus  # noqa: E402  (the tests' C FMUs, built into a temporary folder)
+from ecos_env import load_ecospy  # noqa: E402  (ecospy without system packages)
 
 STOP, STEP = 10.0, 1e-3
 N = round(STOP / STEP)

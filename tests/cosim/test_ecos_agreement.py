@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from c_fmus import built_fmus
+from ecos_env import load_ecospy
 from mgsta_cosim.cosim import Component, Connection, System, simulate_system, write_ssp
-from mgsta_cosim.ecos_env import load_ecospy
 
 try:
     ecospy = load_ecospy()

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ecos_env import ecos_environment, ecos_executable
 from hosts.c_host import (build_host, extract_fmu, recompile_shipped, run_host,
                           scenario_xml)
 from hosts.fmu_driver import OUTPUTS
 from mgsta_cosim.cosim import Component, simulate
-from mgsta_cosim.ecos_env import ecos_environment, ecos_executable
 
 NATIVE = "MGSTAControllerNative"
 H, N = 1e-3, 1000

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ecos_env import ecos_environment, ecos_executable
 from hosts.c_host import build_host, extract_fmu, recompile_shipped, run_host, scenario_xml
 from mgsta_cosim.cosim import Component, simulate, simulate_system
-from mgsta_cosim.ecos_env import ecos_environment, ecos_executable
 from mgsta_cosim.fmus import REFERENCE_NATIVE, ROBOT_NATIVE
 
 H, N = 1e-3, 1000
