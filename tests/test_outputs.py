@@ -5,7 +5,7 @@ import subprocess
 
 import pytest
 
-from mgsta_cosim.outputs import OutputError, OutputFiles, lock_path, staging_folder
+from mgsta_cosim.study.outputs import OutputError, OutputFiles, lock_path, staging_folder
 
 
 def dead_pid():

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..cosim import CoSimulationError, write_csv, write_ssp
 from ..study import build_models, plots, run, system
-from ..outputs import OutputError, OutputFiles
+from ..study.outputs import OutputError, OutputFiles
 from .results import ENVELOPE, FIGURES, RUNS, SUMMARY, Table, passes, summary_text, worst_run, write_figures
 from .runner import Closed, Job, RunResult, dask_runs, default_workers, local_runs
 from .sampling import grid_size, run_seed, unit_points

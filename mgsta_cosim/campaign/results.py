@@ -21,7 +21,7 @@ import numpy as np
 from scipy.stats import spearmanr
 
 from ..cosim import CoSimulationError
-from ..outputs import OutputError
+from ..study.outputs import OutputError
 from .runner import ENVELOPE_STEP
 from .spec import METRICS
 

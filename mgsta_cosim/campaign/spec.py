@@ -34,7 +34,7 @@ from pathlib import Path
 from ..cosim import CoSimulationError
 from ..cosim.instance import SETTABLE, read_description, value_type
 from ..cosim.values import INT32, is_int32
-from ..textfiles import read_toml
+from ..study.textfiles import read_toml
 from ..study import IMPLEMENTATIONS, SCENARIOS
 from .sampling import METHODS, Distribution
 

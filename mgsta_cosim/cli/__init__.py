@@ -11,11 +11,11 @@ import sys
 import threading
 import warnings
 
-from ..argparser import Parser
 from ..cosim import CoSimulationError
 from ..design import cli as design
 from ..fmus import BuildError
-from ..outputs import OutputError
+from ..study.outputs import OutputError
+from .argparser import Parser
 from . import build, campaign, info, plot, run, simulate
 
 __all__ = ["COMMANDS", "DESCRIPTION", "EXAMPLES", "main", "parser"]

@@ -10,7 +10,7 @@ from .. import study
 from ..cosim import CoSimulationError, Interrupted
 from ..cosim.options import MAX_UNPACKED_SIZE
 from ..cosim.values import parse_number
-from ..outputs import OutputError, check_base_name
+from ..study.outputs import OutputError, check_base_name
 
 __all__ = ["assignment", "byte_count", "whole", "step_progress", "exit_code", "stopped_after_run",
            "figure_formats", "time_window", "add_format_option", "base_name",

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .. import study
 from ..cosim import CoSimulationError
-from ..outputs import OutputError
+from ..study.outputs import OutputError
 from .common import add_format_option, time_window
 
 __all__ = ["OVERLAY", "cmd_plot", "register"]

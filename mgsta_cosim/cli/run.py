@@ -8,10 +8,10 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from .. import cosim, study
-from ..argtypes import positive
 from ..cosim import CoSimulationError
-from ..outputs import OutputFiles
 from ..study.options import IMPLEMENTATIONS, PAPER_STEP, SCENARIO_NAMES
+from ..study.outputs import OutputFiles
+from .argtypes import positive
 from .common import (add_format_option, assignment, base_name, exit_code, step_progress,
                      stopped_after_run)
 

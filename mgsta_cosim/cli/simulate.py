@@ -6,10 +6,10 @@ import sys
 from pathlib import Path
 
 from .. import cosim
-from ..argtypes import positive
 from ..cosim import CoSimulationError
 from ..cosim.options import ALGORITHM_NAMES
-from ..outputs import OutputFiles
+from ..study.outputs import OutputFiles
+from .argtypes import positive
 from .common import add_unpacked_size_option, exit_code, step_progress, stopped_after_run
 
 __all__ = ["cmd_simulate", "default_csv", "register"]

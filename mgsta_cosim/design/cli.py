@@ -12,8 +12,8 @@ import math
 import sys
 
 from .. import design
-from ..argparser import Parser
-from ..argtypes import positive
+from ..cli.argparser import Parser
+from ..cli.argtypes import positive
 from .options import NOMINALS, RobotBox
 
 __all__ = ["cmd_academic", "cmd_robot", "main", "register", "render", "run_design"]

@@ -17,7 +17,7 @@ import math
 from pathlib import Path
 
 from ..cosim.errors import CoSimulationError, shown
-from ..textfiles import read_text
+from .textfiles import read_text
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
            "design_nominal", "load_design", "nominal_warning"]

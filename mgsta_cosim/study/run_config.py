@@ -30,8 +30,8 @@ from pathlib import Path
 
 from ..cosim import CoSimulationError
 from ..cosim.errors import shown
-from ..outputs import OutputError, check_base_name
-from ..textfiles import read_toml
+from .outputs import OutputError, check_base_name
+from .textfiles import read_toml
 from .closed_loop import IMPLEMENTATIONS, INSTANCES, SCENARIOS
 from .gains import load_design, nominal_warning
 

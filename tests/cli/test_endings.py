@@ -16,7 +16,7 @@ import pytest
 
 from c_fmus import built_fmus
 from mgsta_cosim.cosim import Component, Connection, System, read_csv, write_ssp
-from mgsta_cosim.outputs import staging_folder
+from mgsta_cosim.study.outputs import staging_folder
 
 CLI = [sys.executable, "-m", "mgsta_cosim.cli"]
 

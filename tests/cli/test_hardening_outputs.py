@@ -212,7 +212,7 @@ def test_run_refuses_dev_zero(option, tmp_path, monkeypatch, capsys, guard):
 
 
 def test_run_refuses_a_run_file_too_large(tmp_path, monkeypatch, capsys, guard):
-    from mgsta_cosim.textfiles import MAX_TEXT
+    from mgsta_cosim.study.textfiles import MAX_TEXT
     monkeypatch.chdir(tmp_path)
     with open(tmp_path / "big.toml", "wb") as file:
         file.truncate(MAX_TEXT + 1)

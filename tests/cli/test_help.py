@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from mgsta_cosim import study
-from mgsta_cosim.argparser import Parser
+from mgsta_cosim.cli.argparser import Parser
 from mgsta_cosim.cli import main, parser
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -19,7 +19,7 @@ import pytest
 from c_fmus import built_fmus
 from mgsta_cosim.cli import main
 from mgsta_cosim.cosim import Component, Connection, System, read_csv, write_ssp
-from mgsta_cosim.outputs import lock_path, staging_folder
+from mgsta_cosim.study.outputs import lock_path, staging_folder
 from mgsta_cosim.study import plots
 
 RUN_FILES = {"paper.csv", "paper.json", "paper_sliding.png", "paper_configuration.png",

@@ -12,7 +12,7 @@ import pytest
 from c_fmus import built_fmus
 from mgsta_cosim.cosim import (Component, Connection, CoSimulationError, StoppedEarly, System,
                                read_csv, simulate, write_ssp)
-from mgsta_cosim.outputs import staging_folder
+from mgsta_cosim.study.outputs import staging_folder
 
 H = 0.1
 STATUS = {2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal"}
