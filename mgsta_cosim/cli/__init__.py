@@ -12,11 +12,10 @@ import threading
 import warnings
 
 from ..cosim import CoSimulationError
-from ..design import cli as design
 from ..fmus import BuildError
 from ..study.outputs import OutputError
 from .argparser import Parser
-from . import build, campaign, info, plot, run, simulate
+from . import build, campaign, design, info, plot, run, simulate
 
 __all__ = ["COMMANDS", "DESCRIPTION", "EXAMPLES", "main", "parser"]
 

@@ -1,15 +1,21 @@
-"""Argument types shared by the command lines (argparse `type=`)."""
+"""Argument types of the command lines (argparse `type=`): each returns the
+parsed value or raises argparse.ArgumentTypeError with one line for the
+usage error."""
 from __future__ import annotations
 
 import argparse
 import math
 
-__all__ = ["positive"]
+from .. import study
+from ..cosim.values import parse_number
+from ..study.outputs import OutputError, check_base_name
+
+__all__ = ["positive", "whole", "byte_count", "at_least_two", "assignment", "figure_formats",
+           "time_window", "base_name", "theta_bound", "coupling_bound"]
 
 
 def positive(text: str) -> float:
-    """`text` as a positive finite number; raises argparse.ArgumentTypeError
-    (one line for argparse's usage error) otherwise."""
+    """`text` as a positive finite number."""
     try:
         value = float(text)
     except ValueError:
@@ -17,3 +23,99 @@ def positive(text: str) -> float:
     if not (value > 0 and math.isfinite(value)):
         raise argparse.ArgumentTypeError(f"'{text}' must be a positive number")
     return value
+
+
+def whole(text: str, of: str = "") -> int:
+    """`text` as a positive whole number; `of` ends the message ("a
+    positive whole number of bytes")."""
+    try:
+        count = parse_number(text)
+    except ValueError:
+        count = None
+    if not isinstance(count, int) or count <= 0:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a positive whole number{of}")
+    return count
+
+
+def byte_count(text: str) -> int:
+    """`text` as a positive whole number of bytes."""
+    return whole(text, " of bytes")
+
+
+def at_least_two(text: str) -> int:
+    """`text` as a whole number >= 2 (the design's directions, grid points)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
+    if v < 2:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 2, got {text}")
+    return v
+
+
+def assignment(text: str) -> tuple[str, int | float]:
+    """`text` "instance.variable=value" as (name, value): an int for a whole
+    decimal literal (kept exact, so the checks see 4294967297 as it is),
+    else a float."""
+    name, sep, value = text.partition("=")
+    if not sep or "." not in name:
+        raise argparse.ArgumentTypeError(f"'{text}' is not instance.variable=value")
+    try:
+        return name.strip(), parse_number(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}': value '{value}' is not a number") from None
+
+
+def figure_formats(text: str) -> tuple[str, ...]:
+    """`text`, one figure format or a comma list of them ("png,pdf"), as a
+    tuple of study.plots.FORMATS (loads the plots, which the figures need
+    anyway)."""
+    known = study.plots.FORMATS
+    formats = tuple(part.strip().lower() for part in text.split(","))
+    unknown = [fmt for fmt in formats if fmt not in known]
+    if unknown:
+        raise argparse.ArgumentTypeError(
+            f"unknown figure format '{unknown[0]}' (one of {', '.join(known)})")
+    return formats
+
+
+def time_window(text: str) -> tuple[float, float]:
+    """`text` "T0:T1" (times in s) as (T0, T1), finite with T0 < T1."""
+    start, sep, stop = text.partition(":")
+    try:
+        window = (float(start), float(stop)) if sep else None
+    except ValueError:
+        window = None
+    if window is None or not all(map(math.isfinite, window)):
+        raise argparse.ArgumentTypeError(f"'{text}' is not T0:T1 (two times in s, e.g. 2:4)")
+    if window[0] >= window[1]:
+        raise argparse.ArgumentTypeError(f"'{text}': T0 must be less than T1")
+    return window
+
+
+def base_name(text: str) -> str:
+    """`text` as the base name of a run's files (the rules:
+    study.outputs.check_base_name)."""
+    try:
+        return check_base_name(text)
+    except OutputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def theta_bound(text: str) -> float:
+    """`text` as the design's |theta| bound, rad: positive and < pi/2."""
+    v = positive(text)
+    if not v < math.pi / 2:
+        raise argparse.ArgumentTypeError(f"must be < pi/2 (G + G^T is singular at pi/2), got {text}")
+    return v
+
+
+def coupling_bound(text: str) -> float:
+    """`text` as the academic example's coupling bound gbar, in [0, 1)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
+    if not 0 <= v < 1:
+        raise argparse.ArgumentTypeError(f"gbar must be in [0, 1), got {text}")
+    return v

@@ -5,7 +5,8 @@ import argparse
 from pathlib import Path
 
 from .. import campaign as campaigns
-from .common import whole
+from .argtypes import whole
+from .progress import progress_bar
 
 __all__ = ["cmd_campaign", "register"]
 
@@ -15,7 +16,7 @@ def cmd_campaign(args) -> int:
     the spec's name), rows kept as they finish; prints the summary."""
     spec = campaigns.load_spec(args.spec)
     out = Path(args.out) if args.out else Path(Path(args.spec).stem)
-    update, close = campaigns.progress.progress_bar(args.runs or spec.runs)
+    update, close = progress_bar(args.runs or spec.runs)
     try:
         rows = campaigns.campaign(spec, args.runs, args.workers, args.scheduler, out,
                                   args.resume, update, args.models)

@@ -8,7 +8,8 @@ from pathlib import Path
 from .. import study
 from ..cosim import CoSimulationError
 from ..study.outputs import OutputError
-from .common import add_format_option, time_window
+from .argtypes import time_window
+from .common import add_format_option
 
 __all__ = ["OVERLAY", "cmd_plot", "register"]
 

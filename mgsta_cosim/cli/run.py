@@ -11,9 +11,9 @@ from .. import cosim, study
 from ..cosim import CoSimulationError
 from ..study.options import IMPLEMENTATIONS, PAPER_STEP, SCENARIO_NAMES
 from ..study.outputs import OutputFiles
-from .argtypes import positive
-from .common import (add_format_option, assignment, base_name, exit_code, step_progress,
-                     stopped_after_run)
+from .argtypes import assignment, base_name, positive
+from .common import add_format_option, exit_code, stopped_after_run
+from .progress import step_progress
 
 __all__ = ["cmd_run", "register", "CONFIGURABLE"]
 

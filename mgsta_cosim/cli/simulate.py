@@ -10,7 +10,8 @@ from ..cosim import CoSimulationError
 from ..cosim.options import ALGORITHM_NAMES
 from ..study.outputs import OutputFiles
 from .argtypes import positive
-from .common import add_unpacked_size_option, exit_code, step_progress, stopped_after_run
+from .common import add_unpacked_size_option, exit_code, stopped_after_run
+from .progress import step_progress
 
 __all__ = ["cmd_simulate", "default_csv", "register"]
 

@@ -8,7 +8,7 @@ import pytest
 
 from mgsta_cosim.cli import main
 from mgsta_cosim.cli import simulate as simulate_command
-from mgsta_cosim.cli.common import step_progress
+from mgsta_cosim.cli.progress import step_progress
 from mgsta_cosim.cosim import read_csv
 
 

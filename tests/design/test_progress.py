@@ -1,17 +1,13 @@
 """Progress of the design (issue #13, item 6): the design functions report
 the pairs they evaluate to a `progress(stage, done, total)` callback and
-print nothing; the numbers are the same with and without it. StageProgress
-shows a bar per stage on a terminal and one line per stage elsewhere, on
-stderr only."""
-import io
+print nothing; the numbers are the same with and without it (the display,
+cli.progress.StageProgress: tests/cli/test_progress.py)."""
 import math
-import sys
 
 from mgsta_cosim.design.algorithm import (best_q_for_gains, bisect_feasible, check_q,
                                           design_gains)
 from mgsta_cosim.design.bounds import FEASIBILITY_TERMS, Sampling, estimate_constants
 from mgsta_cosim.design.examples import AcademicPlant, academic_model
-from mgsta_cosim.design.progress import StageProgress
 
 FAST = Sampling(directions=8, per_decade=1, max_pairs=1000)   # several batches
 MODEL = academic_model(AcademicPlant(gbar=0.2), n_t=6)
@@ -73,35 +69,3 @@ def test_bisection_reports_its_evaluations_as_one_stage():
     assert evaluations == 9
     progress.check("bisecting (eq:FeasibCond)", evaluations * per)
     assert g == bisect_feasible(make, 0.0, 0.99, FAST, tol=1e-2)
-
-
-def test_stage_lines_on_a_stderr_that_is_no_terminal(capsys):
-    with StageProgress() as progress:
-        progress("estimating constants", 0, 1234567)
-        progress("estimating constants", 1000, 1234567)
-        progress("Q check", 0, 10)
-        progress("Q check", 10, 10)
-    assert capsys.readouterr() == ("", "design: estimating constants (1,234,567 pairs)...\n"
-                                       "design: Q check (10 pairs)...\n")
-
-
-class FakeTerminal(io.StringIO):
-    def isatty(self):
-        return True
-
-
-def test_a_bar_on_a_terminal(monkeypatch, capsys):
-    terminal = FakeTerminal()
-    monkeypatch.setattr(sys, "stderr", terminal)
-    with StageProgress() as progress:
-        progress("estimating constants", 0, 100)
-        assert progress.bar is not None and progress.bar.total == 100
-        progress("estimating constants", 40, 100)
-        assert progress.bar.n == 40
-        progress("Q check", 0, 50)
-        assert progress.bar.total == 50 and progress.bar.desc == "design: Q check"
-    assert progress.bar is None
-    text = terminal.getvalue()
-    assert "design: estimating constants:   0%" in text and "design: Q check:   0%" in text
-    assert "pairs)..." not in text   # no stage lines on a terminal
-    assert capsys.readouterr().out == ""

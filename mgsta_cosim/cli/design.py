@@ -1,9 +1,5 @@
 """`mgsta-cosim design academic|robot`: constants, (eq:FeasibCond), Algorithm 1
-and the Q check as a table or JSON.
-
-`register(subparsers)` adds the `design` subcommand to the project CLI;
-`python -m mgsta_cosim.design.cli design ...` runs it stand-alone.
-"""
+and the Q check as a table or JSON, the progress on stderr."""
 from __future__ import annotations
 
 import argparse
@@ -12,38 +8,12 @@ import math
 import sys
 
 from .. import design
-from ..cli.argparser import Parser
-from ..cli.argtypes import positive
-from .options import NOMINALS, RobotBox
+from ..design.options import NOMINALS, RobotBox
+from .argparser import Parser
+from .argtypes import at_least_two, coupling_bound, positive, theta_bound
+from .progress import StageProgress
 
-__all__ = ["cmd_academic", "cmd_robot", "main", "register", "render", "run_design"]
-
-
-def _count(text):
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
-    if v < 2:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 2, got {text}")
-    return v
-
-
-def _theta_max(text):
-    v = positive(text)
-    if not v < math.pi / 2:
-        raise argparse.ArgumentTypeError(f"must be < pi/2 (G + G^T is singular at pi/2), got {text}")
-    return v
-
-
-def _gbar(text):
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
-    if not 0 <= v < 1:
-        raise argparse.ArgumentTypeError(f"gbar must be in [0, 1), got {text}")
-    return v
+__all__ = ["cmd_academic", "cmd_robot", "register", "render", "run_design"]
 
 
 def run_design(model, sampling: design.Sampling, q_sampling: design.Sampling,
@@ -116,7 +86,7 @@ def _sampling(args, seed=0):
 def cmd_academic(args) -> int:
     """`design academic`: run the design for the parsed args, with its
     progress on stderr. Returns the exit code."""
-    with design.progress.StageProgress() as progress:
+    with StageProgress() as progress:
         return _academic(args, progress)
 
 
@@ -153,7 +123,7 @@ def _academic(args, progress: design.bounds.Progress) -> int:
 def cmd_robot(args) -> int:
     """`design robot`: run the design for the parsed args, with its progress
     on stderr (a bar on a terminal, else a line per stage). Returns the exit code."""
-    with design.progress.StageProgress() as progress:
+    with StageProgress() as progress:
         return _robot(args, progress)
 
 
@@ -206,12 +176,12 @@ def register(subparsers) -> argparse.ArgumentParser:
     common.add_argument("--json", action="store_true",
                         help="print the results as JSON on stdout instead of a table "
                              "(progress and notes go to stderr)")
-    common.add_argument("--directions", type=_count, default=64,
+    common.add_argument("--directions", type=at_least_two, default=64,
                         help="state directions sampled at every radius, >= 2 (default: 64)")
 
     about = "section 'An Academic Example': n = 2, coupling |g| <= gbar"
     a = sub.add_parser("academic", parents=[common], help=about, description=about)
-    a.add_argument("--gbar", type=_gbar, default=0.2,
+    a.add_argument("--gbar", type=coupling_bound, default=0.2,
                    help="coupling bound |g| <= gbar, in [0, 1) (default: 0.2)")
     a.add_argument("--max-gbar", action="store_true",
                    help="also bisect the largest gbar with (eq:FeasibCond)")
@@ -230,7 +200,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     about = "section 'The Motivation Example': the omnidirectional robot over an operating box"
     r = sub.add_parser("robot", parents=[common], help=about, description=about)
     box = RobotBox()
-    r.add_argument("--theta-max", type=_theta_max, default=box.theta_max,
+    r.add_argument("--theta-max", type=theta_bound, default=box.theta_max,
                    help=f"|theta| bound, rad, < pi/2 (default: {box.theta_max:g})")
     r.add_argument("--omega-max", type=positive, default=box.omega_max,
                    help=f"|theta'| bound, rad/s (default: {box.omega_max:g})")
@@ -238,7 +208,7 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help=f"|x~|, |y~| bound, m (default: {box.err_max:g})")
     r.add_argument("--speed-max", type=positive, default=box.speed_max,
                    help=f"|x'|, |y'| bound, m/s (default: {box.speed_max:g})")
-    r.add_argument("--grid", type=_count, default=box.grid,
+    r.add_argument("--grid", type=at_least_two, default=box.grid,
                    help=f"grid points per box axis, >= 2 (default: {box.grid})")
     r.add_argument("--nominal", choices=NOMINALS, default="paper",
                    help="nominal model for G0: paper (M_n = 7.7341 I, r_en = 57), table "
@@ -246,15 +216,3 @@ def register(subparsers) -> argparse.ArgumentParser:
     r.set_defaults(func=cmd_robot)
     return p
 
-
-def main(argv=None) -> int:
-    """Stand-alone entry: parse argv (default sys.argv[1:]), run. Returns the exit code."""
-    parser = Parser(prog="mgsta-cosim")
-    register(parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
-                                   parser_class=Parser))
-    args = parser.parse_args(argv)
-    return args.func(args)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from mgsta_cosim.design.cli import main
+from mgsta_cosim.cli import main
 
 
 @pytest.mark.slow
