@@ -1,7 +1,6 @@
 """Explicit against implicit discretizations of the MGSTA on the robot:
-runs, the comparison table and figure of docs/discretization.md.
-
-    python -m mgsta_cosim.study.discretization [--models DIR] [--out DIR]
+runs, the comparison table and figure of docs/discretization.md (the
+command that writes them: `python -m mgsta_cosim.cli.discretization`).
 
 For the paper's nominal (`paper`, `disturbed`: kappa = 0.84, 0.84, 40.6)
 and the matched one (`matched`, `matched-disturbed`: kappa = 1), each
@@ -10,20 +9,16 @@ implicit-d) at h = 1 ms, and the floor's scaling over h = 0.5, 1, 2 ms.
 """
 from __future__ import annotations
 
-import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
-from ..cosim import CoSimulationError
 from ..equations import implicit
 from . import metrics
-from .closed_loop import build_models
 from .runner import StudyRun, run
 
 __all__ = ["DISCRETIZATIONS", "run_discretized", "comparison", "scaling", "figure",
-           "markdown", "main"]
+           "markdown"]
 
 DISCRETIZATIONS = {implicit.EXPLICIT: "explicit", implicit.IMPLICIT: "implicit",
                    implicit.IMPLICIT_D: "implicit-d"}
@@ -116,29 +111,3 @@ def markdown(rows: list[dict], with_step: bool = False) -> str:
                      f"{r['chattering']:.3g} | {reach} |")
     return "\n".join(lines)
 
-
-def main(argv=None) -> int:
-    """The command line `argv` (default sys.argv[1:]): write the comparison
-    figure into --out and print both tables. Returns 0, or 2 (one line)
-    when the runs cannot be set up."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--models", type=Path, default=Path("models"), help="FMU folder (default models)")
-    p.add_argument("--out", type=Path, default=Path("out"), help="figure folder (default out)")
-    args = p.parse_args(argv)
-    build_models(args.models, force=False, log=lambda *_: None)
-    try:
-        rows, runs = comparison(args.models)
-    except CoSimulationError as exc:
-        print(f"error: {str(exc).splitlines()[0]} (FMUs older than their sources? "
-              f"mgsta-cosim build --models {args.models})", file=sys.stderr)
-        return 2
-    args.out.mkdir(parents=True, exist_ok=True)
-    print(f"wrote {figure(runs, args.out / 'discretization.png')}")
-    print(markdown(rows))
-    print()
-    print(markdown(scaling(args.models), with_step=True))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
