@@ -1,7 +1,11 @@
 """Command line: `mgsta-cosim build | run | plot | simulate | campaign | design | info`
 (docs/cli.md). One module per command, each with `register(subparsers)`,
 which needs only light modules: what a command runs is imported when it
-runs (through the lazy packages), so `--version` and `--help` start fast."""
+runs (through the lazy packages), so `--version` and `--help` start fast.
+Beside them: `argparser` (one-line usage errors), `argtypes` (the option
+types), `progress` (the progress displays), `common` (exit codes, shared
+options) and `discretization` (`python -m mgsta_cosim.cli.discretization`).
+The only package that prints: the rest reports to callbacks."""
 from __future__ import annotations
 
 import argparse
