@@ -40,7 +40,7 @@ from ..cosim.values import INT32, is_int32
 from ..study.gains import gain_values
 from ..study.settings import (DEFAULTS, SETTINGS, SettingsError, brief, check_settings,
                               check_start_values, one_line)
-from ..textfiles import read_toml
+from ..study.textfiles import read_toml
 from .sampling import METHODS, Distribution
 
 __all__ = ["METRICS", "MAX_RUNS", "KEYS", "SpecError", "Spec", "load_spec", "parse_spec",

@@ -7,8 +7,9 @@ from pathlib import Path
 
 from .. import study
 from ..cosim import CoSimulationError
-from ..outputs import OutputError
-from .common import add_format_option, time_window
+from ..study.outputs import OutputError
+from .argtypes import time_window
+from .common import add_format_option
 
 __all__ = ["OVERLAY", "cmd_plot", "register"]
 

@@ -9,11 +9,12 @@ from pathlib import Path
 
 from .. import cosim, study
 from ..cosim import CoSimulationError
-from ..outputs import OutputFiles
 from ..study.options import IMPLEMENTATIONS, SCENARIO_NAMES
+from ..study.outputs import OutputFiles
 from ..study.settings import DEFAULTS, SETTINGS
-from .common import (add_format_option, assignment, exit_code, setting_type, step_progress,
-                     stopped_after_run)
+from .argtypes import assignment, setting_type
+from .common import add_format_option, exit_code, stopped_after_run
+from .progress import step_progress
 
 __all__ = ["cmd_run", "register", "CONFIGURABLE"]
 

@@ -6,11 +6,12 @@ import sys
 from pathlib import Path
 
 from .. import cosim
-from ..argtypes import positive
 from ..cosim import CoSimulationError
 from ..cosim.options import ALGORITHM_NAMES
-from ..outputs import OutputFiles
-from .common import add_unpacked_size_option, exit_code, step_progress, stopped_after_run
+from ..study.outputs import OutputFiles
+from .argtypes import setting_type
+from .common import add_unpacked_size_option, exit_code, stopped_after_run
+from .progress import step_progress
 
 __all__ = ["cmd_simulate", "default_csv", "register"]
 
@@ -79,9 +80,9 @@ def register(sub) -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help=about, description=about)
     s.add_argument("system", metavar="SYSTEM",
                    help="SSP file or folder (e.g. models/ClosedLoop.ssp)")
-    s.add_argument("--stop-time", type=positive, default=None,
+    s.add_argument("--stop-time", type=setting_type("stop_time"), default=None,
                    help="stop time, s (default: the system's DefaultExperiment)")
-    s.add_argument("--step", type=positive, default=1e-3,
+    s.add_argument("--step", type=setting_type("step"), default=1e-3,
                    help="communication step, s (default: 1e-3)")
     s.add_argument("--algorithm", choices=ALGORITHM_NAMES, default="gauss-seidel",
                    help="master algorithm: gauss-seidel (direct feedthrough in dependency order) "

@@ -18,8 +18,8 @@ import warnings
 from pathlib import Path
 
 from ..cosim.errors import CoSimulationError, shown
-from ..textfiles import read_text
 from .settings import brief
+from .textfiles import read_text
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
            "design_nominal", "gain_values", "load_design", "nominal_warning"]

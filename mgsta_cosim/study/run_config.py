@@ -16,9 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..textfiles import read_toml
 from .gains import gain_values
 from .settings import DEFAULTS, SETTINGS, SettingsError, check_settings, check_start_values, one_line
+from .textfiles import read_toml
 
 __all__ = ["SETTINGS", "KEYS", "ConfigError", "Override", "RunConfig", "RunSettings",
            "load_config", "parse_config", "resolve"]

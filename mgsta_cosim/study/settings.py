@@ -26,7 +26,7 @@ from pathlib import Path
 
 from ..cosim import names
 from ..cosim.errors import CoSimulationError, shown
-from ..outputs import OutputError, check_base_name
+from .outputs import OutputError, check_base_name
 from .options import IMPLEMENTATIONS, INSTANCES, PAPER_STEP, SCENARIO_NAMES
 
 __all__ = ["SETTINGS", "DEFAULTS", "SettingsError", "problem", "check_settings",

@@ -1,11 +1,11 @@
-"""`mgsta_cosim.outputs` on its own: the lock is exclusive and only ever
+"""`mgsta_cosim.study.outputs` on its own: the lock is exclusive and only ever
 removed by its holder, a stale one is taken over once, and `commit` moves a
 run's files in together and leaves none of an older run beside them."""
 import subprocess
 
 import pytest
 
-from mgsta_cosim.outputs import OutputError, OutputFiles, lock_path, staging_folder
+from mgsta_cosim.study.outputs import OutputError, OutputFiles, lock_path, staging_folder
 
 
 def dead_pid():
