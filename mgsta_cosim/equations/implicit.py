@@ -68,18 +68,36 @@ class ImplicitStep(NamedTuple):
 
 
 def solve3(M, w):
-    """x = M^-1 w for a 3x3 matrix M and w (3,) by the adjugate (Cramer's rule):
-    x_i = `dot`(adj(M)_i, w) / det(M) (robot.adjugate3).
+    """x = M^-1 w by the adjugate (Cramer's rule): x_i = `dot`(adj(M)_i, w) / det(M).
 
-    M: nested sequence or array (3, 3); w: (3,). Returns x (3,) as floats."""
+    The adjugate is robot.adjugate3.
+
+    Parameters
+    ----------
+    M : a 3x3 matrix, nested sequence or array (3, 3)
+    w : (3,)
+
+    Returns
+    -------
+    x (3,), as floats
+    """
     adj, det = adjugate3(M)
     w = [float(x) for x in w]
     return np.array([dot(row, w) / det for row in adj])
 
 
 def _psi(r, alpha, beta, p):
-    """psi1(r) = alpha r^-p + beta, psi2(r) = (alpha (1-p) r^-p + beta) psi1(r)
-    and their derivatives d/dr, for r > 0 (alpha, beta, p: MGSTA shape)."""
+    """psi1(r) = alpha r^-p + beta, psi2(r) = (alpha (1-p) r^-p + beta) psi1(r), and their d/dr.
+
+    Parameters
+    ----------
+    r : the radius, > 0
+    alpha, beta, p : MGSTA shape
+
+    Returns
+    -------
+    (psi1, psi2, psi1', psi2')
+    """
     rp = 1.0 / math.pow(r, p)
     psi1 = alpha * rp + beta
     c = alpha * (1.0 - p) * rp + beta
@@ -91,8 +109,19 @@ def _psi(r, alpha, beta, p):
 def _residual(t, w, G0, hk1, h2bk2, alpha, beta, p):
     """g(t) = log ||M(e^t)^-1 w|| - t and g'(t), with y = M^-1 w.
 
-    t: log r; w (3,); G0 (3, 3); hk1 = h k1; h2bk2 = h^2 b k2; alpha, beta, p:
-    MGSTA shape. Returns (g, g', y, psi1, psi2)."""
+    Parameters
+    ----------
+    t : log r
+    w : (3,)
+    G0 : (3, 3)
+    hk1 : h k1
+    h2bk2 : h^2 b k2
+    alpha, beta, p : MGSTA shape
+
+    Returns
+    -------
+    (g, g', y, psi1, psi2)
+    """
     r = math.exp(t)
     psi1, psi2, d1, d2 = _psi(r, alpha, beta, p)
     a, c = 1.0 + h2bk2 * psi2, hk1 * psi1
@@ -109,10 +138,24 @@ def _residual(t, w, G0, hk1, h2bk2, alpha, beta, p):
 
 
 def _lower_radius(nw, c0, norm_g0, hk1, h2bk2, alpha, beta, p):
-    """A lower bound of the root r: r (a + c ||G0||) >= ||w|| = nw is a sum
-    of monomials C_j r^e_j (plus the constant c0 at p = 1/2), so some
-    monomial is >= (nw - c0)/n. Returns the smallest of those radii (> 0,
-    at least 1e-300)."""
+    """A lower bound of the root r.
+
+    r (a + c ||G0||) >= ||w|| = nw is a sum of monomials C_j r^e_j (plus the
+    constant c0 at p = 1/2), so some monomial is >= (nw - c0)/n.
+
+    Parameters
+    ----------
+    nw : ||w||
+    c0 : the constant term, h^2 b k2 alpha^2 (1 - p) at p = 1/2, else 0
+    norm_g0 : a bound of ||G0|| (its Frobenius norm)
+    hk1 : h k1
+    h2bk2 : h^2 b k2
+    alpha, beta, p : MGSTA shape
+
+    Returns
+    -------
+    the smallest of those radii (> 0, at least 1e-300)
+    """
     terms = [(1.0 + h2bk2 * beta * beta + hk1 * norm_g0 * beta, 1.0),
              (h2bk2 * (2.0 - p) * alpha * beta + hk1 * norm_g0 * alpha, 1.0 - p)]
     if p < 0.5:
@@ -125,10 +168,18 @@ def _lower_radius(nw, c0, norm_g0, hk1, h2bk2, alpha, beta, p):
 def solve_radius(w, G0, h, par: ControllerParameters) -> RadiusSolution:
     """Solve y + h k1 G0 phi1(y) + h^2 b k2 phi2(y) = w (step 3) for y.
 
-    w: right-hand side (3,); G0: nominal input matrix (3, 3); h: sampling
-    period (s); par: ControllerParameters (k1, k2, alpha, beta, b, p).
-    Returns RadiusSolution(y, phi1(y), phi2(y), iterations, status); status
-    BRACKET_FAILED (y = NaN) when g(log ||w||) > 0 (Sym(G0) not >= 0)."""
+    Parameters
+    ----------
+    w : right-hand side, (3,)
+    G0 : nominal input matrix, (3, 3)
+    h : sampling period, s
+    par : ControllerParameters (k1, k2, alpha, beta, b, p)
+
+    Returns
+    -------
+    RadiusSolution(y, phi1(y), phi2(y), iterations, status); status
+    BRACKET_FAILED (y = NaN) when g(log ||w||) > 0 (Sym(G0) not >= 0)
+    """
     w = np.asarray(w, float)
     G0 = np.asarray(G0, float)
     alpha, beta, p = par.alpha, par.beta, par.p
@@ -167,11 +218,20 @@ def implicit_step(s, v, prediction, theta, h, par: ControllerParameters,
                   variant: int) -> ImplicitStep:
     """One step of the implicit MGSTA (module docstring, steps 1-4).
 
-    s: measured sliding variable s_k (3,); v: integrator state v_k (3,);
-    prediction: p_k (3,), or None at the first step (p_0 = s_0); theta:
-    heading theta_k (rad) of G0k; h: sampling period (s); par:
-    ControllerParameters; variant: IMPLICIT or IMPLICIT_D. Returns
-    ImplicitStep(u_k, v_{k+1}, p_{k+1}, iterations, status)."""
+    Parameters
+    ----------
+    s : measured sliding variable s_k, (3,)
+    v : integrator state v_k, (3,)
+    prediction : p_k (3,), or None at the first step (p_0 = s_0)
+    theta : heading theta_k of G0k, rad
+    h : sampling period, s
+    par : ControllerParameters
+    variant : IMPLICIT or IMPLICIT_D
+
+    Returns
+    -------
+    ImplicitStep(u_k, v_{k+1}, p_{k+1}, iterations, status)
+    """
     s = np.asarray(s, float)
     v = np.asarray(v, float)
     if variant == IMPLICIT_D and prediction is not None:

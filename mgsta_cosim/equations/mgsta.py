@@ -53,25 +53,48 @@ def _norm2(x):
 
 
 def _norm_pow(x, p):
-    """||x||^-p = 1 / pow(||x||, p) over the last axis (libm's pow, the
-    norm the correctly rounded sqrt of `_norm2`), with 0 where x = 0
-    (keepdims)."""
+    """||x||^-p = 1 / pow(||x||, p) over the last axis, with 0 where x = 0 (keepdims).
+
+    libm's pow; the norm is the correctly rounded sqrt of `_norm2`.
+
+    Parameters
+    ----------
+    x : array (..., n)
+    p : the power
+    """
     n = np.sqrt(_norm2(x))
     powered = np.asarray(_LIBM_POW(np.where(n > 0, n, 1.0), p), float)
     return np.where(n > 0, 1.0 / powered, 0.0)
 
 
 def matvec3(A, x) -> np.ndarray:
-    """A x for a matrix A (rows of 3) and x (3,), each row by `robot.dot`
-    (fixed order, no BLAS). Returns an array (len(A),)."""
+    """A x, each row by `robot.dot` (fixed order, no BLAS).
+
+    Parameters
+    ----------
+    A : a matrix, rows of 3
+    x : a vector, (3,)
+
+    Returns
+    -------
+    an array (len(A),)
+    """
     return np.array(matvec(np.asarray(A, float).tolist(), [float(v) for v in x]))
 
 
 def phi1(x, alpha, beta, p):
     """(eq:ST1): phi1(x) = (alpha ||x||^-p + beta) x, continuous, phi1(0) = 0.
 
-    x: array (..., n); alpha, beta > 0 and p in (0, 1/2]: the MGSTA
-    parameters. Returns phi1(x), shaped like x."""
+    Parameters
+    ----------
+    x : array (..., n)
+    alpha, beta : MGSTA parameters, > 0
+    p : MGSTA power, in (0, 1/2]
+
+    Returns
+    -------
+    phi1(x), shaped like x
+    """
     x = np.asarray(x, float)
     return (alpha * _norm_pow(x, p) + beta) * x
 
@@ -79,14 +102,28 @@ def phi1(x, alpha, beta, p):
 def c_scalar(x, alpha, beta, p):
     """(eq:c): c(x) = alpha (1-p) ||x||^-p + beta; beta at x = 0.
 
-    x, alpha, beta, p as in `phi1`. Returns c(x), shape (..., 1)."""
+    Parameters
+    ----------
+    x, alpha, beta, p : as in `phi1`
+
+    Returns
+    -------
+    c(x), shape (..., 1)
+    """
     return alpha * (1.0 - p) * _norm_pow(np.asarray(x, float), p) + beta
 
 
 def phi2(x, alpha, beta, p):
     """(eq:ST2): phi2(x) = c(x) phi1(x); phi2(0) = 0.
 
-    x, alpha, beta, p as in `phi1`. Returns phi2(x), shaped like x."""
+    Parameters
+    ----------
+    x, alpha, beta, p : as in `phi1`
+
+    Returns
+    -------
+    phi2(x), shaped like x
+    """
     x = np.asarray(x, float)
     r = _norm_pow(x, p)
     return (alpha * (1.0 - p) * r + beta) * (alpha * r + beta) * x
@@ -95,7 +132,14 @@ def phi2(x, alpha, beta, p):
 def jacobian_phi1(x, alpha, beta, p):
     """(eq:J): J(x) = (alpha||x||^-p + beta) I - alpha p ||x||^-p xx^T/||x||^2 (x != 0).
 
-    x, alpha, beta, p as in `phi1`. Returns J(x), shape (..., n, n)."""
+    Parameters
+    ----------
+    x, alpha, beta, p : as in `phi1`
+
+    Returns
+    -------
+    J(x), shape (..., n, n)
+    """
     x = np.asarray(x, float)
     n2 = _norm2(x)[..., None]
     r = _norm_pow(x, p)[..., None]
@@ -106,16 +150,32 @@ def jacobian_phi1(x, alpha, beta, p):
 def scaled_jacobian(x, alpha, beta, p):
     """Remark 1: J(x)/c(x), symmetric with I <= J/c < I/(1-p) (x != 0).
 
-    x, alpha, beta, p as in `phi1`. Returns J(x)/c(x), shape (..., n, n)."""
+    Parameters
+    ----------
+    x, alpha, beta, p : as in `phi1`
+
+    Returns
+    -------
+    J(x)/c(x), shape (..., n, n)
+    """
     return jacobian_phi1(x, alpha, beta, p) / c_scalar(x, alpha, beta, p)[..., None]
 
 
 def sliding_variable(q, dq, qd, dqd, theta_diag):
     """Sliding variable s = Theta (q - q_d) + (q' - q_d') with diagonal Theta.
 
-    q, qd: configuration and reference (m, m, rad); dq, dqd: their rates
-    (m/s, m/s, rad/s); theta_diag: diagonal of Theta (1/s). Returns s
-    (m/s, m/s, rad/s), shaped like q."""
+    Parameters
+    ----------
+    q : configuration, (m, m, rad)
+    dq : its rate, (m/s, m/s, rad/s)
+    qd : reference configuration, (m, m, rad)
+    dqd : its rate, (m/s, m/s, rad/s)
+    theta_diag : diagonal of Theta, 1/s
+
+    Returns
+    -------
+    s, (m/s, m/s, rad/s), shaped like q
+    """
     return (np.asarray(theta_diag, float) * (np.asarray(q, float) - qd)
             + (np.asarray(dq, float) - dqd))
 
@@ -123,9 +183,18 @@ def sliding_variable(q, dq, qd, dqd, theta_diag):
 def nominal_input_matrix(theta, Mn_diag, kan, ran, ren):
     """G0(q) = M0(q) = (k_an r_en / r_an) M_n^-1 R(theta)^T, the nominal input matrix.
 
-    theta: heading (rad), broadcasts; Mn_diag: diagonal of M_n (kg, kg, kg m^2);
-    kan: torque constant (N m/A); ran: armature resistance (Ohm); ren: gear
-    ratio (-). Returns G0, shape (..., 3, 3)."""
+    Parameters
+    ----------
+    theta : heading, rad; broadcasts
+    Mn_diag : diagonal of M_n, (kg, kg, kg m^2)
+    kan : torque constant, N m/A
+    ran : armature resistance, Ohm
+    ren : gear ratio, -
+
+    Returns
+    -------
+    G0, shape (..., 3, 3)
+    """
     return (kan * ren / ran) * (rotation(theta).swapaxes(-1, -2)
                                 / np.asarray(Mn_diag, float)[:, None])
 
@@ -133,8 +202,14 @@ def nominal_input_matrix(theta, Mn_diag, kan, ran, ren):
 def nominal_input_matrix_inv(theta, Mn_diag, kan, ran, ren):
     """G0(q)^-1 = (r_an / (k_an r_en)) R(theta) M_n (closed form).
 
-    theta, Mn_diag, kan, ran, ren as in `nominal_input_matrix`. Returns G0^-1,
-    shape (..., 3, 3)."""
+    Parameters
+    ----------
+    theta, Mn_diag, kan, ran, ren : as in `nominal_input_matrix`
+
+    Returns
+    -------
+    G0^-1, shape (..., 3, 3)
+    """
     return (ran / (kan * ren)) * rotation(theta) * np.asarray(Mn_diag, float)
 
 
@@ -142,12 +217,19 @@ def nominal_input_matrix_inv(theta, Mn_diag, kan, ran, ren):
 class ControllerParameters:
     """MGSTA parameters (eq:GSTA); defaults are the paper's robot study.
 
-    k1, k2: gains; alpha, beta, p: shape of phi1 (eq:ST1), p in (0, 1/2];
-    b: gain of the integral term; Theta: diagonal of Theta (1/s); Mn:
-    diagonal of the nominal inertia M_n (kg, kg, kg m^2); kan (N m/A), ran
-    (Ohm), ren (-): nominal torque constant, armature resistance and gear
-    ratio of G0; L: centre-to-wheel distance (m) and r: wheel radius (m) of
-    E^+; v0: initial integrator state v(0).
+    Parameters
+    ----------
+    k1, k2 : gains
+    alpha, beta, p : shape of phi1 (eq:ST1), p in (0, 1/2]
+    b : gain of the integral term
+    Theta : diagonal of Theta, 1/s
+    Mn : diagonal of the nominal inertia M_n, (kg, kg, kg m^2)
+    kan : nominal torque constant of G0, N m/A
+    ran : nominal armature resistance of G0, Ohm
+    ren : nominal gear ratio of G0, -
+    L : centre-to-wheel distance of E^+, m
+    r : wheel radius of E^+, m
+    v0 : initial integrator state v(0)
     """
 
     k1: float = 42.0
@@ -168,10 +250,17 @@ class ControllerParameters:
 
 def matched_parameters(plant: RobotParameters = RobotParameters(),
                        base: ControllerParameters = ControllerParameters()) -> ControllerParameters:
-    """`base` with its nominal model set to the true `plant` (Delta_M = 0,
-    kappa = 1 in every channel): M_n = the diagonal of the plant's inertia
-    matrix M (kg, kg, kg m^2), k_an = k_a (N m/A), r_an = r_a (Ohm),
-    r_en = r_e."""
+    """`base` with its nominal model set to the true `plant`.
+
+    Delta_M = 0, kappa = 1 in every channel: M_n = the diagonal of the plant's
+    inertia matrix M (kg, kg, kg m^2), k_an = k_a (N m/A), r_an = r_a (Ohm),
+    r_en = r_e.
+
+    Parameters
+    ----------
+    plant : the true robot, RobotParameters
+    base : the controller whose nominal model is replaced, ControllerParameters
+    """
     Mn = tuple(float(m) for m in np.diag(constants(plant).M))
     return replace(base, Mn=Mn, kan=plant.ka, ran=plant.ra, ren=plant.re)
 
@@ -187,9 +276,17 @@ class ControlOutputs(NamedTuple):
 def control(q, dq, qd, dqd, v, par: ControllerParameters, Epinv=None) -> ControlOutputs:
     """Direct-feedthrough part of the controller: s, u (eq:GSTA), nu = E^+ u.
 
-    q, dq, qd, dqd as in `sliding_variable`; v: integrator state (3,); par:
-    the ControllerParameters; Epinv: precomputed E^+ (4x3), default
-    wheel_pinv(par.L, par.r). Returns ControlOutputs(nu, u, s)."""
+    Parameters
+    ----------
+    q, dq, qd, dqd : as in `sliding_variable`
+    v : integrator state, (3,)
+    par : the ControllerParameters
+    Epinv : precomputed E^+ (4x3), default wheel_pinv(par.L, par.r)
+
+    Returns
+    -------
+    ControlOutputs(nu, u, s)
+    """
     s = sliding_variable(q, dq, qd, dqd, par.Theta)
     G0inv = nominal_input_matrix_inv(q[2], par.Mn, par.kan, par.ran, par.ren)
     u = -par.k1 * phi1(s, par.alpha, par.beta, par.p) + par.b * matvec3(G0inv, v)
@@ -197,16 +294,33 @@ def control(q, dq, qd, dqd, v, par: ControllerParameters, Epinv=None) -> Control
 
 
 def voltages(u, par: ControllerParameters, Epinv=None) -> np.ndarray:
-    """The armature voltages nu = E^+ u (V), (4,), by `matvec3`.
+    """The armature voltages nu = E^+ u, by `matvec3`.
 
-    u: MGSTA control (3,); par: the ControllerParameters; Epinv:
-    precomputed E^+ (4x3), default wheel_pinv(par.L, par.r)."""
+    Parameters
+    ----------
+    u : MGSTA control, (3,)
+    par : the ControllerParameters
+    Epinv : precomputed E^+ (4x3), default wheel_pinv(par.L, par.r)
+
+    Returns
+    -------
+    nu, V, (4,)
+    """
     if Epinv is None:
         Epinv = wheel_pinv(par.L, par.r)
     return matvec3(Epinv, u)
 
 
 def integrator_rate(s, par: ControllerParameters):
-    """v' = -k2 phi2(s) of (eq:GSTA) for the sliding variable s (3,) and the
-    ControllerParameters par. Returns v' (3,)."""
+    """v' = -k2 phi2(s) of (eq:GSTA).
+
+    Parameters
+    ----------
+    s : the sliding variable, (3,)
+    par : the ControllerParameters
+
+    Returns
+    -------
+    v', (3,)
+    """
     return -par.k2 * phi2(s, par.alpha, par.beta, par.p)

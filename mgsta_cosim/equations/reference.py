@@ -18,20 +18,38 @@ SHAPES = {LINE: "line", CIRCLE: "circle"}
 
 
 def line(t: float, start, velocity):
-    """Straight line q_d = start + velocity t, q_d' = velocity at time t (s).
+    """Straight line q_d = start + velocity t, q_d' = velocity.
 
-    start: q_d(0) (m, m, rad); velocity: q_d' (m/s, m/s, rad/s). Returns
-    (q_d, q_d'), arrays (3,)."""
+    Parameters
+    ----------
+    t : time, s
+    start : q_d(0), (m, m, rad)
+    velocity : q_d', (m/s, m/s, rad/s)
+
+    Returns
+    -------
+    (q_d, q_d'), arrays (3,)
+    """
     start = np.asarray(start, float)
     velocity = np.asarray(velocity, float)
     return start + velocity * t, velocity.copy()
 
 
 def circle(t: float, center, radius: float, omega: float, heading: float):
-    """x, y on a circle of `radius` (m) about `center` (m, m), angular rate `omega`
-    (rad/s), starting at angle 0; constant heading theta_d = `heading` (rad).
+    """x, y on a circle starting at angle 0, with a constant heading.
 
-    t: time (s). Returns (q_d, q_d'), arrays (3,)."""
+    Parameters
+    ----------
+    t : time, s
+    center : the circle's centre, (m, m)
+    radius : m
+    omega : angular rate, rad/s
+    heading : the constant heading theta_d, rad
+
+    Returns
+    -------
+    (q_d, q_d'), arrays (3,)
+    """
     a = omega * t
     qd = np.array([center[0] + radius * math.cos(a), center[1] + radius * math.sin(a), heading])
     dqd = np.array([-radius * omega * math.sin(a), radius * omega * math.cos(a), 0.0])

@@ -49,13 +49,23 @@ __all__ = ["B_MATRIX", "INTEGRATORS", "Disturbance", "PlantEffects", "RobotConst
 class RobotParameters:
     """Table I of the paper (the *true* plant of (eq:rob)).
 
-    m1: body mass (kg); m2: wheel mass (kg); J1: body inertia (kg m^2); J2,
-    J3: wheel inertia about and perpendicular to the motor shaft (kg m^2);
-    L: centre-to-wheel distance (m); l1, l2: centre-to-front and
-    centre-to-side length (m); r: wheel radius (m); Jm: motor-shaft inertia
-    (kg m^2); ka: torque constant (N m/A); ra: armature resistance (Ohm);
-    re: gear ratio (-); fv: viscous friction (kg/s, kg/s, kg m^2/s); fd: dry
-    friction (N, N, N m).
+    Parameters
+    ----------
+    m1 : body mass, kg
+    m2 : wheel mass, kg
+    J1 : body inertia, kg m^2
+    J2 : wheel inertia about the motor shaft, kg m^2
+    J3 : wheel inertia perpendicular to the motor shaft, kg m^2
+    L : centre-to-wheel distance, m
+    l1 : centre-to-front length, m
+    l2 : centre-to-side length, m
+    r : wheel radius, m
+    Jm : motor-shaft inertia, kg m^2
+    ka : torque constant, N m/A
+    ra : armature resistance, Ohm
+    re : gear ratio, -
+    fv : viscous friction, (kg/s, kg/s, kg m^2/s)
+    fd : dry friction, (N, N, N m)
     """
 
     m1: float = 2.8          # body mass (kg)
@@ -78,9 +88,13 @@ class RobotParameters:
 class RobotConstants(NamedTuple):
     """Quantities of (eq:rob) that do not depend on the state (see `constants`).
 
-    M, Minv: inertia matrix and its inverse (3x3); E: transpose of the wheel
-    Jacobian (3x4, 1/m); gain: k_a r_e / r_a (N m/V); coriolis:
-    4 (J2 + Jm r_e^2) / r^2 (kg); fv, fd: viscous and dry coefficients (3,).
+    Parameters
+    ----------
+    M, Minv : inertia matrix and its inverse, 3x3
+    E : transpose of the wheel Jacobian, 3x4, 1/m
+    gain : k_a r_e / r_a, N m/V
+    coriolis : 4 (J2 + Jm r_e^2) / r^2, kg
+    fv, fd : viscous and dry coefficients, (3,)
     """
 
     M: np.ndarray        # inertia matrix (3x3)
@@ -94,16 +108,18 @@ class RobotConstants(NamedTuple):
 
 @dataclass(frozen=True)
 class PlantEffects:
-    """The plant effects a campaign samples (issue 11); the defaults leave the
-    plant as Table I states it.
+    """The plant effects a campaign samples (issue 11).
 
-    payload_mass: mass added to the body, kg (>= 0); payload_inertia:
-    rotational inertia added to the body, kg m^2 (>= 0); payload_time: from
-    this time on the payload is on, s (finite); effectiveness: factor per
-    wheel on nu_i, 1 = healthy, 0 = dead (4 values in [0, 1]); fault_time:
-    from this time on nu_i is multiplied by effectiveness_i, s (finite).
-    "From this time on": from the first substep whose start time is >= it
-    (see the module docstring).
+    The defaults leave the plant as Table I states it. "From this time on":
+    from the first substep whose start time is >= it (see the module docstring).
+
+    Parameters
+    ----------
+    payload_mass : mass added to the body, kg, >= 0
+    payload_inertia : rotational inertia added to the body, kg m^2, >= 0
+    payload_time : from this time on the payload is on, s, finite
+    effectiveness : factor per wheel on nu_i, 1 = healthy, 0 = dead, 4 values in [0, 1]
+    fault_time : from this time on nu_i is multiplied by effectiveness_i, s, finite
     """
 
     payload_mass: float = 0.0      # kg
@@ -114,10 +130,15 @@ class PlantEffects:
 
 
 class SwitchedConstants(NamedTuple):
-    """The constants of the plant with its effects, computed once
-    (`switched_constants`): unloaded, loaded: the RobotConstants before and
-    from payload_time (s); effectiveness (4,) (-), applied to nu from
-    fault_time (s)."""
+    """The constants of the plant with its effects, computed once (`switched_constants`).
+
+    Parameters
+    ----------
+    unloaded, loaded : the RobotConstants before and from payload_time
+    payload_time : s
+    effectiveness : (4,), -, applied to nu from fault_time
+    fault_time : s
+    """
 
     unloaded: RobotConstants     # before payload_time
     loaded: RobotConstants       # from payload_time on (m1 + payload_mass, J1 + payload_inertia)
@@ -134,15 +155,25 @@ _LIBM_TANH = np.frompyfunc(math.tanh, 1, 1)
 
 
 def _libm(f, x) -> np.ndarray:
-    """The scalar libm function f (a np.frompyfunc of math.*) elementwise on x, as floats."""
+    """The scalar libm function f elementwise on x, as floats.
+
+    Parameters
+    ----------
+    f : a np.frompyfunc of math.*
+    x : array-like
+    """
     return np.asarray(f(np.asarray(x, float)), float)
 
 
 def dot(a, b) -> float:
-    """sum_j a_j b_j in the fixed order (((a_0 b_0 + a_1 b_1) + a_2 b_2) + ...),
-    each product and sum rounded (no fused multiply-add).
+    """sum_j a_j b_j in the fixed order (((a_0 b_0 + a_1 b_1) + a_2 b_2) + ...).
 
-    a, b: sequences of floats of one length >= 1."""
+    Each product and sum is rounded (no fused multiply-add).
+
+    Parameters
+    ----------
+    a, b : sequences of floats of one length >= 1
+    """
     total = float(a[0]) * float(b[0])
     for j in range(1, len(a)):
         total = total + float(a[j]) * float(b[j])
@@ -150,7 +181,17 @@ def dot(a, b) -> float:
 
 
 def matvec(A, x) -> list:
-    """A x row by row with `dot` (A: rows of floats, x: floats). Returns a list."""
+    """A x row by row with `dot`.
+
+    Parameters
+    ----------
+    A : rows of floats
+    x : floats
+
+    Returns
+    -------
+    a list
+    """
     return [dot(row, x) for row in A]
 
 
@@ -180,7 +221,15 @@ def inverse3(M) -> np.ndarray:
 def wheel_matrix(L: float, r: float) -> np.ndarray:
     """E = (1/r) [[1,1,1,1],[1,-1,1,-1],[L,-L,-L,L]] of (eq:rob).
 
-    L: centre-to-wheel distance (m); r: wheel radius (m). Returns E (3x4, 1/m)."""
+    Parameters
+    ----------
+    L : centre-to-wheel distance, m
+    r : wheel radius, m
+
+    Returns
+    -------
+    E (3x4, 1/m)
+    """
     return np.array([[1.0, 1.0, 1.0, 1.0],
                      [1.0, -1.0, 1.0, -1.0],
                      [L, -L, -L, L]]) / r
@@ -193,7 +242,14 @@ def wheel_pinv(L: float, r: float) -> np.ndarray:
     E^+[j][i] = E[i][j] * (1 / (E E^T)[i][i]), (E E^T)[i][i] summed from 0
     in the order of the native controller (mgsta_model.c).
 
-    L, r (m) as in `wheel_matrix`. Returns E^+ (4x3, m)."""
+    Parameters
+    ----------
+    L, r : m, as in `wheel_matrix`
+
+    Returns
+    -------
+    E^+ (4x3, m)
+    """
     P = np.empty((4, 3))
     for i, row in enumerate(wheel_matrix(L, r).tolist()):
         d = 0.0
@@ -242,16 +298,32 @@ def constants(par: RobotParameters) -> RobotConstants:
 
 
 def loaded_parameters(par: RobotParameters, effects: PlantEffects) -> RobotParameters:
-    """The RobotParameters par with the payload of `effects` (PlantEffects) on:
-    m1 + payload_mass (kg) and J1 + payload_inertia (kg m^2), the rest
-    unchanged (equal to par at no payload)."""
+    """The RobotParameters par with the payload of `effects` on (equal to par at no payload).
+
+    m1 + payload_mass (kg) and J1 + payload_inertia (kg m^2), the rest unchanged.
+
+    Parameters
+    ----------
+    par : the RobotParameters
+    effects : the PlantEffects
+    """
     return replace(par, m1=par.m1 + effects.payload_mass, J1=par.J1 + effects.payload_inertia)
 
 
 def switched_constants(par: RobotParameters, effects: PlantEffects) -> SwitchedConstants:
-    """Both constant sets of the plant par (RobotParameters) with its effects
-    (PlantEffects), computed once: `constants` of par and of
-    `loaded_parameters`. Returns the SwitchedConstants."""
+    """Both constant sets of the plant with its effects, computed once.
+
+    `constants` of par and of `loaded_parameters`.
+
+    Parameters
+    ----------
+    par : the plant, RobotParameters
+    effects : its PlantEffects
+
+    Returns
+    -------
+    the SwitchedConstants
+    """
     return SwitchedConstants(
         unloaded=constants(par), loaded=constants(loaded_parameters(par, effects)),
         payload_time=float(effects.payload_time),
@@ -260,49 +332,92 @@ def switched_constants(par: RobotParameters, effects: PlantEffects) -> SwitchedC
 
 
 def constants_at(sc: SwitchedConstants, t: float) -> RobotConstants:
-    """The RobotConstants in force over a substep that starts at time t (s):
-    sc.loaded if t >= sc.payload_time, else sc.unloaded."""
+    """The RobotConstants in force over a substep.
+
+    sc.loaded if t >= sc.payload_time, else sc.unloaded.
+
+    Parameters
+    ----------
+    sc : the SwitchedConstants
+    t : the substep's start time, s
+    """
     return sc.loaded if t >= sc.payload_time else sc.unloaded
 
 
 def effective_voltages(nu, effectiveness) -> np.ndarray:
     """The voltages the wheels receive, effectiveness_i nu_i.
 
-    nu: armature voltages (V), (4,); effectiveness: factors in [0, 1], (4,).
-    Returns (4,) (V)."""
+    Parameters
+    ----------
+    nu : armature voltages, V, (4,)
+    effectiveness : factors in [0, 1], (4,)
+
+    Returns
+    -------
+    (4,), V
+    """
     return np.asarray(effectiveness, float) * np.asarray(nu, float)
 
 
 def voltages_at(sc: SwitchedConstants, nu, t: float) -> np.ndarray:
-    """The voltages (V) applied over a substep that starts at time t (s): the
-    `effective_voltages` of nu (V, (4,)) if t >= sc.fault_time, else nu
-    itself; sc: the SwitchedConstants."""
+    """The voltages (V) applied over a substep.
+
+    The `effective_voltages` of nu if t >= sc.fault_time, else nu itself.
+
+    Parameters
+    ----------
+    sc : the SwitchedConstants
+    nu : armature voltages, V, (4,)
+    t : the substep's start time, s
+    """
     return effective_voltages(nu, sc.effectiveness) if t >= sc.fault_time else nu
 
 
 def coriolis_matrix(dq, k: RobotConstants) -> np.ndarray:
     """C(q') = 4/r^2 (J2 + Jm r_e^2) tanh(theta') B of (eq:rob).
 
-    dq: velocity q' (m/s, m/s, rad/s), shape (..., 3); k: the RobotConstants.
-    Returns C, shape (..., 3, 3) (tanh: libm's)."""
+    Parameters
+    ----------
+    dq : velocity q', (m/s, m/s, rad/s), shape (..., 3)
+    k : the RobotConstants
+
+    Returns
+    -------
+    C, shape (..., 3, 3) (tanh: libm's)
+    """
     return k.coriolis * _libm(_LIBM_TANH, np.asarray(dq, float)[..., 2])[..., None, None] * B_MATRIX
 
 
 def input_matrix(theta, k: RobotConstants) -> np.ndarray:
-    """Mbar(q) = (k_a r_e / r_a) M^-1 R(theta)^T, the input matrix of the
-    s-dynamics (eq:S_dynamics) for u = E nu (section "Motivation Example");
-    for the design tool (a NumPy matrix product, not in the FMUs' path).
+    """Mbar(q) = (k_a r_e / r_a) M^-1 R(theta)^T, the input matrix of the s-dynamics.
 
-    theta: heading (rad), broadcasts; k: the RobotConstants. Returns Mbar,
-    shape (..., 3, 3)."""
+    (eq:S_dynamics) for u = E nu (section "Motivation Example"); for the
+    design tool (a NumPy matrix product, not in the FMUs' path).
+
+    Parameters
+    ----------
+    theta : heading, rad; broadcasts
+    k : the RobotConstants
+
+    Returns
+    -------
+    Mbar, shape (..., 3, 3)
+    """
     return k.gain * k.Minv @ rotation(theta).swapaxes(-1, -2)
 
 
 def friction(dq, k: RobotConstants) -> np.ndarray:
     """f_r(q') = f_v q' + f_d tanh(q') (viscous plus dry, elementwise).
 
-    dq: velocity (m/s, m/s, rad/s); k: the RobotConstants. Returns f_r
-    (N, N, N m), shaped like dq (tanh: libm's)."""
+    Parameters
+    ----------
+    dq : velocity, (m/s, m/s, rad/s)
+    k : the RobotConstants
+
+    Returns
+    -------
+    f_r, (N, N, N m), shaped like dq (tanh: libm's)
+    """
     dq = np.asarray(dq, float)
     return k.fv * dq + k.fd * _libm(_LIBM_TANH, dq)
 
@@ -310,14 +425,23 @@ def friction(dq, k: RobotConstants) -> np.ndarray:
 def acceleration(q, dq, nu, w, k: RobotConstants) -> np.ndarray:
     """q'' of (eq:rob).
 
-    q: configuration (m, m, rad); dq: velocity (m/s, m/s, rad/s); nu:
-    armature voltages (V), (4,); w: disturbance (N, N, N m); k: the
-    RobotConstants. Returns q'' (m/s^2, m/s^2, rad/s^2), (3,).
-
     In this order (the native twin's): E nu and M^-1 force by `matvec`;
     R(theta)^T E nu = (c e_0 - s e_1, s e_0 + c e_1, e_2); C(q') q' =
     (g q'_1, (-g) q'_0, 0) with g = coriolis tanh(theta'); force_i =
-    gain drive_i - (C q')_i - `friction`_i + w_i."""
+    gain drive_i - (C q')_i - `friction`_i + w_i.
+
+    Parameters
+    ----------
+    q : configuration, (m, m, rad)
+    dq : velocity, (m/s, m/s, rad/s)
+    nu : armature voltages, V, (4,)
+    w : disturbance, (N, N, N m)
+    k : the RobotConstants
+
+    Returns
+    -------
+    q'', (m/s^2, m/s^2, rad/s^2), (3,)
+    """
     theta = float(q[2])
     fr = friction(dq, k).tolist()
     dq = [float(x) for x in dq]
@@ -334,8 +458,17 @@ def acceleration(q, dq, nu, w, k: RobotConstants) -> np.ndarray:
 def disturbance_profile(t: float, amp, freq, phase) -> np.ndarray:
     """Built-in disturbance w_i(t) = amp_i sin(freq_i t + phase_i).
 
-    t: time (s); amp (N, N, N m), freq (rad/s), phase (rad): arrays (3,).
-    Returns w(t) (N, N, N m), (3,) (sin: libm's, as in the native plant)."""
+    Parameters
+    ----------
+    t : time, s
+    amp : amplitudes, (N, N, N m), (3,)
+    freq : frequencies, rad/s, (3,)
+    phase : phases, rad, (3,)
+
+    Returns
+    -------
+    w(t), (N, N, N m), (3,) (sin: libm's, as in the native plant)
+    """
     return np.array([float(a) * math.sin(float(f) * t + float(p))
                      for a, f, p in zip(amp, freq, phase)])
 
@@ -344,21 +477,46 @@ Disturbance = Callable[[float], np.ndarray]
 
 
 def step_euler(q, dq, nu, w: Disturbance, t: float, h: float, k: RobotConstants):
-    """One explicit-Euler step of length h (s) from time t (s) (the paper's method).
+    """One explicit-Euler step (the paper's method).
 
-    q, dq, nu, k as in `acceleration`; w: the Disturbance, t -> w(t).
-    Returns the new (q, dq)."""
+    Parameters
+    ----------
+    q, dq, nu, k : as in `acceleration`
+    w : the Disturbance, t -> w(t)
+    t : start time, s
+    h : step length, s
+
+    Returns
+    -------
+    the new (q, dq)
+    """
     a = acceleration(q, dq, nu, w(t), k)
     return q + h * dq, dq + h * a
 
 
 def step_rk4(q, dq, nu, w: Disturbance, t: float, h: float, k: RobotConstants):
-    """One classical Runge-Kutta step of length h (s) from time t (s); nu is
-    held over the step (zero-order hold).
+    """One classical Runge-Kutta step; nu is held over the step (zero-order hold).
 
-    q, dq, nu, k as in `acceleration`; w: the Disturbance, t -> w(t).
-    Returns the new (q, dq)."""
+    Parameters
+    ----------
+    q, dq, nu, k : as in `acceleration`
+    w : the Disturbance, t -> w(t)
+    t : start time, s
+    h : step length, s
+
+    Returns
+    -------
+    the new (q, dq)
+    """
     def f(tt, qq, vv):
+        """The rate (q', q'') at time tt, state (qq, vv), under the held nu.
+
+        Parameters
+        ----------
+        tt : time, s
+        qq : configuration, (m, m, rad)
+        vv : velocity, (m/s, m/s, rad/s)
+        """
         return vv, acceleration(qq, vv, nu, w(tt), k)
 
     k1q, k1v = f(t, q, dq)
@@ -375,12 +533,23 @@ INTEGRATORS = {1: step_euler, 2: step_rk4}
 
 def advance(q, dq, nu, w: Disturbance, t: float, h: float, substeps: int,
             integrator: int, k: RobotConstants):
-    """Advance the plant over one communication step h (s) from time t (s) in
-    `substeps` equal substeps, sub-time computed as t + j*h/n (never by
-    accumulation).
+    """Advance the plant over one communication step in `substeps` equal substeps.
 
-    integrator: code of INTEGRATORS (1 Euler, 2 RK4); q, dq, nu, w, k as in
-    `step_euler`. Returns (q, dq) at t + h."""
+    The sub-time is computed as t + j*h/n (never by accumulation).
+
+    Parameters
+    ----------
+    q, dq, nu, w : as in `step_euler`
+    t : start time, s
+    h : communication step, s
+    substeps : number of substeps n
+    integrator : code of INTEGRATORS (1 Euler, 2 RK4)
+    k : the RobotConstants
+
+    Returns
+    -------
+    (q, dq) at t + h
+    """
     step = INTEGRATORS[integrator]
     hs = h / substeps
     for j in range(substeps):
@@ -390,13 +559,22 @@ def advance(q, dq, nu, w: Disturbance, t: float, h: float, substeps: int,
 
 def advance_with_effects(q, dq, nu, w: Disturbance, t: float, h: float, substeps: int,
                          integrator: int, sc: SwitchedConstants):
-    """`advance` with the plant effects: over the substep j that starts at
-    t_j = t + j*h/n (s) the constants `constants_at`(sc, t_j) and the
-    voltages `voltages_at`(sc, nu, t_j) are held (RK4 stages included).
+    """`advance` with the plant effects.
 
-    q, dq, nu, w, t, h, substeps, integrator as in `advance`; sc: the
-    SwitchedConstants. Returns (q, dq) at t + h. Equals `advance` bit for
-    bit when sc has no payload and effectiveness 1."""
+    Over the substep j that starts at t_j = t + j*h/n (s) the constants
+    `constants_at`(sc, t_j) and the voltages `voltages_at`(sc, nu, t_j) are held
+    (RK4 stages included). Equals `advance` bit for bit when sc has no payload
+    and effectiveness 1.
+
+    Parameters
+    ----------
+    q, dq, nu, w, t, h, substeps, integrator : as in `advance`
+    sc : the SwitchedConstants
+
+    Returns
+    -------
+    (q, dq) at t + h
+    """
     step = INTEGRATORS[integrator]
     hs = h / substeps
     for j in range(substeps):
