@@ -12,10 +12,21 @@ __all__ = ["build_all", "fmu_files"]
 
 
 def build_all(dest: Path | str | None = None, force: bool = True, log=print) -> dict[str, Path]:
-    """Build the pythonfmu FMUs, then their native twins, into `dest`
-    (default: ./models at call time); skip existing ones unless `force` or
-    they were built from other sources (stamp.stale: then all are rebuilt);
-    `log(text)` reports each FMU built. Returns FMU name -> path."""
+    """Build the pythonfmu FMUs, then their native twins, into `dest`.
+
+    Existing ones are skipped unless `force`, or unless they were built from
+    other sources (stamp.stale: then all are rebuilt).
+
+    Parameters
+    ----------
+    dest : the models folder, default ./models at call time
+    force : rebuild the FMUs that exist, default True
+    log : log(text) reports each FMU built, default print
+
+    Returns
+    -------
+    FMU name -> path
+    """
     dest = Path("models") if dest is None else Path(dest)
     reason = None if force else stale(dest, fmu_files())
     if reason:

@@ -22,8 +22,14 @@ REFERENCE_NATIVE = "ReferenceNative"
 
 @dataclass(frozen=True)
 class FmuSpec:
-    """A pythonfmu FMU: its name (model identifier, file stem), its slave
-    script in fmu_sources/ and pythonfmu's CoSimulation options."""
+    """A pythonfmu FMU.
+
+    Parameters
+    ----------
+    name : model identifier, file stem
+    script : its slave script in fmu_sources/
+    options : pythonfmu's CoSimulation options
+    """
 
     name: str
     script: str
@@ -32,9 +38,15 @@ class FmuSpec:
 
 @dataclass(frozen=True)
 class NativeSpec:
-    """A native C FMU: its name, its `twin` (the pythonfmu FMU whose
-    interface it takes) and its model folder in fmu_sources/native/ (its
-    equations and the hooks of the generic FMI core, native/core/)."""
+    """A native C FMU.
+
+    Parameters
+    ----------
+    name : model identifier, file stem
+    twin : the pythonfmu FMU whose interface it takes
+    folder : its model folder in fmu_sources/native/: its equations and the
+        hooks of the generic FMI core, native/core/
+    """
 
     name: str
     twin: str

@@ -79,9 +79,18 @@ def _variables(root: ET.Element) -> list[ET.Element]:
 
 def model_description(python_root: ET.Element, guid: str, name: str,
                       sources: list[str]) -> ET.Element:
-    """The native FMU's modelDescription: `python_root`, the twin's root
-    element, with the native model's `name`, `guid`, tool, co-simulation
-    capabilities and SourceFiles (`sources`, the C file names)."""
+    """The native FMU's modelDescription: the twin's, with the native model's identity.
+
+    The native model's `name`, `guid`, tool, co-simulation capabilities and
+    SourceFiles replace the twin's.
+
+    Parameters
+    ----------
+    python_root : the twin's root element
+    guid : the native FMU's GUID
+    name : the native model's name
+    sources : the C file names, for SourceFiles
+    """
     root = copy.deepcopy(python_root)
     _variables(root)
     root.set("modelName", name)
@@ -111,9 +120,12 @@ def _c_string(text: str) -> str:
 
 
 def variables_header(root: ET.Element) -> str:
-    """model_variables.h of the modelDescription `root` (the core includes
-    it by this name): GUID, one VR_<vector> per vector (its first value
-    reference) and the table of every variable with its type and start."""
+    """model_variables.h of the modelDescription `root` (the core includes it
+    by this name).
+
+    GUID, one VR_<vector> per vector (its first value reference) and the table
+    of every variable with its type and start.
+    """
     rows, first = [], {}
     for vr, var in enumerate(_variables(root)):
         name, value = var.get("name"), _type(var)
@@ -147,7 +159,14 @@ def variables_header(root: ET.Element) -> str:
 
 
 def _stage(spec: NativeSpec, root: ET.Element, folder: Path) -> list[Path]:
-    """Write every file of sources/ into `folder`; returns their paths."""
+    """Write every file of sources/ into `folder`; returns their paths.
+
+    Parameters
+    ----------
+    spec : the NativeSpec
+    root : its modelDescription, for the generated variables header
+    folder : the staging folder
+    """
     paths = [Path(shutil.copy2(path, folder / path.name)) for path in native_sources(spec)]
     paths += [Path(shutil.copy2(fmi_headers() / name, folder / name)) for name in FMI_HEADERS]
     generated = folder / GENERATED_HEADER
@@ -156,8 +175,22 @@ def _stage(spec: NativeSpec, root: ET.Element, folder: Path) -> list[Path]:
 
 
 def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str) -> Path:
-    """Build the native FMU `spec` into folder `dest` with the interface of
-    its twin, the FMU file `python_fmu`. Returns its path; raises BuildError."""
+    """Build the native FMU `spec` into folder `dest` with the interface of its twin.
+
+    Parameters
+    ----------
+    spec : the NativeSpec
+    dest : the models folder
+    python_fmu : the twin's FMU file
+
+    Returns
+    -------
+    its path
+
+    Raises
+    ------
+    BuildError
+    """
     dest, python_fmu = Path(dest), Path(python_fmu)
     if not python_fmu.is_file():
         raise BuildError(f"{spec.name} takes its interface from {python_fmu}, which does not exist")

@@ -33,11 +33,20 @@ GLUE = ("vector_slave.py", "si_units.py")
 
 
 def install_status_shim(entries: dict, model_identifier: str, workdir: Path) -> None:
-    """Make binaries/linux64/<id>.so the status shim, pythonfmu's library
-    its neighbour pythonfmu-export.so; drop the unshimmed other platforms.
+    """Make binaries/linux64/<id>.so the status shim, pythonfmu's library its neighbour.
 
-    Parameters: entries, archive name -> bytes of the FMU (changed in
-    place); model_identifier, the FMU's; workdir, a folder to compile in.
+    The neighbour is pythonfmu-export.so; the unshimmed other platforms are dropped.
+
+    Parameters
+    ----------
+    entries : archive name -> bytes of the FMU, changed in place
+    model_identifier : the FMU's
+    workdir : a folder to compile in
+
+    Raises
+    ------
+    BuildError
+        when pythonfmu produced no linux64 binary
     """
     binary = f"binaries/linux64/{model_identifier}.so"
     if binary not in entries:
@@ -51,6 +60,14 @@ def install_status_shim(entries: dict, model_identifier: str, workdir: Path) -> 
 
 
 def _shim(fmu: Path, spec: FmuSpec, workdir: Path) -> None:
+    """Rewrite the FMU file `fmu` with the status shim installed (`install_status_shim`).
+
+    Parameters
+    ----------
+    fmu : the FMU file, rewritten in place
+    spec : its FmuSpec
+    workdir : a folder to compile in
+    """
     with zipfile.ZipFile(fmu) as z:
         entries = {n: z.read(n) for n in z.namelist()}
     install_status_shim(entries, spec.name, workdir)
@@ -60,9 +77,24 @@ def _shim(fmu: Path, spec: FmuSpec, workdir: Path) -> None:
 
 
 def build_fmu(spec: FmuSpec, dest: Path) -> Path:
-    """Build the pythonfmu FMU `spec` into folder `dest` (stage the script,
-    the glue and the equations, build with pythonfmu, install the shim).
-    Returns the FMU's path; raises BuildError."""
+    """Build the pythonfmu FMU `spec` into folder `dest`.
+
+    Stage the script, the glue and the equations, build with pythonfmu,
+    install the shim.
+
+    Parameters
+    ----------
+    spec : the FmuSpec
+    dest : the models folder
+
+    Returns
+    -------
+    the FMU's path
+
+    Raises
+    ------
+    BuildError
+    """
     src = source_dir()
     script = src / spec.script
     if not script.is_file():

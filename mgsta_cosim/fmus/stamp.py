@@ -46,9 +46,16 @@ def write_stamp(dest: Path | str) -> Path:
 
 
 def stale(dest: Path | str, fmu_files: list[str]) -> str | None:
-    """Why the FMUs `fmu_files` (file names) in folder `dest` must be rebuilt
-    (a line), or None: when none of them is there yet (a plain build), or
-    the folder's record matches the current sources."""
+    """Why the FMUs in a folder must be rebuilt (a line), or None.
+
+    None when none of them is there yet (a plain build), or when the folder's
+    record matches the current sources.
+
+    Parameters
+    ----------
+    dest : the models folder
+    fmu_files : the FMUs' file names
+    """
     dest = Path(dest)
     if not any((dest / name).is_file() for name in fmu_files):
         return None

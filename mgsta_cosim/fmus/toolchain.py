@@ -33,14 +33,29 @@ def fmi_headers() -> Path:
 
 
 def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (), libs=()) -> Path:
-    """Compile C `sources` into the shared library `output` with the C
-    compiler of the engine's step loop (cosim.compiler.compiler: $CC, else
-    Python's build compiler; ISO C99, -O2, -ffp-contract=off: no fused
+    """Compile C `sources` into the shared library `output`.
+
+    The C compiler is the engine's step loop's (cosim.compiler.compiler: $CC,
+    else Python's build compiler); ISO C99, -O2, -ffp-contract=off: no fused
     multiply-add, so the native twins round every operation as the Python
-    equations do), stopped after $MGSTA_COSIM_CC_TIMEOUT s (default 120);
-    `includes` are include folders, `libs` extra linker arguments (e.g.
-    "-lm"). Returns `output`; raises BuildError when no compiler is found,
-    compiling fails or takes too long."""
+    equations do. It is stopped after $MGSTA_COSIM_CC_TIMEOUT s (default 120).
+
+    Parameters
+    ----------
+    sources : the C files
+    output : the shared library written
+    includes : include folders
+    libs : extra linker arguments, e.g. "-lm"
+
+    Returns
+    -------
+    `output`
+
+    Raises
+    ------
+    BuildError
+        when no compiler is found, compiling fails or takes too long
+    """
     cc = compiler()
     try:
         words, timeout = shlex.split(cc), compile_timeout()
