@@ -123,6 +123,16 @@ class MGSTAController(VectorSlave):
         self.prediction = None if state["p"] is None else np.array(state["p"], float)
 
     def advance(self, t, step_size):
+        """Advance the integrator state v (and the prediction p) over the step.
+
+        Explicit: v += step_size v'. Implicit: the step must equal h (within
+        H_TOLERANCE), and a failed scalar solve fails the step (`fail`).
+
+        Parameters
+        ----------
+        t : the step's start time, s
+        step_size : the communication step, s
+        """
         if int(self.data["discretization"][0]) == implicit.EXPLICIT:
             s = self.current()["s"]
             self.v = self.v + step_size * mgsta.integrator_rate(s, self.parameters())

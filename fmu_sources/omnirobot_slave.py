@@ -118,6 +118,13 @@ class OmniRobot(VectorSlave):
         return d["w"] + robot.disturbance_profile(t, d["w_amp"], d["w_freq"], d["w_phase"])
 
     def advance(self, t, h):
+        """Advance (q, q') over h with the plant effects (`robot.advance_with_effects`).
+
+        Parameters
+        ----------
+        t : the step's start time, s
+        h : the communication step, s
+        """
         d = self.data
         self.state = robot.advance_with_effects(
             *self.state, d["nu"].copy(), self.disturbance, t, h,

@@ -33,6 +33,14 @@ class Reference(VectorSlave):
         self.time = 0.0
 
     def setup_experiment(self, start_time, stop_time, tolerance):
+        """Start the trajectory's clock at start_time.
+
+        Parameters
+        ----------
+        start_time : s
+        stop_time : s, unused
+        tolerance : unused
+        """
         self.time = start_time
 
     def outputs(self):
@@ -45,5 +53,12 @@ class Reference(VectorSlave):
         return {"qd": qd, "dqd": dqd}
 
     def advance(self, t, h):
+        """Move the trajectory's clock to t + h.
+
+        Parameters
+        ----------
+        t : the step's start time, s
+        h : the communication step, s
+        """
         self.time = t + h
         return True

@@ -53,6 +53,20 @@ class VectorSlave(Fmi2Slave):
 
     # --- registration -------------------------------------------------
     def _add(self, name, start, causality, variability, check, description, kind=Real, unit=None):
+        """Register vector `name` as structured scalars name[1..n] (a scalar
+        start: one variable `name`).
+
+        Parameters
+        ----------
+        name : the vector's name
+        start : its start value(s); its size sets n
+        causality : the Fmi2Causality
+        variability : the Fmi2Variability
+        check : check(label, value) -> None or a reason, run by the setter; None: no check
+        description : every element's description
+        kind : Real or Integer, default Real
+        unit : one unit name for every element, or one per element (Reals)
+        """
         value = np.atleast_1d(np.asarray(start, float if kind is Real else int)).copy()
         vector = np.ndim(start) > 0
         self.data[name] = value
@@ -66,23 +80,48 @@ class VectorSlave(Fmi2Slave):
                 setter=self._setter(name, i, label, check)))
 
     def _unit(self, label, unit, i):
-        """Record the unit of Real `label`, element `i` of its vector:
-        `unit` is one name for every element or a sequence of one per element."""
+        """Record the unit of Real `label`, element `i` of its vector.
+
+        Parameters
+        ----------
+        label : the Real's name, e.g. "q[3]"
+        unit : one name for every element, or a sequence of one per element; None: no unit
+        i : the element's index in its vector, 0-based
+        """
         if unit is not None:
             self.units[label] = unit if isinstance(unit, str) else unit[i]
 
     def parameter(self, name, start, check, description, kind=Real, unit=None):
+        """Register the fixed parameter vector `name`, validated by `check` on set.
+
+        Parameters
+        ----------
+        name, start, check, description, kind, unit : as in `_add`
+        """
         self._add(name, start, Fmi2Causality.parameter, Fmi2Variability.fixed,
                   check, description, kind, unit)
 
     def input(self, name, start, description, unit):
+        """Register the continuous input vector `name`; a non-finite value is refused.
+
+        Parameters
+        ----------
+        name, start, description, unit : as in `_add`
+        """
         self._add(name, start, Fmi2Causality.input, Fmi2Variability.continuous,
                   _finite_input, description, unit=unit)
 
     def output(self, name, size, description, unit, depends_on=()):
-        """Register output vector `name`[1..size] of `unit` (one name, or one
-        per element); `depends_on` names the input vectors it depends on
-        directly (direct feedthrough)."""
+        """Register output vector `name`[1..size].
+
+        Parameters
+        ----------
+        name : the vector's name
+        size : its number of elements
+        description : every element's description
+        unit : one unit name, or one per element
+        depends_on : the input vectors it depends on directly (direct feedthrough)
+        """
         self.depends_on[name] = tuple(depends_on)
         for i in range(size):
             label = f"{name}[{i + 1}]"
@@ -138,9 +177,25 @@ class VectorSlave(Fmi2Slave):
 
     # --- access ---------------------------------------------------------
     def _getter(self, name, i):
+        """The getter of element `i` of vector `name`.
+
+        Parameters
+        ----------
+        name : the vector's name
+        i : the element's index, 0-based
+        """
         return lambda: self.data[name][i]
 
     def _setter(self, name, i, label, check):
+        """The setter of element `i` of vector `name`: refuses (`fail`) a value `check` rejects.
+
+        Parameters
+        ----------
+        name : the vector's name
+        i : the element's index, 0-based
+        label : the variable's name, for the reason
+        check : check(label, value) -> None or a reason; None: no check
+        """
         def set_value(value):
             reason = check(label, value) if check is not None else None
             if reason is not None:
@@ -151,6 +206,17 @@ class VectorSlave(Fmi2Slave):
         return set_value
 
     def _output_getter(self, name, i, label):
+        """The getter of output element `i` of vector `name`, from the cached outputs.
+
+        An ArithmeticError or a value that is not finite fails the call (`fail`,
+        fmi2Error); an ArithmeticError reads as NaN.
+
+        Parameters
+        ----------
+        name : the vector's name
+        i : the element's index, 0-based
+        label : the variable's name, for the reason
+        """
         def get_value():
             try:
                 value = self.current()[name][i]
@@ -203,16 +269,28 @@ class VectorSlave(Fmi2Slave):
         raise NotImplementedError
 
     def advance(self, t: float, h: float) -> bool:
-        """Advance the model's state from t over h (s); False (after `fail`)
-        if it cannot."""
+        """Advance the model's state from t over h; False (after `fail`) if it cannot.
+
+        Parameters
+        ----------
+        t : the step's start time, s
+        h : the step, s
+        """
         raise NotImplementedError
 
     def do_step(self, current_time, step_size):
-        """fmi2DoStep: `advance`; the outputs are those of the new state. A
-        step that fails, raises an ArithmeticError or gives a state or
-        outputs that are not finite is refused (the reason logged) and
-        undone: `advance` assigns new state objects, never changes them in
-        place, so restoring the attributes keeps the state at t."""
+        """fmi2DoStep: `advance`; the outputs are those of the new state.
+
+        A step that fails, raises an ArithmeticError or gives a state or outputs
+        that are not finite is refused (the reason logged) and undone: `advance`
+        assigns new state objects, never changes them in place, so restoring the
+        attributes keeps the state at t.
+
+        Parameters
+        ----------
+        current_time : the step's start time t, s
+        step_size : the step h, s
+        """
         kept = dict(vars(self))
         try:
             advanced = self.advance(current_time, step_size)
@@ -261,6 +339,13 @@ class VectorSlave(Fmi2Slave):
 
 
 def _finite_input(label, value):
+    """None if the input's value is finite, else the reason.
+
+    Parameters
+    ----------
+    label : the variable's name, for the reason
+    value : the value set
+    """
     return None if math.isfinite(value) else f"input {label} = {value!r} is not finite"
 
 
