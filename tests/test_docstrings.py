@@ -11,7 +11,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
-SCOPE = ["mgsta_cosim/equations", "mgsta_cosim/fmus", "fmu_sources"]
+SCOPE = ["mgsta_cosim/cosim", "mgsta_cosim/equations", "mgsta_cosim/fmus", "fmu_sources"]
 
 ENTRY = re.compile(r"^\s*([A-Za-z_]\w*(?:\s*,\s*[A-Za-z_]\w*)*)\s*:")
 

@@ -25,8 +25,13 @@ class GaussSeidel:
     name = "gauss-seidel"
 
     def plan(self, instances: dict, sources: dict) -> list:
-        """Batches in dependency order; instances: name -> FmuInstance,
-        sources: connected input -> its source output."""
+        """Batches in dependency order.
+
+        Parameters
+        ----------
+        instances : name -> FmuInstance
+        sources : connected input -> its source output
+        """
         return schedule.gauss_seidel(instances, sources)
 
     def initialize(self, coupling) -> None:
@@ -36,8 +41,13 @@ class GaussSeidel:
         coupling.resolve()
 
     def exchange(self, coupling, k: int) -> None:
-        """After the step to t_k (k: step index; coupling: a Coupling):
-        drive the table inputs, then every get and set in order."""
+        """After the step to t_k: drive the table inputs, then every get and set in order.
+
+        Parameters
+        ----------
+        coupling : a Coupling
+        k : step index
+        """
         coupling.drive(k)
         coupling.resolve()
 
@@ -54,8 +64,13 @@ class Jacobi:
     name = "jacobi"
 
     def plan(self, instances: dict, sources: dict) -> list:
-        """Gets of every output, then sets of every connected input;
-        instances: name -> FmuInstance, sources: input -> source output."""
+        """Gets of every output, then sets of every connected input.
+
+        Parameters
+        ----------
+        instances : name -> FmuInstance
+        sources : input -> source output
+        """
         gets, sets = schedule.jacobi(instances, sources)
         return gets + sets
 
@@ -76,9 +91,14 @@ class Jacobi:
             op()
 
     def exchange(self, coupling, k: int) -> None:
-        """After the step to t_k (k: step index; coupling: a Coupling): read
-        every output, set every input from them, drive the table inputs,
-        read every output again (the values recorded at t_k)."""
+        """After the step to t_k: read every output, set every input from them, drive
+        the table inputs, read every output again (the values recorded at t_k).
+
+        Parameters
+        ----------
+        coupling : a Coupling
+        k : step index
+        """
         for op in coupling.gets:
             op()
         for op in coupling.sets:

@@ -21,16 +21,27 @@ class Clock:
     """The points t_0 ... t_N of a fixed-step run."""
 
     def __init__(self, start_time: float, step: float, n_steps: int, kind: str = "exact"):
-        """start_time t0 and step h in s; n_steps N; kind, one of CLOCKS."""
+        """The clock of N steps of h from t0.
+
+        Parameters
+        ----------
+        start_time : t0, s
+        step : h, s
+        n_steps : N
+        kind : one of CLOCKS, default "exact"
+        """
         self.start, self.step, self.n_steps, self.kind = start_time, step, n_steps, kind
         self._marks = [(0, float(start_time))]  # summed: (k, t_k) of recent windows
 
     def times(self, first: int, stop: int) -> np.ndarray:
         """t_k for first <= k < stop (clipped to N), in s, as a float array.
 
-        Parameters: first and stop, step indices (a window; the summed
-        clock adds up from the latest window start or end at or before
-        `first`, so windows asked for in order cost their own length).
+        The summed clock adds up from the latest window start or end at or before
+        `first`, so windows asked for in order cost their own length.
+
+        Parameters
+        ----------
+        first, stop : step indices (a window)
         """
         stop = min(stop, self.n_steps + 1)
         if stop <= first:

@@ -65,10 +65,26 @@ def compile_timeout() -> float:
 
 
 def run_compiler(cmd: list[str], timeout: float) -> tuple[int, str]:
-    """Run the compile command `cmd` in a process group of its own, killed
-    with everything it started after `timeout` s. Returns (exit status,
-    standard error); raises OSError when it cannot start and
-    subprocess.TimeoutExpired when it took too long."""
+    """Run the compile command `cmd` in a process group of its own.
+
+    It is killed with everything it started after `timeout` s.
+
+    Parameters
+    ----------
+    cmd : the command, as words
+    timeout : s
+
+    Returns
+    -------
+    (exit status, standard error)
+
+    Raises
+    ------
+    OSError
+        when it cannot start
+    subprocess.TimeoutExpired
+        when it took too long
+    """
     with subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                           stderr=subprocess.PIPE, text=True, start_new_session=True) as proc:
         try:
@@ -90,8 +106,18 @@ def cache_dir() -> Path:
 
 
 def _compile(source: Path, output: Path, cc: str) -> None:
-    """Compile the C file `source` into the shared library `output` with
-    the compiler command `cc` (C99, -O2, linked with libm). Raises CompileError."""
+    """Compile the C file `source` into the shared library `output` (C99, -O2, linked with libm).
+
+    Parameters
+    ----------
+    source : the C file
+    output : the shared library written
+    cc : the compiler command
+
+    Raises
+    ------
+    CompileError
+    """
     try:
         words = shlex.split(cc)
     except ValueError:
@@ -152,8 +178,22 @@ def _verified(library: Path) -> bool:
 
 
 def _write_atomically(folder: Path, target: Path, prefix: str, write) -> None:
-    """Create a temporary file in `folder`, `write(path)` into it, rename it
-    to `target`; the temporary file is removed whatever happens."""
+    """Create a temporary file in `folder`, `write(path)` into it, rename it to `target`.
+
+    The temporary file is removed whatever happens.
+
+    Parameters
+    ----------
+    folder : the folder of the temporary file
+    target : the file it is renamed to
+    prefix : the temporary file's name prefix
+    write : write(path) writes the content
+
+    Raises
+    ------
+    CompileError
+        when the folder cannot be written
+    """
     try:
         handle, partial = tempfile.mkstemp(prefix=prefix, dir=folder)
         os.close(handle)
@@ -170,15 +210,25 @@ def _write_atomically(folder: Path, target: Path, prefix: str, write) -> None:
 
 
 def cached_library(source: Path) -> Path:
-    """The shared library compiled from the C file `source`, from the
-    private cache folder, its digest checked (compiled there first if it is
-    not yet or fails the check; written under a temporary name and renamed,
-    so parallel runs never see half a library).
+    """The shared library compiled from the C file `source`, from the private cache folder.
 
-    Parameters: source, the C file.
-    Returns: the library's path. Raises CompileError (no compiler, a failed
-    or too long compile, a cache folder that cannot be written or is not
-    private).
+    Its digest is checked; it is compiled there first if it is not yet or fails
+    the check (written under a temporary name and renamed, so parallel runs
+    never see half a library).
+
+    Parameters
+    ----------
+    source : the C file
+
+    Returns
+    -------
+    the library's path
+
+    Raises
+    ------
+    CompileError
+        no compiler, a failed or too long compile, a cache folder that cannot
+        be written or is not private
     """
     cc = compiler()
     key = hashlib.sha256(source.read_bytes() + b"\0" + cc.encode()).hexdigest()[:16]

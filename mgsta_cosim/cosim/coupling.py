@@ -43,6 +43,17 @@ class _Layout:
         self.slot: dict[str, int] = {}
 
     def claim(self, instance: str, names: list[str]) -> int:
+        """Give the variables of one batch consecutive slots of the row.
+
+        Parameters
+        ----------
+        instance : the instance's name
+        names : the batch's variable names
+
+        Returns
+        -------
+        the first slot
+        """
         start = len(self.slot)
         for name in names:
             self.slot[f"{instance}.{name}"] = len(self.slot)
@@ -54,12 +65,19 @@ class Coupling:
 
     def __init__(self, instances, components, connections, algorithm, inputs, record,
                  check_finite, clock):
-        """instances: name -> FmuInstance (loaded, checked); components: the
-        Component list (call order); connections: Connection list;
-        algorithm: an Algorithm (its `plan` orders the batches); inputs:
-        InputTable or None; record: recorded names (None: every input and
-        output); check_finite: check connected Real values for NaN/inf;
-        clock: the Clock of the communication points t_0 ... t_N."""
+        """Order the transfers and lay out the row.
+
+        Parameters
+        ----------
+        instances : name -> FmuInstance, loaded and checked
+        components : the Component list, in call order
+        connections : the Connection list
+        algorithm : an Algorithm; its `plan` orders the batches
+        inputs : an InputTable, or None
+        record : the recorded names; None: every input and output
+        check_finite : check connected Real values for NaN/inf
+        clock : the Clock of the communication points t_0 ... t_N
+        """
         self.instances, self.components = instances, components
         self.clock = clock
         self.sources = {c.target: c.source for c in connections}

@@ -29,8 +29,14 @@ class CsvWriteError(CoSimulationError):
     failed write did reach the file, complete."""
 
     def __init__(self, path: Path, reason: str, rows: int = 0):
-        """path: the file; reason: why it could not be written; rows:
-        complete rows of the failed write kept in the file."""
+        """The error of a failed write to `path`.
+
+        Parameters
+        ----------
+        path : the file
+        reason : why it could not be written
+        rows : complete rows of the failed write kept in the file, default 0
+        """
         super().__init__(f"cannot write {path}: {reason}")
         self.reason, self.rows = reason, rows
 
@@ -55,8 +61,18 @@ class CsvWriter:
     early, a closing `# ...` line that says where and why."""
 
     def __init__(self, path: Path | str, names: list[str]):
-        """Create `path` (and its folder) and write the header of `names`;
-        raises CsvWriteError (one line) if that fails."""
+        """Create `path` (and its folder) and write the header of `names`.
+
+        Parameters
+        ----------
+        path : the CSV file
+        names : the column names
+
+        Raises
+        ------
+        CsvWriteError
+            (one line) if that fails
+        """
         self.path = Path(path)
         self.size = 0          # bytes of complete lines in the file
         self.failed = False    # a write failed: nothing more is written but the note
@@ -122,8 +138,17 @@ def table(data: np.ndarray) -> np.ndarray:
 
 
 def write_csv(data: np.ndarray, path: Path) -> Path:
-    """Write `data`, a structured array, to `path` as CSV with a header of
-    its field names. Returns the path written."""
+    """Write `data` to `path` as CSV with a header of its field names.
+
+    Parameters
+    ----------
+    data : a structured array
+    path : the CSV file
+
+    Returns
+    -------
+    the path written
+    """
     writer = CsvWriter(path, list(data.dtype.names))
     try:
         writer.write(table(data))
@@ -133,11 +158,18 @@ def write_csv(data: np.ndarray, path: Path) -> Path:
 
 
 def read_csv(path: Path) -> np.ndarray:
-    """Read the CSV at `path` (written by write_csv or CsvWriter) back into
-    a structured array, one float64 field per column; the header's names
-    are taken verbatim (RFC 4180 quoting undone), `#` lines are skipped.
-    Rows of another width than the header, or a header the csv module
-    refuses, raise CoSimulationError (one line)."""
+    """Read the CSV at `path` (written by write_csv or CsvWriter) back into a
+    structured array.
+
+    One float64 field per column; the header's names are taken verbatim
+    (RFC 4180 quoting undone), `#` lines are skipped.
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) for rows of another width than the header, or a header the
+        csv module refuses
+    """
     with open(path, encoding="utf-8", newline="") as file:
         try:
             names = next(csv.reader(file, strict=True), None)

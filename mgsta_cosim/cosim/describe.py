@@ -47,8 +47,13 @@ VARIABLE_FIELDS = ("name", "valueReference", "causality", "variability", "initia
 
 
 def _interface(element, flags) -> dict | None:
-    """modelIdentifier and the capability `flags` of an fmpy interface
-    `element` (None if the FMU lacks that interface)."""
+    """modelIdentifier and the capability `flags` of an fmpy interface (None if the FMU lacks it).
+
+    Parameters
+    ----------
+    element : the fmpy interface element, or None
+    flags : the capability flags' names
+    """
     if element is None:
         return None
     return {"modelIdentifier": element.modelIdentifier,
@@ -56,8 +61,15 @@ def _interface(element, flags) -> dict | None:
 
 
 def _flag(element, flag: str):
-    """The capability `flag` of an fmpy interface `element` (fmpy keeps
-    completedIntegratorStepNotNeeded as its negation)."""
+    """The capability `flag` of an fmpy interface `element`.
+
+    fmpy keeps completedIntegratorStepNotNeeded as its negation.
+
+    Parameters
+    ----------
+    element : the fmpy interface element
+    flag : the capability's name
+    """
     if flag == "completedIntegratorStepNotNeeded":
         return not element.needsCompletedIntegratorStep
     return getattr(element, flag)
@@ -106,14 +118,23 @@ def _variable(v) -> dict:
 def describe_fmu(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE) -> dict:
     """What the FMI 2.0 FMU file `fmu` declares (see the module's docstring).
 
-    Parameters: fmu, the FMU's path; limit, the largest declared
-    uncompressed size of its archive (bytes).
-    Returns: a JSON-able dict with "file", the IDENTITY fields,
-    "coSimulation" and "modelExchange" (modelIdentifier and capability
-    flags, or None), "platforms", "sources" (whether it ships sources/),
-    "defaultExperiment" (or None), "units" (name -> base-unit exponents)
-    and "variables" (dicts of VARIABLE_FIELDS). Raises CoSimulationError
-    (one line naming the file) for a file that is no readable FMI 2.0 FMU.
+    Parameters
+    ----------
+    fmu : the FMU's path
+    limit : the largest declared uncompressed size of its archive, bytes
+
+    Returns
+    -------
+    a JSON-able dict with "file", the IDENTITY fields, "coSimulation" and
+    "modelExchange" (modelIdentifier and capability flags, or None),
+    "platforms", "sources" (whether it ships sources/), "defaultExperiment"
+    (or None), "units" (name -> base-unit exponents) and "variables" (dicts of
+    VARIABLE_FIELDS)
+
+    Raises
+    ------
+    CoSimulationError
+        (one line naming the file) for a file that is no readable FMI 2.0 FMU
     """
     path = Path(fmu)
     if not path.is_file():
@@ -136,9 +157,18 @@ def describe_fmu(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE) -> dict:
 
 
 def _component(component, folder: Path | None, details: bool, limit: int) -> dict:
-    """A Component of an open SSP as a dict: name, its FMU's path inside
-    the SSP (`folder`: where it was unpacked or lies), model name and GUID,
-    and with `details` the FMU's describe_fmu dict ("fmu")."""
+    """A Component of an open SSP as a dict.
+
+    Name, its FMU's path inside the SSP, model name and GUID, and with
+    `details` the FMU's describe_fmu dict ("fmu").
+
+    Parameters
+    ----------
+    component : the Component
+    folder : where the SSP was unpacked or lies; None: the FMU's file name is its path
+    details : add the FMU's describe_fmu dict
+    limit : the largest declared uncompressed size of the FMU, bytes
+    """
     if component.fmu is None:
         return {"name": component.name, "source": None, "modelName": None, "guid": None}
     fmu = Path(component.fmu)
@@ -154,19 +184,27 @@ def _component(component, folder: Path | None, details: bool, limit: int) -> dic
 
 def describe_ssp(ssp: Path | str, limit: int = MAX_UNPACKED_SIZE,
                  components: bool = False) -> dict:
-    """What the SSP archive or unpacked folder `ssp` holds (see the
-    module's docstring).
+    """What the SSP archive or unpacked folder `ssp` holds (see the module's docstring).
 
-    Parameters: ssp, its path; limit, the largest declared uncompressed
-    size of the archive and of each FMU (bytes); components, whether to
-    describe each component's FMU in full (its variables).
-    Returns: a JSON-able dict with "file", "name", "components" (name,
-    source, modelName, guid; "fmu" with `components`), "connections"
-    (from, to), "parameterSets" (set -> "instance.variable" -> value),
-    "defaultExperiment" (startTime, stopTime in s; stopTime None if
-    absent), "problems" (what the master would refuse) and "notes" (what it
-    would warn about). Raises CoSimulationError (one line) for a file the
-    engine refuses; its temporary folder is removed either way.
+    Parameters
+    ----------
+    ssp : its path
+    limit : the largest declared uncompressed size of the archive and of each FMU, bytes
+    components : whether to describe each component's FMU in full (its variables)
+
+    Returns
+    -------
+    a JSON-able dict with "file", "name", "components" (name, source,
+    modelName, guid; "fmu" with `components`), "connections" (from, to),
+    "parameterSets" (set -> "instance.variable" -> value), "defaultExperiment"
+    (startTime, stopTime in s; stopTime None if absent), "problems" (what the
+    master would refuse) and "notes" (what it would warn about)
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) for a file the engine refuses; its temporary folder is
+        removed either way
     """
     path = Path(ssp)
     with warnings.catch_warnings(record=True) as caught:
@@ -186,11 +224,15 @@ def describe_ssp(ssp: Path | str, limit: int = MAX_UNPACKED_SIZE,
 
 
 def describe(path: Path | str, limit: int = MAX_UNPACKED_SIZE, components: bool = False) -> dict:
-    """describe_ssp for an SSP (a folder or a file named *.ssp), else
-    describe_fmu; the dict's "kind" says which ("SSP" or "FMU").
+    """describe_ssp for an SSP (a folder or a file named *.ssp), else describe_fmu.
 
-    Parameters: path, the file or folder; limit, in bytes; components,
-    passed on to describe_ssp.
+    The dict's "kind" says which ("SSP" or "FMU").
+
+    Parameters
+    ----------
+    path : the file or folder
+    limit : in bytes
+    components : passed on to describe_ssp
     """
     path = Path(path)
     if path.is_dir() or path.suffix.lower() == ".ssp":

@@ -29,8 +29,13 @@ def _cell(value) -> str:
 
 
 def _table(rows: list[tuple], indent: str = "  ") -> list[str]:
-    """`rows` (the first is the header) as lines of left-aligned columns;
-    the last column is not padded."""
+    """`rows` as lines of left-aligned columns; the last column is not padded.
+
+    Parameters
+    ----------
+    rows : tuples of cells; the first is the header
+    indent : the lines' indent, default two spaces
+    """
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]) - 1)]
     return [indent + "  ".join([cell.ljust(w) for cell, w in zip(row, widths)] + [row[-1]])
             .rstrip() for row in rows]
@@ -65,7 +70,13 @@ def _powers(powers: dict) -> str:
 
 
 def _interface(title: str, interface: dict | None) -> list[str]:
-    """Lines of one interface (co-simulation, model exchange) and its flags."""
+    """Lines of one interface (co-simulation, model exchange) and its flags.
+
+    Parameters
+    ----------
+    title : the interface's name, as shown
+    interface : describe_fmu's dict of it, or None (no such interface)
+    """
     if interface is None:
         return [f"{title}: no"]
     flags = [(key, _cell(value)) for key, value in interface.items() if key != "modelIdentifier"]

@@ -25,8 +25,14 @@ class CoSimulationError(RuntimeError):
     """
 
     def __init__(self, message: str, result=None, time: float | None = None):
-        """message: what happened; result: the rows completed (structured
-        array) or None; time: the communication point (s) or None."""
+        """The error, its partial result and its time.
+
+        Parameters
+        ----------
+        message : what happened
+        result : the rows completed (structured array), or None
+        time : the communication point, s, or None
+        """
         super().__init__(message)
         self.result = result
         self.time = time
@@ -37,8 +43,13 @@ class Interrupted(CoSimulationError):
     completed, `signum` the signal (signal.SIGINT or signal.SIGTERM)."""
 
     def __init__(self, message: str, result=None, time: float | None = None, signum: int = 2):
-        """message, result and time as CoSimulationError's; signum: the
-        signal that stopped the run (2 SIGINT, 15 SIGTERM)."""
+        """The interruption, its partial result, its time and signal.
+
+        Parameters
+        ----------
+        message, result, time : as CoSimulationError's
+        signum : the signal that stopped the run (2 SIGINT, 15 SIGTERM)
+        """
         super().__init__(message, result, time)
         self.signum = signum
 

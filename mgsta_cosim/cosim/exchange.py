@@ -20,18 +20,31 @@ __all__ = ["Transfer", "Get", "Set", "NonFiniteValue"]
 
 
 class NonFiniteValue(Exception):
-    """A connection carries NaN or infinity: `value` from output `source`
-    to input `target` (instance.variable names)."""
+    """A connection carries NaN or infinity.
+
+    Parameters
+    ----------
+    source : the output, instance.variable
+    target : the input, instance.variable
+    value : the value carried
+    """
 
     def __init__(self, source: str, target: str, value: float):
         super().__init__(f"non-finite value {value!r} on connection {source} -> {target}")
 
 
 class Transfer:
-    """One batched fmi2Get<Type> or fmi2Set<Type> of instance `inst` (an
-    FmuInstance) on the row slice [start, start + n): `kind` "get" or
-    "set", `type_` "Real", "Integer" or "Boolean", `vrs` the n value
-    references, `row` the master's row of values."""
+    """One batched fmi2Get<Type> or fmi2Set<Type> on the row slice [start, start + n).
+
+    Parameters
+    ----------
+    inst : the FmuInstance
+    kind : "get" or "set"
+    type_ : "Real", "Integer" or "Boolean"
+    vrs : the n value references
+    row : the master's row of values
+    start : the slice's first slot
+    """
 
     def __init__(self, inst, kind: str, type_: str, vrs, row: np.ndarray, start: int):
         n = len(vrs)
@@ -62,10 +75,15 @@ class Get(Transfer):
 
 
 class Set(Transfer):
-    """A set; with `sources` (row slots of the connected outputs) it first
-    copies the connected values into its slice, checking them if `check`;
-    `labels` are the (source, target) names for reports; `args` are
-    Transfer's."""
+    """A set; with `sources` it first copies the connected values into its slice.
+
+    Parameters
+    ----------
+    args : Transfer's
+    sources : row slots of the connected outputs, or None
+    labels : the (source, target) names, for reports
+    check : check the copied values (Reals) for NaN or infinity
+    """
 
     def __init__(self, *args, sources=None, labels=(), check=True):
         super().__init__(*args)

@@ -44,22 +44,34 @@ PROGRESS_EVERY = 250
 class Execution:
     """One fixed-step run of components coupled by connections.
 
-    Attributes: components, connections and options (a RunOptions), as
-    given; algorithm, the algorithm object; clock, the Clock of t_0 ... t_N
-    (`clock.n_steps`, N: the one count of the run's steps); instances,
-    name -> FmuInstance; coupling, recorder and compiled (the step_loop
-    library, None: the Python loop), made by `setup`; k and t, where the
-    run is: the step index and the communication point t (s) that reports
-    name (the start of a doStep, the end of an exchange).
+    Attributes
+    ----------
+    components, connections, options : as given (options: a RunOptions)
+    algorithm : the algorithm object
+    clock : the Clock of t_0 ... t_N (`clock.n_steps`, N: the one count of the run's steps)
+    instances : name -> FmuInstance
+    coupling, recorder, compiled : made by `setup` (compiled: the step_loop
+        library, None: the Python loop)
+    k, t : where the run is: the step index and the communication point t (s)
+        that reports name (the start of a doStep, the end of an exchange)
     """
 
     def __init__(self, components: Sequence[Component], connections: Sequence[Connection],
                  options: RunOptions, problems: Sequence[str] = ()):
-        """components: Component list (their start_values are set before
-        initialization); connections: Connection list; options: the run's
-        RunOptions (start_time None: 0); problems: lines found reading a
-        system file, reported with the checks. Raises CoSimulationError for
-        an unknown algorithm, clock or loop, or no stop time."""
+        """Check the options and make the run's clock.
+
+        Parameters
+        ----------
+        components : the Component list (their start_values are set before initialization)
+        connections : the Connection list
+        options : the run's RunOptions (start_time None: 0)
+        problems : lines found reading a system file, reported with the checks
+
+        Raises
+        ------
+        CoSimulationError
+            for an unknown algorithm, clock or loop, or no stop time
+        """
         self.algorithm = algorithm_named(options.algorithm)
         if self.algorithm is None:
             raise CoSimulationError(f"unknown algorithm '{options.algorithm}' "
@@ -87,11 +99,17 @@ class Execution:
     def run(self) -> np.ndarray:
         """The whole run: setup, execute, cleanup (whatever happens).
 
-        Returns: a structured array, `time` and one field per recorded
-        name, rows t_0 ... t_N (fewer if an FMU asked to stop); with an
-        output_file, the rows read back from it (see `recorder`). Raises
-        CoSimulationError (StoppedEarly, Interrupted) with the completed
-        rows in `.result`."""
+        Returns
+        -------
+        a structured array, `time` and one field per recorded name, rows t_0 ...
+        t_N (fewer if an FMU asked to stop); with an output_file, the rows read
+        back from it (see `recorder`)
+
+        Raises
+        ------
+        CoSimulationError
+            (StoppedEarly, Interrupted) with the completed rows in `.result`
+        """
         try:
             self.setup()
             return self.execute()
@@ -256,7 +274,13 @@ class Execution:
             self.options.progress(k, self.clock.n_steps)
 
     def _record(self, k: int, t: float) -> None:
-        """Record row k at t (s): read what no transfer reads, hand the row over."""
+        """Record row k at t: read what no transfer reads, hand the row over.
+
+        Parameters
+        ----------
+        k : the row's step index
+        t : its communication point, s
+        """
         self.coupling.read_extra()
         self.recorder.record(k, t, self.coupling.row)
 
@@ -267,11 +291,17 @@ class Execution:
                 for inst in (self.instances[c.name] for c in self.components)]
 
     def _compiled_failure(self, plan: StepPlan, code: int, times: np.ndarray) -> list:
-        """The compiled loop `plan` stopped at a failure (`code`,
-        plan.outcome says where) in the step from times[0] to times[1]
-        (s): raise what the Python loop raises; a doStep that asked to
-        stop finishes the step's other doSteps, sets t to times[1] and
-        returns [(instance, time reached)]."""
+        """The compiled loop stopped at a failure: raise what the Python loop raises.
+
+        A doStep that asked to stop finishes the step's other doSteps, sets t to
+        times[1] and returns [(instance, time reached)].
+
+        Parameters
+        ----------
+        plan : the compiled loop's StepPlan; plan.outcome says where it stopped
+        code : the failure's code
+        times : the step's start and end, times[0] and times[1], s
+        """
         out = plan.outcome
         if code == DO_STEP:
             do_step, t = self._do_steps(), float(times[0])
@@ -315,10 +345,24 @@ class Execution:
 
 
 def _step(do_step: list, t: float, step: float) -> list:
-    """fmi2DoStep of every FMU from t over step (s); do_step holds (instance,
-    its fmi2DoStep, its component). Returns [(instance, last successful
-    time)] of the FMUs that asked to stop (fmi2Discard with fmi2Terminated);
-    raises FmuFailure for any other status worse than fmi2Warning."""
+    """fmi2DoStep of every FMU from t over step.
+
+    Parameters
+    ----------
+    do_step : (instance, its fmi2DoStep, its component) of each FMU
+    t : the step's start, s
+    step : the step, s
+
+    Returns
+    -------
+    [(instance, last successful time)] of the FMUs that asked to stop
+    (fmi2Discard with fmi2Terminated)
+
+    Raises
+    ------
+    FmuFailure
+        for any other status worse than fmi2Warning
+    """
     ended = []
     for inst, func, component in do_step:
         _stepped(inst, func(component, t, step, 1), t, ended)
@@ -326,9 +370,22 @@ def _step(do_step: list, t: float, step: float) -> list:
 
 
 def _stepped(inst: FmuInstance, status: int, t: float, ended: list) -> None:
-    """The doStep of `inst` from t (s) returned `status`: an FMU that asked
-    to stop joins `ended` as (instance, last successful time); any other
-    status worse than fmi2Warning raises FmuFailure."""
+    """Handle the `status` the doStep of `inst` from t returned.
+
+    An FMU that asked to stop joins `ended` as (instance, last successful time).
+
+    Parameters
+    ----------
+    inst : the FmuInstance
+    status : what its fmi2DoStep returned
+    t : the step's start, s
+    ended : the FMUs that asked to stop, appended to
+
+    Raises
+    ------
+    FmuFailure
+        for any other status worse than fmi2Warning
+    """
     if status > Status.WARNING:
         reached = _asked_to_stop(inst, t) if status == Status.DISCARD else None
         if reached is None:
@@ -337,10 +394,17 @@ def _stepped(inst: FmuInstance, status: int, t: float, ended: list) -> None:
 
 
 def _asked_to_stop(inst: FmuInstance, t: float) -> float | None:
-    """After a discarded doStep from t (s): the time the FMU reached if it
-    asked to stop (fmi2GetBooleanStatus(fmi2Terminated) true), None if it did
-    not or cannot say (the status query not implemented: not terminated).
-    The time is fmi2LastSuccessfulTime, or t if the FMU cannot say."""
+    """After a discarded doStep: the time the FMU reached if it asked to stop, else None.
+
+    Asked to stop: fmi2GetBooleanStatus(fmi2Terminated) true; None if it did not
+    or cannot say (the status query not implemented: not terminated). The time
+    is fmi2LastSuccessfulTime, or t if the FMU cannot say.
+
+    Parameters
+    ----------
+    inst : the FmuInstance
+    t : the discarded step's start, s
+    """
     flag = fmi2Boolean(0)
     status = inst.raw("fmi2GetBooleanStatus")(inst.fmu.component, fmi2Terminated,
                                               ctypes.byref(flag))
@@ -365,6 +429,13 @@ class _Interrupt:
         self.previous: dict = {}
 
     def _handler(self, signum, frame):
+        """The signal handler: the first signal asks to stop, a second raises KeyboardInterrupt.
+
+        Parameters
+        ----------
+        signum : the signal received
+        frame : unused
+        """
         if self.requested:
             raise KeyboardInterrupt
         self.requested, self.signum = True, signum

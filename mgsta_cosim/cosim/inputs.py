@@ -27,9 +27,13 @@ __all__ = ["InputTable"]
 
 
 class InputTable:
-    """Time series of input values, by `instance.variable` name: `data` is
-    a structured array with a `time` field (s) and one field per input;
-    `source` names the table in messages."""
+    """Time series of input values, by `instance.variable` name.
+
+    Parameters
+    ----------
+    data : a structured array with a `time` field (s) and one field per input
+    source : names the table in messages, default "input table"
+    """
 
     def __init__(self, data: np.ndarray, source: str = "input table"):
         names = data.dtype.names or ()
@@ -52,8 +56,13 @@ class InputTable:
 
     @classmethod
     def from_csv(cls, path: Path | str) -> "InputTable":
-        """The table in the CSV file at `path`: a header of names, then rows
-        of numbers. Raises CoSimulationError (one line) for a bad file."""
+        """The table in the CSV file at `path`: a header of names, then rows of numbers.
+
+        Raises
+        ------
+        CoSimulationError
+            (one line) for a bad file
+        """
         path = Path(path)
         if not path.is_file():
             raise CoSimulationError(f"input table not found: {path}")
@@ -81,8 +90,14 @@ class InputTable:
         return list(self.columns)
 
     def sample(self, name: str, times: np.ndarray, interpolate: bool = True) -> np.ndarray:
-        """Values of column `name` at `times` (s): linear interpolation if
-        `interpolate`, else the last row at or before t; held outside."""
+        """Values of column `name` at `times`; held outside the table's time span.
+
+        Parameters
+        ----------
+        name : the column, instance.variable
+        times : s
+        interpolate : linear interpolation if True (default), else the last row at or before t
+        """
         values = self.columns[name]
         if interpolate:
             return np.interp(times, self.time, values)
@@ -91,8 +106,13 @@ class InputTable:
 
 
 def _rows(text: str, source: str) -> list[tuple[int, list[str]]]:
-    """(line number, cells) of each CSV row of `text` that is neither empty
-    nor a `#` comment; `source` names the file in the one-line error."""
+    """(line number, cells) of each CSV row of `text` that is neither empty nor a `#` comment.
+
+    Parameters
+    ----------
+    text : the CSV text
+    source : names the file in the one-line error
+    """
     reader = csv.reader(io.StringIO(text))
     rows = []
     try:
@@ -105,8 +125,14 @@ def _rows(text: str, source: str) -> list[tuple[int, list[str]]]:
 
 
 def _numbers(row: list[str], names: list[str], context: str) -> tuple:
-    """The cells of CSV `row` (under header `names`) as numbers; `context`
-    (file and line) starts the one-line CoSimulationError for a bad row."""
+    """The cells of CSV `row` as numbers.
+
+    Parameters
+    ----------
+    row : the cells
+    names : the header's names
+    context : file and line; starts the one-line CoSimulationError for a bad row
+    """
     if len(row) != len(names):
         raise CoSimulationError(f"{context} has {len(row)} fields, the header {len(names)}")
     values = []

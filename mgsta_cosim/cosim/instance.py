@@ -64,8 +64,16 @@ def one_line(text: str) -> str:
 
 def _archive_problem(z: zipfile.ZipFile, limit: int) -> str | None:
     """Why the open FMU archive `z` is refused before reading its model
-    description (None: it is not): duplicate entries, the declared
-    uncompressed size above `limit` (bytes), no modelDescription.xml."""
+    description (None: it is not).
+
+    Refused: duplicate entries, the declared uncompressed size above `limit`,
+    no modelDescription.xml.
+
+    Parameters
+    ----------
+    z : the open archive
+    limit : the largest declared uncompressed size, bytes
+    """
     names = z.namelist()
     twice = sorted(name for name, n in Counter(names).items() if n > 1)
     if twice:
@@ -79,8 +87,13 @@ def _archive_problem(z: zipfile.ZipFile, limit: int) -> str | None:
 
 
 def _description_problem(md, names: list[str]) -> str | None:
-    """Why the model description `md` of an FMU whose archive holds
-    `names` cannot be run (None: it can)."""
+    """Why the model description `md` of an FMU cannot be run (None: it can).
+
+    Parameters
+    ----------
+    md : fmpy's ModelDescription
+    names : the entry names of the FMU's archive
+    """
     if md.fmiVersion != "2.0":
         return f"it is an FMI {md.fmiVersion} FMU, only FMI 2.0 is supported"
     if md.coSimulation is None:
@@ -99,12 +112,23 @@ def _description_problem(md, names: list[str]) -> str | None:
 
 def read_description(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
     """The model description of the FMU file `fmu`, checked so that the
-    master can unpack and load it (see the module's docstring).
+    master can unpack and load it.
 
-    Parameters: fmu, the FMU's path; limit, the largest declared
-    uncompressed size of its archive (bytes).
-    Returns: fmpy's ModelDescription. Raises CoSimulationError with one
-    line saying what is wrong (without the file's name).
+    See the module's docstring.
+
+    Parameters
+    ----------
+    fmu : the FMU's path
+    limit : the largest declared uncompressed size of its archive, bytes
+
+    Returns
+    -------
+    fmpy's ModelDescription
+
+    Raises
+    ------
+    CoSimulationError
+        with one line saying what is wrong (without the file's name)
     """
     md, names = read_archive(fmu, limit)
     problem = _description_problem(md, names)
@@ -114,14 +138,25 @@ def read_description(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
 
 
 def read_archive(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
-    """The model description of the FMU file `fmu` and its archive's entry
-    names, checked as an archive (a zip, not truncated or damaged, no entry
-    twice, within `limit` bytes declared uncompressed, one valid
-    modelDescription.xml) but not whether the master can run it here.
+    """The model description of the FMU file `fmu` and its archive's entry names.
 
-    Parameters: fmu, the FMU's path; limit, in bytes.
-    Returns: (fmpy's ModelDescription, the entry names). Raises
-    CoSimulationError with one line (without the file's name).
+    Checked as an archive (a zip, not truncated or damaged, no entry twice,
+    within `limit` bytes declared uncompressed, one valid modelDescription.xml)
+    but not whether the master can run it here.
+
+    Parameters
+    ----------
+    fmu : the FMU's path
+    limit : in bytes
+
+    Returns
+    -------
+    (fmpy's ModelDescription, the entry names)
+
+    Raises
+    ------
+    CoSimulationError
+        with one line (without the file's name)
     """
     path = Path(fmu)
     if not zipfile.is_zipfile(path):
@@ -148,8 +183,14 @@ def read_archive(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
 
 
 class FmuFailure(Exception):
-    """An fmi2 call (`function`) of `instance` returned `status`, worse
-    than fmi2Warning."""
+    """An fmi2 call of an instance returned a status worse than fmi2Warning.
+
+    Parameters
+    ----------
+    instance : the FmuInstance
+    function : the fmi2 call
+    status : what it returned
+    """
 
     def __init__(self, instance: "FmuInstance", function: str, status: int):
         super().__init__(f"{function} returned {status_name(status)}")
@@ -161,6 +202,17 @@ _LOGGING: dict[str, "FmuInstance"] = {}
 
 
 def _route(env, instance_name, status, category, message):
+    """The FMI logger: a message of one of ours goes to its instance's log,
+    any other to fmpy's printer.
+
+    Parameters
+    ----------
+    env : the component environment, passed on
+    instance_name : the instance's name, bytes
+    status : the message's status
+    category : its category, passed on
+    message : its text, bytes
+    """
     name = instance_name.decode("utf-8", "replace") if instance_name else ""
     inst = _LOGGING.get(name)
     if inst is None:  # not one of ours: what fmpy does by default
@@ -174,13 +226,20 @@ _ROUTE = fmi2CallbackLoggerTYPE(_route)  # module-level: it must outlive every F
 
 
 def shared_callbacks(instances: dict) -> fmi2CallbackFunctions:
-    """FMI callbacks for the instances of a run. fmpy's native logger proxy
-    (which formats the variadic message) keeps a single, process-wide Python
-    target, so that target is one module-level function that routes the
-    messages to the instances by instance name (`release` ends that).
+    """FMI callbacks for the instances of a run.
 
-    Parameters: instances, instance name -> FmuInstance.
-    Returns: the fmi2CallbackFunctions to pass to fmi2Instantiate.
+    fmpy's native logger proxy (which formats the variadic message) keeps a
+    single, process-wide Python target, so that target is one module-level
+    function that routes the messages to the instances by instance name
+    (`release` ends that).
+
+    Parameters
+    ----------
+    instances : instance name -> FmuInstance
+
+    Returns
+    -------
+    the fmi2CallbackFunctions to pass to fmi2Instantiate
     """
     _LOGGING.update(instances)
     callbacks = fmi2CallbackFunctions()
@@ -196,10 +255,7 @@ def shared_callbacks(instances: dict) -> fmi2CallbackFunctions:
 
 
 def release(instances: dict) -> None:
-    """Stop collecting the log messages of these instances.
-
-    Parameters: instances, instance name -> FmuInstance.
-    """
+    """Stop collecting the log messages of `instances` (instance name -> FmuInstance)."""
     for name, inst in instances.items():
         if _LOGGING.get(name) is inst:
             del _LOGGING[name]
@@ -259,9 +315,19 @@ class FmuLibrary:
         self.copies: dict[Path, list[LoadedFmu]] = {}
 
     def instance(self, name: str, fmu: Path | str) -> "FmuInstance":
-        """A new FmuInstance named `name` of the FMU file `fmu`, from a
-        loaded copy not in use (loaded now if there is none). Raises
-        CoSimulationError for a file the master cannot load."""
+        """A new FmuInstance of the FMU file `fmu`, from a loaded copy not in
+        use (loaded now if there is none).
+
+        Parameters
+        ----------
+        name : the instance's name
+        fmu : the FMU file
+
+        Raises
+        ------
+        CoSimulationError
+            for a file the master cannot load
+        """
         key = Path(fmu).resolve()
         try:
             stamp = file_stamp(key)
@@ -302,11 +368,23 @@ class FmuLibrary:
 
 
 class FmuInstance:
-    """A loaded (not yet instantiated) FMU from file `fmu`, named `name` in
-    the system: loaded for this instance alone, or the copy `loaded` of an
-    FmuLibrary (then `library` is that library, to hand it back). Raises
-    CoSimulationError (one line, see read_description) for a file the
-    master cannot load; then nothing of it is left unpacked."""
+    """A loaded (not yet instantiated) FMU.
+
+    Loaded for this instance alone, or the copy `loaded` of an FmuLibrary.
+
+    Parameters
+    ----------
+    name : its name in the system
+    fmu : the FMU file
+    loaded : a copy of an FmuLibrary, or None: loaded for this instance alone
+    library : that library, to hand the copy back (with `loaded`)
+
+    Raises
+    ------
+    CoSimulationError
+        (one line, see read_description) for a file the master cannot load;
+        then nothing of it is left unpacked
+    """
 
     def __init__(self, name: str, fmu: Path | str, loaded: LoadedFmu | None = None,
                  library: FmuLibrary | None = None):
@@ -362,8 +440,14 @@ class FmuInstance:
         self.instantiated = self.used = True
 
     def set_start(self, name: str, value) -> None:
-        """Set the start value of variable `name` (a parameter or input) to
-        `value`, converted to its type (checked against it beforehand)."""
+        """Set the start value of variable `name`, converted to its type
+        (checked against it beforehand).
+
+        Parameters
+        ----------
+        name : a parameter or input
+        value : its start value
+        """
         var = self.variables[name]
         vr = (fmi2ValueReference * 1)(var.valueReference)
         kind = value_type(var)

@@ -9,9 +9,15 @@ __all__ = ["exports"]
 
 
 def exports(package: str, names: dict[str, list[str]]) -> tuple[list[str], Callable]:
-    """(`__all__`, `__getattr__`) of package `package`: `names` maps each
-    submodule to the names it exports; any submodule is an attribute too,
-    each imported on first use."""
+    """(`__all__`, `__getattr__`) of a package whose names are imported on first use.
+
+    Any submodule is an attribute too, each imported on first use.
+
+    Parameters
+    ----------
+    package : the package's name
+    names : each submodule -> the names it exports
+    """
     where = {name: module for module, listed in names.items() for name in listed}
 
     def __getattr__(name: str):

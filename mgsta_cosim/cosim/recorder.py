@@ -38,11 +38,16 @@ MEMORY_LIMIT = 4 * 2**30
 
 
 def table_size(rows: int, columns: int) -> int:
-    """Bytes of a table of `rows` rows and `columns` float64 columns.
+    """Bytes of a table of float64 columns.
 
-    Parameters: rows, the number of rows; columns, the number of columns
-    (time included).
-    Returns: rows * columns * 8.
+    Parameters
+    ----------
+    rows : the number of rows
+    columns : the number of columns (time included)
+
+    Returns
+    -------
+    rows * columns * 8
     """
     return rows * columns * 8
 
@@ -62,14 +67,23 @@ class Recorder:
     def __init__(self, n_rows: int, columns: list[str], slots: np.ndarray,
                  output_file: Path | str | None = None,
                  on_complete: Callable[[int], Path | None] | None = None):
-        """n_rows: the rows the run will record (N + 1); columns: the recorded
-        names; slots: where each column's value sits in the master's row;
-        output_file: CSV file to stream to (None: the whole table in memory);
-        on_complete(rows): called once the output file holds every row of a
-        complete run and is closed, before it is read back; returns the
-        file's new path if it moved it, else None.
-        Raises CoSimulationError if the table cannot be held or the file
-        cannot be written."""
+        """An empty table, in memory or as a CSV file with its header.
+
+        Parameters
+        ----------
+        n_rows : the rows the run will record (N + 1)
+        columns : the recorded names
+        slots : where each column's value sits in the master's row
+        output_file : CSV file to stream to (None: the whole table in memory)
+        on_complete : on_complete(rows), called once the output file holds every
+            row of a complete run and is closed, before it is read back; returns
+            the file's new path if it moved it, else None
+
+        Raises
+        ------
+        CoSimulationError
+            if the table cannot be held or the file cannot be written
+        """
         self.columns, self.slots = columns, slots
         self.on_complete = on_complete
         width = len(columns) + 1
@@ -92,8 +106,19 @@ class Recorder:
         self.flushed_at = time.monotonic()
 
     def record(self, k: int, t: float, row: np.ndarray) -> None:
-        """Take row k, at time t (s), from the master's `row` of values;
-        raises CsvWriteError if the output file cannot take the rows."""
+        """Take row k from the master's `row` of values.
+
+        Parameters
+        ----------
+        k : the row's step index
+        t : its time, s
+        row : the master's row of values
+
+        Raises
+        ------
+        CsvWriteError
+            if the output file cannot take the rows
+        """
         line = self.data[k - self.base]
         line[0] = t
         np.take(row, self.slots, out=line[1:])
@@ -101,10 +126,20 @@ class Recorder:
         self._flush_if_due()
 
     def advance(self, done: int, t: float) -> None:
-        """The compiled step loop wrote rows up to done - 1 into `data` (the
-        last at t, s): take them as `record` does, flushing to the output
-        file when the chunk is full or FLUSH_SECONDS passed (CsvWriteError
-        if the file cannot take them)."""
+        """The compiled step loop wrote rows up to done - 1 into `data`: take them as `record` does.
+
+        It flushes to the output file when the chunk is full or FLUSH_SECONDS passed.
+
+        Parameters
+        ----------
+        done : one past the last row written
+        t : the last row's time, s
+
+        Raises
+        ------
+        CsvWriteError
+            if the file cannot take them
+        """
         if done > self.done:
             self.done, self.last_t = done, t
         self._flush_if_due()
@@ -145,12 +180,22 @@ class Recorder:
         return float(self.last_t) if self.done else default
 
     def finish(self, note: str | None, start_time: float, stopped: bool = True) -> np.ndarray:
-        """Write what is left and close the file, with `note` as the closing
-        comment line if given: `# stopped after t = ... s: note` if `stopped`
-        (start_time, s, is the time named when no row was recorded), else
-        `# note`; without a note (the run is complete) it then calls
-        on_complete, and reads the file back from where that left it.
-        Returns the rows recorded, as a structured array."""
+        """Write what is left and close the file, with `note` as the closing comment line if given.
+
+        The line is `# stopped after t = ... s: note` if `stopped`, else `# note`;
+        without a note (the run is complete) it then calls on_complete, and reads
+        the file back from where that left it.
+
+        Parameters
+        ----------
+        note : the closing comment, or None
+        start_time : s, the time named when no row was recorded
+        stopped : whether the note says where the run stopped, default True
+
+        Returns
+        -------
+        the rows recorded, as a structured array
+        """
         if self.writer is None:
             return as_structured(self.data[:self.done], self.columns)
         try:
@@ -179,7 +224,14 @@ class Recorder:
 
 
 def as_structured(data: np.ndarray, columns: list[str]) -> np.ndarray:
-    """`data`, a 2-D float array (time first, then `columns`), as a structured array
-    with fields `time` and the column names (a view, no copy when contiguous)."""
+    """`data` as a structured array with fields `time` and the column names.
+
+    A view, no copy when contiguous.
+
+    Parameters
+    ----------
+    data : a 2-D float array, time first, then `columns`
+    columns : the column names
+    """
     dtype = np.dtype([("time", "f8")] + [(c, "f8") for c in columns])
     return np.ascontiguousarray(data).view(dtype).reshape(-1)

@@ -39,8 +39,13 @@ def split_name(qualified: str) -> tuple[str, str]:
 
 
 def group(keys: list, instances: dict) -> list[Batch]:
-    """Batches for `keys`, nodes (kind, instance, variable): gets before
-    sets, one batch per instance (of `instances`, name -> FmuInstance) and type."""
+    """Batches for `keys`: gets before sets, one batch per instance and type.
+
+    Parameters
+    ----------
+    keys : nodes (kind, instance, variable)
+    instances : name -> FmuInstance
+    """
     batches = []
     for kind in ("get", "set"):
         for name, inst in instances.items():
@@ -71,9 +76,18 @@ def outputs(inst) -> list:
 
 
 def gauss_seidel(instances: dict, sources: dict) -> list[Batch]:
-    """Gets and sets in dependency order, as batches; `instances` maps
-    names to FmuInstance, `sources` each connected input
-    ("instance.input") to its source output."""
+    """Gets and sets in dependency order, as batches.
+
+    Parameters
+    ----------
+    instances : name -> FmuInstance
+    sources : each connected input ("instance.input") -> its source output
+
+    Raises
+    ------
+    CoSimulationError
+        for an algebraic loop of direct feedthrough (it names the loop)
+    """
     deps: dict = {}
     for inst in instances.values():
         for out in outputs(inst):
@@ -97,8 +111,13 @@ def gauss_seidel(instances: dict, sources: dict) -> list[Batch]:
 
 
 def jacobi(instances: dict, sources: dict) -> tuple[list[Batch], list[Batch]]:
-    """(gets of every output, sets of every connected input), per instance
-    of `instances` (name -> FmuInstance); `sources`: input -> output."""
+    """(gets of every output, sets of every connected input), per instance.
+
+    Parameters
+    ----------
+    instances : name -> FmuInstance
+    sources : input -> output
+    """
     gets = [("get", i.name, v.name) for i in instances.values() for v in outputs(i)]
     sets = [("set", *split_name(target)) for target in sources]
     return group(gets, instances), group(sets, instances)

@@ -63,9 +63,15 @@ def _q(tag: str) -> str:
 
 @contextmanager
 def open_ssp(path: Path | str, max_unpacked_size: int = MAX_UNPACKED_SIZE):
-    """Yield the System of the SSP archive or folder at `path` (see
-    read_ssp, also for `max_unpacked_size`); an archive is unpacked into a
-    temporary folder, removed on leaving the block."""
+    """Yield the System of the SSP archive or folder at `path`.
+
+    An archive is unpacked into a temporary folder, removed on leaving the block.
+
+    Parameters
+    ----------
+    path : the SSP archive or folder
+    max_unpacked_size : as in read_ssp
+    """
     system = read_ssp(path, max_unpacked_size)
     try:
         yield system
@@ -79,10 +85,18 @@ def read_ssp(path: Path | str, max_unpacked_size: int = MAX_UNPACKED_SIZE) -> Sy
 
     Of an archive, SystemStructure.ssd and the files it references are
     unpacked into a temporary folder that lives as long as the returned
-    System (its `unpacked` attribute); the FMU paths point into it. An
-    archive whose entries declare more than `max_unpacked_size` bytes
-    uncompressed in all is refused. Raises CoSimulationError (one line) for
-    a missing, unreadable or refused file.
+    System (its `unpacked` attribute); the FMU paths point into it.
+
+    Parameters
+    ----------
+    path : the SSP archive or unpacked folder
+    max_unpacked_size : bytes; an archive whose entries declare more
+        uncompressed in all is refused
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) for a missing, unreadable or refused file
     """
     path = Path(path)
     if path.is_dir():
@@ -103,9 +117,19 @@ def read_ssp(path: Path | str, max_unpacked_size: int = MAX_UNPACKED_SIZE) -> Sy
 
 
 def _unpack(archive: Path, folder: Path, limit: int) -> None:
-    """Unpack SystemStructure.ssd of `archive` and the files it references
-    (inside the archive) into `folder`; refuse (CoSimulationError) an
-    archive of more than `limit` bytes declared uncompressed size."""
+    """Unpack SystemStructure.ssd of `archive` and the files it references (inside the archive).
+
+    Parameters
+    ----------
+    archive : the SSP archive
+    folder : where to unpack
+    limit : bytes of declared uncompressed size
+
+    Raises
+    ------
+    CoSimulationError
+        for an archive of more than `limit` bytes declared uncompressed size
+    """
     try:
         with zipfile.ZipFile(archive) as z:
             entries = _entries(z, archive.name, limit)
@@ -122,10 +146,17 @@ def _unpack(archive: Path, folder: Path, limit: int) -> None:
 
 
 def _entries(z: zipfile.ZipFile, label: str, limit: int) -> dict[str, zipfile.ZipInfo]:
-    """The file entries of the open archive `z` by normalized name, once
-    checked: no name twice, no name both a file and a folder (a.fmu and
-    a.fmu/x), at most `limit` bytes declared uncompressed in all; `label`
-    names the archive in the one-line CoSimulationError."""
+    """The file entries of the open archive `z` by normalized name, once checked.
+
+    Checked: no name twice, no name both a file and a folder (a.fmu and
+    a.fmu/x), at most `limit` bytes declared uncompressed in all.
+
+    Parameters
+    ----------
+    z : the open archive
+    label : names the archive in the one-line CoSimulationError
+    limit : bytes
+    """
     infos = z.infolist()
     names = Counter(posixpath.normpath(i.filename) for i in infos)
     twice = sorted(name for name, count in names.items() if count > 1)
@@ -153,9 +184,15 @@ def _parents(name: str):
 
 
 def _extract(z: zipfile.ZipFile, info: zipfile.ZipInfo, target: Path, label: str) -> None:
-    """Write entry `info` of the open archive `z` to `target` (a path built
-    from a contained, normalized name; never the entry's own name); a
-    failed write (a full disk) is one line naming the archive `label`."""
+    """Write entry `info` of the open archive `z` to `target`.
+
+    Parameters
+    ----------
+    z : the open archive
+    info : the entry
+    target : a path built from a contained, normalized name; never the entry's own name
+    label : names the archive in the one line of a failed write (a full disk)
+    """
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         with z.open(info) as source, open(target, "wb") as sink:
@@ -167,8 +204,15 @@ def _extract(z: zipfile.ZipFile, info: zipfile.ZipInfo, target: Path, label: str
 
 def _references(root: ET.Element, folder: Path) -> list[str]:
     """The normalized names, relative to `folder`, of the files the SSD
-    `root` references that lie inside it: component sources, ParameterBinding
-    sources."""
+    references that lie inside it.
+
+    Those are component sources and ParameterBinding sources.
+
+    Parameters
+    ----------
+    root : the SSD's root element
+    folder : the unpacked SSP
+    """
     sources = [element.get("source", "") for element in root.iter(_q("ssd:Component"))]
     sources += [b.get("source", "") for b in root.iter(_q("ssd:ParameterBinding"))]
     return [str(inside.relative_to(folder.resolve())) for inside in
@@ -176,10 +220,17 @@ def _references(root: ET.Element, folder: Path) -> list[str]:
 
 
 def _inside(folder: Path, source: str) -> Path | None:
-    """The resolved path of the relative reference `source` in `folder`,
-    or None if it lies outside (absolute, a URI scheme or drive, a `..` or
-    a symbolic link that leaves the folder). Decided from the name and
-    `folder` alone, so the answer says nothing about files outside."""
+    """The resolved path of the relative reference `source` in `folder`, or None if it lies outside.
+
+    Outside: absolute, a URI scheme or drive, a `..` or a symbolic link that
+    leaves the folder. Decided from the name and `folder` alone, so the answer
+    says nothing about files outside.
+
+    Parameters
+    ----------
+    folder : the unpacked SSP
+    source : the reference
+    """
     if _SCHEME.match(source) or source.startswith("/") or "\\" in source:
         return None
     normal = posixpath.normpath(source)
@@ -191,6 +242,13 @@ def _inside(folder: Path, source: str) -> Path | None:
 
 
 def _parse(file: Path, label: str) -> ET.Element:
+    """The root element of the XML file `file`.
+
+    Parameters
+    ----------
+    file : the XML file
+    label : names the SSP in the one-line CoSimulationError (not found, not valid XML)
+    """
     if not file.is_file():
         raise CoSimulationError(f"{label}: {file.name} not found")
     try:
@@ -201,7 +259,13 @@ def _parse(file: Path, label: str) -> ET.Element:
 
 def _value(node: ET.Element, context: str):
     """The typed value of an ssv:Parameter (xs:double, xs:int; an
-    ssv:Enumeration value is read like an Integer)."""
+    ssv:Enumeration value is read like an Integer).
+
+    Parameters
+    ----------
+    node : the ssv:Parameter element
+    context : starts the one-line CoSimulationError for a bad value
+    """
     for kind in TYPES + ("Enumeration",):
         typed = node.find(f"ssv:{kind}", NS)
         if typed is not None:
@@ -224,6 +288,16 @@ def _value(node: ET.Element, context: str):
 
 
 def _parameter_set(node: ET.Element, prefix: str, context: str) -> tuple[str, dict]:
+    """(name, values) of the ssv:ParameterSet `node`, the prefix removed from each name.
+
+    Units are ignored, with a warning.
+
+    Parameters
+    ----------
+    node : the ssv:ParameterSet element
+    prefix : the ParameterBinding's prefix every name must start with, or ""
+    context : starts the one-line CoSimulationError
+    """
     if node is None or node.tag != _q("ssv:ParameterSet"):
         raise CoSimulationError(f"{context}: no ssv:ParameterSet")
     if _has_units(node):
@@ -249,6 +323,14 @@ def _has_units(node: ET.Element) -> bool:
 
 
 def _bindings(comp: ET.Element, root: Path, context: str) -> dict[str, dict]:
+    """The parameter sets of the SSD component `comp`: set name -> variable -> value.
+
+    Parameters
+    ----------
+    comp : the ssd:Component element
+    root : the unpacked SSP, where .ssv sources lie
+    context : starts the one-line CoSimulationError
+    """
     sets: dict[str, dict] = {}
     for binding in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
         inline = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
@@ -283,8 +365,16 @@ def _connectors(comp: ET.Element) -> dict[str, tuple[str, str]]:
 
 
 def _check_connectors(name: str, md, fmu: Path, connectors: dict, problems: list) -> None:
-    """Connectors declared in the SSD must match the variables of the
-    FMU `fmu` (model description `md`)."""
+    """Connectors declared in the SSD must match the variables of the FMU `fmu`.
+
+    Parameters
+    ----------
+    name : the component's name
+    md : the FMU's model description
+    fmu : the FMU file
+    connectors : connector name -> (kind, type)
+    problems : where a mismatch is noted
+    """
     variables = {v.name: v for v in md.modelVariables}
     for cname, (kind, type_) in connectors.items():
         var = variables.get(cname)
@@ -302,7 +392,14 @@ def _check_connectors(name: str, md, fmu: Path, connectors: dict, problems: list
 
 def _component_fmu(element: ET.Element, folder: Path, problems: list) -> Path | None:
     """The FMU file of the SSD component `element` in `folder`, checked
-    (loadable, connectors matching); None with the reason in `problems`."""
+    (loadable, connectors matching).
+
+    Parameters
+    ----------
+    element : the ssd:Component element
+    folder : the unpacked SSP
+    problems : where the reason goes when it returns None
+    """
     name, source = element.get("name", ""), element.get("source", "")
     fmu = _inside(folder, source) if source else None
     if source and fmu is None:
@@ -321,8 +418,15 @@ def _component_fmu(element: ET.Element, folder: Path, problems: list) -> Path | 
 
 
 def _connections(system: ET.Element, label: str, problems: list) -> list[Connection]:
-    """The Connections of the SSD `system` element the master can run;
-    the others are noted in `problems`."""
+    """The Connections of the SSD `system` element the master can run; the
+    others are noted in `problems`.
+
+    Parameters
+    ----------
+    system : the ssd:System element
+    label : names the SSP in the problems
+    problems : where the others are noted
+    """
     connections = []
     system_name = system.get("name", label)
     for c in system.iterfind("ssd:Connections/ssd:Connection", NS):
@@ -342,7 +446,13 @@ def _connections(system: ET.Element, label: str, problems: list) -> list[Connect
 
 
 def _experiment(root: ET.Element, label: str) -> tuple[float, float | None]:
-    """Start and stop time (s; stop None if absent) of the SSD's DefaultExperiment."""
+    """Start and stop time (s; stop None if absent) of the SSD's DefaultExperiment.
+
+    Parameters
+    ----------
+    root : the SSD's root element
+    label : names the SSP in the one-line CoSimulationError
+    """
     experiment = root.find("ssd:DefaultExperiment", NS)
     times = []
     for attribute, default in (("startTime", "0"), ("stopTime", None)):
@@ -356,8 +466,13 @@ def _experiment(root: ET.Element, label: str) -> tuple[float, float | None]:
 
 
 def read_ssd(folder: Path, label: str | None = None) -> System:
-    """Read SystemStructure.ssd (and its .ssv files) in `folder`, an
-    unpacked SSP; `label` names the file in messages (default: the folder)."""
+    """Read SystemStructure.ssd (and its .ssv files) in `folder`, an unpacked SSP.
+
+    Parameters
+    ----------
+    folder : the unpacked SSP
+    label : names the file in messages, default the folder
+    """
     label = label or folder.name
     root = _parse(folder / SSD, label)
     if root.tag != _q("ssd:SystemStructureDescription"):
@@ -394,6 +509,15 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
 
 
 def _typed(parent: ET.Element, ns: str, type_: str, value=None) -> ET.Element:
+    """A typed child element (ssc:Real, ssv:Integer, ...) of `parent`, with `value` if given.
+
+    Parameters
+    ----------
+    parent : the parent element
+    ns : "ssc" or "ssv"
+    type_ : "Real", "Integer", "Boolean" or "String"
+    value : the value, or None
+    """
     node = ET.SubElement(parent, _q(f"{ns}:{type_}"))
     if value is not None:
         node.set("value", ("true" if value else "false") if type_ == "Boolean" else repr(value)
@@ -402,6 +526,14 @@ def _typed(parent: ET.Element, ns: str, type_: str, value=None) -> ET.Element:
 
 
 def _ssv(set_name: str, values: dict, types: dict) -> bytes:
+    """The .ssv file of a parameter set, as bytes.
+
+    Parameters
+    ----------
+    set_name : the set's name
+    values : variable -> value
+    types : variable -> its type
+    """
     root = ET.Element(_q("ssv:ParameterSet"), version="1.0", name=set_name)
     params = ET.SubElement(root, _q("ssv:Parameters"))
     for name, value in values.items():
@@ -415,7 +547,16 @@ def _ssv(set_name: str, values: dict, types: dict) -> bytes:
 
 def write_ssp(system: System, path: Path | str) -> Path:
     """Write `system` as an SSP 1.0 archive at `path` (FMUs included).
-    Returns the path written."""
+
+    Parameters
+    ----------
+    system : the System
+    path : the archive written
+
+    Returns
+    -------
+    the path written
+    """
     path = Path(path)
     root = ET.Element(_q("ssd:SystemStructureDescription"), version="1.0", name=system.name)
     sys_node = ET.SubElement(root, _q("ssd:System"), name=system.name)

@@ -105,12 +105,23 @@ def library():
 def choose_loop(loop: str, algorithm):
     """The compiled loop's library for a run, or None for the Python loop.
 
-    Parameters: loop, one of LOOPS; algorithm, the run's algorithm object
-    (the compiled loop needs its `program`).
-    Returns: the CDLL or None. "auto" says once (a warning) that the C
-    cannot be compiled; "compiled" raises CoSimulationError where the
-    compiled loop cannot run. The master checks `loop` and asks once
-    the system passed its checks (a bad system compiles nothing).
+    "auto" says once (a warning) that the C cannot be compiled. The master
+    checks `loop` and asks once the system passed its checks (a bad system
+    compiles nothing).
+
+    Parameters
+    ----------
+    loop : one of LOOPS
+    algorithm : the run's algorithm object (the compiled loop needs its `program`)
+
+    Returns
+    -------
+    the CDLL or None
+
+    Raises
+    ------
+    CoSimulationError
+        with "compiled", where the compiled loop cannot run
     """
     if loop == "python":
         return None
@@ -140,7 +151,13 @@ def _address(func) -> int:
 
 
 def _ints(values, ctype=ctypes.c_int):
-    """A ctypes array of `values` (kept alive by the caller)."""
+    """A ctypes array of `values` (kept alive by the caller).
+
+    Parameters
+    ----------
+    values : the integers (or addresses)
+    ctype : the element type, default ctypes.c_int
+    """
     return (ctype * max(len(values), 1))(*values)
 
 
@@ -148,9 +165,15 @@ class StepPlan:
     """The flat plan of one run for the C loop (see the module's docstring)."""
 
     def __init__(self, lib, coupling, program, recorder):
-        """lib: library(); coupling: the run's Coupling (transfers made);
-        program: the algorithm's (opcode, transfer index) pairs; recorder:
-        the run's Recorder (the C loop writes the rows into its table)."""
+        """Lay out the run's transfers, program and table for the C loop.
+
+        Parameters
+        ----------
+        lib : library()
+        coupling : the run's Coupling (transfers made)
+        program : the algorithm's (opcode, transfer index) pairs
+        recorder : the run's Recorder (the C loop writes the rows into its table)
+        """
         self.lib, self.coupling, self.recorder = lib, coupling, recorder
         insts = [coupling.instances[c.name] for c in coupling.components]
         self.transfers = coupling.ops + [op for op, _ in coupling.driven] + coupling.extra
@@ -185,9 +208,18 @@ class StepPlan:
                          int(bool(getattr(t, "check", False))))
 
     def run(self, first: int, last: int, times: np.ndarray, step: float) -> int:
-        """Steps first ... last (step indices) of `step` (s); times holds
-        t_first-1 ... t_last (s). Returns DONE, DO_STEP, CALL, NON_FINITE or
-        BUDGET_SPENT; `outcome` says where."""
+        """Steps first ... last in the C loop; `outcome` says where it returned.
+
+        Parameters
+        ----------
+        first, last : step indices
+        times : t_first-1 ... t_last, s
+        step : the step, s
+
+        Returns
+        -------
+        DONE, DO_STEP, CALL, NON_FINITE or BUDGET_SPENT
+        """
         drive = self.coupling.drive_values(times[1:])
         for d, values in enumerate(drive):
             self._arrays["values"][d] = values.ctypes.data

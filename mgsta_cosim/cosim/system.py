@@ -26,11 +26,27 @@ __all__ = ["simulate_system", "with_start_values"]
 
 def with_start_values(system: System, parameter_set: str | None = None,
                       start_values: dict | None = None) -> list:
-    """The system's components with the values of `parameter_set` (default:
-    the first set, if any) and then `start_values` ("instance.variable" ->
-    value) as their start values. A component that has bindings only in
-    other sets gets a warning naming those sets. Returns a new Component
-    list; raises CoSimulationError for an unknown set or instance."""
+    """The system's components with the values of a parameter set and then
+    `start_values` as their start values.
+
+    A component that has bindings only in other sets gets a warning naming
+    those sets.
+
+    Parameters
+    ----------
+    system : the System
+    parameter_set : the set applied first, default the first set, if any
+    start_values : "instance.variable" -> value, applied after the set
+
+    Returns
+    -------
+    a new Component list
+
+    Raises
+    ------
+    CoSimulationError
+        for an unknown set or instance
+    """
     if parameter_set is None:
         parameter_set = next(iter(system.parameter_sets), None)
     elif parameter_set not in system.parameter_sets:
@@ -53,8 +69,15 @@ def with_start_values(system: System, parameter_set: str | None = None,
 
 
 def _warn_unapplied(system: System, chosen: str | None) -> None:
-    """Warn, per component, about parameter bindings that are not applied
-    because none of them is in the set `chosen` of `system`."""
+    """Warn, per component, about parameter bindings that are not applied.
+
+    Not applied: none of them is in the set `chosen`.
+
+    Parameters
+    ----------
+    system : the System
+    chosen : the selected set's name, or None
+    """
     for comp in system.components:
         mine = [name for name, values in system.parameter_sets.items()
                 if any(q.partition(".")[0] == comp.name for q in values)]
@@ -82,9 +105,14 @@ def simulate_system(system: System | Path | str, stop_time: float | None = None,
         InputTable, record, output_file, check_finite, progress(k, n),
         clock, max_unpacked_size, loop, library, on_complete; see RunOptions)
 
-    Returns: a structured array with `time` and one field per recorded
-    variable. Raises CoSimulationError (with the completed rows in
-    `.result`) on a bad system or an FMU failure.
+    Returns
+    -------
+    a structured array with `time` and one field per recorded variable
+
+    Raises
+    ------
+    CoSimulationError
+        (with the completed rows in `.result`) on a bad system or an FMU failure
     """
     if "input" in settings:
         settings["inputs"] = settings.pop("input")

@@ -25,10 +25,22 @@ MAX_STEPS = 2**53
 
 
 def check_span(start_time: float, stop_time: float, step: float) -> float:
-    """Refuse (CoSimulationError) a run from start_time to stop_time with
-    `step` (all in s) that cannot count its steps: a step that is not a
-    positive number, a stop time not after the start time, more than
-    MAX_STEPS steps. Returns the span (s)."""
+    """Refuse a run that cannot count its steps; else return the span (s).
+
+    Refused: a step that is not a positive number, a stop time not after the
+    start time, more than MAX_STEPS steps.
+
+    Parameters
+    ----------
+    start_time : s
+    stop_time : s
+    step : the communication step, s
+
+    Raises
+    ------
+    CoSimulationError
+        for a run refused
+    """
     if not (isinstance(step, numbers.Real) and step > 0 and math.isfinite(step)):
         raise CoSimulationError(f"communication step must be a positive number, got {step!r}")
     span = stop_time - start_time
@@ -43,10 +55,18 @@ def check_span(start_time: float, stop_time: float, step: float) -> float:
 def step_count(start_time: float, stop_time: float, step: float) -> int:
     """Number of communication steps of `step` from start_time to stop_time.
 
-    Parameters: start_time, stop_time and step in s. A step that does not
-    divide the span into whole steps gives a warning saying where the run
-    will stop (the last whole step before stop_time).
-    Returns: N, so that the communication points are t_0 ... t_N.
+    A step that does not divide the span into whole steps gives a warning
+    saying where the run will stop (the last whole step before stop_time).
+
+    Parameters
+    ----------
+    start_time : s
+    stop_time : s
+    step : the communication step, s
+
+    Returns
+    -------
+    N, so that the communication points are t_0 ... t_N
     """
     span = check_span(start_time, stop_time, step)
     n = round(span / step)
@@ -74,6 +94,14 @@ def _is_double(value) -> bool:
 
 
 def _value_fits(var, value) -> bool:
+    """Whether `value` fits the type of variable `var` (an Integer within
+    fmi2Integer, a Boolean 0 or 1, a Real a double, a String a str).
+
+    Parameters
+    ----------
+    var : the fmpy ScalarVariable
+    value : the start value
+    """
     kind = value_type(var)
     if kind == "String":
         return isinstance(value, str)
@@ -93,7 +121,13 @@ class _Checker:
         self.problems: list[str] = []
 
     def variable(self, qualified: str, context: str):
-        """The variable named `instance.variable`, or None (problem noted)."""
+        """The variable named `instance.variable`, or None (problem noted).
+
+        Parameters
+        ----------
+        qualified : instance.variable
+        context : starts the problem's line
+        """
         instance, sep, name = qualified.partition(".")
         if not sep or not name:
             self.problems.append(f"{context}: '{qualified}' is not of the form instance.variable")
@@ -113,14 +147,22 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
                  known=(), library=None) -> None:
     """Load the components' FMUs into `instances` and check everything.
 
-    Parameters: components (Component list) and connections (Connection
-    list) of the system; instances, an empty dict filled with the loaded
-    FmuInstance by name; inputs, the InputTable (or None); record, the
-    recorded names (None: the default); known, problems found before (e.g.
-    reading the system file), reported first; library, an FmuLibrary the
-    FMUs are taken from (None: each is loaded for this run). A component
-    whose fmu is None is missing, already known.
-    Raises CoSimulationError listing every problem, one per line.
+    A component whose fmu is None is missing, already known.
+
+    Parameters
+    ----------
+    components : the system's Component list
+    connections : the system's Connection list
+    instances : an empty dict filled with the loaded FmuInstance by name
+    inputs : the InputTable, or None
+    record : the recorded names (None: the default)
+    known : problems found before (e.g. reading the system file), reported first
+    library : an FmuLibrary the FMUs are taken from (None: each is loaded for this run)
+
+    Raises
+    ------
+    CoSimulationError
+        listing every problem, one per line
     """
     check = _Checker(instances)
     problems = check.problems
@@ -197,9 +239,15 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
 
 
 def _check_start_values(comp, inst, sources: dict, problems: list) -> None:
-    """Note in `problems` each start value of `comp` (Component) that its
-    FmuInstance `inst` cannot take; `sources` maps connected inputs to
-    their source."""
+    """Note in `problems` each start value of `comp` that its instance cannot take.
+
+    Parameters
+    ----------
+    comp : the Component
+    inst : its FmuInstance
+    sources : connected inputs -> their source
+    problems : where each is noted
+    """
     for name, value in comp.start_values.items():
         var = inst.variables.get(name)
         where = f"{comp.name}.{name}"
@@ -217,9 +265,21 @@ def _check_start_values(comp, inst, sources: dict, problems: list) -> None:
 
 
 def _bad_cells(inputs, name: str, kind: str, context: str) -> list[str]:
-    """The first cell of table column `name` that an input of type `kind`
-    cannot take (an Integer must be whole and fit an fmi2Integer, a Boolean
-    0 or 1), as a one-item list of problems (empty if every cell fits)."""
+    """The first cell of table column `name` that an input of type `kind` cannot take.
+
+    An Integer must be whole and fit an fmi2Integer, a Boolean 0 or 1.
+
+    Parameters
+    ----------
+    inputs : the InputTable
+    name : the column
+    kind : the input's type
+    context : starts the problem's line
+
+    Returns
+    -------
+    a one-item list of problems (empty if every cell fits)
+    """
     if kind == "Real":
         return []
     for row, value in enumerate(inputs.columns[name]):
