@@ -46,8 +46,14 @@ INERTIA = ("kg", "kg", "kg.m2")
 
 
 def unit_definitions(names) -> Element:
-    """The <UnitDefinitions> element defining the units `names` (each a
-    key of UNITS), in the order given; raises KeyError for another name."""
+    """The <UnitDefinitions> element defining the units `names` (each a key
+    of UNITS), in the order given.
+
+    Raises
+    ------
+    KeyError
+        for another name
+    """
     definitions = Element("UnitDefinitions")
     for name in names:
         exponents = UNITS[name]

@@ -51,7 +51,12 @@ def compiler() -> str:
 
 def compile_timeout() -> float:
     """The seconds a compile may take: $MGSTA_COSIM_CC_TIMEOUT, else TIMEOUT.
-    Raises CompileError for a value that is not a positive number."""
+
+    Raises
+    ------
+    CompileError
+        for a value that is not a positive number
+    """
     given = os.environ.get(TIMEOUT_VARIABLE, "").strip()
     if not given:
         return TIMEOUT

@@ -26,7 +26,9 @@ def interpolated(var) -> bool:
     a continuous Real. Every other (a discrete Real, an Integer, a Boolean)
     takes the last row at or before t.
 
-    Parameters: var, the input's fmpy ScalarVariable.
+    Parameters
+    ----------
+    var : the input's fmpy ScalarVariable
     """
     return var.type == "Real" and var.variability in (None, "continuous")
 

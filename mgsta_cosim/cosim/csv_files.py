@@ -46,8 +46,13 @@ def quote(name: str) -> str:
     doubled, if it holds a comma, a quote, a line break or `#`, or begins
     or ends with a space; as it is otherwise.
 
-    Parameters: name, a column name.
-    Returns: the field as written in the header.
+    Parameters
+    ----------
+    name : a column name
+
+    Returns
+    -------
+    the field as written in the header
     """
     if any(c in name for c in _SPECIAL) or name != name.strip():
         return '"' + name.replace('"', '""') + '"'
@@ -89,8 +94,13 @@ class CsvWriter:
             raise
 
     def _append(self, data: bytes) -> None:
-        """Write `data` (whole lines) at the end; on failure cut the file back
-        to its last complete line and raise CsvWriteError."""
+        """Write `data` (whole lines) at the end.
+
+        Raises
+        ------
+        CsvWriteError
+            on failure, after cutting the file back to its last complete line
+        """
         done = 0
         view = memoryview(data)
         try:
@@ -110,8 +120,13 @@ class CsvWriter:
         self.size += len(data)
 
     def write(self, rows: np.ndarray) -> None:
-        """Append `rows`, a 2-D float array with one column per name (nothing
-        once a write failed); raises CsvWriteError if the file cannot take them."""
+        """Append `rows`, a 2-D float array with one column per name (nothing once a write failed).
+
+        Raises
+        ------
+        CsvWriteError
+            if the file cannot take them
+        """
         if len(rows) and not self.failed:
             self._append("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist())
                          .encode("utf-8"))

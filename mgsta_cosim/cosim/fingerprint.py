@@ -24,10 +24,18 @@ def sha256_file(path: Path | str) -> str:
 
 
 def fmu_fingerprint(fmu: Path | str) -> dict[str, str]:
-    """The identity of the FMU file `fmu` (a path): {"file": its name,
-    "sha256": the SHA-256 of the file, "guid": the guid of its
-    modelDescription}. Raises CoSimulationError (one line naming the file)
-    for a file that is not a loadable FMU."""
+    """The identity of the FMU file `fmu` (a path).
+
+    Returns
+    -------
+    {"file": its name, "sha256": the SHA-256 of the file, "guid": the guid of
+    its modelDescription}
+
+    Raises
+    ------
+    CoSimulationError
+        (one line naming the file) for a file that is not a loadable FMU
+    """
     path = Path(fmu)
     try:
         guid = read_description(path).guid

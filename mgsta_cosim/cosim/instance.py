@@ -47,8 +47,13 @@ SETTABLE = ("parameter", "input")
 def value_type(var) -> str:
     """The variable's type as connected and recorded (Enumeration = Integer).
 
-    Parameters: var, an fmpy ScalarVariable.
-    Returns: "Real", "Integer", "Boolean" or "String".
+    Parameters
+    ----------
+    var : an fmpy ScalarVariable
+
+    Returns
+    -------
+    "Real", "Integer", "Boolean" or "String"
     """
     return "Integer" if var.type == "Enumeration" else var.type
 
@@ -262,11 +267,22 @@ def release(instances: dict) -> None:
 
 
 class LoadedFmu:
-    """The FMU file `fmu` unpacked into a folder of its own and its binary
-    loaded: model description (`md`), `variables` by name, `unzipdir`, the
-    fmpy wrapper `fmu` (its `dll`); `stamp`, the file's (size, mtime) when
-    it was read. Raises CoSimulationError (one line, see read_description)
-    for a file the master cannot load; then nothing of it is left unpacked."""
+    """The FMU file `fmu` unpacked into a folder of its own and its binary loaded.
+
+    Attributes
+    ----------
+    md : the model description
+    variables : the model variables by name
+    unzipdir : the folder it is unpacked into
+    fmu : the fmpy wrapper (its `dll`)
+    stamp : the file's (size, mtime) when it was read
+
+    Raises
+    ------
+    CoSimulationError
+        (one line, see read_description) for a file the master cannot load;
+        then nothing of it is left unpacked
+    """
 
     def __init__(self, fmu: Path | str):
         self.path = Path(fmu)

@@ -70,11 +70,17 @@ def simulate(components: Sequence[Component], connections: Sequence[Connection],
         (parameter_set, start_values, max_unpacked_size) are refused:
         they are `simulate_system`'s
 
-    Returns: a structured array, `time` and one field per recorded name,
-    rows t_0 ... t_N (fewer if an FMU asked to stop); with an output_file,
-    the rows read back from it (see `recorder`). Raises CoSimulationError
-    (StoppedEarly, Interrupted) with the completed rows in `.result`; a
-    table too large for memory without an output file is refused up front.
+    Returns
+    -------
+    a structured array, `time` and one field per recorded name, rows t_0 ...
+    t_N (fewer if an FMU asked to stop); with an output_file, the rows read
+    back from it (see `recorder`)
+
+    Raises
+    ------
+    CoSimulationError
+        (StoppedEarly, Interrupted) with the completed rows in `.result`; a
+        table too large for memory without an output file is refused up front
     """
     system_only = sorted(set(SYSTEM_FIELDS) & set(settings))
     if system_only:

@@ -16,9 +16,11 @@ __all__ = ["Component", "Connection", "System"]
 class Component:
     """An FMU instance in a system.
 
-    name: how connections, records and start values refer to it;
-    fmu: path of the FMU file (None: missing, reported by the checks);
-    start_values: variable name -> value set before initialization.
+    Parameters
+    ----------
+    name : how connections, records and start values refer to it
+    fmu : path of the FMU file (None: missing, reported by the checks)
+    start_values : variable name -> value set before initialization
     """
 
     name: str
@@ -38,12 +40,17 @@ class Connection:
 class System:
     """FMU components, their connections and named parameter sets.
 
-    parameter_sets: set name -> {"instance.variable": value}, in document
-    order; start_time / stop_time (s): the DefaultExperiment (stop_time
-    None if the file has none); problems: lines found while reading the
-    system file, reported with the engine's checks before anything runs;
-    unpacked: keeps the folder an SSP archive was unpacked into alive
-    (read_ssp), None otherwise.
+    Parameters
+    ----------
+    name : the system's name
+    components : the Component list
+    connections : the Connection list
+    parameter_sets : set name -> {"instance.variable": value}, in document order
+    start_time, stop_time : the DefaultExperiment, s (stop_time None if the file has none)
+    problems : lines found while reading the system file, reported with the
+        engine's checks before anything runs
+    unpacked : keeps the folder an SSP archive was unpacked into alive
+        (read_ssp), None otherwise
     """
 
     name: str

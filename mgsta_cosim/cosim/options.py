@@ -18,35 +18,38 @@ ALGORITHM_NAMES = ("gauss-seidel", "jacobi")
 
 @dataclass(frozen=True)
 class RunOptions:
-    """The settings of one run, the record `study.run` hands to
-    `simulate_system` and that to `simulate` (`execution.Execution`):
+    """The settings of one run.
 
-    - stop_time: t_N, s (None: the system's DefaultExperiment);
-    - step: the communication step h, s;
-    - start_time: t_0, s (None: the system's; `simulate`: 0);
-    - algorithm: "gauss-seidel", "jacobi" or an algorithm object (`algorithms`);
-    - clock: "exact" (t_k = t0 + k h) or "summed" (t_k = t_k-1 + h, as ecos);
-    - loop: "auto" (the compiled step loop where it can run, else the
-      Python one), "compiled" or "python", the same rows either way;
-    - parameter_set: the system's named set of start values (None: the first);
-    - start_values: "instance.variable" -> value, set on top of the set;
-    - inputs: an InputTable driving unconnected inputs (`simulate_system`:
-      also the path of its CSV);
-    - record: the names recorded (None: every input and output);
-    - output_file: a CSV file the rows stream to while the run goes;
-    - check_finite: stop on NaN/inf on a Real connection;
-    - progress: progress(k, n), called after step k of the run's n steps
-      (k = 0 after initialization, every 250th step, k = n at the end);
-    - on_complete: on_complete(rows), called once output_file holds every
-      row of a complete run and is closed, before it is read back; it may
-      move the file (it returns the new path, else None);
-    - max_unpacked_size: the largest declared uncompressed size (bytes)
-      of an SSP archive unpacked (see ssp.read_ssp);
-    - library: an FmuLibrary keeping the FMUs loaded across runs, by file
-      (None: each FMU is unpacked and loaded for the run, removed after).
+    The record `study.run` hands to `simulate_system` and that to `simulate`
+    (`execution.Execution`). parameter_set, start_values and max_unpacked_size
+    belong to a System (SYSTEM_FIELDS): `simulate_system` applies them,
+    `simulate` does not.
 
-    parameter_set, start_values and max_unpacked_size belong to a System
-    (SYSTEM_FIELDS): `simulate_system` applies them, `simulate` does not.
+    Parameters
+    ----------
+    stop_time : t_N, s (None: the system's DefaultExperiment)
+    step : the communication step h, s
+    start_time : t_0, s (None: the system's; `simulate`: 0)
+    algorithm : "gauss-seidel", "jacobi" or an algorithm object (`algorithms`)
+    clock : "exact" (t_k = t0 + k h) or "summed" (t_k = t_k-1 + h, as ecos)
+    loop : "auto" (the compiled step loop where it can run, else the Python
+        one), "compiled" or "python", the same rows either way
+    parameter_set : the system's named set of start values (None: the first)
+    start_values : "instance.variable" -> value, set on top of the set
+    inputs : an InputTable driving unconnected inputs (`simulate_system`:
+        also the path of its CSV)
+    record : the names recorded (None: every input and output)
+    output_file : a CSV file the rows stream to while the run goes
+    check_finite : stop on NaN/inf on a Real connection
+    progress : progress(k, n), called after step k of the run's n steps
+        (k = 0 after initialization, every 250th step, k = n at the end)
+    on_complete : on_complete(rows), called once output_file holds every row
+        of a complete run and is closed, before it is read back; it may move
+        the file (it returns the new path, else None)
+    max_unpacked_size : the largest declared uncompressed size (bytes) of an
+        SSP archive unpacked (see ssp.read_ssp)
+    library : an FmuLibrary keeping the FMUs loaded across runs, by file
+        (None: each FMU is unpacked and loaded for the run, removed after)
     """
 
     stop_time: float | None = None
@@ -79,8 +82,12 @@ def run_options(options: RunOptions | None, given: dict, settings: dict) -> RunO
     ----------
     options : the RunOptions passed (None: the defaults)
     given : the positional fields (stop_time, ...) -> value, None: not given
-    settings : keyword fields -> value, each applied as given (an unknown
-        name raises TypeError naming the fields)
+    settings : keyword fields -> value, each applied as given
+
+    Raises
+    ------
+    TypeError
+        for an unknown name, naming the fields
     """
     unknown = sorted(set(settings) - set(_FIELDS))
     if unknown:

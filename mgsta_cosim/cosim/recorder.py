@@ -152,9 +152,13 @@ class Recorder:
             self.flush()
 
     def flush(self) -> None:
-        """Append the rows not yet written to the output file (if any);
-        raises CsvWriteError if it cannot take them (the rows it did not take
-        are kept for the result)."""
+        """Append the rows not yet written to the output file (if any).
+
+        Raises
+        ------
+        CsvWriteError
+            if it cannot take them (the rows it did not take are kept for the result)
+        """
         if self.writer is None:
             return
         pending = self.data[:self.done - self.base]

@@ -20,8 +20,13 @@ class Status(IntEnum):
 def failed(status: int) -> bool:
     """True for a status worse than fmi2Warning (the call did not succeed).
 
-    Parameters: status, the integer an fmi2 function returned.
-    Returns: whether the master must stop or report it.
+    Parameters
+    ----------
+    status : the integer an fmi2 function returned
+
+    Returns
+    -------
+    whether the master must stop or report it
     """
     return status > Status.WARNING
 
@@ -29,8 +34,13 @@ def failed(status: int) -> bool:
 def status_name(status: int) -> str:
     """The FMI name of a status ("fmi2Error"), or "status N" if unknown.
 
-    Parameters: status, the integer an fmi2 function returned.
-    Returns: the name as the FMI standard spells it.
+    Parameters
+    ----------
+    status : the integer an fmi2 function returned
+
+    Returns
+    -------
+    the name as the FMI standard spells it
     """
     try:
         return _NAMES[Status(status)]

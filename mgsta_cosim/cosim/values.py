@@ -25,7 +25,13 @@ _NUMBER = re.compile(rf"(?:{_DECIMAL}|[+-]?(?:inf|infinity)|nan)", re.IGNORECASE
 
 def parse_double(text: str | None) -> float:
     """The xs:double written `text` (ASCII digits, `INF`, `-INF`, `NaN`;
-    surrounding white space allowed). Raises ValueError otherwise."""
+    surrounding white space allowed).
+
+    Raises
+    ------
+    ValueError
+        otherwise
+    """
     stripped = (text or "").strip()
     if not _DOUBLE.fullmatch(stripped):
         raise ValueError(text)
@@ -33,8 +39,13 @@ def parse_double(text: str | None) -> float:
 
 
 def parse_int(text: str | None) -> int:
-    """The xs:int written `text` (ASCII digits, within INT32; surrounding
-    white space allowed). Raises ValueError otherwise."""
+    """The xs:int written `text` (ASCII digits, within INT32; surrounding white space allowed).
+
+    Raises
+    ------
+    ValueError
+        otherwise
+    """
     stripped = (text or "").strip()
     if not _INTEGER.fullmatch(stripped):
         raise ValueError(text)
@@ -45,10 +56,16 @@ def parse_int(text: str | None) -> int:
 
 
 def parse_number(text: str) -> int | float:
-    """A number given on the command line or in a table cell: an int if
-    `text` is a whole decimal literal (kept exact, e.g. 4294967297), else a
-    float (decimal or exponent notation, inf, nan). Raises ValueError for
-    anything else (`1_000`, non-ASCII digits, `0x10`, empty)."""
+    """A number given on the command line or in a table cell.
+
+    An int if `text` is a whole decimal literal (kept exact, e.g. 4294967297),
+    else a float (decimal or exponent notation, inf, nan).
+
+    Raises
+    ------
+    ValueError
+        for anything else (`1_000`, non-ASCII digits, `0x10`, empty)
+    """
     stripped = text.strip()
     if _INTEGER.fullmatch(stripped):
         return int(stripped)
