@@ -13,7 +13,7 @@ import numpy as np
 from . import schedule
 from .exchange import Get, Set
 from .instance import TYPES, value_type
-from .schedule import split_name
+from .names import split_name
 
 __all__ = ["Coupling", "WINDOW", "interpolated"]
 

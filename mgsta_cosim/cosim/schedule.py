@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 from .errors import CoSimulationError
 from .instance import TYPES, value_type
+from .names import split_name
 
-__all__ = ["Batch", "split_name", "group", "outputs", "gauss_seidel", "jacobi"]
+__all__ = ["Batch", "group", "outputs", "gauss_seidel", "jacobi"]
 
 
 @dataclass
@@ -28,14 +29,6 @@ class Batch:
     instance: str
     type: str
     variables: list[str]
-
-
-def split_name(qualified: str) -> tuple[str, str]:
-    """Split `qualified`, e.g. 'robot.q[1]', into ('robot', 'q[1]')."""
-    instance, sep, variable = qualified.partition(".")
-    if not sep or not variable:
-        raise CoSimulationError(f"'{qualified}' is not of the form instance.variable")
-    return instance, variable
 
 
 def group(keys: list, instances: dict) -> list[Batch]:

@@ -40,6 +40,7 @@ from fmpy import read_model_description
 from .errors import CoSimulationError, shown
 from .instance import one_line, read_description, value_type
 from .model import Component, Connection, System
+from .names import instance_of, split_name
 from .options import MAX_UNPACKED_SIZE
 from .values import parse_double, parse_int
 
@@ -577,8 +578,8 @@ def write_ssp(system: System, path: Path | str) -> Path:
                                      kind=v.causality), "ssc", types[v.name])
         bindings = ET.SubElement(node, _q("ssd:ParameterBindings"))
         for set_name, values in system.parameter_sets.items():
-            mine = {q.partition(".")[2]: value for q, value in values.items()
-                    if q.partition(".")[0] == comp.name}
+            mine = {split_name(q)[1]: value for q, value in values.items()
+                    if instance_of(q) == comp.name}
             if mine:
                 ssv = f"resources/{set_name}/{comp.name}.ssv"
                 files[ssv] = _ssv(set_name, mine, types)
@@ -587,7 +588,7 @@ def write_ssp(system: System, path: Path | str) -> Path:
             node.remove(bindings)
     connections = ET.SubElement(sys_node, _q("ssd:Connections"))
     for c in system.connections:
-        (a, y), (b, u) = c.source.split(".", 1), c.target.split(".", 1)
+        (a, y), (b, u) = split_name(c.source), split_name(c.target)
         ET.SubElement(connections, _q("ssd:Connection"), startElement=a, startConnector=y,
                       endElement=b, endConnector=u)
     experiment = {"startTime": repr(float(system.start_time))}

@@ -18,6 +18,7 @@ from .errors import CoSimulationError
 from .inputs import InputTable
 from .master import simulate
 from .model import System
+from .names import NameProblem, instance_of, split_name
 from .options import RunOptions, run_options
 from .ssp import open_ssp
 
@@ -59,8 +60,11 @@ def with_start_values(system: System, parameter_set: str | None = None,
     names = {c.name for c in system.components}
     per_instance: dict[str, dict] = {name: {} for name in names}
     for qualified, value in values.items():
-        instance, sep, variable = qualified.partition(".")
-        if instance not in names or not variable:
+        try:
+            instance, variable = split_name(qualified)
+        except NameProblem:
+            instance = None
+        if instance not in names:
             raise CoSimulationError(f"parameter {qualified}: instance must be one of "
                                     f"{', '.join(sorted(names))} (as instance.variable)")
         per_instance[instance][variable] = value
@@ -80,7 +84,7 @@ def _warn_unapplied(system: System, chosen: str | None) -> None:
     """
     for comp in system.components:
         mine = [name for name, values in system.parameter_sets.items()
-                if any(q.partition(".")[0] == comp.name for q in values)]
+                if any(instance_of(q) == comp.name for q in values)]
         if mine and chosen not in mine:
             listed = ", ".join(f"'{name}'" for name in mine)
             warnings.warn(f"{comp.name}: its parameter bindings are not applied: they are in "

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from .errors import CoSimulationError, shown
 from .instance import SETTABLE, TYPES, FmuInstance, value_type
+from .names import NameProblem, split_name
 from .values import INT32, is_int32
 
 __all__ = ["check_system", "check_span", "step_count", "MAX_STEPS"]
@@ -128,9 +129,10 @@ class _Checker:
         qualified : instance.variable
         context : starts the problem's line
         """
-        instance, sep, name = qualified.partition(".")
-        if not sep or not name:
-            self.problems.append(f"{context}: '{qualified}' is not of the form instance.variable")
+        try:
+            instance, name = split_name(qualified)
+        except NameProblem as exc:
+            self.problems.append(f"{context}: {exc}")
             return None
         inst = self.instances.get(instance)
         if inst is None:
