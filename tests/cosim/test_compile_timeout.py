@@ -6,8 +6,8 @@ import warnings
 import pytest
 
 from c_fmus import built_fmus
-from mgsta_cosim.cosim import Component, Connection, CoSimulationError, simulate
-from mgsta_cosim.cosim import compiler, step_loop
+from mgsta_cosim.cosim import Component, Connection, simulate
+from mgsta_cosim.cosim import compiler
 
 H = 1e-3
 
