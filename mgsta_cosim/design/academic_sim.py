@@ -16,8 +16,14 @@ __all__ = ["SimResult", "initial_ring", "reaching", "simulate"]
 
 @dataclass(frozen=True)
 class SimResult:
-    """Result of `simulate`: t the time grid (s), (steps+1,); xnorm the
-    ||x|| of each initial state, (steps+1, m); h the Euler step (s)."""
+    """Result of `simulate`.
+
+    Parameters
+    ----------
+    t : the time grid, s, (steps+1,)
+    xnorm : the ||x|| of each initial state, (steps+1, m)
+    h : the Euler step, s
+    """
 
     t: np.ndarray        # (steps+1,) s
     xnorm: np.ndarray    # (steps+1, m) ||x|| of each initial state
@@ -27,18 +33,35 @@ class SimResult:
 def initial_ring(radius: float = 2.0, count: int = 8) -> np.ndarray:
     """`count` initial states on a circle of the given radius about 0.
 
-    Returns x0 of shape (count, 2)."""
+    Parameters
+    ----------
+    radius : the circle's radius, default 2
+    count : the number of states, default 8
+
+    Returns
+    -------
+    x0 of shape (count, 2)
+    """
     a = 2.0 * np.pi * np.arange(count) / count
     return radius * np.stack([np.cos(a), np.sin(a)], -1)
 
 
 def simulate(plant: AcademicPlant, k1: float, k2: float, x0: np.ndarray,
              T: float = 8.0, h: float = 1e-4) -> SimResult:
-    """Euler integration of (eq:sys)-(eq:GSTA) from x0 (m, 2), v(0) = 0.
+    """Euler integration of (eq:sys)-(eq:GSTA) from x0, v(0) = 0.
 
-    plant: the AcademicPlant (alpha, beta, p, b and the worst-case g(t));
-    k1, k2: MGSTA gains; T: simulated time (s); h: Euler step (s).
-    Returns a SimResult."""
+    Parameters
+    ----------
+    plant : the AcademicPlant (alpha, beta, p, b and the worst-case g(t))
+    k1, k2 : MGSTA gains
+    x0 : the initial states, (m, 2)
+    T : simulated time, s, default 8
+    h : Euler step, s, default 1e-4
+
+    Returns
+    -------
+    a SimResult
+    """
     a, b_, p = plant.alpha, plant.beta, plant.p
     x = np.array(x0, float)
     v = np.zeros_like(x)
@@ -57,10 +80,21 @@ def simulate(plant: AcademicPlant, k1: float, k2: float, x0: np.ndarray,
 
 
 def reaching(r: SimResult, tail: float = 0.25, factor: float = 2.0):
-    """(reaching time (s), floor) of the SimResult r: floor = max ||x|| over
-    the last `tail` (fraction) of the run (all initial states); reaching time
-    = first t after which every ||x|| stays <= factor * floor. Returns the
-    tuple (t_reach, floor)."""
+    """Reaching time and floor of a run.
+
+    floor = max ||x|| over the last `tail` of the run (all initial states);
+    reaching time = first t after which every ||x|| stays <= factor * floor.
+
+    Parameters
+    ----------
+    r : the SimResult
+    tail : the fraction of the run the floor is taken over, default 0.25
+    factor : multiple of the floor ||x|| has to stay under, default 2
+
+    Returns
+    -------
+    the tuple (t_reach, floor), t_reach in s
+    """
     n0 = int(len(r.t) * (1.0 - tail))
     floor = float(r.xnorm[n0:].max())
     above = np.nonzero(r.xnorm.max(axis=1) > factor * floor)[0]

@@ -25,7 +25,10 @@ __all__ = ["Design", "QCheck", "alphas", "best_q_for_gains", "bisect_feasible", 
 def feasibility_margin(c: Constants) -> float:
     """gamma1 g_m - gamma4 - 2 sqrt(gamma3 gamma5) of the Constants c.
 
-    Returns the margin: > 0 iff (eq:FeasibCond) holds."""
+    Returns
+    -------
+    the margin: > 0 iff (eq:FeasibCond) holds
+    """
     return c["gamma1"] * c["g_m"] - c["gamma4"] - 2.0 * math.sqrt(c["gamma3"] * c["gamma5"])
 
 
@@ -33,12 +36,17 @@ def feasibility_margin(c: Constants) -> float:
 class Design:
     """Outcome of Algorithm 1; `failed_step` is None when gains were found.
 
-    feasible: gains were found; message: why not (or "gains found");
-    failed_step: first failing step of Algorithm 1; p2, p1: the chosen
-    Lyapunov weights, p1_star and p1_sharp: p1* (eq:IneqPModb) and p1#
-    (eq:IneqPMod); k2: (eq:Selectionk2); k1_low, k1_high: the interval
-    (eq:Selectionk1), k1 its midpoint; alpha0, alpha1, alpha2: the
-    coefficients (eq:DefAlphas) of (eq:Polyk1).
+    Parameters
+    ----------
+    feasible : gains were found
+    message : why not (or "gains found")
+    failed_step : first failing step of Algorithm 1
+    p2, p1 : the chosen Lyapunov weights
+    p1_star, p1_sharp : p1* (eq:IneqPModb) and p1# (eq:IneqPMod)
+    k2 : (eq:Selectionk2)
+    k1_low, k1_high : the interval (eq:Selectionk1)
+    k1 : its midpoint
+    alpha0, alpha1, alpha2 : the coefficients (eq:DefAlphas) of (eq:Polyk1)
     """
 
     feasible: bool
@@ -62,7 +70,14 @@ class Design:
 
 
 def _xis(c: Constants, b, p1, p2):
-    """Xi1, Xi2, Xi3 of section "Main Result"."""
+    """Xi1, Xi2, Xi3 of section "Main Result".
+
+    Parameters
+    ----------
+    c : the Constants
+    b : MGSTA gain
+    p1, p2 : Lyapunov weights
+    """
     xi1 = (c["theta8"] + c["theta9"] * p2
            + (c["theta10"] * p2 + c["theta11"] * p2 ** 2 + c["theta12"]) / (b * p1))
     xi2 = (c["theta3"] + (c["theta4"] + c["theta5"]) * p2 + c["theta7"] * p2 ** 2) / b
@@ -71,8 +86,18 @@ def _xis(c: Constants, b, p1, p2):
 
 
 def alphas(c: Constants, b, p1, p2):
-    """Coefficients of (eq:Polyk1) for the Constants c, MGSTA gain b and
-    weights p1, p2. Returns (alpha2, alpha1, alpha0) of (eq:DefAlphas)."""
+    """Coefficients of (eq:Polyk1).
+
+    Parameters
+    ----------
+    c : the Constants
+    b : MGSTA gain
+    p1, p2 : Lyapunov weights
+
+    Returns
+    -------
+    (alpha2, alpha1, alpha0) of (eq:DefAlphas)
+    """
     xi1, xi2, xi3 = _xis(c, b, p1, p2)
     g1t = c["gamma1"] - p2 * c["mu4"]
     a2 = xi3 / g1t
@@ -83,10 +108,19 @@ def alphas(c: Constants, b, p1, p2):
 
 
 def steps_2_3(c: Constants, b, p2):
-    """Algorithm 1 steps 2-3 for the Constants c, MGSTA gain b and weight p2.
+    """Algorithm 1 steps 2-3.
 
-    Returns (p1*, p1#) for this p2 (eq:IneqPModb), (eq:IneqPMod), or
-    (step, reason) of the first failing step."""
+    Parameters
+    ----------
+    c : the Constants
+    b : MGSTA gain
+    p2 : Lyapunov weight
+
+    Returns
+    -------
+    (p1*, p1#) for this p2 (eq:IneqPModb), (eq:IneqPMod), or (step, reason) of
+    the first failing step
+    """
     g1t = c["gamma1"] - p2 * c["mu4"]
     if g1t <= 0:
         return 2, f"(eq:Cond1p2) gamma1 > p2 mu4 fails: {c['gamma1']:.4g} <= {p2 * c['mu4']:.4g}"
@@ -114,12 +148,19 @@ def design_gains(c: Constants, b: float, p2: float | None = None,
     """Algorithm 1 steps 2-4 with p1 = margin * max(p1#, 1/p2) and k1 the
     midpoint of (eq:Selectionk1) (the vertex of (eq:Polyk1)).
 
-    With p2 = None, p2 runs over a log grid of `grid` values 1e-8..1e4 and
-    the feasible one with the smallest max(k1, k2) is returned.
+    Parameters
+    ----------
+    c : the Constants
+    b : MGSTA gain
+    p2 : Lyapunov weight; None: p2 runs over a log grid of `grid` values
+        1e-8..1e4 and the feasible one with the smallest max(k1, k2) is returned
+    margin : factor (> 1) on p1, default 1.1
+    grid : number of p2 values, default 400
 
-    c: the Constants; b: MGSTA gain; margin: factor (> 1) on p1; grid:
-    number of p2 values. Returns a Design (infeasible with the reason and
-    failed_step if no p2 works)."""
+    Returns
+    -------
+    a Design (infeasible with the reason and failed_step if no p2 works)
+    """
     if c["gamma1"] <= 0 or c["g_m"] <= 0:
         return Design(False, "Assumption 1 fails: g_m or gamma1 is not positive "
                       f"(g_m = {c['g_m']:.4g}, gamma1 = {c['gamma1']:.4g})", failed_step=1)
@@ -143,7 +184,20 @@ def design_gains(c: Constants, b: float, p2: float | None = None,
 
 
 def _step_4(c: Constants, b, p2, p1_star, p1_sharp, margin) -> Design:
-    """Step 4: p1, k2 (eq:Selectionk2) and the k1 interval (eq:Selectionk1)."""
+    """Step 4: p1, k2 (eq:Selectionk2) and the k1 interval (eq:Selectionk1).
+
+    Parameters
+    ----------
+    c : the Constants
+    b : MGSTA gain
+    p2 : Lyapunov weight
+    p1_star, p1_sharp : p1* and p1# of `steps_2_3`
+    margin : factor on p1 = margin * max(p1#, 1/p2)
+
+    Returns
+    -------
+    a Design
+    """
     p1 = margin * max(p1_sharp, 1.0 / p2)
     a2, a1, a0 = alphas(c, b, p1, p2)
     disc = a1 ** 2 - 4 * a2 * a0
@@ -163,8 +217,17 @@ def q_matrices(k, b, k1, k2, p1, p2):
 
     The blocks are 2Q11, Q21 (eq:DefQ21), 2Q22; (eq:DefQ) prints Q11, Q21, Q22.
 
-    k: a bounds.Block of samples; b: MGSTA gain; k1, k2: gains; p1, p2:
-    Lyapunov weights. Returns (2Q_exact, Q_paper), each (N, 2n, 2n)."""
+    Parameters
+    ----------
+    k : a bounds.Block of samples
+    b : MGSTA gain
+    k1, k2 : gains
+    p1, p2 : Lyapunov weights
+
+    Returns
+    -------
+    (2Q_exact, Q_paper), each (N, 2n, 2n)
+    """
     n = k.x.shape[-1]
     eye = np.eye(n)
     GK1 = k1 * k.G - k.D1                     # G K~1 with K~1 = k1 I - G^-1 Delta_1
@@ -175,6 +238,12 @@ def q_matrices(k, b, k1, k2, p1, p2):
     q22 = 0.5 * b * sym2((k.J - p2 * k.A) @ k.IG)
 
     def assemble(d11, d22):
+        """The symmetric block matrix [[d11, Q21^T], [Q21, d22]].
+
+        Parameters
+        ----------
+        d11, d22 : the diagonal blocks, (N, n, n)
+        """
         return np.concatenate([np.concatenate([d11, q21.swapaxes(-1, -2)], -1),
                                np.concatenate([q21, d22], -1)], -2)
 
@@ -185,8 +254,11 @@ def q_matrices(k, b, k1, k2, p1, p2):
 class QCheck:
     """Smallest eigenvalues of Q over the sampled pairs (from `check_q`).
 
-    min_eig_exact: of 2Q_exact (what V' < 0 needs); min_eig_paper: of
-    (eq:DefQ) as printed; pairs: number of (context, x) pairs.
+    Parameters
+    ----------
+    min_eig_exact : of 2Q_exact (what V' < 0 needs)
+    min_eig_paper : of (eq:DefQ) as printed
+    pairs : number of (context, x) pairs
     """
 
     min_eig_exact: float   # of 2Q_exact (what V' < 0 needs)
@@ -196,12 +268,20 @@ class QCheck:
 
 def check_q(model: UncertaintyModel, d: Design, s: Sampling = Sampling(seed=1),
             progress: Progress | None = None) -> QCheck:
-    """Evaluate Q for the gains of `d` on fresh samples (default seed 1,
-    independent of the seed-0 samples the constants came from).
+    """Evaluate Q for the gains of `d` on fresh samples.
 
-    model: the UncertaintyModel; d: a feasible Design; s: the Sampling;
-    progress: a bounds.Progress callback (stage "Q check") or None.
-    Returns a QCheck."""
+    Parameters
+    ----------
+    model : the UncertaintyModel
+    d : a feasible Design
+    s : the Sampling, default seed 1 (independent of the seed-0 samples the
+        constants came from)
+    progress : a bounds.Progress callback (stage "Q check") or None
+
+    Returns
+    -------
+    a QCheck
+    """
     lo_e, lo_p, pairs = math.inf, math.inf, 0
     for k in pair_blocks(model, s, progress, "Q check"):
         qe, qp = q_matrices(k, model.b, d.k1, d.k2, d.p1, d.p2)
@@ -216,11 +296,24 @@ def bisect_feasible(make_model, lo: float, hi: float, s: Sampling = Sampling(),
     """Largest u in [lo, hi] with (eq:FeasibCond) true for make_model(u),
     by bisection (assumes feasibility is monotone in u; lo must be feasible).
 
-    make_model: u -> UncertaintyModel; lo, hi: the search interval; s: the
-    Sampling of the constants; tol: bisection tolerance; progress: a
-    bounds.Progress callback (stage "bisecting (eq:FeasibCond)", the pairs
-    of every evaluation at most needed) or None. Returns u; raises
-    ValueError if lo is infeasible."""
+    Parameters
+    ----------
+    make_model : u -> UncertaintyModel
+    lo, hi : the search interval
+    s : the Sampling of the constants
+    tol : bisection tolerance, default 1e-4
+    progress : a bounds.Progress callback (stage "bisecting (eq:FeasibCond)",
+        the pairs of every evaluation at most needed) or None
+
+    Returns
+    -------
+    u
+
+    Raises
+    ------
+    ValueError
+        if lo is infeasible
+    """
     evaluations = 2 + max(0, math.ceil(math.log2((hi - lo) / tol)))
     per = pair_count(make_model(lo), s) if progress is not None else 0
     done = []   # the u evaluated so far
@@ -243,11 +336,19 @@ def bisect_feasible(make_model, lo: float, hi: float, s: Sampling = Sampling(),
 
 def gains_inside(c: Constants, b: float, k1: float, k2: float, grid: int = 400):
     """Is there a p2 (log grid 1e-8..1e4) with p1 = k2 p2 / b (eq:Selectionk2),
-    p1 >= p1#, p1 p2 > 1 and k1 inside (eq:Selectionk1)? Returns the first such
-    Design, or None.
+    p1 >= p1#, p1 p2 > 1 and k1 inside (eq:Selectionk1)?
 
-    c: the Constants; b: MGSTA gain; k1, k2: the gains to check; grid:
-    number of p2 values."""
+    Parameters
+    ----------
+    c : the Constants
+    b : MGSTA gain
+    k1, k2 : the gains to check
+    grid : number of p2 values, default 400
+
+    Returns
+    -------
+    the first such Design, or None
+    """
     for p2 in np.logspace(-8, 4, grid):
         r = steps_2_3(c, b, p2)
         p1 = k2 * p2 / b
@@ -264,10 +365,20 @@ def best_q_for_gains(model: UncertaintyModel, k1: float, k2: float, s: Sampling,
     """Largest (over p2 on a log grid with p1 = k2 p2 / b, p1 p2 > 1) smallest
     eigenvalue of 2Q_exact for fixed gains: > 0 means the Lyapunov function
     (eq:Lyap) certifies k1, k2 on the samples, whatever Algorithm 1 says.
-    model: the UncertaintyModel; k1, k2: the gains; s: the Sampling; grid:
-    number of p2 values; progress: a bounds.Progress callback (one stage,
-    "Q check of k1 = .., k2 = ..", over the pairs of all `grid` checks) or
-    None. Returns (min eig, p2)."""
+
+    Parameters
+    ----------
+    model : the UncertaintyModel
+    k1, k2 : the gains
+    s : the Sampling
+    grid : number of p2 values, default 12
+    progress : a bounds.Progress callback (one stage, "Q check of k1 = .., k2 = ..",
+        over the pairs of all `grid` checks) or None
+
+    Returns
+    -------
+    (min eig, p2)
+    """
     lo = 0.5 * math.log10(model.b / k2) + 1e-3          # p1 p2 > 1
     best = (-math.inf, math.nan)
     per = pair_count(model, s) if progress is not None else 0

@@ -49,10 +49,14 @@ class UncertaintyModel:
     """System (eq:sys) with G = (I + Delta_G) G0 (eq:GMatrix) and f as in
     (eq:f), (eq:df2), plus the designer's MGSTA parameters.
 
-    n: state dimension; G0, DG (Delta_G), D1, D2, D3 (Delta_1..3): MatrixFn;
-    contexts: rng -> (t (K,), w dict of (K, ...) arrays), the uncertainty
-    contexts; alpha, beta, p, b: MGSTA parameters (eq:GSTA); name: label
-    for output; notes: extra parameters to report.
+    Parameters
+    ----------
+    n : state dimension
+    G0, DG, D1, D2, D3 : G0, Delta_G and Delta_1..3, each a MatrixFn
+    contexts : rng -> (t (K,), w dict of (K, ...) arrays), the uncertainty contexts
+    alpha, beta, p, b : MGSTA parameters (eq:GSTA)
+    name : label for output
+    notes : extra parameters to report
     """
 
     n: int
@@ -75,8 +79,13 @@ class Sampling:
     """State sampling: `directions` unit vectors times `per_decade` radii per
     decade over 10^decades[0] .. 10^decades[1].
 
-    seed: of the random generator (directions for n > 2, contexts);
-    max_pairs: (context, x) pairs evaluated at once (memory bound).
+    Parameters
+    ----------
+    directions : number of unit vectors, default 64
+    decades : the exponent range of ||x||, default (-12, 12)
+    per_decade : radii per decade, default 2
+    seed : of the random generator (directions for n > 2, contexts)
+    max_pairs : (context, x) pairs evaluated at once (memory bound)
     """
 
     directions: int = 64
@@ -90,8 +99,16 @@ def unit_directions(n: int, count: int, rng: np.random.Generator) -> np.ndarray:
     """Unit vectors: a uniform angle grid on the circle for n = 2; otherwise
     the +-coordinate axes, the +-diagonals and random Gaussian directions.
 
-    n: dimension; count: number wanted (at least 2n + 2 for n > 2); rng: the
-    random generator. Returns unit vectors (count, n)."""
+    Parameters
+    ----------
+    n : dimension
+    count : number wanted (at least 2n + 2 for n > 2)
+    rng : the random generator
+
+    Returns
+    -------
+    unit vectors, (count, n)
+    """
     if n == 2:
         a = 2.0 * np.pi * np.arange(count) / count
         return np.stack([np.cos(a), np.sin(a)], -1)
@@ -103,8 +120,18 @@ def unit_directions(n: int, count: int, rng: np.random.Generator) -> np.ndarray:
 
 
 def state_samples(n: int, s: Sampling, rng: np.random.Generator) -> np.ndarray:
-    """x samples: every direction at every radius of the Sampling s, for
-    dimension n, using the random generator rng. Returns x (N, n)."""
+    """x samples: every direction at every radius of the Sampling.
+
+    Parameters
+    ----------
+    n : dimension
+    s : the Sampling
+    rng : the random generator
+
+    Returns
+    -------
+    x, (N, n)
+    """
     lo, hi = s.decades
     r = np.logspace(lo, hi, (hi - lo) * s.per_decade + 1)
     d = unit_directions(n, s.directions, rng)
@@ -114,9 +141,16 @@ def state_samples(n: int, s: Sampling, rng: np.random.Generator) -> np.ndarray:
 class Block(NamedTuple):
     """Matrices of one batch of (context, x) pairs, each (N, n, n) except x, c.
 
-    x: states (N, n); c: c(x) (eq:c), (N,); J: scaled Jacobian J/c (Remark
-    1); A: Delta_3 / c; DG: Delta_G; IG: I + Delta_G; G: (I + Delta_G) G0
-    (eq:GMatrix); D1, D2, D3: Delta_1..3.
+    Parameters
+    ----------
+    x : states, (N, n)
+    c : c(x) (eq:c), (N,)
+    J : scaled Jacobian J/c (Remark 1)
+    A : Delta_3 / c
+    DG : Delta_G
+    IG : I + Delta_G
+    G : (I + Delta_G) G0 (eq:GMatrix)
+    D1, D2, D3 : Delta_1..3
     """
 
     x: np.ndarray
@@ -132,28 +166,60 @@ class Block(NamedTuple):
 
 
 def _take(w: dict, idx) -> dict:
+    """The rows `idx` of every array of the context dict.
+
+    Parameters
+    ----------
+    w : name -> (K, ...) array
+    idx : the context indices
+    """
     return {k: np.asarray(v)[idx] for k, v in w.items()}
 
 
 def sample_sets(model: UncertaintyModel, s: Sampling):
-    """The contexts (t, w) of the UncertaintyModel model and the state
-    samples x of the Sampling s, from seed s.seed. Returns (t, w, x)."""
+    """The contexts and state samples, from seed s.seed.
+
+    Parameters
+    ----------
+    model : the UncertaintyModel (its contexts (t, w))
+    s : the Sampling (the state samples x)
+
+    Returns
+    -------
+    (t, w, x)
+    """
     rng = np.random.default_rng(s.seed)
     t, w = model.contexts(rng)
     return np.asarray(t, float), w, state_samples(model.n, s, rng)
 
 
 def pair_count(model: UncertaintyModel, s: Sampling) -> int:
-    """The number of (context, x) pairs `pair_blocks`(model, s) yields for
-    the UncertaintyModel model and the Sampling s."""
+    """The number of (context, x) pairs `pair_blocks`(model, s) yields.
+
+    Parameters
+    ----------
+    model : the UncertaintyModel
+    s : the Sampling
+    """
     t, _, xs = sample_sets(model, s)
     return len(t) * len(xs)
 
 
 def part_of(progress: Progress | None, stage: str, offset: int, total: int) -> Progress | None:
     """`progress` for one part of the longer stage named `stage`: reports
-    offset + done of `total` pairs (offset: the pairs of the parts before).
-    Returns the Progress of the part; None if progress is None."""
+    offset + done of `total` pairs.
+
+    Parameters
+    ----------
+    progress : the Progress of the whole stage, or None
+    stage : the stage's name
+    offset : the pairs of the parts before
+    total : the pairs of the whole stage
+
+    Returns
+    -------
+    the Progress of the part; None if progress is None
+    """
     if progress is None:
         return None
     return lambda _, done, __: progress(stage, offset + done, total)
@@ -162,8 +228,20 @@ def part_of(progress: Progress | None, stage: str, offset: int, total: int) -> P
 def pair_blocks(model: UncertaintyModel, s: Sampling, progress: Progress | None = None,
                 stage: str = "pairs") -> Iterator[Block]:
     """All (context, x) pairs of `sample_sets`(model, s), in batches of at most
-    `s.max_pairs` pairs; progress(stage, done, total) (see Progress), if
-    given, as the batches go. Yields a Block per batch."""
+    `s.max_pairs` pairs.
+
+    Parameters
+    ----------
+    model : the UncertaintyModel
+    s : the Sampling
+    progress : if given, called as progress(stage, done, total) (see Progress)
+        as the batches go
+    stage : the stage name reported, default "pairs"
+
+    Yields
+    ------
+    a Block per batch
+    """
     t, w, xs = sample_sets(model, s)
     per = max(1, s.max_pairs // len(xs))
     n = model.n
@@ -205,7 +283,13 @@ def _T(X):
 
 
 def _Y(k: Block, b):
-    """(I + Delta_G^T) A^T b + J Delta_1, the matrix of theta_12 (eq:DefThetas)."""
+    """(I + Delta_G^T) A^T b + J Delta_1, the matrix of theta_12 (eq:DefThetas).
+
+    Parameters
+    ----------
+    k : the Block
+    b : MGSTA gain
+    """
     return b * _T(k.IG) @ _T(k.A) + k.J @ k.D1
 
 
@@ -250,7 +334,14 @@ def eig_extremes(S: np.ndarray):
     """(lambda_min, lambda_max) of a batch of symmetric matrices; closed form
     for 2x2, numpy.linalg.eigvalsh otherwise.
 
-    S: symmetric matrices (N, n, n). Returns two arrays (N,)."""
+    Parameters
+    ----------
+    S : symmetric matrices, (N, n, n)
+
+    Returns
+    -------
+    two arrays, (N,)
+    """
     if S.shape[-1] == 2:
         m = 0.5 * (S[:, 0, 0] + S[:, 1, 1])
         r = np.hypot(0.5 * (S[:, 0, 0] - S[:, 1, 1]), S[:, 0, 1])
@@ -260,8 +351,17 @@ def eig_extremes(S: np.ndarray):
 
 
 def reduce_term(kind: str, X: np.ndarray) -> float:
-    """Extreme over the batch X (N, n, n) of the eigenvalue/norm named by `kind`
-    ("min", "max", "-max" or "norm", see TERMS). Returns a float."""
+    """Extreme over the batch of the eigenvalue/norm named by `kind`.
+
+    Parameters
+    ----------
+    kind : "min", "max", "-max" or "norm", see TERMS
+    X : the batch, (N, n, n)
+
+    Returns
+    -------
+    a float
+    """
     if kind == "norm":
         return float(np.sqrt(max(eig_extremes(gram(X))[1].max(), 0.0)))
     if kind == "min":
@@ -275,8 +375,14 @@ def reduce_term(kind: str, X: np.ndarray) -> float:
 class Constants:
     """Estimated constants (same symbols as the paper) and the sample count.
 
-    values: name -> estimate; pairs: number of (context, x) pairs; contexts,
-    states: number of contexts and of state samples. c["gamma1"] reads values.
+    c["gamma1"] reads values.
+
+    Parameters
+    ----------
+    values : name -> estimate
+    pairs : number of (context, x) pairs
+    contexts : number of contexts
+    states : number of state samples
     """
 
     values: dict
@@ -297,8 +403,17 @@ def estimate_constants(model: UncertaintyModel, s: Sampling = Sampling(),
                        names=tuple(TERMS), progress: Progress | None = None) -> Constants:
     """Estimate the constants `names` of TERMS over the (context, x) pairs.
 
-    model: the UncertaintyModel; s: the Sampling; progress: a Progress
-    callback (stage "estimating constants") or None. Returns the Constants."""
+    Parameters
+    ----------
+    model : the UncertaintyModel
+    s : the Sampling
+    names : the TERMS to estimate, default all
+    progress : a Progress callback (stage "estimating constants") or None
+
+    Returns
+    -------
+    the Constants
+    """
     best: dict[str, float] = {}
     pairs = 0
     for k in pair_blocks(model, s, progress, "estimating constants"):

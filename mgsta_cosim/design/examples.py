@@ -40,9 +40,13 @@ class AcademicPlant:
     with the rank-one Delta_2 = h' phi2^T / ||phi2||^2 and Delta_3 = 0.
     For p = 1/2, ||phi2(x)|| >= alpha^2 (1-p), so ||Delta_2|| <= h0 / (alpha^2 (1-p)).
 
-    gbar: bound |g| <= gbar of the coupling; d1: ||Delta_1||; h0: amplitude
-    of h(t); alpha, beta, p, b: MGSTA parameters (eq:GSTA); omega_g: rate
-    (rad/s) of the worst-case switching g(t) = gbar sign(sin omega_g t).
+    Parameters
+    ----------
+    gbar : bound |g| <= gbar of the coupling
+    d1 : ||Delta_1||
+    h0 : amplitude of h(t)
+    alpha, beta, p, b : MGSTA parameters (eq:GSTA)
+    omega_g : rate, rad/s, of the worst-case switching g(t) = gbar sign(sin omega_g t)
     """
 
     gbar: float = 0.2
@@ -71,8 +75,17 @@ class AcademicPlant:
         return self.h0 * np.stack([np.cos(t), -np.sin(t)], -1)
 
     def delta2(self, t, x):
-        """Rank-one Delta_2 = h'(t) phi2(x)^T / ||phi2(x)||^2 at time t, state x (x != 0).
-        Returns (..., 2, 2)."""
+        """Rank-one Delta_2 = h'(t) phi2(x)^T / ||phi2(x)||^2.
+
+        Parameters
+        ----------
+        t : time
+        x : state (x != 0)
+
+        Returns
+        -------
+        Delta_2, (..., 2, 2)
+        """
         f = phi2(x, self.alpha, self.beta, self.p)
         return self.hdot(t)[..., :, None] * f[..., None, :] / np.sum(f * f, -1)[..., None, None]
 
@@ -81,8 +94,18 @@ class AcademicPlant:
         return self.gbar * np.sign(np.sin(self.omega_g * t))
 
     def f(self, t, x, g):
-        """f(t, x) = Delta_1 phi1(x) + (I + Delta_G) h(t)  (eq:f) at time t, state x
-        (..., 2) and coupling g. Returns f, shaped like x."""
+        """f(t, x) = Delta_1 phi1(x) + (I + Delta_G) h(t)  (eq:f).
+
+        Parameters
+        ----------
+        t : time
+        x : state, (..., 2)
+        g : coupling
+
+        Returns
+        -------
+        f, shaped like x
+        """
         ig = np.eye(2) + self.delta_g(g)
         return (np.einsum("...ij,...j->...i", self.delta1(t), phi1(x, self.alpha, self.beta, self.p))
                 + ig @ self.h(t))
@@ -92,8 +115,16 @@ def academic_model(plant: AcademicPlant, n_t: int = 24, g_levels: int = 5) -> Un
     """Contexts: t on a grid over one period 2 pi times g in gbar*linspace(-1, 1)
     (the corners +-gbar included: the extremes are convex in g).
 
-    plant: the AcademicPlant; n_t: number of times; g_levels: number of g
-    values. Returns the UncertaintyModel."""
+    Parameters
+    ----------
+    plant : the AcademicPlant
+    n_t : number of times, default 24
+    g_levels : number of g values, default 5
+
+    Returns
+    -------
+    the UncertaintyModel
+    """
 
     def contexts(rng):
         t = 2.0 * np.pi * np.arange(n_t) / n_t
@@ -122,13 +153,25 @@ PLANT = RobotParameters()
 
 
 def robot_controller(nominal: str = "paper", plant: RobotParameters = PLANT):
-    """ControllerParameters with the nominal model used for G0 = M0(q):
-    "paper": M_n = 7.7341 I, r_en = 57 (section "The Motivation Example");
-    "table": M_n = diag M of Table I, r_en = 57 (only the gear-ratio mismatch);
-    "matched": M_n = diag M, r_en = r_e = 58 (Delta_M = 0).
+    """ControllerParameters with the nominal model used for G0 = M0(q).
 
-    nominal: one of NOMINALS; plant: the true RobotParameters. Returns the
-    ControllerParameters; raises ValueError for an unknown nominal."""
+    Parameters
+    ----------
+    nominal : one of NOMINALS:
+        "paper": M_n = 7.7341 I, r_en = 57 (section "The Motivation Example");
+        "table": M_n = diag M of Table I, r_en = 57 (only the gear-ratio mismatch);
+        "matched": M_n = diag M, r_en = r_e = 58 (Delta_M = 0)
+    plant : the true RobotParameters
+
+    Returns
+    -------
+    the ControllerParameters
+
+    Raises
+    ------
+    ValueError
+        for an unknown nominal
+    """
     if nominal not in NOMINALS:
         raise ValueError(f"nominal must be one of {NOMINALS}, got {nominal!r}")
     ctrl = ControllerParameters()
@@ -144,9 +187,16 @@ def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = PLANT,
     Mbar = (k_a r_e / r_a) M^-1 R^T (Table I); Delta_1..3 of section
     "The Motivation Example" (Delta_3 with q'' replaced by s', as the paper does).
 
-    box: the RobotBox operating box; plant: the true RobotParameters (eq:rob);
-    ctrl: the ControllerParameters (nominal model and MGSTA parameters).
-    Returns the UncertaintyModel."""
+    Parameters
+    ----------
+    box : the RobotBox operating box
+    plant : the true RobotParameters (eq:rob)
+    ctrl : the ControllerParameters (nominal model and MGSTA parameters)
+
+    Returns
+    -------
+    the UncertaintyModel
+    """
     k = constants(plant)
     Th = np.diag(ctrl.Theta)
     fv, fd = np.diag(k.fv), np.diag(k.fd)
@@ -164,16 +214,44 @@ def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = PLANT,
         return m0(w) @ np.linalg.inv(mbar(w)) @ k.Minv
 
     def delta_m(t, x, w):
+        """Delta_M = Mbar M0^-1 - I (a MatrixFn).
+
+        Parameters
+        ----------
+        t, x : time and states (unused)
+        w : the context dict ("theta")
+        """
         return mbar(w) @ np.linalg.inv(m0(w)) - np.eye(3)
 
     def d1(t, x, w):
+        """Delta_1 = Theta - M^-1 (C(q') + F_v) (a MatrixFn).
+
+        Parameters
+        ----------
+        t, x : time and states (unused)
+        w : the context dict ("dq")
+        """
         return Th - k.Minv @ (coriolis_matrix(w["dq"], k) + fv)
 
     def d2(t, x, w):
+        """Delta_2 = (I + Delta_M)^-1 M^-1 (C Theta + F_v - M Theta^2) (a MatrixFn).
+
+        Parameters
+        ----------
+        t, x : time and states (unused)
+        w : the context dict ("theta", "dq")
+        """
         C = coriolis_matrix(w["dq"], k)
         return ig_inv_minv(w) @ (C @ Th + fv - k.M @ Th @ Th)
 
     def d3(t, x, w):
+        """Delta_3: the Coriolis and dry-friction terms through (I + Delta_M)^-1 M^-1 (a MatrixFn).
+
+        Parameters
+        ----------
+        t, x : time and states (unused)
+        w : the context dict ("theta", "omega", "qerr", "dq")
+        """
         sech2 = 1.0 - np.tanh(w["omega"]) ** 2
         v = (Th @ w["qerr"][..., None])[..., 0] - qd_dot
         cor = k.coriolis * sech2[:, None, None] * (v @ B_MATRIX.T)[:, :, None] * e3

@@ -24,9 +24,18 @@ KAPPA_RANGES = {"explicit": (0.0, np.inf), "implicit": (0.0, 2.0), "implicit-d":
 
 
 def channel_gain_ratios(plant: RobotParameters, ctrl: ControllerParameters) -> np.ndarray:
-    """kappa per channel (x, y, theta): the eigenvalues of Mbar G0^-1 for
-    the true `plant` (Table I) and the controller's nominal model `ctrl`
-    (M_n, k_an, r_an, r_en), sorted as the channels. Returns (3,), -."""
+    """kappa per channel (x, y, theta): the eigenvalues of Mbar G0^-1, sorted as
+    the channels.
+
+    Parameters
+    ----------
+    plant : the true plant (Table I)
+    ctrl : the controller's nominal model (M_n, k_an, r_an, r_en)
+
+    Returns
+    -------
+    kappa, (3,), -
+    """
     ratio = input_matrix(0.0, constants(plant)) @ nominal_input_matrix_inv(
         0.0, ctrl.Mn, ctrl.kan, ctrl.ran, ctrl.ren)
     return np.real(np.diag(ratio)) if np.allclose(ratio, np.diag(np.diag(ratio)), rtol=0,
