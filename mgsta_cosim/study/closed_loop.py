@@ -97,10 +97,20 @@ def default_fmus(models: Path) -> str:
 
 def implementations(fmus: str = "python", controller: str | None = None,
                     plant: str | None = None) -> dict[str, str]:
-    """The implementation ("native" or "python") of each instance: `fmus`
-    for all three, `controller` and `plant` (the robot) overriding it for
-    one when given; the reference follows `fmus`. Raises CoSimulationError
-    (one line) for an unknown implementation."""
+    """The implementation ("native" or "python") of each instance; the
+    reference follows `fmus`.
+
+    Parameters
+    ----------
+    fmus : the implementation of all three, default "python"
+    controller : overrides `fmus` for the controller when given
+    plant : overrides `fmus` for the plant (the robot) when given
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) for an unknown implementation
+    """
     chosen = {"robot": plant or fmus, "controller": controller or fmus, "reference": fmus}
     for what, choice in (("fmus", fmus), ("controller", controller or fmus),
                          ("plant", plant or fmus)):
@@ -114,13 +124,25 @@ def system(models: Path, controller: str | None = None, plant: str | None = None
            fmus: str = "python") -> System:
     """The closed loop of the FMUs in folder `models` as a System (the
     content of ClosedLoop.ssp, or of ClosedLoopNative.ssp when all three
-    are native), with the implementations of `implementations(fmus,
-    controller, plant)` ("python" or "native"; `fmus` for all three,
-    `controller` and `plant` overriding one): parameter set `paper` holds
-    every parameter's start value in the FMUs (the paper's values, the
-    same in both implementations), each other scenario's set those plus
-    the scenario's values. Raises CoSimulationError (one line) for an
-    unknown implementation or an FMU that is there but cannot be loaded."""
+    are native).
+
+    Parameter set `paper` holds every parameter's start value in the FMUs (the
+    paper's values, the same in both implementations), each other scenario's
+    set those plus the scenario's values.
+
+    Parameters
+    ----------
+    models : the folder of the FMUs
+    controller, plant : "python" or "native", overriding `fmus` for one (see
+        `implementations`)
+    fmus : the implementation of all three, default "python"
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) for an unknown implementation or an FMU that is there but
+        cannot be loaded
+    """
     chosen = implementations(fmus, controller, plant)
     comps = [Component(name, Path(models) / FMU_FILES[name][chosen[name]]) for name in INSTANCES]
     paper = {}
@@ -144,10 +166,21 @@ def _description(comp: Component):
 
 
 def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "python") -> Path:
-    """Write `models`/ClosedLoop.ssp (the pythonfmu FMUs; `fmus`
-    "native": ClosedLoopNative.ssp, the native ones) with parameter sets
-    `paper` and `disturbed` if `force`, missing, or older than one of its
-    FMUs; `log(text)` says so. Returns the SSP's path."""
+    """Write `models`/ClosedLoop.ssp with parameter sets `paper` and
+    `disturbed` if `force`, missing, or older than one of its FMUs.
+
+    Parameters
+    ----------
+    models : the folder of the FMUs
+    force : write it even if up to date, default True
+    log : `log(text)` says so, default print
+    fmus : "python": ClosedLoop.ssp, the pythonfmu FMUs; "native":
+        ClosedLoopNative.ssp, the native ones
+
+    Returns
+    -------
+    the SSP's path
+    """
     target = Path(models) / SSP_FILES[fmus]
     fmu_files = [Path(models) / FMU_FILES[name][fmus] for name in INSTANCES]
     if force or not target.is_file() or any(
@@ -158,11 +191,19 @@ def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "
 
 
 def build_models(models: Path | str | None = None, force: bool = True, log=print) -> dict:
-    """Build every FMU (fmus.build_all), ClosedLoop.ssp and
-    ClosedLoopNative.ssp into `models` (default: ./models at call time),
-    skipping existing ones unless `force` or they were built from other
-    sources (fmus.stamp); `log(text)` reports each file.
-    Returns name -> path."""
+    """Build every FMU (fmus.build_all), ClosedLoop.ssp and ClosedLoopNative.ssp.
+
+    Parameters
+    ----------
+    models : the folder, default: ./models at call time
+    force : rebuild existing ones too; without it they are skipped unless built
+        from other sources (fmus.stamp); default True
+    log : `log(text)` reports each file, default print
+
+    Returns
+    -------
+    name -> path
+    """
     models = Path("models") if models is None else Path(models)
     built = build_all(models, force, log)
     for fmus, ssp in SSP_FILES.items():
@@ -181,6 +222,12 @@ def _start_value(var):
 
 
 def vectors(data: np.ndarray, qualified: str, size: int) -> np.ndarray:
-    """Columns `qualified`[1..size] of the structured array `data` (e.g.
-    qualified "robot.q", size 3) as an (N, size) array."""
+    """Columns `qualified`[1..size] of a structured array as an (N, size) array.
+
+    Parameters
+    ----------
+    data : the structured array
+    qualified : the vector's name, e.g. "robot.q"
+    size : its length, e.g. 3
+    """
     return np.stack([data[f"{qualified}[{i}]"] for i in range(1, size + 1)], axis=1)

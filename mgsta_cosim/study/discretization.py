@@ -29,15 +29,35 @@ STEPS = (5e-4, 1e-3, 2e-3)
 
 def run_discretized(models: Path, scenario: str, code: int, step: float = 1e-3,
                     stop_time: float = 10.0) -> StudyRun:
-    """The all-native closed loop of the FMUs in folder `models` for
-    `scenario`, with the controller's `discretization` = `code`, at
-    communication step `step` (s, also the controller's h) for `stop_time`
-    s. Returns the StudyRun."""
+    """The all-native closed loop of the FMUs in folder `models` for one scenario
+    and discretization.
+
+    Parameters
+    ----------
+    models : the folder of the FMUs
+    scenario : the scenario
+    code : the controller's `discretization`
+    step : communication step, s, also the controller's h; default 1e-3
+    stop_time : s, default 10
+
+    Returns
+    -------
+    the StudyRun
+    """
     return run(models, scenario, stop_time, step, fmus="native",
                start_values={"controller.discretization": code, "controller.h": step})
 
 
 def _row(result: StudyRun, scenario: str, code: int, step: float) -> dict:
+    """The table row of one run (reaching, steady sup||s||, chattering, error).
+
+    Parameters
+    ----------
+    result : the StudyRun
+    scenario : its scenario
+    code : its discretization code
+    step : its step h, s
+    """
     values = metrics.summary(result.data, result.wall_time)
     return {"scenario": scenario, "discretization": DISCRETIZATIONS[code], "h": step,
             "reaching": values["reaching time (s)"], "steady": values["steady sup ||s||"],
@@ -45,9 +65,17 @@ def _row(result: StudyRun, scenario: str, code: int, step: float) -> dict:
 
 
 def comparison(models: Path, stop_time: float = 10.0) -> tuple[list[dict], dict]:
-    """Every scenario of SCENARIOS with every discretization at h = 1 ms,
-    `stop_time` s, on the FMUs in `models`. Returns (table rows,
-    {(scenario, code): StudyRun})."""
+    """Every scenario of SCENARIOS with every discretization at h = 1 ms.
+
+    Parameters
+    ----------
+    models : the folder of the FMUs
+    stop_time : s, default 10
+
+    Returns
+    -------
+    (table rows, {(scenario, code): StudyRun})
+    """
     rows, runs = [], {}
     for scenario in SCENARIOS:
         for code in DISCRETIZATIONS:
@@ -59,9 +87,18 @@ def comparison(models: Path, stop_time: float = 10.0) -> tuple[list[dict], dict]
 
 def scaling(models: Path, scenarios=("matched", "matched-disturbed", "paper"),
             stop_time: float = 10.0) -> list[dict]:
-    """Steady sup||s|| of each discretization over the steps STEPS (s), for
-    `scenarios`, runs of `stop_time` s on the FMUs in `models`. Returns
-    table rows."""
+    """Steady sup||s|| of each discretization over the steps STEPS (s).
+
+    Parameters
+    ----------
+    models : the folder of the FMUs
+    scenarios : the scenarios, default matched, matched-disturbed and paper
+    stop_time : of each run, s, default 10
+
+    Returns
+    -------
+    table rows
+    """
     return [_row(run_discretized(models, scenario, code, step, stop_time), scenario, code, step)
             for scenario in scenarios for code in DISCRETIZATIONS for step in STEPS]
 
@@ -69,8 +106,17 @@ def scaling(models: Path, scenarios=("matched", "matched-disturbed", "paper"),
 def figure(runs: dict, path: Path) -> Path:
     """||s|| (log scale) and a steady-state zoom of nu_1 (t in [8, 8.03] s),
     explicit vs implicit vs implicit-d, for the disturbed scenario with the
-    paper's and with the matched nominal (`runs` from comparison). Writes
-    `path` and returns it."""
+    paper's and with the matched nominal.
+
+    Parameters
+    ----------
+    runs : the runs from `comparison`
+    path : the figure file written
+
+    Returns
+    -------
+    path
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -99,8 +145,13 @@ def figure(runs: dict, path: Path) -> Path:
 
 
 def markdown(rows: list[dict], with_step: bool = False) -> str:
-    """`rows` as a Markdown table (steady sup||s||, chattering, reaching),
-    with a column of the step h if `with_step`."""
+    """`rows` as a Markdown table (steady sup||s||, chattering, reaching).
+
+    Parameters
+    ----------
+    rows : the table rows
+    with_step : add a column of the step h, default False
+    """
     head = "| scenario | discretization |" + (" h (ms) |" if with_step else "") + \
         " steady sup‖s‖ | chattering (V/s) | reaching (s) |"
     lines = [head, "|" + " --- |" * (head.count("|") - 1)]

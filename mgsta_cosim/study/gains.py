@@ -57,9 +57,16 @@ def load_design(path: Path | str) -> tuple[dict[str, float], str | None]:
 
 
 def gain_values(path: Path | str, scenario: str) -> dict[str, float]:
-    """The controller start values of the design JSON file `path` for a run
-    of `scenario`: warns once (UserWarning) when the design was made for
-    another nominal model than the scenario's controller runs."""
+    """The controller start values of a design JSON file for a run of a scenario.
+
+    Warns once (UserWarning) when the design was made for another nominal model
+    than the scenario's controller runs.
+
+    Parameters
+    ----------
+    path : the design JSON file
+    scenario : the scenario run
+    """
     gains, nominal = load_design(path)
     mismatch = nominal_warning(nominal, scenario, str(path))
     if mismatch:
@@ -74,11 +81,24 @@ def load_gains(path: Path | str) -> dict[str, float]:
 
 
 def design_gains(data, source: str = "design") -> dict[str, float]:
-    """The controller start values of the decoded design JSON `data` (read
-    from `source`, the name the error starts with): {"controller.k1": k1,
-    "controller.k2": k2}. Raises GainsError (one line) if `data` is no
-    design, a design of another example than the robot, or one without
-    gains (infeasible, or gains that are not positive finite numbers)."""
+    """The controller start values of the decoded design JSON `data`.
+
+    Parameters
+    ----------
+    data : the decoded design JSON
+    source : where it was read from, the name the error starts with; default "design"
+
+    Returns
+    -------
+    {"controller.k1": k1, "controller.k2": k2}
+
+    Raises
+    ------
+    GainsError
+        (one line) if `data` is no design, a design of another example than the
+        robot, or one without gains (infeasible, or gains that are not positive
+        finite numbers)
+    """
     usage = "the JSON of `mgsta-cosim design robot --json`"
     design = data.get("algorithm1") if isinstance(data, dict) else None
     if not isinstance(design, dict) or "feasible" not in design or "model" not in data:
@@ -117,7 +137,18 @@ def design_nominal(path: Path | str) -> str | None:
 def nominal_warning(nominal: str | None, scenario: str, source: str) -> str | None:
     """A line saying that the gains of `source`, designed for `nominal`, run
     in `scenario` with another nominal model (the design's certificate is
-    for its nominal only); None if they agree or `nominal` is unknown."""
+    for its nominal only).
+
+    Parameters
+    ----------
+    nominal : the design's nominal model, or None
+    scenario : the scenario run
+    source : where the gains come from
+
+    Returns
+    -------
+    the line; None if they agree or `nominal` is unknown
+    """
     runs = SCENARIO_NOMINALS.get(scenario)
     if nominal is None or runs is None or nominal == runs:
         return None

@@ -23,12 +23,21 @@ def simulate_closed_loop(stop_time: float = 10.0, step: float = 1e-3,
                          substeps: int = 1, integrator: int = 1) -> np.ndarray:
     """Closed loop (eq:rob) + (eq:GSTA) tracking the line reference.
 
-    Parameters: stop_time and step (s); plant (Table I) and controller
-    parameters; disturbance = (amplitudes, frequencies, phases) of the
-    built-in profile; q0, dq0, the initial state; ref_start, ref_velocity,
-    the line q_d(t) = ref_start + ref_velocity t; substeps and integrator
-    (1 explicit Euler, 2 RK4) of the plant.
-    Returns a structured array with time and the recorded vectors.
+    Parameters
+    ----------
+    stop_time : s, default 10
+    step : s, default 1e-3
+    plant : plant parameters (Table I)
+    controller : controller parameters
+    disturbance : (amplitudes, frequencies, phases) of the built-in profile
+    q0, dq0 : the initial state
+    ref_start, ref_velocity : the line q_d(t) = ref_start + ref_velocity t
+    substeps : integrator substeps of the plant, default 1
+    integrator : the plant's, 1 explicit Euler, 2 RK4; default 1
+
+    Returns
+    -------
+    a structured array with time and the recorded vectors
     """
     n = int(np.floor(stop_time / step + 1e-9))
     k_plant = robot.constants(plant)

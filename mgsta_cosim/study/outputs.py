@@ -94,8 +94,14 @@ class OutputFiles:
     it cannot), leaving removes the staging folder and the lock."""
 
     def __init__(self, csv: Path | str, companions: Sequence[str] = ()):
-        """csv: the result file; companions: names of the other files of
-        the run, written in the same folder (e.g. figures)."""
+        """The files of a run into `csv`.
+
+        Parameters
+        ----------
+        csv : the result file
+        companions : names of the other files of the run, written in the same
+            folder (e.g. figures)
+        """
         self.csv = Path(csv)
         self.folder = self.csv.parent
         self.names = [self.csv.name, *companions]
@@ -224,8 +230,18 @@ class OutputFiles:
 
 
 def _make_folder(folder: Path, made: list[Path]) -> None:
-    """Make `folder` and its missing parents, adding each one made to
-    `made` (innermost first). OutputError if a path on the way is a file."""
+    """Make `folder` and its missing parents.
+
+    Parameters
+    ----------
+    folder : the folder
+    made : each folder made is added to it (innermost first)
+
+    Raises
+    ------
+    OutputError
+        if a path on the way is a file
+    """
     missing = []
     existing = folder
     while not existing.exists() and existing != existing.parent:
@@ -252,9 +268,17 @@ def _clear_leftover(staging: Path) -> None:
 
 
 def _take_over(lock: Path, text: str, pid: int) -> None:
-    """Remove the stale `lock` (its content `text`, of dead process `pid`)
-    with a warning. A guard file, created exclusively, makes sure two runs
-    taking it over at once remove it only once."""
+    """Remove the stale `lock` with a warning.
+
+    A guard file, created exclusively, makes sure two runs taking it over at
+    once remove it only once.
+
+    Parameters
+    ----------
+    lock : the lock file
+    text : its content
+    pid : the dead process that held it
+    """
     guard = lock.with_name(lock.name + ".takeover")
     try:
         fd = os.open(guard, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
@@ -304,7 +328,13 @@ def _alive(pid: int) -> bool:
 
 
 def _held_message(lock: Path, pid: int | None) -> str:
-    """The one line refusing a run because of `lock` (held by `pid`, None if unknown)."""
+    """The one line refusing a run because of `lock`.
+
+    Parameters
+    ----------
+    lock : the lock file
+    pid : the process holding it, None if unknown
+    """
     if pid is None:
         return (f"another run is writing this output: {lock} exists (remove it if no run "
                 f"is writing there)")

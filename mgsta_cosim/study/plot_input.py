@@ -74,9 +74,14 @@ def series(rows: np.ndarray) -> list[np.ndarray]:
 
 
 def extremes(groups: np.ndarray, columns: list[np.ndarray]) -> np.ndarray:
-    """The positions of the first minimum and the first maximum of each of
-    `columns` (1-D arrays, NaN left aside) in each run of equal `groups`
-    (ascending), sorted, once each."""
+    """The positions of the first minimum and the first maximum of each column
+    in each run of equal `groups`, sorted, once each.
+
+    Parameters
+    ----------
+    groups : the group of each row (ascending)
+    columns : 1-D arrays, NaN left aside
+    """
     starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
     ordinal = np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(groups)]))
     found = []
@@ -91,11 +96,22 @@ def extremes(groups: np.ndarray, columns: list[np.ndarray]) -> np.ndarray:
 
 def read_for_plot(path: Path, window: tuple[float, float] | None = None,
                   buckets: int = BUCKETS) -> PlotInput:
-    """Read the run CSV `path` for the figures, only the rows with
-    window[0] <= time <= window[1] (s) if `window` is given, decimated to
-    between `buckets` and 2 * `buckets` buckets (see the module). Raises
-    CoSimulationError (one line naming the file) for a file that is no
-    such table or lacks a column."""
+    """Read the run CSV `path` for the figures, decimated to between `buckets`
+    and 2 * `buckets` buckets (see the module).
+
+    Parameters
+    ----------
+    path : the run CSV
+    window : (T0, T1), s: only the rows with window[0] <= time <= window[1];
+        None: all rows
+    buckets : default BUCKETS
+
+    Raises
+    ------
+    CoSimulationError
+        (one line naming the file) for a file that is no such table or lacks a
+        column
+    """
     try:
         with open(path, encoding="utf-8", newline="") as file:
             reader = csv.reader(file, strict=True)  # an unterminated quote is an error
@@ -113,15 +129,28 @@ def read_for_plot(path: Path, window: tuple[float, float] | None = None,
 
 
 def _not_table(path: Path, reason: str) -> CoSimulationError:
-    """The one line error: `path` is no run table, for `reason`."""
+    """The one line error: `path` is no run table, for `reason`.
+
+    Parameters
+    ----------
+    path : the file
+    reason : why not
+    """
     return CoSimulationError(f"{path}: not a CSV table of numbers under a header of column "
                              f"names ({reason})")
 
 
 def _fields(path: Path, names: list[str], file) -> list[int]:
-    """The field index of each NEEDED column in the header `names` of
-    `path`; a header that lacks one over a first row that is not numbers
-    (read from open `file`) is no table at all."""
+    """The field index of each NEEDED column in the header.
+
+    A header that lacks one over a first row that is not numbers is no table at all.
+
+    Parameters
+    ----------
+    path : the file
+    names : its header's names
+    file : the open file (the first row is read from it)
+    """
     missing = [c for c in NEEDED if c not in names]
     if missing:
         first = next((text.strip() for text in file if text.strip()), "")
@@ -138,8 +167,18 @@ def _fields(path: Path, names: list[str], file) -> list[int]:
 
 def _read_rows(path: Path, file, line: int, width: int, fields: list[int], window,
                buckets: int) -> PlotInput:
-    """The rows of open `file` after its header (which ended on line
-    `line`), `width` fields each, their `fields` parsed and decimated."""
+    """The rows of open `file` after its header, their `fields` parsed and decimated.
+
+    Parameters
+    ----------
+    path : the file's path
+    file : the open file
+    line : the line the header ended on
+    width : the number of fields of each row
+    fields : the field indices parsed
+    window : see `read_for_plot`
+    buckets : see `read_for_plot`
+    """
     kept, reaching = _Kept(buckets), _Reaching()
     total, first, last = 0, float("nan"), float("nan")
     while chunk := list(itertools.islice(file, CHUNK)):
@@ -164,9 +203,17 @@ def _read_rows(path: Path, file, line: int, width: int, fields: list[int], windo
 
 
 def _refuse(path: Path, chunk: list[str], line: int, width: int, fields: list[int]) -> None:
-    """Raise the one line error for the first bad line of `chunk` (the
-    lines after line `line` of `path`): its field count is not `width`, or
-    one of its `fields` is not a number."""
+    """Raise the one line error for the first bad line of `chunk`: its field
+    count is not `width`, or one of its `fields` is not a number.
+
+    Parameters
+    ----------
+    path : the file
+    chunk : lines of the file
+    line : the line `chunk` follows
+    width : the number of fields a line has
+    fields : the field indices that must be numbers
+    """
     for n, text in enumerate(chunk, line + 1):
         start = text.lstrip()
         if not start or start[0] == "#":

@@ -35,7 +35,13 @@ DPI = 200
 
 
 def _names(qualified: str, size: int) -> list[str]:
-    """The columns `qualified`[1..size]."""
+    """The columns `qualified`[1..size].
+
+    Parameters
+    ----------
+    qualified : the vector's name
+    size : its length
+    """
     return [f"{qualified}[{i}]" for i in range(1, size + 1)]
 
 
@@ -63,13 +69,25 @@ more runs add width for their labels."""
 
 
 def figure_names(name: str, formats: Sequence[str] = ("png",)) -> list[str]:
-    """The file names `figures` writes for base name `name` in `formats`
-    (a sequence of FORMATS): `<name>_<kind>.<format>`, figure by figure."""
+    """The file names `figures` writes: `<name>_<kind>.<format>`, figure by figure.
+
+    Parameters
+    ----------
+    name : the base name
+    formats : a sequence of FORMATS, default ("png",)
+    """
     return [_file_name(name, kind, fmt) for kind in FIGURES for fmt in formats]
 
 
 def _file_name(name: str, kind: str, fmt: str) -> str:
-    """The file of figure `kind` (FIGURES) of base name `name` in format `fmt`."""
+    """The file of one figure.
+
+    Parameters
+    ----------
+    name : the base name
+    kind : the figure (FIGURES)
+    fmt : the format
+    """
     return f"{name}_{kind}.{fmt}"
 
 
@@ -82,8 +100,13 @@ def missing_columns(data: np.ndarray) -> list[str]:
 
 
 def in_window(data: np.ndarray, window: tuple[float, float] | None) -> np.ndarray:
-    """The rows of run table `data` with window[0] <= time <= window[1]
-    (times in s); all rows if `window` is None."""
+    """The rows of run table `data` with window[0] <= time <= window[1].
+
+    Parameters
+    ----------
+    data : the run table
+    window : (T0, T1), times in s; None: all rows
+    """
     if window is None:
         return data
     t = data["time"]
@@ -93,13 +116,25 @@ def in_window(data: np.ndarray, window: tuple[float, float] | None) -> np.ndarra
 def draw(runs: Mapping[str, np.ndarray], title: str = "",
          window: tuple[float, float] | None = None,
          reached: Mapping[str, float] | None = None) -> dict[str, Figure]:
-    """The three figures of `runs` (label -> run table), each overlaying
-    every run, restricted to the time `window` (T0, T1) in s if given;
-    `title` (e.g. "scenario: paper") follows each figure's own title;
-    `reached`, label -> reaching time (s) where the tables are decimated
-    (default: from the tables). Returns kind (FIGURES) -> matplotlib
-    Figure. Raises ValueError if a run lacks columns (see missing_columns)
-    or there is no run."""
+    """The three figures of `runs`, each overlaying every run.
+
+    Parameters
+    ----------
+    runs : label -> run table
+    title : e.g. "scenario: paper", follows each figure's own title
+    window : the time (T0, T1) in s the figures are restricted to, if given
+    reached : label -> reaching time (s) where the tables are decimated
+        (default: from the tables)
+
+    Returns
+    -------
+    kind (FIGURES) -> matplotlib Figure
+
+    Raises
+    ------
+    ValueError
+        if a run lacks columns (see missing_columns) or there is no run
+    """
     if not runs:
         raise ValueError("no run to draw")
     for label, data in runs.items():
@@ -118,10 +153,22 @@ def draw(runs: Mapping[str, np.ndarray], title: str = "",
 def figures(runs: Mapping[str, np.ndarray], out: Path | str, name: str,
             formats: Sequence[str] = ("png",), window: tuple[float, float] | None = None,
             title: str = "", reached: Mapping[str, float] | None = None) -> list[Path]:
-    """Draw `runs` (label -> run table; see draw, with `window` in s,
-    `title` and `reached`) and write each figure into folder `out` as
-    `<name>_<kind>.<format>` for every format of `formats` (FORMATS; PNG at
-    DPI). Returns the paths written, in figure_names's order."""
+    """Draw `runs` and write each figure into folder `out`.
+
+    Parameters
+    ----------
+    runs : label -> run table (see draw)
+    out : the folder
+    name : the base name: `<name>_<kind>.<format>`
+    formats : every format written (FORMATS; PNG at DPI), default ("png",)
+    window : see draw, s
+    title : see draw
+    reached : see draw
+
+    Returns
+    -------
+    the paths written, in figure_names's order
+    """
     unknown = [fmt for fmt in formats if fmt not in FORMATS]
     if unknown:
         raise ValueError(f"unknown figure format {unknown[0]!r} (one of {', '.join(FORMATS)})")
@@ -142,13 +189,24 @@ class _Looks:
         self.single = len(labels) == 1
 
     def colour(self, run: int, component: int) -> str:
-        """Colour of component `component` of run `run` (indices)."""
+        """Colour of one component of one run.
+
+        Parameters
+        ----------
+        run : the run's index
+        component : the component's index
+        """
         return f"C{component if self.single else run % 10}"
 
     def lw(self, run: int, base: float) -> float:
-        """Line width of run `run` (index) for a `base` width (points): with
-        several runs the first is drawn widest, the last at `base`, so runs
-        that coincide show as a thin line inside a wider one."""
+        """Line width of a run: with several runs the first is drawn widest, the last
+        at `base`, so runs that coincide show as a thin line inside a wider one.
+
+        Parameters
+        ----------
+        run : the run's index
+        base : the base width, points
+        """
         n = len(self.labels)
         return base if n == 1 else base * (1.0 + 1.2 * (n - 1 - run) / (n - 1))
 
@@ -158,8 +216,15 @@ class _Looks:
         return _LEGEND_WIDTH + (0.0 if self.single else 0.07 * max(0, longest - 8))
 
     def legends(self, ax, components: list[str], styles: Sequence[str]) -> None:
-        """Legends to the right of `ax`: the `components` (their `styles`),
-        and with several runs the runs (their colours)."""
+        """Legends to the right of `ax`: the components, and with several runs the
+        runs (their colours).
+
+        Parameters
+        ----------
+        ax : the axes
+        components : the components' labels
+        styles : their line styles
+        """
         from matplotlib.lines import Line2D
         if self.single:
             handles = [Line2D([], [], color=self.colour(0, i), ls=styles[i])
@@ -177,9 +242,20 @@ class _Looks:
 
 
 def _figure(kind: str, looks: _Looks, ratios: list[float], title: str, shared: bool = True):
-    """A figure of panels one above the other (relative heights `ratios`),
-    sharing the time axis if `shared`, titled by `kind` and `title`;
-    returns (figure, axes)."""
+    """A figure of panels one above the other.
+
+    Parameters
+    ----------
+    kind : the figure, in its title
+    looks : the _Looks
+    ratios : the panels' relative heights
+    title : follows the figure's own title
+    shared : share the time axis, default True
+
+    Returns
+    -------
+    (figure, axes)
+    """
     from matplotlib.figure import Figure
     width, height = _PANEL[kind]
     fig = Figure(figsize=(width + looks.width(), height), layout="constrained")
@@ -192,7 +268,14 @@ def _figure(kind: str, looks: _Looks, ratios: list[float], title: str, shared: b
 
 
 def _sliding(runs: dict, looks: _Looks, title: str) -> Figure:
-    """s_1, s_2, s_3 of `runs`, and ||s|| on a log scale below."""
+    """s_1, s_2, s_3 of `runs`, and ||s|| on a log scale below.
+
+    Parameters
+    ----------
+    runs : label -> run table
+    looks : the _Looks
+    title : see `draw`
+    """
     fig, (ax, below) = _figure("sliding", looks, [2, 1], title)
     for k, data in enumerate(runs.values()):
         t, s = data["time"], vectors(data, "controller.s", 3)
@@ -212,7 +295,14 @@ def _sliding(runs: dict, looks: _Looks, title: str) -> Figure:
 
 def _configuration(runs: dict, looks: _Looks, title: str) -> Figure:
     """x, y, theta against x_d, y_d, theta_d of `runs`, one panel each, and
-    the tracking error |q - q_d| on a log scale below."""
+    the tracking error |q - q_d| on a log scale below.
+
+    Parameters
+    ----------
+    runs : label -> run table
+    looks : the _Looks
+    title : see `draw`
+    """
     fig, axes = _figure("configuration", looks, [1, 1, 1, 1.3], title)
     names, units = ("x", "y", "\\theta"), ("m", "m", "rad")
     for k, data in enumerate(runs.values()):
@@ -235,9 +325,17 @@ def _configuration(runs: dict, looks: _Looks, title: str) -> Figure:
 
 def _voltages(runs: dict, reached: dict, looks: _Looks, title: str) -> Figure:
     """nu_1..nu_4 of `runs` over the whole run, and below a zoom on the
-    steady state: each run from its reaching time `reached[label]` (s, nan
-    if never reached) on, as the band the values span step by step and
-    their mean over two steps (the explicit-Euler chattering has period 2)."""
+    steady state: each run from its reaching time on, as the band the values
+    span step by step and their mean over two steps (the explicit-Euler
+    chattering has period 2).
+
+    Parameters
+    ----------
+    runs : label -> run table
+    reached : label -> reaching time, s, nan if never reached
+    looks : the _Looks
+    title : see `draw`
+    """
     fig, (ax, zoom) = _figure("voltages", looks, [1, 1], title, shared=False)
     steady, starts, ends = [], [], []
     for k, (label, data) in enumerate(runs.items()):
@@ -269,9 +367,18 @@ def _voltages(runs: dict, reached: dict, looks: _Looks, title: str) -> Figure:
 
 
 def _band(ax, t: np.ndarray, values: np.ndarray, ls: str, color: str, lw: float) -> None:
-    """Onto `ax`: the band `values` (at times `t`, s) span over each two
-    consecutive steps, shaded, and their two-step mean as a line (style
-    `ls`, colour `color`, width `lw` points), both at the steps' midpoints."""
+    """Onto `ax`: the band the values span over each two consecutive steps,
+    shaded, and their two-step mean as a line, both at the steps' midpoints.
+
+    Parameters
+    ----------
+    ax : the axes
+    t : the times, s
+    values : the values
+    ls : line style
+    color : colour
+    lw : line width, points
+    """
     mid = (t[:-1] + t[1:]) / 2
     low, high = np.minimum(values[:-1], values[1:]), np.maximum(values[:-1], values[1:])
     ax.fill_between(mid, low, high, color=color, alpha=0.18, lw=0)
@@ -279,9 +386,15 @@ def _band(ax, t: np.ndarray, values: np.ndarray, ls: str, color: str, lw: float)
 
 
 def _zoom_title(reached: dict, steady: list[str], single: bool) -> str:
-    """The zoom panel's title: from which reaching time it starts
-    (`reached`: label -> s), naming the runs without a steady state in the
-    drawn time (those not in `steady`)."""
+    """The zoom panel's title: from which reaching time it starts, naming the
+    runs without a steady state in the drawn time.
+
+    Parameters
+    ----------
+    reached : label -> reaching time, s
+    steady : the runs with a steady state in the drawn time
+    single : one run only
+    """
     how = "; shade: the values step by step, line: their mean over 2 steps"
     if single:
         t_r = next(iter(reached.values()))

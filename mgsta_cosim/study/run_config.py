@@ -88,9 +88,19 @@ def load_config(path: Path | str) -> RunConfig:
 
 
 def parse_config(data: dict, path: Path | str) -> RunConfig:
-    """The checked RunConfig of the TOML table `data` read from the file
-    `path` (named in the error; a relative gains file is taken from its
-    folder). Raises ConfigError, one line with every problem."""
+    """The checked RunConfig of a TOML table.
+
+    Parameters
+    ----------
+    data : the TOML table
+    path : the file it was read from (named in the error; a relative gains file
+        is taken from its folder)
+
+    Raises
+    ------
+    ConfigError
+        one line with every problem
+    """
     path = Path(path)
     problems = [f"unknown key '{key}' (allowed: {', '.join(KEYS)})" for key in data
                 if key not in KEYS]
@@ -134,6 +144,12 @@ def resolve(command_line: dict, sets, config: RunConfig | None) -> RunSettings:
 
 
 def _gains(path: Path, source: str, scenario: str) -> list[Override]:
-    """The Overrides of the design gains file `path`, from `source`, for a
-    run of `scenario` (gains.gain_values)."""
+    """The Overrides of a design gains file for a run (gains.gain_values).
+
+    Parameters
+    ----------
+    path : the design gains file
+    source : where it was named, the Overrides' source
+    scenario : the scenario run
+    """
     return [Override(name, value, source) for name, value in gain_values(path, scenario).items()]

@@ -50,8 +50,13 @@ class SettingsError(CoSimulationError):
 
 
 def problem(key: str, value) -> str | None:
-    """The problem of `value` for the setting `key` (of SETTINGS), as text;
-    None when it is fine."""
+    """The problem of a setting's value, as text; None when it is fine.
+
+    Parameters
+    ----------
+    key : the setting (of SETTINGS)
+    value : its value
+    """
     return _CHECKS[key](value)
 
 
@@ -95,10 +100,15 @@ def split_name(name: str) -> tuple[str, str]:
 
 
 def start_value_problem(name: str, value) -> str | None:
-    """The problem of the start value `value` of `name` ("instance.variable"),
-    None if it is fine: a known instance, and a number (whether it fits
-    the variable, a range, an Integer, a finite Real, is the engine's and
-    the FMU's check, which know the variable)."""
+    """The problem of a start value, None if it is fine: a known instance, and
+    a number (whether it fits the variable, a range, an Integer, a finite
+    Real, is the engine's and the FMU's check, which know the variable).
+
+    Parameters
+    ----------
+    name : "instance.variable"
+    value : the start value
+    """
     try:
         split_name(name)
     except ValueError as exc:
@@ -124,14 +134,26 @@ def check_start_values(table) -> tuple[dict, list[str]]:
 
 
 def one_line(source, problems: list[str]) -> str:
-    """The message of a file `source` with `problems`: "source: p1; p2",
-    one line whatever they hold (control characters escaped, cosim.errors.shown)."""
+    """The message of a file with problems: "source: p1; p2", one line whatever
+    they hold (control characters escaped, cosim.errors.shown).
+
+    Parameters
+    ----------
+    source : the file
+    problems : the problems
+    """
     return shown(f"{source}: {'; '.join(problems)}")
 
 
 def brief(value, width: int = 40) -> str:
-    """`value` as a message quotes it: its repr, at most `width` characters,
-    on one line (control characters escaped; a long integer by its digits)."""
+    """`value` as a message quotes it: its repr, on one line (control characters
+    escaped; a long integer by its digits).
+
+    Parameters
+    ----------
+    value : the value
+    width : at most this many characters, default 40
+    """
     if isinstance(value, int) and abs(value) > 10 ** width:
         return f"an integer of {len(str(abs(value)))} digits"
     try:

@@ -19,11 +19,22 @@ MAX_TEXT = 16 * 2**20
 campaign spec is a few kB."""
 
 def read_text(path: Path, what: str, kind: str, error: type[Exception]) -> str:
-    """The UTF-8 text of file `path`, `what` it is for the message ("the run
-    file"); raises `error` with one line naming the file when it cannot be
-    read, is no regular file (a FIFO, /dev/zero: never read), holds more
-    than MAX_TEXT bytes or is not UTF-8 ("not a `kind` file", e.g. kind
-    "TOML")."""
+    """The UTF-8 text of a file.
+
+    Parameters
+    ----------
+    path : the file
+    what : what it is for, in the message ("the run file")
+    kind : the format, in "not a `kind` file" (e.g. "TOML")
+    error : the exception class raised
+
+    Raises
+    ------
+    error
+        with one line naming the file when it cannot be read, is no regular file
+        (a FIFO, /dev/zero: never read), holds more than MAX_TEXT bytes or is
+        not UTF-8 ("not a `kind` file")
+    """
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)  # a FIFO opens without a writer
         with os.fdopen(fd, "rb") as file:
@@ -44,9 +55,20 @@ def read_text(path: Path, what: str, kind: str, error: type[Exception]) -> str:
 
 
 def read_toml(path: Path, what: str, error: type[Exception]) -> dict:
-    """The table of TOML file `path` (`what` it is, see read_text); raises
-    `error` with one line, giving the line of a TOML syntax error, and for
-    arrays or tables nested too deeply and integers of over 4300 digits."""
+    """The table of a TOML file.
+
+    Parameters
+    ----------
+    path : the file
+    what : what it is, see read_text
+    error : the exception class raised
+
+    Raises
+    ------
+    error
+        with one line, giving the line of a TOML syntax error, and for arrays or
+        tables nested too deeply and integers of over 4300 digits
+    """
     text = read_text(path, what, "TOML", error)
     try:
         return tomllib.loads(text)
