@@ -65,8 +65,14 @@ class Distribution:
 
 
 def run_seed(seed: int, run_id: int) -> int:
-    """The seed (a 32-bit whole number) of run `run_id` of the campaign of
-    seed `seed`: numpy's SeedSequence(seed, spawn_key=(run_id,))."""
+    """The seed (a 32-bit whole number) of one run: numpy's
+    SeedSequence(seed, spawn_key=(run_id,)).
+
+    Parameters
+    ----------
+    seed : the campaign's seed
+    run_id : the run
+    """
     return int(np.random.SeedSequence(seed, spawn_key=(run_id,)).generate_state(1)[0])
 
 
@@ -77,10 +83,20 @@ def grid_size(distributions: list[Distribution]) -> int:
 
 def unit_points(method: str, distributions: list[Distribution], runs: int,
                 seed: int) -> np.ndarray:
-    """The (runs, len(distributions)) unit-hypercube points of runs
-    0..runs-1 with sampling `method` (METHODS) and campaign `seed`; for
-    "grid", runs beyond grid_size(distributions) are not there (the array
-    has at most that many rows)."""
+    """The unit-hypercube points of runs 0..runs-1.
+
+    Parameters
+    ----------
+    method : the sampling method (METHODS)
+    distributions : the Distributions sampled
+    runs : the number of runs; for "grid", runs beyond grid_size(distributions)
+        are not there (the array has at most that many rows)
+    seed : the campaign's seed
+
+    Returns
+    -------
+    the points, (runs, len(distributions))
+    """
     d = len(distributions)
     if d == 0:
         return np.zeros((runs, 0))

@@ -99,10 +99,21 @@ def load_spec(path: Path | str) -> Spec:
 
 
 def parse_spec(data: dict, source: str = "spec") -> Spec:
-    """The checked Spec of the TOML table `data` read from the file
-    `source` (named in the error; a relative gains file is taken from its
-    folder). Reads the gains file, if any (GainsError for a bad one).
-    Raises SpecError, one line with every problem."""
+    """The checked Spec of a TOML table; reads the gains file, if any.
+
+    Parameters
+    ----------
+    data : the TOML table
+    source : the file it was read from (named in the error; a relative gains
+        file is taken from its folder), default "spec"
+
+    Raises
+    ------
+    GainsError
+        for a bad gains file
+    SpecError
+        one line with every problem
+    """
     problems = [f"unknown key '{k}' (allowed: {', '.join(KEYS)})" for k in data if k not in KEYS]
     settings, found = check_settings(data, Path(source).parent)
     fixed, wrong = check_start_values(data.get("set", {}))
@@ -137,10 +148,19 @@ def parse_spec(data: dict, source: str = "spec") -> Spec:
 
 
 def distributions(spec: Spec, nominal: dict) -> list[Distribution]:
-    """The Distribution of every parameter of `spec`, in spec order;
-    `nominal` ("instance.variable[i]" -> value), the scenario's values, gives
-    the centre of a `percent` one. Raises SpecError (one line per problem)
-    for a `percent` parameter without a numeric nominal."""
+    """The Distribution of every parameter of `spec`, in spec order.
+
+    Parameters
+    ----------
+    spec : the Spec
+    nominal : "instance.variable[i]" -> value, the scenario's values; gives the
+        centre of a `percent` one
+
+    Raises
+    ------
+    SpecError
+        (one line per problem) for a `percent` parameter without a numeric nominal
+    """
     found, problems = [], []
     for name, entry in spec.parameters.items():
         levels = entry.get("levels", 3)
@@ -192,7 +212,13 @@ def _pair(x) -> bool:
 
 
 def _parameter(name: str, entry) -> str | None:
-    """The problem of parameter `name`'s table `entry`, or None."""
+    """The problem of a parameter's table, or None.
+
+    Parameters
+    ----------
+    name : the parameter
+    entry : its table
+    """
     try:
         split_name(name)
     except ValueError:
@@ -214,7 +240,13 @@ def _parameter(name: str, entry) -> str | None:
 
 
 def _distribution_problem(kind: str, value) -> str | None:
-    """The problem of the value of distribution `kind`, or None."""
+    """The problem of the value of a distribution, or None.
+
+    Parameters
+    ----------
+    kind : the distribution
+    value : its value
+    """
     if kind == "uniform" and not (_pair(value) and value[0] <= value[1]):
         return f"uniform = [low, high] with finite low <= high, not {brief(value)}"
     if kind == "percent" and not (_number(value) and value >= 0):
@@ -228,7 +260,13 @@ def _distribution_problem(kind: str, value) -> str | None:
 
 
 def _criterion(name: str, entry) -> str | None:
-    """The problem of criterion `name`'s table `entry`, or None."""
+    """The problem of a criterion's table, or None.
+
+    Parameters
+    ----------
+    name : the criterion
+    entry : its table
+    """
     if name not in METRICS:
         return f"unknown metric (choose from {', '.join(METRICS)})"
     if not isinstance(entry, dict) or not entry or set(entry) - {"max", "min"} \
@@ -238,12 +276,21 @@ def _criterion(name: str, entry) -> str | None:
 
 
 def check_against(spec: Spec, loop) -> None:
-    """Check the sampled parameters and the fixed start values of `spec`
-    against the System `loop` (the closed loop, its FMUs' model
-    descriptions) before any run: each must be a parameter (or an
-    unconnected input) of an instance, an Integer or Boolean sampled by
-    choices, or fixed to a value, that fits it. Raises SpecError, one line
-    with every problem."""
+    """Check the sampled parameters and the fixed start values of `spec` before
+    any run: each must be a parameter (or an unconnected input) of an
+    instance, an Integer or Boolean sampled by choices, or fixed to a value,
+    that fits it.
+
+    Parameters
+    ----------
+    spec : the Spec
+    loop : the System, the closed loop (its FMUs' model descriptions)
+
+    Raises
+    ------
+    SpecError
+        one line with every problem
+    """
     variables = {comp.name: {v.name: v for v in read_description(comp.fmu).modelVariables}
                  for comp in loop.components}
     fed = {c.target: c.source for c in loop.connections}
@@ -263,8 +310,16 @@ def check_against(spec: Spec, loop) -> None:
 
 
 def _settable(name: str, entry: dict, variables: dict | None, variable: str, fed: dict):
-    """The problem of sampling parameter `name` (`entry`, its table) of an
-    instance of `variables` (None: no such instance), or None."""
+    """The problem of sampling a parameter of an instance, or None.
+
+    Parameters
+    ----------
+    name : the parameter, "instance.variable"
+    entry : its table
+    variables : the instance's variables by name; None: no such instance
+    variable : the variable's name
+    fed : input name -> the output connected to it
+    """
     if variables is None:
         return "no such instance in the closed loop"
     var = variables.get(variable)
