@@ -51,7 +51,12 @@ class _Terminated(KeyboardInterrupt):
 
 
 def _on_sigterm(signum, frame):
-    """SIGTERM handler while a command runs: stop it like Ctrl-C."""
+    """SIGTERM handler while a command runs: stop it like Ctrl-C.
+
+    Parameters
+    ----------
+    signum, frame : as the signal module passes them (unused)
+    """
     raise _Terminated
 
 
@@ -143,5 +148,12 @@ class _ReaderMayLeave:
 
 
 def _warning_line(message, category, filename, lineno, file=None, line=None):
+    """warnings.showwarning while a command runs: `warning: message`, one line on stderr.
+
+    Parameters
+    ----------
+    message : the warning
+    category, filename, lineno, file, line : as warnings passes them (unused)
+    """
     print(f"warning: {message}", file=sys.stderr)
 

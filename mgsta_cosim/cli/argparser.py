@@ -28,18 +28,36 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\nhint: {self.prog} --help\n")
 
     def parse_known_args(self, args=None, namespace=None):
-        """argparse's parse_known_args of `args` into `namespace`; notes in
-        the namespace which (sub)parser left arguments unrecognized, for
-        parse_args to report them. Returns (namespace, unrecognized)."""
+        """argparse's parse_known_args; notes in the namespace which (sub)parser
+        left arguments unrecognized, for parse_args to report them.
+
+        Parameters
+        ----------
+        args : the arguments
+        namespace : the namespace parsed into
+
+        Returns
+        -------
+        (namespace, unrecognized)
+        """
         namespace, extras = super().parse_known_args(args, namespace)
         if extras:
             vars(namespace).setdefault(_OWNER, self)
         return namespace, extras
 
     def parse_args(self, args=None, namespace=None):
-        """Parse `args` (default sys.argv[1:]) into `namespace` (default a
-        new one); an unrecognized argument is a usage error of the command
-        that did not know it. Returns the namespace."""
+        """Parse the arguments; an unrecognized argument is a usage error of the
+        command that did not know it.
+
+        Parameters
+        ----------
+        args : the arguments, default sys.argv[1:]
+        namespace : the namespace parsed into, default a new one
+
+        Returns
+        -------
+        the namespace
+        """
         namespace, extras = self.parse_known_args(args, namespace)
         owner = vars(namespace).pop(_OWNER, self)
         if extras:

@@ -26,8 +26,13 @@ def positive(text: str) -> float:
 
 
 def whole(text: str, of: str = "") -> int:
-    """`text` as a positive whole number; `of` ends the message ("a
-    positive whole number of bytes")."""
+    """`text` as a positive whole number.
+
+    Parameters
+    ----------
+    text : the argument
+    of : ends the message ("a positive whole number of bytes"), default ""
+    """
     try:
         count = parse_number(text)
     except ValueError:

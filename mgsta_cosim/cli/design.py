@@ -20,10 +20,18 @@ def run_design(model, sampling: design.Sampling, q_sampling: design.Sampling,
                progress: design.bounds.Progress | None = None):
     """Constants, (eq:FeasibCond), Algorithm 1 and the Q check for one model.
 
-    model: the UncertaintyModel; sampling: Sampling of the constants;
-    q_sampling: fresh Sampling of the Q check; progress: a bounds.Progress
-    callback (stages "estimating constants", "Q check") or None. Returns
-    (dict of the results, Constants)."""
+    Parameters
+    ----------
+    model : the UncertaintyModel
+    sampling : Sampling of the constants
+    q_sampling : fresh Sampling of the Q check
+    progress : a bounds.Progress callback (stages "estimating constants",
+        "Q check") or None
+
+    Returns
+    -------
+    (dict of the results, Constants)
+    """
     c = design.estimate_constants(model, sampling, progress=progress)
     d = design.design_gains(c, model.b)
     out = {"model": model.name, "parameters": dict(alpha=model.alpha, beta=model.beta,
@@ -44,8 +52,17 @@ def _fmt(v):
 
 
 def render(out: dict, paper: dict | None = None) -> str:
-    """Human-readable table of `run_design`'s dict `out`, with a column of
-    the paper's values `paper` (name -> value) if given. Returns the text."""
+    """Human-readable table of `run_design`'s dict.
+
+    Parameters
+    ----------
+    out : `run_design`'s dict
+    paper : the paper's values, name -> value: a column of them if given
+
+    Returns
+    -------
+    the text
+    """
     s = out["samples"]
     lines = [f"model: {out['model']}   parameters: {out['parameters']}",
              f"samples: {s['pairs']} (context, x) pairs = {s['contexts']} contexts x "
@@ -73,6 +90,15 @@ def render(out: dict, paper: dict | None = None) -> str:
 
 
 def _emit(out, args, extra, paper=None):
+    """Print `out` as JSON (--json) or as the table with the `extra` lines.
+
+    Parameters
+    ----------
+    out : `run_design`'s dict
+    args : the parsed args
+    extra : lines printed after the table
+    paper : see `render`
+    """
     if args.json:
         print(json.dumps(out, indent=2, default=float))
     else:
@@ -80,6 +106,13 @@ def _emit(out, args, extra, paper=None):
 
 
 def _sampling(args, seed=0):
+    """The Sampling of the parsed args (--directions).
+
+    Parameters
+    ----------
+    args : the parsed args
+    seed : the Sampling's seed, default 0
+    """
     return design.Sampling(directions=args.directions, seed=seed)
 
 
@@ -91,7 +124,13 @@ def cmd_academic(args) -> int:
 
 
 def _academic(args, progress: design.bounds.Progress) -> int:
-    """`design academic` for the parsed args, reporting to `progress`."""
+    """`design academic` for the parsed args.
+
+    Parameters
+    ----------
+    args : the parsed args
+    progress : reported to
+    """
     plant = design.AcademicPlant(gbar=args.gbar, d1=args.d1, h0=args.h0, b=args.b)
     extra = []
     out, _ = run_design(design.academic_model(plant), _sampling(args), _sampling(args, seed=1),
@@ -128,7 +167,13 @@ def cmd_robot(args) -> int:
 
 
 def _robot(args, progress: design.bounds.Progress) -> int:
-    """`design robot` for the parsed args, reporting to `progress`."""
+    """`design robot` for the parsed args.
+
+    Parameters
+    ----------
+    args : the parsed args
+    progress : reported to
+    """
     box = RobotBox(theta_max=args.theta_max, omega_max=args.omega_max, err_max=args.err_max,
                    speed_max=args.speed_max, grid=args.grid)
     ctrl = design.examples.robot_controller(args.nominal)

@@ -40,8 +40,14 @@ def cmd_plot(args) -> int:
 
 
 def _labels(paths: list[Path], given: list[str] | None) -> list[str]:
-    """The legend label of each CSV of `paths`: `given` (one per CSV), else
-    the file stems, else (two stems alike) the paths as given."""
+    """The legend label of each CSV: `given`, else the file stems, else (two
+    stems alike) the paths as given.
+
+    Parameters
+    ----------
+    paths : the CSVs
+    given : one label per CSV, or None
+    """
     if given is not None and len(given) != len(paths):
         raise CoSimulationError(f"--label given {len(given)} times for {len(paths)} CSV files "
                                 "(give one label per CSV, in order)")
@@ -56,10 +62,20 @@ def _labels(paths: list[Path], given: list[str] | None) -> list[str]:
 
 
 def _read(path: Path, window: tuple[float, float] | None) -> study.plot_input.PlotInput:
-    """The run CSV `path` as its figures draw it (streamed and decimated,
-    see study.plot_input), only the rows in the time `window` (T0, T1 in
-    s) if given; one line CoSimulationError naming the file for a file
-    that is no run table, or with fewer than two rows (in the window)."""
+    """The run CSV `path` as its figures draw it (streamed and decimated, see
+    study.plot_input).
+
+    Parameters
+    ----------
+    path : the run CSV
+    window : the time (T0, T1), s: only the rows in it if given
+
+    Raises
+    ------
+    CoSimulationError
+        one line naming the file, for a file that is no run table, or with fewer
+        than two rows (in the window)
+    """
     if not path.is_file():
         raise CoSimulationError(f"{path}: no such file")
     got = study.plot_input.read_for_plot(path, window)

@@ -17,6 +17,13 @@ def step_progress():
     bar = None
 
     def update(k: int, n: int):
+        """Move the bar to step k (made at the first call), closed at k >= n.
+
+        Parameters
+        ----------
+        k : the step done
+        n : the run's steps
+        """
         nonlocal bar
         if bar is None:
             from tqdm import tqdm
@@ -36,6 +43,14 @@ def progress_bar(total: int):
     bar = tqdm(total=total, unit="run", disable=not sys.stderr.isatty(), leave=False)
 
     def update(done: int, failed: int, total: int) -> None:
+        """Move the bar to `done` runs with `failed` failures shown.
+
+        Parameters
+        ----------
+        done : runs done
+        failed : failures among them
+        total : runs in all
+        """
         bar.total = total
         bar.set_postfix(failed=failed, refresh=False)
         bar.update(done - bar.n)

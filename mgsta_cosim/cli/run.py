@@ -46,13 +46,21 @@ def _settings(args) -> study.run_config.RunSettings:
 
 
 def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles, start) -> int:
-    """`run` of `settings` into `files` (checked and locked), begun at
-    `start` (UTC datetime, perf_counter s): the CSV and record are moved
-    into place as soon as the last row is written, the figures and summary
-    once made (an interruption or MemoryError in between keeps the CSV and
-    record, see _not_drawn); a run that stopped early moves its rows and
-    record in; one that stopped before its first row leaves the output
-    folder as it was."""
+    """`run` of `settings` into `files`.
+
+    The CSV and record are moved into place as soon as the last row is
+    written, the figures and summary once made (an interruption or MemoryError
+    in between keeps the CSV and record, see _not_drawn); a run that stopped
+    early moves its rows and record in; one that stopped before its first row
+    leaves the output folder as it was.
+
+    Parameters
+    ----------
+    args : the parsed args
+    settings : the RunSettings
+    files : the OutputFiles, checked and locked
+    start : when the run began: (UTC datetime, perf_counter s)
+    """
     cosim.validate.check_span(0.0, settings.stop_time, settings.step)  # before building
     study.build_models(args.models, force=False)
     fmus = settings.fmus or study.default_fmus(args.models)
@@ -65,6 +73,15 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
     used = study.provenance.fmus_used(args.models, chosen)
 
     def record(error, diverged, values, rows):
+        """The run record (study.provenance.run_record) of the run so far.
+
+        Parameters
+        ----------
+        error : the error the run stopped with, or None
+        diverged : the divergence warning, or None
+        values : the summary (metrics.summary's), or None
+        rows : the rows written
+        """
         return study.provenance.run_record(
             settings, args.argv, used, *study.provenance.run_status(error, diverged), values,
             rows, start[0], time.perf_counter() - start[1])
@@ -120,10 +137,19 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
 
 
 def _not_drawn(exc: BaseException, folder: Path, kept: list[str]) -> int:
-    """Say in one line that the run's files `kept` (names in `folder`) are
-    in place but its figures and summary were not made, because of `exc`
-    (KeyboardInterrupt or MemoryError); returns the exit code
-    (common.stopped_after_run)."""
+    """Say in one line that the run's files are in place but its figures and
+    summary were not made.
+
+    Parameters
+    ----------
+    exc : why: KeyboardInterrupt or MemoryError
+    folder : the output folder
+    kept : the names of the files in place in `folder`
+
+    Returns
+    -------
+    the exit code (common.stopped_after_run)
+    """
     why, code = stopped_after_run(exc)
     csv = folder / kept[0]
     print(f"error: {why} after the run: {', '.join(str(folder / n) for n in kept)} in place, "
@@ -133,9 +159,19 @@ def _not_drawn(exc: BaseException, folder: Path, kept: list[str]) -> int:
 
 
 def _recorded(files: OutputFiles, name: str, record: dict) -> list[str]:
-    """Write `record` as the file `name` in the staging folder of `files`;
-    returns [name], or [] with a warning line if it cannot be written (the
-    partial CSV of a stopped run is kept all the same)."""
+    """Write `record` as the file `name` in the staging folder of `files`.
+
+    Parameters
+    ----------
+    files : the OutputFiles
+    name : the file's name
+    record : the run record
+
+    Returns
+    -------
+    [name], or [] with a warning line if it cannot be written (the partial CSV
+    of a stopped run is kept all the same)
+    """
     try:
         study.provenance.write_record(files.staged(name), record)
     except OSError as exc:
@@ -145,17 +181,36 @@ def _recorded(files: OutputFiles, name: str, record: dict) -> list[str]:
 
 
 def _print_written(paths: list[Path], csv: Path, rows: str) -> None:
-    """Say which files were moved into place (`paths`), the `csv` with its
-    `rows` ("(N rows)")."""
+    """Say which files were moved into place.
+
+    Parameters
+    ----------
+    paths : the files moved into place
+    csv : the CSV, said with its rows
+    rows : "(N rows)"
+    """
     for path in paths:
         print(f"wrote {path}" + (f" {rows}" if path == csv else ""))
 
 
 def _figures_and_summary(result: study.StudyRun, values: dict, files: OutputFiles, name: str,
                          title: str, formats) -> str:
-    """Write the figures of `result` (a finished StudyRun, labelled `name`) in `formats` and
-    the summary `values` (metrics.summary's) as <name>_... files, titled
-    with `title`, into the staging folder of `files`; returns the summary table."""
+    """Write the figures and the summary as <name>_... files into the staging
+    folder of `files`.
+
+    Parameters
+    ----------
+    result : a finished StudyRun
+    values : the summary (metrics.summary's)
+    files : the OutputFiles
+    name : the run's label and the files' base name
+    title : the figures' and summary's title
+    formats : the figures' formats
+
+    Returns
+    -------
+    the summary table
+    """
     study.plots.figures({name: result.data}, files.staging, name, formats, title=title)
     table = study.metrics.format_summary(values, f"Summary: {title}")
     files.staged(f"{name}_summary.txt").write_text(table + "\n")

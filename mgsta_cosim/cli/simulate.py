@@ -25,11 +25,18 @@ def cmd_simulate(args) -> int:
 
 
 def _simulate_into(args, files: OutputFiles) -> int:
-    """`simulate` into `files` (checked and locked): the CSV is written in
-    the staging folder and moved into place as soon as its last row is
-    (before it is read back: an interruption or MemoryError then keeps it,
-    exit 130/143 or 1), also after an early stop with rows; a run that
-    stopped before its first row leaves it as it was."""
+    """`simulate` into `files`.
+
+    The CSV is written in the staging folder and moved into place as soon as
+    its last row is (before it is read back: an interruption or MemoryError
+    then keeps it, exit 130/143 or 1), also after an early stop with rows; a
+    run that stopped before its first row leaves it as it was.
+
+    Parameters
+    ----------
+    args : the parsed args
+    files : the OutputFiles, checked and locked
+    """
     rows = []  # the rows of the complete CSV, once in place
 
     def keep(count: int) -> Path:
