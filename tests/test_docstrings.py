@@ -1,8 +1,9 @@
 """The docstring habit (issue 19): a function or method of two or more
 parameters has a numpydoc Parameters section naming each parameter at the
 start of its own line (`name : ...`, or `a, b : ...` for a group), not
-run-on prose. SCOPE lists the directories held to it so far; the rest of the
-package is added to it as it is converted."""
+run-on prose. SCOPE lists the directories (and files) held to it so far;
+the rest of the package is added to it as it is converted. PENDING lists
+files inside SCOPE that are left out for now."""
 import ast
 import re
 from pathlib import Path
@@ -11,7 +12,15 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
-SCOPE = ["mgsta_cosim/cosim", "mgsta_cosim/equations", "mgsta_cosim/fmus", "fmu_sources"]
+SCOPE = ["mgsta_cosim/cosim", "mgsta_cosim/equations", "mgsta_cosim/fmus", "fmu_sources",
+         "mgsta_cosim/study", "mgsta_cosim/campaign", "mgsta_cosim/cli", "mgsta_cosim/design",
+         "mgsta_cosim/__init__.py"]
+
+# Rewritten in another change; add them once they follow the habit (remove
+# each from this list as it is converted).
+PENDING = ["mgsta_cosim/study/metrics.py", "mgsta_cosim/study/provenance.py",
+           "mgsta_cosim/campaign/results.py", "mgsta_cosim/campaign/driver.py",
+           "mgsta_cosim/campaign/runner.py"]
 
 ENTRY = re.compile(r"^\s*([A-Za-z_]\w*(?:\s*,\s*[A-Za-z_]\w*)*)\s*:")
 
@@ -72,7 +81,12 @@ def violations(source: str, filename: str = "<source>") -> list[str]:
 
 
 def files() -> list[Path]:
-    return sorted(p for d in SCOPE for p in (ROOT / d).rglob("*.py"))
+    """The .py files of SCOPE (a directory: every one under it), but PENDING."""
+    found = set()
+    for entry in SCOPE:
+        path = ROOT / entry
+        found.update(path.rglob("*.py") if path.is_dir() else [path])
+    return sorted(p for p in found if p.relative_to(ROOT).as_posix() not in PENDING)
 
 
 @pytest.mark.parametrize("path", files(), ids=lambda p: str(p.relative_to(ROOT)))
@@ -82,8 +96,17 @@ def test_parameters_one_line_each(path):
 
 
 def test_scope_exists():
-    for directory in SCOPE:
-        assert (ROOT / directory).is_dir(), directory
+    for entry in SCOPE:
+        path = ROOT / entry
+        assert path.is_dir() or (path.suffix == ".py" and path.is_file()), entry
+
+
+def test_pending_files_exist_in_scope():
+    """A PENDING entry is a file inside SCOPE (a stale one, renamed or gone, fails)."""
+    for name in PENDING:
+        path = ROOT / name
+        assert path.is_file(), name
+        assert any(name == entry or name.startswith(entry.rstrip("/") + "/") for entry in SCOPE), name
 
 
 RUN_ON = '''
