@@ -91,9 +91,14 @@ class Spec:
 
 
 def load_spec(path: Path | str) -> Spec:
-    """The checked Spec of the TOML file `path`. Raises SpecError (one line
-    per problem) for a file that cannot be read, is no TOML, or breaks a
-    rule."""
+    """The checked Spec of the TOML file `path`.
+
+    Raises
+    ------
+    SpecError
+        (one line per problem) for a file that cannot be read, is no TOML, or
+        breaks a rule
+    """
     path = Path(path)
     return parse_spec(read_toml(path, "the campaign spec", SpecError), str(path))
 

@@ -118,7 +118,12 @@ def _sampling(args, seed=0):
 
 def cmd_academic(args) -> int:
     """`design academic`: run the design for the parsed args, with its
-    progress on stderr. Returns the exit code."""
+    progress on stderr.
+
+    Returns
+    -------
+    the exit code
+    """
     with StageProgress() as progress:
         return _academic(args, progress)
 
@@ -161,7 +166,12 @@ def _academic(args, progress: design.bounds.Progress) -> int:
 
 def cmd_robot(args) -> int:
     """`design robot`: run the design for the parsed args, with its progress
-    on stderr (a bar on a terminal, else a line per stage). Returns the exit code."""
+    on stderr (a bar on a terminal, else a line per stage).
+
+    Returns
+    -------
+    the exit code
+    """
     with StageProgress() as progress:
         return _robot(args, progress)
 
@@ -211,8 +221,12 @@ def _ranges() -> str:
 
 
 def register(subparsers) -> argparse.ArgumentParser:
-    """Add `design` with `academic` and `robot` to an argparse `subparsers`
-    object. Returns the `design` parser."""
+    """Add `design` with `academic` and `robot` to an argparse `subparsers` object.
+
+    Returns
+    -------
+    the `design` parser
+    """
     about = "MGSTA gain design (Theorem 1, Algorithm 1) for the paper's two examples"
     p = subparsers.add_parser("design", help=about, description=about)
     sub = p.add_subparsers(dest="design_command", required=True, metavar="EXAMPLE",

@@ -21,8 +21,12 @@ PROG = "python -m mgsta_cosim.cli.discretization"
 
 def main(argv=None) -> int:
     """The command line `argv` (default sys.argv[1:]): write the comparison
-    figure into --out and print both tables. Returns 0, or 2 (one line)
-    when the runs cannot be set up."""
+    figure into --out and print both tables.
+
+    Returns
+    -------
+    0, or 2 (one line) when the runs cannot be set up
+    """
     p = Parser(prog=PROG, description="explicit against implicit discretizations on the robot: "
                                     "the figure into --out, the tables on stdout")
     p.add_argument("--models", type=Path, default=Path("models"), help="FMU folder (default models)")

@@ -19,8 +19,17 @@ OVERLAY = "overlay"
 
 def cmd_plot(args) -> int:
     """`plot` with parsed `args`: every CSV read (streamed, decimated) and
-    checked, then the figures written into --out; the exit code (bad input raises
-    CoSimulationError before anything is written)."""
+    checked, then the figures written into --out.
+
+    Returns
+    -------
+    the exit code
+
+    Raises
+    ------
+    CoSimulationError
+        for bad input, before anything is written
+    """
     labels = _labels(args.csv, args.label)
     read = {label: _read(path, args.window) for label, path in zip(labels, args.csv)}
     runs = {label: got.data for label, got in read.items()}

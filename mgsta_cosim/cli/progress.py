@@ -36,9 +36,13 @@ def step_progress():
 
 def progress_bar(total: int):
     """The campaign's bar of `total` runs: runs done, failures, ETA, on
-    stderr if it is a terminal (nothing in logs/CI). Returns (update,
-    close): update(done, failed, total) moves it to `done` runs with
-    `failed` failures shown; close() ends it."""
+    stderr if it is a terminal (nothing in logs/CI).
+
+    Returns
+    -------
+    (update, close): update(done, failed, total) moves it to `done` runs with
+    `failed` failures shown; close() ends it
+    """
     from tqdm import tqdm
     bar = tqdm(total=total, unit="run", disable=not sys.stderr.isatty(), leave=False)
 

@@ -38,12 +38,21 @@ class GainsError(CoSimulationError):
 
 
 def load_design(path: Path | str) -> tuple[dict[str, float], str | None]:
-    """The controller start values ("controller.k1" -> k1, ...) of the design
-    JSON file `path` and the nominal model it was made for ("paper",
-    "table", "matched"; None for a design that does not say, written
-    before designs recorded it). Raises GainsError (one line naming the
-    file) for a file that cannot be read, is no JSON or no usable robot
-    design."""
+    """The controller start values and the nominal model of the design JSON
+    file `path`.
+
+    Returns
+    -------
+    gains : the controller start values, "controller.k1" -> k1, ...
+    nominal : the nominal model it was made for ("paper", "table", "matched");
+        None for a design that does not say, written before designs recorded it
+
+    Raises
+    ------
+    GainsError
+        (one line naming the file) for a file that cannot be read, is no JSON or
+        no usable robot design
+    """
     path = Path(path)
     text = read_text(path, "the gains file", "JSON", GainsError)
     try:

@@ -58,7 +58,12 @@ def check_base_name(name: str) -> str:
     """`name` if it is a safe base name for a run's files (<name>.csv, ...):
     1 to MAX_NAME ASCII letters, digits and . _ + = -, starting with a
     letter or digit (so no path separator, no "..", no hidden file).
-    Raises OutputError (one line saying why) otherwise."""
+
+    Raises
+    ------
+    OutputError
+        (one line saying why) otherwise
+    """
     if not name:
         raise OutputError("the name of the output files is empty")
     if "/" in name or "\\" in name or os.sep in name:
@@ -168,7 +173,11 @@ class OutputFiles:
         of the set but one moved in earlier and not staged again) into
         place, one rename each, and remove the old files of the set that
         have no new version (a file moved in by an earlier commit stays).
-        Returns the paths moved in."""
+
+        Returns
+        -------
+        the paths moved in
+        """
         if complete is None:
             complete = [name for name in self.names
                         if name not in self.moved or self.staged(name).exists()]

@@ -80,9 +80,14 @@ class RunSettings:
 
 
 def load_config(path: Path | str) -> RunConfig:
-    """The checked RunConfig of the TOML file `path`. Raises ConfigError
-    (one line) for a file that cannot be read, is no TOML (the message
-    gives the line) or breaks a rule of the format."""
+    """The checked RunConfig of the TOML file `path`.
+
+    Raises
+    ------
+    ConfigError
+        (one line) for a file that cannot be read, is no TOML (the message
+        gives the line) or breaks a rule of the format
+    """
     path = Path(path)
     return parse_config(read_toml(path, "the run file", ConfigError), path)
 

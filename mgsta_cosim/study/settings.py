@@ -90,9 +90,15 @@ def check_settings(data: dict, folder: Path) -> tuple[dict, list[str]]:
 
 
 def split_name(name: str) -> tuple[str, str]:
-    """`name` "instance.variable" (e.g. "robot.q0[1]") as (instance,
-    variable), by the engine's rule (cosim.names), the instance one of the
-    closed loop's (INSTANCES). Raises NameProblem (a ValueError) otherwise."""
+    """`name` "instance.variable" (e.g. "robot.q0[1]") as (instance, variable),
+    by the engine's rule (cosim.names), the instance one of the closed loop's
+    (INSTANCES).
+
+    Raises
+    ------
+    NameProblem
+        (a ValueError) otherwise
+    """
     instance, variable = names.split_name(name)
     if instance not in INSTANCES:
         raise names.NameProblem(f"'{name}': instance must be one of {', '.join(INSTANCES)}")
