@@ -18,9 +18,8 @@ SCOPE = ["mgsta_cosim/cosim", "mgsta_cosim/equations", "mgsta_cosim/fmus", "fmu_
 
 # Rewritten in another change; add them once they follow the habit (remove
 # each from this list as it is converted).
-PENDING = ["mgsta_cosim/study/metrics.py", "mgsta_cosim/study/provenance.py",
-           "mgsta_cosim/campaign/results.py", "mgsta_cosim/campaign/driver.py",
-           "mgsta_cosim/campaign/runner.py"]
+PENDING = ["mgsta_cosim/study/provenance.py", "mgsta_cosim/campaign/results.py",
+           "mgsta_cosim/campaign/driver.py", "mgsta_cosim/campaign/runner.py"]
 
 ENTRY = re.compile(r"^\s*([A-Za-z_]\w*(?:\s*,\s*[A-Za-z_]\w*)*)\s*:")
 

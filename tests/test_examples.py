@@ -26,7 +26,7 @@ NOTEBOOK = Path(__file__).resolve().parents[1] / "examples" / "paper_study.ipynb
 KERNEL = "mgsta-cosim-tests"
 K1 = 60.0          # the notebook's changed gain
 STOP, STEP = 10.0, 1e-3
-PHYSICAL = ["reaching time (s)", "steady sup ||s||", "max |q - q_d| last half",
+PHYSICAL = ["reaching time (s)", "steady sup ||s||", "floor sup ||s||", "max |q - q_d| last half",
             "max |nu| (V)", "chattering index (V/s)"]
 PRINTED = 1e-5     # relative: the notebook prints 6 significant digits
 PLOTS = ["plot-s", "plot-q", "plot-nu", "gain-overlay", "plot-package", "fmpy-plot"]

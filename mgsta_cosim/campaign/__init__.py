@@ -8,7 +8,7 @@ figures; `driver`: `campaign`, from the spec to the results.
 from ..cosim.lazy import exports
 
 __all__, __getattr__ = exports(__name__, {
-    "driver": ["WORST", "campaign", "sampled_values"],
+    "driver": ["BAD", "WORST", "campaign", "sampled_values"],
     "sampling": ["METHODS", "Distribution", "run_seed", "unit_points"],
     "spec": ["MAX_RUNS", "METRICS", "Spec", "SpecError", "load_spec", "parse_spec"],
 })

@@ -17,9 +17,12 @@ from .runner import Closed, Job, RunResult, dask_runs, default_workers, local_ru
 from .sampling import grid_size, run_seed, unit_points
 from .spec import MAX_RUNS, METRICS, Spec, SpecError, check_against, distributions, load_spec
 from ..study.settings import brief
+from ..study.verdict import CONVERGED, DIVERGED
 
 __all__ = ["campaign", "sampled_values", "WORST"]
 
+BAD = ("failed", DIVERGED)
+"""The statuses the progress counts as failures."""
 WORST = "worst"
 """The folder (in the results folder) of the worst run re-run in full."""
 
@@ -99,7 +102,7 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
         jobs.insert(0, _job(spec, -1, {}))
     workers = max(1, min(workers or default_workers(), len(jobs)))  # no idle processes
     results = _results(_closed(loop), jobs, workers, scheduler)
-    failed = sum(r["status"] != "ok" for r in done.values())
+    failed = sum(r["status"] in BAD for r in done.values())
     with contextlib.closing(results):
         for result in results:
             if result.status == "interrupted":
@@ -112,7 +115,7 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
             row = _row(spec, result, values[result.run_id], names)
             done[row["id"]] = row
             envelope[row["id"]] = result.s_norm
-            failed += row["status"] != "ok"
+            failed += row["status"] in BAD
             if table:
                 table.append(row, result.s_norm)
             if progress:
@@ -181,7 +184,7 @@ def _row(spec: Spec, result: RunResult, values: dict, names: list[str]) -> dict:
     row = {"id": result.run_id, "seed": run_seed(spec.seed, result.run_id)}
     row.update({name: values[name] for name in names})
     row.update({name: float(result.metrics[name]) for name in METRICS})
-    row.update({"pass": result.status == "ok" and passes(result.metrics, spec.criteria),
+    row.update({"pass": result.status == CONVERGED and passes(result.metrics, spec.criteria),
                 "status": result.status, "message": result.message})
     return row
 

@@ -21,6 +21,7 @@ import numpy as np
 from scipy.stats import spearmanr
 
 from ..cosim import CoSimulationError
+from ..study import verdict
 from ..study.outputs import OutputError
 from .runner import ENVELOPE_STEP
 from .spec import METRICS
@@ -30,11 +31,11 @@ __all__ = ["RUNS", "ENVELOPE", "SUMMARY", "FIGURES", "columns", "Table", "passes
 
 RUNS, ENVELOPE, SUMMARY = "runs.csv", "envelope.csv", "summary.txt"
 FIGURES = ("envelope.png", "histograms.png", "sensitivity.png")
-SENSITIVITY = ("steady_s", "reaching_time")
+SENSITIVITY = ("floor_s", "reaching_time")
 """Metrics shown against the parameter that explains each best."""
 PERCENTILES = (5, 50, 95)
-STATUSES = ("ok", "diverged", "failed")
-"""The statuses of a row of runs.csv."""
+STATUSES = (*verdict.STATUSES, "failed")
+"""The statuses of a row of runs.csv: a run's verdict, or failed."""
 
 
 def columns(parameters: list[str]) -> list[str]:
@@ -252,18 +253,17 @@ def passes(metrics: dict, criteria: dict) -> bool:
 
 def worst_run(rows: list[dict]) -> dict | None:
     """The worst of `rows`: the largest steady sup||s|| among the runs
-    that ran to the end (status ok or diverged); None if none did."""
-    ran = [r for r in rows if r["status"] in ("ok", "diverged") and not math.isnan(r["steady_s"])]
+    that ran to the end (any verdict); None if none did."""
+    ran = [r for r in rows if r["status"] in verdict.STATUSES and not math.isnan(r["steady_s"])]
     return max(ran, key=lambda r: (r["steady_s"], -r["id"])) if ran else None
 
 
 def summary_text(rows: list[dict], parameters: list[str], criteria: dict) -> str:
     """summary.txt of the campaign table `rows` with the sampled
     `parameters` and the pass `criteria`."""
-    status = {s: sum(r["status"] == s for r in rows) for s in ("ok", "diverged", "failed")}
+    status = {s: sum(r["status"] == s for r in rows) for s in STATUSES}
     passed = sum(r["pass"] for r in rows)
-    lines = [f"runs: {len(rows)} (ok {status['ok']}, diverged {status['diverged']}, "
-             f"failed {status['failed']})",
+    lines = [f"runs: {len(rows)} (" + ", ".join(f"{s} {n}" for s, n in status.items()) + ")",
              f"pass rate: {passed}/{len(rows)} = {100 * passed / max(len(rows), 1):.1f} %",
              "criteria: " + (", ".join(f"{m} {op} {b:g}" for m, c in criteria.items()
                                        for op, b in (("<=", c.get("max")), (">=", c.get("min")))

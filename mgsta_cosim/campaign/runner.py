@@ -5,8 +5,9 @@ the bytes of an SSP archive (FMUs inside), written into a temporary folder
 of each worker once (keyed by its hash) and opened there once, with one
 `FmuLibrary` per worker thread, so that each run is just instantiate + run.
 No shared file system is needed. `execute_run` returns a `RunResult`: the
-metrics, the status ("ok", "diverged", "failed", or "interrupted": the run
-was stopped by a signal and is no result) and ||s||(t) decimated.
+metrics, the status (the run's verdict, study.verdict.STATUSES: "converged",
+"not converged", "diverged"; "failed"; or "interrupted": the run was
+stopped by a signal and is no result) and ||s||(t) decimated.
 """
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ import numpy as np
 
 from ..cosim import CoSimulationError, FmuLibrary, Interrupted, read_ssp, simulate_system
 from ..study import metrics
+from ..study.verdict import CONVERGED, plant_events
 from .spec import METRICS
 
 __all__ = ["ENVELOPE_STEP", "CONNECT_TIMEOUT", "RECORD", "Job", "RunResult", "Closed", "execute_run", "local_runs",
@@ -57,10 +59,16 @@ class Job:
 
 @dataclass
 class RunResult:
-    """The result of Job `run_id`: `status` ("ok", "diverged", "failed",
-    "interrupted"), `message` (why, "" if ok), `metrics` (METRICS key ->
-    value; nan where the run gave none), `s_norm` (||s|| every
-    ENVELOPE_STEP s, empty if the run failed)."""
+    """The result of a Job.
+
+    Parameters
+    ----------
+    run_id : the Job's
+    status : its verdict (study.verdict.STATUSES), "failed" or "interrupted"
+    message : why, in one line ("" if it converged)
+    metrics : METRICS key -> value; nan where the run gave none
+    s_norm : ||s|| every ENVELOPE_STEP s, empty if the run failed
+    """
 
     run_id: int
     status: str
@@ -117,11 +125,21 @@ def _clean_up() -> None:
 
 
 def execute_run(closed: Closed, job: Job) -> RunResult:
-    """Run `job` on the closed loop `closed` (in memory, recording RECORD
-    only) and compute its metrics (study.metrics.summary) and ||s||(t)
-    every ENVELOPE_STEP s. A run that fails (an FMU error, a bad value) or
-    diverges (study.metrics.divergence) is a RunResult with that status
-    and a one-line message, never an exception."""
+    """Run a Job and compute its verdict, metrics and ||s||(t).
+
+    Parameters
+    ----------
+    closed : the closed loop
+    job : the run, in memory, recording RECORD only
+
+    Returns
+    -------
+    a RunResult: its verdict (study.metrics.run_verdict) and message, the
+    metrics (study.metrics.summary, the floor after the plant's events)
+    and ||s|| every ENVELOPE_STEP s; a run that fails (an FMU error, a
+    bad value) is one with status "failed" and a one-line message, never
+    an exception
+    """
     try:
         system, library = _system(closed)
         data = simulate_system(system, job.stop_time, job.step, parameter_set=job.scenario,
@@ -130,13 +148,15 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
         return RunResult(job.run_id, "interrupted", str(exc))
     except (CoSimulationError, ValueError, TypeError, OverflowError) as exc:
         return RunResult(job.run_id, "failed", " ".join(str(exc).split()) or type(exc).__name__)
+    events = plant_events({**system.parameter_sets.get(job.scenario, {}), **job.values})
     with np.errstate(all="ignore"):  # a diverged run overflows: its row says so
-        values = metrics.summary(data, 0.0)
+        values = metrics.summary(data, 0.0, events)
         every = max(1, round(ENVELOPE_STEP / job.step))
         s_norm = metrics.sliding_norm(data)[::every]
-        diverged = metrics.divergence(data)
+        judged = metrics.run_verdict(data)
     found = {key: values[name] for key, name in METRICS.items()}
-    return RunResult(job.run_id, "diverged" if diverged else "ok", diverged or "", found, s_norm)
+    message = "" if judged.status == CONVERGED else judged.reason
+    return RunResult(job.run_id, judged.status, message, found, s_norm)
 
 
 def local_runs(closed: Closed, jobs: list[Job], workers: int):

@@ -49,6 +49,7 @@ __all__ = ["METRICS", "MAX_RUNS", "KEYS", "SpecError", "Spec", "load_spec", "par
 METRICS = {
     "reaching_time": "reaching time (s)",
     "steady_s": "steady sup ||s||",
+    "floor_s": "floor sup ||s||",
     "tracking_error": "max |q - q_d| last half",
     "max_nu": "max |nu| (V)",
     "chattering": "chattering index (V/s)",

@@ -24,7 +24,7 @@ def cmd_campaign(args) -> int:
     finally:
         close()
     passed = sum(row["pass"] for row in rows)
-    failed = sum(row["status"] != "ok" for row in rows)
+    failed = sum(row["status"] in campaigns.BAD for row in rows)
     print(f"wrote {out / 'runs.csv'} ({len(rows)} runs, {passed} passed, "
           f"{failed} failed or diverged), summary.txt, figures and {campaigns.WORST}/")
     print((out / "summary.txt").read_text(), end="")

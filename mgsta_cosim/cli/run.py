@@ -16,8 +16,11 @@ from .argtypes import assignment, setting_type
 from .common import add_format_option, exit_code, stopped_after_run
 from .progress import step_progress
 
-__all__ = ["cmd_run", "register", "CONFIGURABLE"]
+__all__ = ["cmd_run", "register", "CONFIGURABLE", "DIVERGED_EXIT"]
 
+DIVERGED_EXIT = 3
+"""The exit code of a run that reached its stop time and diverged (its
+files are written as for any other verdict, which exits 0)."""
 CONFIGURABLE = ("scenario", "stop_time", "step")
 """Options with a default that a --config file can set too: their parsed
 value is None when not given (run_config.resolve applies settings.DEFAULTS)."""
@@ -72,18 +75,18 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
     json_name = f"{settings.name}.json"
     used = study.provenance.fmus_used(args.models, chosen)
 
-    def record(error, diverged, values, rows):
+    def record(error, judged, values, rows):
         """The run record (study.provenance.run_record) of the run so far.
 
         Parameters
         ----------
         error : the error the run stopped with, or None
-        diverged : the divergence warning, or None
+        judged : the run's Verdict, or None if it was not judged
         values : the summary (metrics.summary's), or None
         rows : the rows written
         """
         return study.provenance.run_record(
-            settings, args.argv, used, *study.provenance.run_status(error, diverged), values,
+            settings, args.argv, used, *study.provenance.run_status(error, judged), values,
             rows, start[0], time.perf_counter() - start[1])
 
     kept = []  # the CSV and record of a complete run, once in place
@@ -109,14 +112,16 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
             _print_written(files.commit(written), files.csv, rows)
             print(f"error: the run stopped early: {error}", file=sys.stderr)
             return exit_code(result.failure)
-        diverged = study.metrics.divergence(result.data)
-        if diverged:
-            print(f"warning: {diverged} (try a smaller --step)", file=sys.stderr)
-        values = study.metrics.summary(result.data, result.wall_time)
+        judged = study.metrics.run_verdict(result.data)
+        if judged.status != study.verdict.CONVERGED:
+            print(f"warning: the run's verdict is {judged.status}: {judged.reason}", file=sys.stderr)
+        values = study.metrics.summary(result.data, result.wall_time, result.events)
         try:
             study.provenance.write_record(files.staged(json_name),
-                                          record(None, diverged, values, len(result.data)))
-            table = _figures_and_summary(result, values, files, settings.name, title,
+                                          record(None, judged, values, len(result.data)))
+            if json_name in kept:    # the verdict in place before the figures are drawn
+                files.commit([json_name])
+            table = _figures_and_summary(result, values, judged, files, settings.name, title,
                                          args.format)
         except OSError as exc:
             late = [name for name in (files.csv.name, json_name)  # no hook: an FMU ended the run
@@ -133,7 +138,7 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
         return _not_drawn(exc, files.folder, kept)
     _print_written([p for p in files.commit() if p.name not in kept], files.csv, rows)
     print(table)
-    return 0
+    return DIVERGED_EXIT if judged.status == study.verdict.DIVERGED else 0
 
 
 def _not_drawn(exc: BaseException, folder: Path, kept: list[str]) -> int:
@@ -193,26 +198,26 @@ def _print_written(paths: list[Path], csv: Path, rows: str) -> None:
         print(f"wrote {path}" + (f" {rows}" if path == csv else ""))
 
 
-def _figures_and_summary(result: study.StudyRun, values: dict, files: OutputFiles, name: str,
-                         title: str, formats) -> str:
-    """Write the figures and the summary as <name>_... files into the staging
-    folder of `files`.
+def _figures_and_summary(result: study.StudyRun, values: dict, judged, files: OutputFiles,
+                         name: str, title: str, formats) -> str:
+    """Write a finished run's figures and summary into the staging folder.
 
     Parameters
     ----------
-    result : a finished StudyRun
-    values : the summary (metrics.summary's)
-    files : the OutputFiles
-    name : the run's label and the files' base name
-    title : the figures' and summary's title
-    formats : the figures' formats
+    result : the finished StudyRun
+    values : its summary (metrics.summary's)
+    judged : its Verdict
+    files : the OutputFiles, checked and locked
+    name : the base name of the <name>_... files and the figures' label
+    title : the figures' and the summary's title
+    formats : the figures' file formats
 
     Returns
     -------
     the summary table
     """
     study.plots.figures({name: result.data}, files.staging, name, formats, title=title)
-    table = study.metrics.format_summary(values, f"Summary: {title}")
+    table = study.metrics.format_summary(values, f"Summary: {title}", judged)
     files.staged(f"{name}_summary.txt").write_text(table + "\n")
     return table
 

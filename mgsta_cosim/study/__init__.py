@@ -2,7 +2,8 @@
 
 `closed_loop`: the three-FMU closed loop, its scenarios and ClosedLoop.ssp;
 `runner`: one call from the models folder to the recorded table;
-`metrics`: the run summary; `plots`: the paper's figures; `plot_input`:
+`metrics`: the run summary; `verdict`: converged, not converged or
+diverged, from the trajectory; `plots`: the paper's figures; `plot_input`:
 a run CSV read for them, streamed and decimated; `monolithic`:
 the independent NumPy simulation the tests compare with; `settings`: the
 run settings' schema (run files, campaign specs, options); `run_config`: a

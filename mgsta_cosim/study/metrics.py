@@ -1,18 +1,17 @@
-"""Figures of merit of a tracking run (the run summary)."""
+"""Figures of merit of a tracking run (the run summary) and its verdict
+(the rules are in study.verdict)."""
 from __future__ import annotations
 
 import numpy as np
 
 from .closed_loop import vectors
+from .verdict import REACHED, Verdict, floor_start, reaching_time, verdict
 
-__all__ = ["REACHED", "DIVERGED", "sliding_norm", "reaching_time", "summary", "format_summary",
-           "divergence"]
+__all__ = ["REACHED", "REACHING", "FLOOR", "sliding_norm", "reaching_time", "summary",
+           "format_summary", "run_verdict"]
 
-REACHED = 1e-2
-"""Threshold on ||s|| for the reaching time (first t after which ||s|| < 1e-2 for good)."""
-DIVERGED = 10.0
-"""A run diverged if its last ||s|| exceeds DIVERGED times its first (or REACHED)."""
 REACHING = "reaching time (s)"
+FLOOR = "floor sup ||s||"
 
 
 def sliding_norm(data: np.ndarray) -> np.ndarray:
@@ -21,21 +20,25 @@ def sliding_norm(data: np.ndarray) -> np.ndarray:
     return np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
 
 
-def reaching_time(t: np.ndarray, s_norm: np.ndarray, threshold: float = REACHED) -> float:
-    """First time of `t` (s) after which `s_norm` (||s|| at those times)
-    stays below `threshold`; nan if never."""
-    above = np.nonzero(s_norm >= threshold)[0]
-    if above.size == 0:
-        return float(t[0])
-    k = above[-1] + 1
-    return float(t[k]) if k < t.size else float("nan")
+def summary(data: np.ndarray, wall_time: float, events: list[float] = ()) -> dict[str, float]:
+    """The summary of a run.
 
+    Parameters
+    ----------
+    data : the run's table (time, controller.s, controller.nu, robot.q, reference.qd, ...)
+    wall_time : the run's wall-clock time, s
+    events : the plant's event times, s (verdict.plant_events), for the floor
 
-def summary(data: np.ndarray, wall_time: float) -> dict[str, float]:
-    """The summary of run table `data`: reaching time (s), steady sup||s||
-    and max |q - q_d| over the last half, max |nu| (V), chattering index
-    (total variation of nu per second over the last half, V/s), the run's
-    `wall_time` (s) and the real-time factor. Returns name -> value."""
+    Returns
+    -------
+    name -> value: the reaching time (s, the last entry into ||s|| < REACHED;
+    nan if not in the ball at the end); steady sup||s|| over the last half;
+    the floor, sup||s|| from verdict.floor_start (the last half, and SETTLE
+    s after the last event; nan if that leaves less than a tenth of the
+    run); max |q - q_d| over the last half; max |nu| (V); the chattering
+    index (total variation of nu per second over the last half, V/s); the
+    simulated and wall times (s) and the real-time factor
+    """
     t = data["time"]
     s = sliding_norm(data)
     nu = vectors(data, "controller.nu", 4)
@@ -43,9 +46,13 @@ def summary(data: np.ndarray, wall_time: float) -> dict[str, float]:
     half = t >= t[0] + (t[-1] - t[0]) / 2
     duration = float(t[half][-1] - t[half][0]) if half.sum() > 1 else float("nan")
     simulated = float(t[-1] - t[0])
+    start = floor_start(float(t[0]), float(t[-1]), list(events))
+    window = t >= start
+    enough = t[-1] - start >= 0.1 * simulated and window.any()
     return {
         REACHING: reaching_time(t, s),
         "steady sup ||s||": float(s[half].max()),
+        FLOOR: float(s[window].max()) if enough else float("nan"),
         "max |q - q_d| last half": float(np.abs(err[half]).max()),
         "max |nu| (V)": float(np.abs(nu).max()),
         "chattering index (V/s)": float(np.abs(np.diff(nu[half], axis=0)).sum() / duration),
@@ -55,24 +62,29 @@ def summary(data: np.ndarray, wall_time: float) -> dict[str, float]:
     }
 
 
-def format_summary(values: dict[str, float], title: str) -> str:
-    """`values` (summary's) as a text table under `title`; a reaching time
-    that was never reached (nan) shows as 'not reached'."""
+def run_verdict(data: np.ndarray) -> Verdict:
+    """The Verdict (study.verdict) of the run table `data`, from its ||s||."""
+    return verdict(data["time"], sliding_norm(data))
+
+
+def format_summary(values: dict[str, float], title: str, judged: Verdict | None = None) -> str:
+    """The summary as a text table.
+
+    Parameters
+    ----------
+    values : summary's
+    title : the table's first line
+    judged : the run's Verdict, shown as the second line (None: no line)
+
+    A reaching time never reached (nan) shows as 'not reached', a floor not
+    measurable as 'too late'.
+    """
     width = max(map(len, values))
-    lines = [title, "-" * (width + 16)]
-    lines += [f"{k:<{width}}  {'not reached':>13}" if k == REACHING and np.isnan(v)
+    lines = [title]
+    if judged is not None:
+        lines.append(f"verdict: {judged.status} ({judged.reason})")
+    lines.append("-" * (width + 16))
+    empty = {REACHING: "not reached", FLOOR: "too late"}
+    lines += [f"{k:<{width}}  {empty[k]:>13}" if k in empty and np.isnan(v)
               else f"{k:<{width}}  {v:>13.6g}" for k, v in values.items()]
     return "\n".join(lines)
-
-
-def divergence(data: np.ndarray) -> str | None:
-    """Whether run table `data` diverged: its last ||s|| is not finite or
-    exceeds DIVERGED times the larger of its first ||s|| and REACHED.
-    Returns a line saying so (||s|| first and last, with their times), or
-    None if the run did not diverge."""
-    t = data["time"]
-    s = sliding_norm(data)
-    if np.isfinite(s[-1]) and s[-1] <= DIVERGED * max(s[0], REACHED):
-        return None
-    return (f"the run diverged: ||s|| went from {s[0]:.3g} at t = {t[0]:.6g} s "
-            f"to {s[-1]:.3g} at t = {t[-1]:.6g} s")

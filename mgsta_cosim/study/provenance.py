@@ -20,18 +20,21 @@ from ..cosim.fingerprint import fmu_fingerprint
 from .closed_loop import FMU_FILES
 from .run_config import Override, RunSettings
 from .runner import PAPER_STEP
+from .verdict import Verdict
 
-__all__ = ["FORMAT", "PACKAGES", "OK", "STOPPED", "DIVERGED", "describe", "command_line",
+__all__ = ["FORMAT", "PACKAGES", "STOPPED", "COMPLETE", "describe", "command_line",
            "fmus_used", "package_versions", "run_status", "json_metrics", "run_record",
            "write_record"]
 
-FORMAT = "mgsta-cosim run record 1"
+FORMAT = "mgsta-cosim run record 2"
 """The `format` field of a record (changes when a field changes meaning)."""
 PACKAGES = ("mgsta-cosim", "fmpy", "numpy", "pythonfmu", "matplotlib")
 """The distributions whose versions a record holds (and Python's)."""
-OK, STOPPED, DIVERGED = "ok", "stopped early", "diverged"
-"""The statuses of a run: complete; stopped part-way (the reason says
-why); complete but diverged (metrics.divergence)."""
+STOPPED, COMPLETE = "stopped early", "complete"
+"""The status of a run stopped part-way (the reason says why), and of one
+that reached its stop time but was not judged (interrupted before its
+verdict); a judged run has its verdict's (study.verdict.STATUSES:
+converged, not converged, diverged)."""
 
 
 def describe(scenario: str, overrides: list[Override], step: float = PAPER_STEP) -> str:
@@ -74,15 +77,21 @@ def package_versions() -> dict[str, str | None]:
     return versions
 
 
-def run_status(error: str | None, diverged: str | None) -> tuple[str, str | None]:
-    """(status, reason) of a run that stopped early for `error` (None if it
-    did not) or whose divergence line is `diverged` (None if it did not
-    diverge): (OK, None), (STOPPED, error) or (DIVERGED, diverged)."""
+def run_status(error: str | None, judged: Verdict | None) -> tuple[str, str | None]:
+    """The (status, reason) of a run.
+
+    Parameters
+    ----------
+    error : why the run stopped early, None if it did not
+    judged : the Verdict of a run that reached its stop time (None if it did not)
+
+    Returns
+    -------
+    (STOPPED, error), the verdict's (status, reason), or (COMPLETE, None)
+    """
     if error:
         return STOPPED, error
-    if diverged:
-        return DIVERGED, diverged
-    return OK, None
+    return (judged.status, judged.reason) if judged else (COMPLETE, None)
 
 
 def json_metrics(values: dict[str, float] | None) -> dict[str, float | None] | None:

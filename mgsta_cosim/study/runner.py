@@ -11,6 +11,7 @@ from ..cosim import CoSimulationError, simulate_system
 from ..cosim.options import RunOptions, run_options
 from .closed_loop import SCENARIOS, system
 from .options import PAPER_STEP
+from .verdict import plant_events
 
 __all__ = ["PAPER_STEP", "STUDY_OPTIONS", "StudyRun", "run"]
 
@@ -20,13 +21,22 @@ STUDY_OPTIONS = RunOptions(stop_time=10.0, step=PAPER_STEP)
 
 @dataclass
 class StudyRun:
-    """A finished (or partial) run of `scenario`: `data`, the recorded
-    table; `wall_time` (s); `error`, why it stopped early (None if it did
-    not); `failure`, the exception that stopped it (None if none did)."""
+    """A finished (or partial) run.
+
+    Parameters
+    ----------
+    scenario : its scenario
+    data : the recorded table
+    wall_time : s
+    events : the plant's event times, s (verdict.plant_events of its start values)
+    error : why it stopped early (None if it did not)
+    failure : the exception that stopped it (None if none did)
+    """
 
     scenario: str
     data: np.ndarray
     wall_time: float
+    events: list
     error: str | None = None
     failure: CoSimulationError | None = None
 
@@ -62,11 +72,12 @@ def run(models: Path, scenario: str = "paper", stop_time: float | None = None,
                          {"stop_time": stop_time, "step": step, "start_values": start_values},
                          {**settings, "parameter_set": scenario})
     closed_loop = system(models, controller, plant, fmus)
+    events = plant_events({**closed_loop.parameter_sets[scenario], **(start_values or {})})
     start = time.perf_counter()
     try:
         data = simulate_system(closed_loop, options=chosen)
     except CoSimulationError as exc:
         if exc.result is None:
             raise
-        return StudyRun(scenario, exc.result, time.perf_counter() - start, str(exc), exc)
-    return StudyRun(scenario, data, time.perf_counter() - start)
+        return StudyRun(scenario, exc.result, time.perf_counter() - start, events, str(exc), exc)
+    return StudyRun(scenario, data, time.perf_counter() - start, events)

@@ -17,6 +17,8 @@ from mgsta_cosim.study import metrics
 pytestmark = pytest.mark.slow  # every test here runs a campaign of closed loops (module fixture)
 
 STOP = 0.5
+RAN = ("converged", "not converged", "diverged")
+"""The statuses of a run that ran to its stop time."""
 SPEC = {"scenario": "disturbed", "stop_time": STOP, "step": 1e-3, "fmus": "native", "runs": 6,
         "method": "lhs", "seed": 5,
         "parameters": {"robot.m1": {"percent": 20}, "robot.fv[1]": {"percent": 50},
@@ -46,16 +48,16 @@ def test_rows_hold_the_sampled_values_and_their_status(reference, spec, models):
             assert row["status"] == "failed" and not row["pass"]
             assert "k1" in row["message"] and "fmi2Error" in row["message"]
             assert math.isnan(row["steady_s"])
-        else:
-            assert row["status"] == "ok" and row["message"] == ""
-            assert row["pass"] == (row["steady_s"] <= 0.55)
-    assert any(r["status"] == "failed" for r in rows) and any(r["status"] == "ok" for r in rows)
+        else:   # 0.5 s is before any reaching time (the paper's is 2.7 s): none converged
+            assert row["status"] in ("not converged", "diverged") and not row["pass"]
+            assert row["message"].startswith(("||s|| did not settle", "||s|| is growing"))
+    assert any(r["status"] == "failed" for r in rows) and any(r["status"] in RAN for r in rows)
 
 
 def test_a_row_is_the_run_of_its_values(reference, models):
     """The metrics of a row are those of study.run with its values."""
     rows, _ = reference
-    row = next(r for r in rows if r["status"] == "ok")
+    row = next(r for r in rows if r["status"] in RAN)
     values = {k: row[k] for k in ("robot.m1", "robot.fv[1]", "controller.k1")}
     again = study.run(models, "disturbed", STOP, 1e-3, values, fmus="native")
     summary = metrics.summary(again.data, 1.0)
@@ -107,11 +109,11 @@ def test_summary_figures_and_worst_run(reference, models):
     for name in ("envelope.png", "histograms.png", "sensitivity.png", "summary.txt"):
         assert (out / name).stat().st_size > 1000 or name == "summary.txt"
     text = (out / "summary.txt").read_text()
-    passed = sum(r["status"] == "ok" and r["steady_s"] <= 0.55 for r in rows)
-    assert f"pass rate: {passed}/6" in text
-    failed = sum(r["status"] == "failed" for r in rows)
-    assert f"failed {failed})" in text
-    worst = max((r for r in rows if r["status"] == "ok"), key=lambda r: r["steady_s"])
+    assert "pass rate: 0/6" in text
+    counts = {s: sum(r["status"] == s for r in rows) for s in (*RAN, "failed")}
+    assert (f"runs: 6 (converged 0, not converged {counts['not converged']}, diverged "
+            f"{counts['diverged']}, failed {counts['failed']})") in text
+    worst = max((r for r in rows if r["status"] in RAN), key=lambda r: r["steady_s"])
     assert f"worst run (largest steady_s): id {worst['id']}," in text
     data = read_csv(out / "worst" / "worst.csv")
     assert len(data) == round(STOP / 1e-3) + 1  # re-run in full
@@ -124,7 +126,7 @@ def test_envelope_data_is_s_norm_every_10_ms_with_the_nominal_run(reference, mod
     rows, out = reference
     lines = {int(line.split(",")[0]): np.array(line.split(",")[1:], float)
              for line in (out / "envelope.csv").read_text().splitlines()}
-    assert set(lines) == {-1} | {r["id"] for r in rows if r["status"] == "ok"}
+    assert set(lines) == {-1} | {r["id"] for r in rows if r["status"] in RAN}
     nominal = study.run(models, "disturbed", STOP, 1e-3, fmus="native").data
     s = np.linalg.norm(study.vectors(nominal, "controller.s", 3), axis=1)
     every = round(runner.ENVELOPE_STEP / 1e-3)
@@ -137,7 +139,7 @@ def test_runs_csv_columns(reference):
     with (out / "runs.csv").open() as f:
         header = next(csv.reader(f))
     assert header == ["id", "seed", "robot.m1", "robot.fv[1]", "controller.k1", "reaching_time",
-                      "steady_s", "tracking_error", "max_nu", "chattering", "pass", "status",
+                      "steady_s", "floor_s", "tracking_error", "max_nu", "chattering", "pass", "status",
                       "message"]
 
 
@@ -156,15 +158,22 @@ def test_an_unreachable_scheduler_is_one_line(spec, models, tmp_path, monkeypatc
 
 
 def test_a_diverging_and_a_non_finite_run_are_rows(models, tmp_path):
-    """Explicit Euler at h = 10 ms: k1 = 40 tracks, k1 = 400 diverges
-    (||s|| grows without bound); at h = 1 ms k1 = 5000 drives an output to
-    infinity, which the controller refuses (fmi2Error): a failed row."""
-    grid = parse_spec({"stop_time": 2.0, "step": 1e-2, "method": "grid",
-                       "parameters": {"controller.k1": {"choices": [40.0, 400.0]}}})
-    ok, diverged = campaign(grid, workers=1, out=tmp_path / "a", models=models)
-    assert ok["status"] == "ok" and diverged["status"] == "diverged"
-    assert diverged["message"].startswith("the run diverged: ||s|| went from")
-    assert not diverged["pass"] and ok["pass"]
+    """The paper's loop over 20 s from q(0) = 0 converges and from (-3, -3,
+    0) m diverges (||s|| grows to ~67, issue #20), the mixed starts
+    whatever they do; at h = 1 ms k1 = 5000 drives an output to infinity,
+    which the controller refuses (fmi2Error): a failed row."""
+    grid = parse_spec({"stop_time": 20.0, "step": 1e-3, "method": "grid", "fmus": "native",
+                       "parameters": {"robot.q0[1]": {"choices": [0.0, -3.0]},
+                                      "robot.q0[2]": {"choices": [0.0, -3.0]}},
+                       "criteria": {"floor_s": {"max": 0.01}}})
+    rows = {(r["robot.q0[1]"], r["robot.q0[2]"]): r
+            for r in campaign(grid, workers=1, out=tmp_path / "a", models=models)}
+    home, far = rows[0.0, 0.0], rows[-3.0, -3.0]
+    assert home["status"] == "converged" and home["pass"] and home["floor_s"] < 0.01
+    assert home["reaching_time"] == pytest.approx(2.674, abs=1e-3)   # the paper run's
+    assert far["status"] == "diverged" and not far["pass"]
+    assert far["message"].startswith("||s|| is growing: its peak is")
+    assert "(converged 1," in (tmp_path / "a" / "summary.txt").read_text()
     nan = parse_spec({"stop_time": 1.0, "step": 1e-3, "method": "grid",
                       "parameters": {"controller.k1": {"choices": [5000.0]}}})
     (row,) = campaign(nan, workers=1, out=tmp_path / "b", models=models)

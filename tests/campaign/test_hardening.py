@@ -77,8 +77,8 @@ def test_the_envelope_sample_is_written_before_the_row(models, tmp_path, monkeyp
     (lambda lines: lines + ["7" + lines[1][1:]], "line 5: run id 7 is not one of"),
     (lambda lines: lines + [lines[2]], "line 5: run 1 is there twice"),
     (lambda lines: lines[:2] + ["x" + lines[2][1:]], "line 3: 'x' is not a whole number"),
-    (lambda lines: lines[:2] + [lines[2].replace(",ok,", ",fine,")], "line 3: status 'fine'"),
-    (lambda lines: lines[:2] + [lines[2].rstrip("\n") + ",extra\n"], "line 3: 12 fields, the header has 11"),
+    (lambda lines: lines[:2] + [lines[2].replace(",not converged,", ",fine,")], "line 3: status 'fine'"),
+    (lambda lines: lines[:2] + [lines[2].rstrip("\n") + ",extra\n"], "line 3: 13 fields, the header has 12"),
     (lambda lines: lines[:2] + [bad_cell(lines[2], 2, "1_0")], "line 3: '1_0' is not a number"),
     (lambda lines: lines[:2] + [bad_cell(lines[2], 1, "9" * 5000)], "line 3: '99999"),
 ])

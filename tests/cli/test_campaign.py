@@ -52,7 +52,8 @@ def test_a_run_writes_the_table_and_says_so(campaign, models, tmp_path):
     assert done.stderr == ""
     table = rows(tmp_path / "c" / "runs.csv")
     assert [r["id"] for r in table] == ["0", "1", "2"]
-    assert all(r["status"] == "ok" for r in table)
+    # short runs (write_spec's stop time) end before the paper's reaching time of 2.7 s
+    assert all(r["status"] == "not converged" and r["pass"] == "0" for r in table)
     assert "pass rate:" in done.stdout and f"{tmp_path / 'c' / 'runs.csv'} (3 runs" in done.stdout
 
 
@@ -112,7 +113,7 @@ def test_a_signal_keeps_the_finished_rows_and_resume_completes(campaign, models,
     assert proc.returncode == code, stderr
     assert "Traceback" not in stderr and f"interrupted ({signal.Signals(signum).name})" in stderr
     kept = rows(out / "runs.csv")
-    assert 2 <= len(kept) < 10 and all(r["status"] == "ok" and r["message"] == "" for r in kept)
+    assert 2 <= len(kept) < 10 and all(r["status"] == "not converged" for r in kept)  # 0.8 s < 2.7 s
     done = campaign(spec, "--out", out, "--models", models, "--resume", "--workers", "2")
     assert done.returncode == 0, done.stderr
     final = rows(out / "runs.csv")

@@ -197,9 +197,10 @@ def test_the_csv_is_flushed_every_second_so_kill_9_loses_at_most_that(fmus, tmp_
 def test_a_diverging_run_says_so(cli, models, tmp_path):
     """At h = 1 s the explicit-Euler loop blows up (||s|| ~ 1e18)."""
     done = cli("run", "--models", models, "--out", tmp_path, "--step", 1)
-    assert done.returncode == 0, done.stderr
+    assert done.returncode == 3, done.stderr     # diverged, every file written
     warning = [line for line in done.stderr.splitlines() if line.startswith("warning:")]
-    assert len(warning) == 1 and "warning: the run diverged: ||s|| went from" in warning[0]
+    assert len(warning) == 1
+    assert warning[0].startswith("warning: the run's verdict is diverged: ||s|| is growing")
     summary = (tmp_path / "paper_summary.txt").read_text()
     assert "reaching time (s)" in summary and "not reached" in summary
     assert "nan" not in summary and "not reached" in done.stdout

@@ -50,12 +50,14 @@ def test_run_keeps_csv_and_record_when_drawing_fails(models, tmp_path, monkeypat
     monkeypatch.setattr(plots, "draw", draw)
     got, out, err = run_cli(capsys, "run", "--stop-time", STOP, "--models", models, "--out", "o")
     assert got == code
+    verdict, *err = err    # a 0.05 s run cannot have converged (the paper reaches at 2.7 s)
+    assert verdict.startswith("warning: the run's verdict is not converged: ")
     line = error_line(err)
     assert "figures" in line and "mgsta-cosim plot o/paper.csv" in line
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["paper.csv", "paper.json"]
     assert len(cosim.read_csv(tmp_path / "o" / "paper.csv")) == 51
     record = json.loads((tmp_path / "o" / "paper.json").read_text())
-    assert record["status"] == "ok" and record["rows"] == 51
+    assert record["status"] == "not converged" and record["rows"] == 51
 
 
 @pytest.mark.parametrize("failure, code", [(KeyboardInterrupt, 130), (MemoryError, 1)])
@@ -71,7 +73,8 @@ def test_run_keeps_csv_and_record_when_read_back_fails(models, tmp_path, monkeyp
     assert got == code
     error_line(err)
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["paper.csv", "paper.json"]
-    assert json.loads((tmp_path / "o" / "paper.json").read_text())["status"] == "ok"
+    # the record written as the last row landed, before the verdict
+    assert json.loads((tmp_path / "o" / "paper.json").read_text())["status"] == "complete"
 
 
 @pytest.mark.parametrize("failure, code", [(KeyboardInterrupt, 130), (MemoryError, 1)])
@@ -110,7 +113,9 @@ def test_sigterm_while_drawing_keeps_csv_and_record(models, tmp_path):
                           cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert done.returncode == 143, done.stderr
     assert "Traceback" not in done.stderr
-    error_line(done.stderr.splitlines())
+    verdict, *err = done.stderr.splitlines()     # a 0.05 s run has not converged
+    assert verdict.startswith("warning: the run's verdict is not converged")
+    error_line(err)
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["paper.csv", "paper.json"]
 
 

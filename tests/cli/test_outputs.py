@@ -221,7 +221,7 @@ def test_figures_that_cannot_be_written_keep_the_csv(models, tmp_path, capsys, m
     monkeypatch.setattr(plots, "figures", fill_up)
     capsys.readouterr()
     assert main(args) == 1
-    assert capsys.readouterr().err.splitlines() == [
+    assert capsys.readouterr().err.splitlines()[1:] == [  # after the verdict's warning (0.2 s)
         f"error: cannot write {out / 'paper_voltages.png'}: No space left on device "
         "(the CSV is in place, without figures and summary)"]
     assert {p.name for p in out.iterdir()} == {"paper.csv", "paper.json"}

@@ -23,7 +23,9 @@ def started(*args):
 def test_a_run_whose_reader_leaves_still_writes_everything(models, tmp_path):
     out = tmp_path / "out"
     code, first, stderr = started("run", "--models", models, "--stop-time", "0.3", "--out", out)
-    assert code == 0 and stderr == "" and first == "run: scenario 'paper'\n"
+    assert code == 0 and first == "run: scenario 'paper'\n"
+    assert stderr.startswith("warning: the run's verdict is not converged")   # 0.3 s < 2.7 s
+    assert stderr.count("\n") == 1
     assert {p.name for p in out.iterdir()} == {
         "paper.csv", "paper.json", "paper_summary.txt",
         "paper_sliding.png", "paper_configuration.png", "paper_voltages.png"}

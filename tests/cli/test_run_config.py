@@ -175,11 +175,11 @@ def test_the_output_of_a_real_design_is_usable(run, cli, models, tmp_path):
     assert [(o["name"], o["value"]) for o in shown["overrides"]] == [
         ("controller.k1", gains["k1"]), ("controller.k2", gains["k2"])]
     assert json.loads(design.stdout)["nominal"] == "matched"
-    assert "warning" not in matched.stderr
+    assert "nominal" not in matched.stderr
     paper = run(models, tmp_path, "--gains", path, "--stop-time", "0.02", "--scenario", "paper")
-    assert paper.returncode == 0
+    assert paper.returncode == 3     # the matched gains on the paper's nominal diverge
     warned = [line for line in paper.stderr.splitlines()
-              if line.startswith("warning:") and "nominal" in line]   # (the run also diverges)
+              if line.startswith("warning:") and "nominal" in line]   # (and the verdict's)
     assert warned == [f"warning: the gains of {path} were designed for the 'matched' nominal "
                       "model, but scenario 'paper' runs the controller with the 'paper' one; "
                       "scenarios with that nominal: matched, matched-disturbed"]

@@ -36,7 +36,8 @@ def test_default_is_all_native_with_the_paper_summary(models, tmp_path, capsys):
     printed, data = _run(models, tmp_path, capsys, stop="10")
     assert _chosen(printed) == NATIVE
     summary = (tmp_path / "paper_summary.txt").read_text()
-    values = dict(line.rsplit(None, 1) for line in summary.splitlines()[2:])
+    assert summary.splitlines()[1] == "verdict: converged (||s|| < 0.01 from t = 2.674 s to the end (10 s))"
+    values = dict(line.rsplit(None, 1) for line in summary.splitlines()[3:])
     assert values["reaching time (s)"] == "2.674"
     assert float(f"{float(values['steady sup ||s||']):.3g}") == 2.74e-4
     assert len(data) == 10001

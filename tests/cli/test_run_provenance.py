@@ -35,8 +35,9 @@ def files_of(name):
 
 
 def summary_values(text):
-    """name -> value text of a summary table (its lines after the rule)."""
-    return {line[:25].strip(): line[25:].strip() for line in text.splitlines()[2:]}
+    """name -> value text of a summary table (its lines after the title, the
+    verdict and the rule)."""
+    return {line[:25].strip(): line[25:].strip() for line in text.splitlines()[3:]}
 
 
 @pytest.mark.slow
@@ -76,15 +77,18 @@ def test_the_record_holds_what_ran(cli, models, tmp_path):
         "matplotlib": matplotlib.__version__, "python": "%d.%d.%d" % sys.version_info[:3]}
 
     data = read_csv(tmp_path / "paper.csv")
-    assert record["status"] == "ok" and record["reason"] is None
     assert record["rows"] == len(data) == 201
+    # 0.2 s: before the paper's reaching time (2.7 s), not yet converged
+    assert record["status"] == "not converged" and record["reason"].startswith(
+        f"||s|| did not settle below 0.01: ||s|| = {metrics.sliding_norm(data)[-1]:.3g} at the end")
     values = record["metrics"]
     again = metrics.summary(data, values["wall time (s)"])    # recomputed from the CSV
     assert values == {k: None if np.isnan(v) else v for k, v in again.items()}
     shown = summary_values((tmp_path / "paper_summary.txt").read_text())
     assert list(shown) == list(values)
     for key, value in values.items():
-        assert shown[key] == ("not reached" if value is None else f"{value:.6g}"), key
+        empty = "too late" if key == metrics.FLOOR else "not reached"
+        assert shown[key] == (empty if value is None else f"{value:.6g}"), key
 
     started = datetime.fromisoformat(record["started"])
     assert started.utcoffset() == timedelta(0)
@@ -190,11 +194,11 @@ def test_a_run_that_stops_early_records_why(cli, models, tmp_path):
 @pytest.mark.slow
 def test_a_diverged_run_says_so_in_its_record(cli, models, tmp_path):
     done = cli("run", "--models", str(models), "--out", str(tmp_path), "--step", "1")
-    assert done.returncode == 0, done.stderr
+    assert done.returncode == 3, done.stderr
     record = json.loads((tmp_path / "paper.json").read_text())
     warning = [line for line in done.stderr.splitlines() if "diverged" in line][0]
     assert record["status"] == "diverged"
-    assert f"warning: {record['reason']} (try a smaller --step)" == warning
+    assert f"warning: the run's verdict is diverged: {record['reason']}" == warning
     assert record["metrics"]["reaching time (s)"] is None   # not reached: null, not NaN
 
 

@@ -17,6 +17,7 @@ import pytest
 
 from mgsta_cosim.study import FMU_FILES, provenance
 from mgsta_cosim.study.run_config import Override, RunSettings
+from mgsta_cosim.study.verdict import Verdict
 
 K1 = Override("controller.k1", 40, "--set")
 
@@ -50,13 +51,14 @@ def test_the_command_line_reads_back_as_typed():
     assert shlex.split(line) == ["mgsta-cosim", *argv]
 
 
-@pytest.mark.parametrize("error,diverged,expected", [
-    (None, None, ("ok", None)),
+@pytest.mark.parametrize("error,judged,expected", [
+    (None, None, ("complete", None)),
     ("f: fmi2DoStep returned fmi2Error", None, ("stopped early", "f: fmi2DoStep returned fmi2Error")),
-    (None, "the run diverged: ...", ("diverged", "the run diverged: ...")),
+    (None, Verdict("diverged", "||s|| is growing"), ("diverged", "||s|| is growing")),
+    (None, Verdict("converged", "||s|| < 0.01 from t = 2 s"), ("converged", "||s|| < 0.01 from t = 2 s")),
 ])
-def test_status(error, diverged, expected):
-    assert provenance.run_status(error, diverged) == expected
+def test_status(error, judged, expected):
+    assert provenance.run_status(error, judged) == expected
 
 
 def test_metrics_that_are_not_finite_become_null():
@@ -95,12 +97,12 @@ def test_the_record_holds_every_field_and_is_strict_json(tmp_path):
     fmus = {"robot": {"implementation": "native", "file": "OmniRobotNative.fmu",
                       "sha256": "0" * 64, "guid": "{g}"}}
     metrics = {"reaching time (s)": math.nan, "steady sup ||s||": 0.25}
-    record = provenance.run_record(run, ["run", "--set", "controller.k1=40"], fmus, "ok", None,
+    record = provenance.run_record(run, ["run", "--set", "controller.k1=40"], fmus, "not converged", "r",
                                    metrics, 201, started, 0.5)
     path = provenance.write_record(tmp_path / "k1_40.json", record)
     back = json.loads(path.read_text(), parse_constant=lambda c: pytest.fail(f"{c} in JSON"))
     assert back == {
-        "format": "mgsta-cosim run record 1",
+        "format": "mgsta-cosim run record 2",
         "name": "k1_40",
         "title": "scenario 'paper' with controller.k1=40, robot.w_amp[1]=inf",
         "command_line": "mgsta-cosim run --set controller.k1=40",
@@ -112,7 +114,7 @@ def test_the_record_holds_every_field_and_is_strict_json(tmp_path):
             {"name": "robot.w_amp[1]", "value": "inf", "source": "--set", "used": True}],
         "stop_time": 0.2, "step": 1e-3, "algorithm": "gauss-seidel",
         "fmus": fmus, "versions": provenance.package_versions(),
-        "status": "ok", "reason": None, "rows": 201,
+        "status": "not converged", "reason": "r", "rows": 201,
         "metrics": {"reaching time (s)": None, "steady sup ||s||": 0.25},
         "started": "2026-01-02T03:04:05.678000+00:00", "wall_time": 0.5}
     assert datetime.fromisoformat(back["started"]) == started
