@@ -9,6 +9,13 @@ p advanced by it at doStep; doStep with another step size is refused, and
 so is the step after a failed solve; its nu and u are NaN, and reading
 them is fmi2Error, as for every output that is not finite: vector_slave).
 Output `iterations`: the scalar solve's iteration count (0 when explicit).
+The Integer parameter `sample_steps` N >= 1 (issue 20, item 3; default 1,
+the law above) makes it a discrete-time controller of period T = N h_c:
+at communication point k (counted from the start) with k mod N = 0 the
+outputs are computed from the current inputs and state, and the doStep
+from there advances v over T in one (explicit: v <- v + T (-k2 phi2(s_j)));
+between samples nu, u, s and iterations hold their sampled values and v
+stays. The implicit modes take `h` as T: every doStep must be h / N.
 Equations: mgsta_equations.mgsta and mgsta_equations.implicit.
 """
 import numpy as np
@@ -38,7 +45,10 @@ U_UNITS = ("V/m", "V/m", "V")
 """Units of u = E nu (E has 1/r in its x and y rows, L/r in its theta row)."""
 DISCRETIZATIONS = {implicit.EXPLICIT: "explicit Euler", implicit.IMPLICIT: "implicit",
                    implicit.IMPLICIT_D: "implicit-d"}
-H_TOLERANCE = 1e-9   # relative: the communication step must equal h in the implicit modes
+H_TOLERANCE = 1e-9   # relative: N times the communication step must equal h (implicit modes)
+HELD = ("nu", "u", "s", "iterations")
+"""The outputs held between samples (zero-order hold); v is the state."""
+HELD_SPLIT = (4, 7, 10)   # nu[0:4], u[4:7], s[7:10], iterations[10:11] of the saved held values
 
 
 class MGSTAController(VectorSlave):
@@ -77,11 +87,20 @@ class MGSTAController(VectorSlave):
                        "discretization of the law, a code (Integer, no unit): 1 = explicit "
                        "Euler (the paper's), 2 = implicit, 3 = implicit-d", kind=Integer)
         self.parameter("h", 1e-3, chk.positive,
-                       "the sampling period the implicit law assumes (s), > 0", unit="s")
+                       "the sampling period the implicit law assumes (s), > 0; in modes 2 "
+                       "and 3 it must equal sample_steps times the communication step",
+                       unit="s")
+        self.parameter("sample_steps", 1, chk.integer_range(1, mgsta.MAX_SAMPLE_STEPS),
+                       "sample period of the controller in communication steps, a count "
+                       f"(Integer, no unit) in [1, {mgsta.MAX_SAMPLE_STEPS}]: nu, u, s are "
+                       "sampled every sample_steps-th communication point and held in "
+                       "between; 1 (the default) samples at every one", kind=Integer)
         self.output("iterations", 1, "iterations of the implicit scalar solve at the last "
                     "output computation (0: explicit), a count (unit 1)", "1", depends_on=inputs)
         self.v = np.array(DEFAULTS.v0, float)
         self.prediction = None   # p_k of "implicit-d"; None until the first step (p_0 = s_0)
+        self.phase = 0           # k mod N: the communication point k's place in its period
+        self.held = None         # the HELD outputs of the last sample (N > 1), else None
         self._par = None
         self._Epinv = None
 
@@ -102,6 +121,8 @@ class MGSTAController(VectorSlave):
         return self._par
 
     def outputs(self):
+        if self.phase != 0:      # between samples: the zero-order hold
+            return {**self.held, "v": self.v}
         d = self.data
         par = self.parameters()
         variant = int(d["discretization"][0])
@@ -116,37 +137,55 @@ class MGSTAController(VectorSlave):
 
     def internal_state(self):
         p = None if self.prediction is None else self.prediction.tolist()
-        return {"v": self.v.tolist(), "p": p}
+        held = None if self.held is None else np.concatenate(
+            [self.held[n] for n in HELD]).tolist()    # nu, u, s, iterations: 11 values
+        return {"v": self.v.tolist(), "p": p, "phase": self.phase, "held": held}
 
     def set_internal_state(self, state):
         self.v = np.array(state["v"], float)
         self.prediction = None if state["p"] is None else np.array(state["p"], float)
+        self.phase = int(state["phase"])
+        self.held = None if state["held"] is None else dict(zip(
+            HELD, np.split(np.array(state["held"], float), HELD_SPLIT)))
 
     def advance(self, t, step_size):
         """Advance the integrator state v (and the prediction p) over the step.
 
-        Explicit: v += step_size v'. Implicit: the step must equal h (within
-        H_TOLERANCE), and a failed scalar solve fails the step (`fail`).
+        At a sample (phase 0) the outputs are held (if N > 1) and v advances
+        over the sample period T = N step_size in one; between samples only
+        the phase advances. Explicit: v += T v'. Implicit: N step_size must
+        equal h (within H_TOLERANCE) at every step, and a failed scalar solve
+        fails the sample's step (`fail`).
 
         Parameters
         ----------
         t : the step's start time, s
         step_size : the communication step, s
         """
-        if int(self.data["discretization"][0]) == implicit.EXPLICIT:
-            s = self.current()["s"]
-            self.v = self.v + step_size * mgsta.integrator_rate(s, self.parameters())
-            return True
-        h = self.value("h")
-        if abs(step_size - h) > H_TOLERANCE * h:
-            self.fail(f"communicationStepSize = {step_size!r} differs from h = {h!r}, "
-                      "the sampling period the implicit discretization assumes")
-            return False
-        step = self.current()["step"]
-        if step.status != implicit.OK:
-            self.fail(_bracket_reason(self.data["q"][2]))
-            return False
-        self.v, self.prediction = step.v_next, step.p_next
+        n = int(self.data["sample_steps"][0])
+        explicit = int(self.data["discretization"][0]) == implicit.EXPLICIT
+        if not explicit:
+            h = self.value("h")
+            if abs(mgsta.sample_period(n, step_size) - h) > H_TOLERANCE * h:
+                self.fail(f"communicationStepSize = {step_size!r} times sample_steps = {n} "
+                          f"differs from h = {h!r}, the sampling period the implicit "
+                          "discretization assumes")
+                return False
+        if self.phase == 0:
+            out = self.current()
+            if explicit:
+                period = mgsta.sample_period(n, step_size)
+                self.v = mgsta.sampled_integrator_step(self.v, out["s"], period,
+                                                       self.parameters())
+            else:
+                step = out["step"]
+                if step.status != implicit.OK:
+                    self.fail(_bracket_reason(self.data["q"][2]))
+                    return False
+                self.v, self.prediction = step.v_next, step.p_next
+            if n > 1:
+                self.held = {name: np.array(out[name], float) for name in HELD}
+        self.phase = (self.phase + 1) % n
         return True
 
 

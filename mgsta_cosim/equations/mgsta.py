@@ -37,8 +37,12 @@ from .robot import RobotParameters, constants, matvec, rotation, wheel_pinv
 
 __all__ = ["ControlOutputs", "ControllerParameters", "c_scalar", "control", "integrator_rate",
            "jacobian_phi1", "matched_parameters", "matvec3", "nominal_input_matrix",
-           "nominal_input_matrix_inv", "phi1", "phi2", "scaled_jacobian", "sliding_variable",
-           "voltages"]
+           "nominal_input_matrix_inv", "phi1", "phi2", "sample_period", "sampled_integrator_step",
+           "scaled_jacobian", "sliding_variable", "voltages", "is_sample_instant",
+           "MAX_SAMPLE_STEPS"]
+
+MAX_SAMPLE_STEPS = 1_000_000
+"""The largest admitted `sample_steps` N (a sample period of N communication steps)."""
 
 _LIBM_POW = np.frompyfunc(math.pow, 2, 1)
 
@@ -324,3 +328,51 @@ def integrator_rate(s, par: ControllerParameters):
     v', (3,)
     """
     return -par.k2 * phi2(s, par.alpha, par.beta, par.p)
+
+
+# --- the sampled controller (issue 20, item 3) --------------------------------
+# A discrete-time controller of period T = N h_c (h_c the communication step):
+# at a sample instant t_k, k = j N (k the communication points counted from the
+# start), s_j, u_j, nu_j are computed from that instant's inputs and v_j, and
+# held (zero-order hold) until k = (j + 1) N; v_{j+1} = v_j + T (-k2 phi2(s_j)),
+# applied in the doStep that starts at the sample. N = 1 is the paper's law.
+
+
+def is_sample_instant(k: int, sample_steps: int) -> bool:
+    """True if communication point k (counted from the start, k = 0 first) is a sample.
+
+    Parameters
+    ----------
+    k : the communication point's index, >= 0
+    sample_steps : N, communication steps per sample period, >= 1
+    """
+    return k % sample_steps == 0
+
+
+def sample_period(sample_steps: int, step: float) -> float:
+    """T = N h_c, one IEEE product (N = 1: exactly h_c).
+
+    Parameters
+    ----------
+    sample_steps : N, communication steps per sample period, >= 1
+    step : the communication step h_c, s
+    """
+    return float(sample_steps) * step
+
+
+def sampled_integrator_step(v, s, period: float, par: ControllerParameters):
+    """v_{j+1} = v_j + T (-k2 phi2(s_j)): explicit Euler of (eq:GSTA)'s
+    integrator over one sample period (eq:ST2).
+
+    Parameters
+    ----------
+    v : v_j, (3,)
+    s : the sliding variable s_j at the sample, (3,)
+    period : the sample period T, s
+    par : the ControllerParameters
+
+    Returns
+    -------
+    v_{j+1}, (3,)
+    """
+    return v + period * integrator_rate(s, par)

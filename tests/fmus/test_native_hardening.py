@@ -22,7 +22,7 @@ H = 1e-3
 FMU = "MGSTAControllerNative.fmu"
 X = [0.1, -0.2, 0.3, 0.05, 0.0, -0.1, 0.0, 0.0, 0.7, 0.5, 0.5, 0.0]   # q, dq, qd, dqd
 MODE, OUTPUTS_VALID, START_TIME, TIME, VALUES = 8, 12, 16, 24, 32      # byte offsets
-N_EXTRA = 4                                                            # model_config.h
+N_EXTRA = 16                                                           # model_config.h
 LEGAL_MODES = {"Instantiated": 1, "InitializationMode": 2, "StepComplete": 4, "Terminated": 8}
 PARAMETERS = ["k1", "k2", "alpha", "beta", "b", "p", "Theta[1]", "Theta[2]", "Theta[3]",
               "Mn[1]", "Mn[2]", "Mn[3]", "kan", "ran", "ren", "L", "r", "v0[1]", "v0[2]", "v0[3]", "h"]
@@ -83,6 +83,13 @@ HOSTILE = {
                             "extra[1] = inf is not finite"),
     "prediction flag 0.5": (lambda i: _extra_offset(i) + 24, "<d", 0.5,
                             "prediction flag extra[3] must be 0 or 1"),
+    "sampling phase 1 of N = 1": (lambda i: _extra_offset(i) + 32, "<d", 1.0,
+                                  "sampling phase extra[4] must be a whole number in "
+                                  "[0, sample_steps - 1]"),
+    "sampling phase 0.5": (lambda i: _extra_offset(i) + 32, "<d", 0.5,
+                           "sampling phase extra[4] must be a whole number"),
+    "sample_steps 0": (lambda i: _value_offset(i, "sample_steps"), "<d", 0.0,
+                       "sample_steps = 0 must lie in [1, 1000000]"),
     "discretization 4": (lambda i: _value_offset(i, "discretization"), "<d", 4.0,
                          "discretization = 4 must be one of"),
     "h = 0": (lambda i: _value_offset(i, "h"), "<d", 0.0, "h = 0 must be > 0"),
@@ -131,7 +138,7 @@ def test_serialized_state_layout_is_the_documented_one(models):
     inst = _warm(models)
     blob = _good_state(inst)
     assert len(blob) == VALUES + 8 * (len(inst.vr) + N_EXTRA)
-    assert blob[:8] == b"MGSTA2\0\0"
+    assert blob[:8] == b"MGSTA3\0\0"
     assert struct.unpack_from("<I", blob, MODE)[0] == LEGAL_MODES["StepComplete"]
     assert struct.unpack_from("<d", blob, TIME)[0] == 5 * H
     assert struct.unpack_from("<d", blob, _value_offset(inst, "v0[1]"))[0] == 0.25

@@ -8,7 +8,9 @@
  *   parameters  k1, k2, alpha, beta, b, p, Theta, Mn, kan, ran, ren, L, r
  *               (see MgstaParameters), v0 (initial v), discretization
  *               (1 explicit Euler, 2 implicit, 3 implicit-d), h (the
- *               sampling period the implicit law assumes, s)
+ *               sampling period the implicit law assumes, s), sample_steps
+ *               (N >= 1, the controller's sample period in communication
+ *               steps)
  *   outputs     nu (armature voltages, V), u (eq:GSTA), s (sliding
  *               variable), v (the integrator state of (eq:GSTA)),
  *               iterations (of the implicit scalar solve, 0 if explicit)
@@ -19,6 +21,15 @@
  * in the implicit modes by mgsta_implicit_step at the period h, which then
  * must equal the communication step, with the prediction p in extra[0..2]
  * and extra[3] = 1 once p exists (0 before the first step: p_0 = s_0).
+ *
+ * Sampled (sample_steps N > 1, issue 20 item 3): extra[4] is the phase
+ * k mod N of communication point k (counted by the steps from the start;
+ * 0 after a reset); at phase 0 (a sample) the outputs are computed as
+ * above, and the doStep from there keeps nu, u, s, iterations in
+ * extra[5..15] and advances v (and p) over T = N h in one step: v <- v +
+ * T (-k2 phi2(s_j)), or the implicit step at h = T, which then needs
+ * N h_c = h at every step. At other phases the outputs are the held ones
+ * and v stays. N = 1 is the unsampled law above, with the same operations.
  */
 #include <math.h>
 #include <string.h>
@@ -28,7 +39,9 @@
 
 #define N_AXES 3  /* x, y, theta */
 #define HAS_PREDICTION 3  /* extra[HAS_PREDICTION]: 1 once p (extra[0..2]) is set */
-#define H_TOLERANCE 1e-9  /* relative: communication step = h in the implicit modes */
+#define H_TOLERANCE 1e-9  /* relative: N x communication step = h in the implicit modes */
+#define PHASE 4           /* extra[PHASE]: k mod N, 0 at a sample instant */
+#define HELD 5            /* extra[HELD..HELD + 10]: the held nu[4], u[3], s[3], iterations */
 
 /* The parameter values of values[] as the equations take them. */
 static void parameters(const double *x, MgstaParameters *par) {
@@ -60,6 +73,9 @@ const char *model_check_state(const ModelState *st) {
         if (!isfinite(st->values[VR_v + i])) return NOT_FINITE[i];
     if (st->extra[HAS_PREDICTION] != 0.0 && st->extra[HAS_PREDICTION] != 1.0)
         return "prediction flag extra[3] must be 0 or 1";
+    double phase = st->extra[PHASE];
+    if (!(phase >= 0.0 && phase < st->values[VR_sample_steps] && phase == floor(phase)))
+        return "sampling phase extra[4] must be a whole number in [0, sample_steps - 1]";
     return NULL;  /* the core has checked that the prediction extra[0..2] is finite */
 }
 
@@ -87,6 +103,13 @@ void model_outputs(ModelState *st) {
     MgstaParameters par;
     MgstaOutputs out;
     double *x = st->values;
+    if (st->extra[PHASE] != 0.0) {  /* between samples: the zero-order hold */
+        memcpy(&x[VR_nu], &st->extra[HELD], 4 * sizeof(double));
+        memcpy(&x[VR_u], &st->extra[HELD + 4], 3 * sizeof(double));
+        memcpy(&x[VR_s], &st->extra[HELD + 7], 3 * sizeof(double));
+        x[VR_iterations] = st->extra[HELD + 10];
+        return;
+    }
     parameters(x, &par);
     x[VR_iterations] = 0.0;
     if (x[VR_discretization] == MGSTA_EXPLICIT) {
@@ -105,13 +128,10 @@ void model_outputs(ModelState *st) {
 }
 
 /* The implicit step at period h: v <- v_{k+1}, p <- p_{k+1}. */
-static const char *implicit_advance(ModelState *st, double h) {
+static const char *implicit_advance(ModelState *st) {
     MgstaParameters par;
     MgstaImplicitStep step;
     double *x = st->values;
-    if (fabs(h - x[VR_h]) > H_TOLERANCE * x[VR_h])
-        return "communicationStepSize differs from h, the sampling period the implicit "
-               "discretization assumes";
     parameters(x, &par);
     implicit_step(st, &par, &step);
     if (step.status != MGSTA_OK)
@@ -123,15 +143,40 @@ static const char *implicit_advance(ModelState *st, double h) {
     return NULL;
 }
 
-/* Explicit Euler over [t, t + h]: v <- v + h (-k2 phi2(s)), s at t; or the
- * implicit step. */
+/* Keep the outputs of the sample (phase 0) for the hold. */
+static void hold_outputs(ModelState *st) {
+    const double *x = st->values;
+    memcpy(&st->extra[HELD], &x[VR_nu], 4 * sizeof(double));
+    memcpy(&st->extra[HELD + 4], &x[VR_u], 3 * sizeof(double));
+    memcpy(&st->extra[HELD + 7], &x[VR_s], 3 * sizeof(double));
+    st->extra[HELD + 10] = x[VR_iterations];
+}
+
+/* At a sample (phase 0): explicit Euler over the sample period T = N h,
+ * v <- v + T (-k2 phi2(s)), s at the sample; or the implicit step at h = T
+ * (N h must equal h at every step). Between samples only the phase moves. */
 const char *model_step(ModelState *st, double t, double h) {
     MgstaParameters par;
     double rate[N_AXES];
+    double n = st->values[VR_sample_steps];
+    double period = n * h;  /* mgsta.sample_period: N = 1 gives h exactly */
+    int explicit_mode = st->values[VR_discretization] == MGSTA_EXPLICIT;
     (void)t;
-    if (st->values[VR_discretization] != MGSTA_EXPLICIT) return implicit_advance(st, h);
-    parameters(st->values, &par);
-    mgsta_integrator_rate(&par, &st->values[VR_s], rate);
-    for (int i = 0; i < N_AXES; i++) st->values[VR_v + i] = st->values[VR_v + i] + h * rate[i];
+    if (!explicit_mode && fabs(period - st->values[VR_h]) > H_TOLERANCE * st->values[VR_h])
+        return "communicationStepSize times sample_steps differs from h, the sampling period "
+               "the implicit discretization assumes";
+    if (st->extra[PHASE] == 0.0) {
+        if (explicit_mode) {
+            parameters(st->values, &par);
+            mgsta_integrator_rate(&par, &st->values[VR_s], rate);
+            for (int i = 0; i < N_AXES; i++)
+                st->values[VR_v + i] = st->values[VR_v + i] + period * rate[i];
+        } else {
+            const char *reason = implicit_advance(st);
+            if (reason) return reason;
+        }
+        if (n > 1.0) hold_outputs(st);
+    }
+    st->extra[PHASE] = st->extra[PHASE] + 1.0 == n ? 0.0 : st->extra[PHASE] + 1.0;
     return NULL;
 }

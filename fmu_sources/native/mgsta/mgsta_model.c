@@ -91,6 +91,8 @@ const char *mgsta_check_parameter(const char *vector, double value) {
     if (strcmp(vector, "discretization") == 0)
         return value == MGSTA_EXPLICIT || value == MGSTA_IMPLICIT || value == MGSTA_IMPLICIT_D
                    ? NULL : "must be one of 1 (explicit Euler), 2 (implicit), 3 (implicit-d)";
+    if (strcmp(vector, "sample_steps") == 0)
+        return value >= 1 && value <= MGSTA_MAX_SAMPLE_STEPS ? NULL : "must lie in [1, 1000000]";
     if (strcmp(vector, "p") == 0) return value > 0.0 && value <= 0.5 ? NULL : "must lie in (0, 0.5]";
     return value > 0.0 ? NULL : "must be > 0";
 }

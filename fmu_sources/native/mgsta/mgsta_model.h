@@ -50,6 +50,7 @@ void mgsta_outputs(const MgstaParameters *par, const double q[3], const double d
 #define MGSTA_IMPLICIT 2
 #define MGSTA_IMPLICIT_D 3
 #define MGSTA_MAX_ITERATIONS 200
+#define MGSTA_MAX_SAMPLE_STEPS 1000000  /* the largest sample_steps (mgsta.MAX_SAMPLE_STEPS) */
 #define MGSTA_OK 0
 #define MGSTA_BRACKET_FAILED 1
 

@@ -3,7 +3,8 @@
 #ifndef MODEL_CONFIG_H
 #define MODEL_CONFIG_H
 
-#define MODEL_STATE_MAGIC "MGSTA2"  /* tags its FMU states (2: with time and extra) */
-#define N_EXTRA 4                   /* prediction p[0..2] and its flag (v is the output v[1..3]) */
+#define MODEL_STATE_MAGIC "MGSTA3"  /* tags its FMU states (3: with the sampling phase and hold) */
+#define N_EXTRA 16                  /* prediction p[0..2] and its flag, the phase k mod N, the
+                                       held nu, u, s, iterations (v is the output v[1..3]) */
 
 #endif
