@@ -19,8 +19,17 @@ OVERLAY = "overlay"
 
 def cmd_plot(args) -> int:
     """`plot` with parsed `args`: every CSV read (streamed, decimated) and
-    checked, then the figures written into --out; the exit code (bad input raises
-    CoSimulationError before anything is written)."""
+    checked, then the figures written into --out.
+
+    Returns
+    -------
+    the exit code
+
+    Raises
+    ------
+    CoSimulationError
+        for bad input, before anything is written
+    """
     labels = _labels(args.csv, args.label)
     read = {label: _read(path, args.window) for label, path in zip(labels, args.csv)}
     runs = {label: got.data for label, got in read.items()}
@@ -40,8 +49,14 @@ def cmd_plot(args) -> int:
 
 
 def _labels(paths: list[Path], given: list[str] | None) -> list[str]:
-    """The legend label of each CSV of `paths`: `given` (one per CSV), else
-    the file stems, else (two stems alike) the paths as given."""
+    """The legend label of each CSV: `given`, else the file stems, else (two
+    stems alike) the paths as given.
+
+    Parameters
+    ----------
+    paths : the CSVs
+    given : one label per CSV, or None
+    """
     if given is not None and len(given) != len(paths):
         raise CoSimulationError(f"--label given {len(given)} times for {len(paths)} CSV files "
                                 "(give one label per CSV, in order)")
@@ -56,10 +71,20 @@ def _labels(paths: list[Path], given: list[str] | None) -> list[str]:
 
 
 def _read(path: Path, window: tuple[float, float] | None) -> study.plot_input.PlotInput:
-    """The run CSV `path` as its figures draw it (streamed and decimated,
-    see study.plot_input), only the rows in the time `window` (T0, T1 in
-    s) if given; one line CoSimulationError naming the file for a file
-    that is no run table, or with fewer than two rows (in the window)."""
+    """The run CSV `path` as its figures draw it (streamed and decimated, see
+    study.plot_input).
+
+    Parameters
+    ----------
+    path : the run CSV
+    window : the time (T0, T1), s: only the rows in it if given
+
+    Raises
+    ------
+    CoSimulationError
+        one line naming the file, for a file that is no run table, or with fewer
+        than two rows (in the window)
+    """
     if not path.is_file():
         raise CoSimulationError(f"{path}: no such file")
     got = study.plot_input.read_for_plot(path, window)

@@ -58,7 +58,12 @@ def check_base_name(name: str) -> str:
     """`name` if it is a safe base name for a run's files (<name>.csv, ...):
     1 to MAX_NAME ASCII letters, digits and . _ + = -, starting with a
     letter or digit (so no path separator, no "..", no hidden file).
-    Raises OutputError (one line saying why) otherwise."""
+
+    Raises
+    ------
+    OutputError
+        (one line saying why) otherwise
+    """
     if not name:
         raise OutputError("the name of the output files is empty")
     if "/" in name or "\\" in name or os.sep in name:
@@ -94,8 +99,14 @@ class OutputFiles:
     it cannot), leaving removes the staging folder and the lock."""
 
     def __init__(self, csv: Path | str, companions: Sequence[str] = ()):
-        """csv: the result file; companions: names of the other files of
-        the run, written in the same folder (e.g. figures)."""
+        """The files of a run into `csv`.
+
+        Parameters
+        ----------
+        csv : the result file
+        companions : names of the other files of the run, written in the same
+            folder (e.g. figures)
+        """
         self.csv = Path(csv)
         self.folder = self.csv.parent
         self.names = [self.csv.name, *companions]
@@ -162,7 +173,11 @@ class OutputFiles:
         of the set but one moved in earlier and not staged again) into
         place, one rename each, and remove the old files of the set that
         have no new version (a file moved in by an earlier commit stays).
-        Returns the paths moved in."""
+
+        Returns
+        -------
+        the paths moved in
+        """
         if complete is None:
             complete = [name for name in self.names
                         if name not in self.moved or self.staged(name).exists()]
@@ -224,8 +239,18 @@ class OutputFiles:
 
 
 def _make_folder(folder: Path, made: list[Path]) -> None:
-    """Make `folder` and its missing parents, adding each one made to
-    `made` (innermost first). OutputError if a path on the way is a file."""
+    """Make `folder` and its missing parents.
+
+    Parameters
+    ----------
+    folder : the folder
+    made : each folder made is added to it (innermost first)
+
+    Raises
+    ------
+    OutputError
+        if a path on the way is a file
+    """
     missing = []
     existing = folder
     while not existing.exists() and existing != existing.parent:
@@ -252,9 +277,17 @@ def _clear_leftover(staging: Path) -> None:
 
 
 def _take_over(lock: Path, text: str, pid: int) -> None:
-    """Remove the stale `lock` (its content `text`, of dead process `pid`)
-    with a warning. A guard file, created exclusively, makes sure two runs
-    taking it over at once remove it only once."""
+    """Remove the stale `lock` with a warning.
+
+    A guard file, created exclusively, makes sure two runs taking it over at
+    once remove it only once.
+
+    Parameters
+    ----------
+    lock : the lock file
+    text : its content
+    pid : the dead process that held it
+    """
     guard = lock.with_name(lock.name + ".takeover")
     try:
         fd = os.open(guard, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
@@ -304,7 +337,13 @@ def _alive(pid: int) -> bool:
 
 
 def _held_message(lock: Path, pid: int | None) -> str:
-    """The one line refusing a run because of `lock` (held by `pid`, None if unknown)."""
+    """The one line refusing a run because of `lock`.
+
+    Parameters
+    ----------
+    lock : the lock file
+    pid : the process holding it, None if unknown
+    """
     if pid is None:
         return (f"another run is writing this output: {lock} exists (remove it if no run "
                 f"is writing there)")
