@@ -35,11 +35,10 @@ import numpy as np
 
 from .robot import RobotParameters, constants, matvec, rotation, wheel_pinv
 
-__all__ = ["ControlOutputs", "ControllerParameters", "c_scalar", "control", "integrator_rate",
-           "jacobian_phi1", "matched_parameters", "matvec3", "nominal_input_matrix",
-           "nominal_input_matrix_inv", "phi1", "phi2", "sample_period", "sampled_integrator_step",
-           "scaled_jacobian", "sliding_variable", "voltages", "is_sample_instant",
-           "MAX_SAMPLE_STEPS"]
+__all__ = ["ControlOutputs", "ControllerParameters", "MAX_SAMPLE_STEPS", "c_scalar", "control",
+           "integrator_rate", "is_sample_instant", "jacobian_phi1", "matched_parameters", "matvec3",
+           "nominal_input_matrix", "nominal_input_matrix_inv", "phi1", "phi2", "sample_period",
+           "sampled_integrator_step", "scaled_jacobian", "sliding_variable", "voltages"]
 
 MAX_SAMPLE_STEPS = 1_000_000
 """The largest admitted `sample_steps` N (a sample period of N communication steps)."""
