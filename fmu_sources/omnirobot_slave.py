@@ -9,15 +9,26 @@ multiplied by effectiveness[i] (in [0, 1]) from fault_time (s) on, each
 from the first substep whose start time t + j h/n is >= the switch time.
 Integrator 1 = explicit Euler (the paper's), 2 = RK4, with `substeps`
 equal substeps per communication step. Equations: mgsta_equations.robot.
+
+Actuators and sensors (issue 20), off by default: with nu_max > 0 (V) each
+nu_i is clipped to [-nu_max, nu_max] before the effectiveness factor;
+nu_applied is the voltage applied over the last substep of the last step
+(before the first step: what the present nu give at the start time). The
+outputs qm, dqm are the sensors' report (mgsta_equations.sensors):
+m_k = quantize(x_k + sigma gauss(seed, k, channel)) at the k-th
+communication point, reported delay_steps points late (m_0 until then);
+q, dq stay the true state. At the defaults qm, dqm are copies of q, dq.
 """
 import numpy as np
 
-from mgsta_equations import robot, validation as chk
+from mgsta_equations import robot, sensors, validation as chk
 from si_units import CONFIGURATION, FORCE, VELOCITY
 from vector_slave import Integer, VectorSlave
 
 DEFAULTS = robot.RobotParameters()
 EFFECTS = robot.PlantEffects()
+SENSORS = sensors.SensorModel()
+SENSOR_FIELDS = tuple(SENSORS.__dataclass_fields__)
 MAX_SUBSTEPS = 10000
 """Beyond this one communication step would take minutes of Python work."""
 POSITIVE = ("m1", "m2", "J1", "L", "r", "ka", "ra", "re")
@@ -85,8 +96,40 @@ class OmniRobot(VectorSlave):
         self.parameter("fault_time", EFFECTS.fault_time, chk.finite,
                        "nu_i is multiplied by effectiveness[i] from the first substep "
                        "starting at or after this time (s)", unit="s")
+        self.parameter("nu_max", EFFECTS.nu_max, chk.nonnegative,
+                       "voltage saturation (V, >= 0; 0 = no limit): each nu_i is clipped to "
+                       "[-nu_max, nu_max] before the effectiveness factor", unit="V")
+        self.parameter("noise_q", list(SENSORS.noise_q), chk.nonnegative,
+                       "standard deviation of the noise on the measured qm (m, m, rad; >= 0, "
+                       "0 = none)", unit=CONFIGURATION)
+        self.parameter("noise_dq", list(SENSORS.noise_dq), chk.nonnegative,
+                       "standard deviation of the noise on the measured dqm (m/s, m/s, rad/s; "
+                       ">= 0, 0 = none)", unit=VELOCITY)
+        self.parameter("noise_seed", SENSORS.noise_seed, None,
+                       "seed of the measurement noise, a code (Integer, no unit; any value)",
+                       kind=Integer)
+        self.parameter("quant_q", list(SENSORS.quant_q), chk.nonnegative,
+                       "encoder quantization step of qm (m, m, rad; >= 0, 0 = none): "
+                       "step floor(x / step + 0.5)", unit=CONFIGURATION)
+        self.parameter("quant_dq", list(SENSORS.quant_dq), chk.nonnegative,
+                       "quantization step of dqm (m/s, m/s, rad/s; >= 0, 0 = none)",
+                       unit=VELOCITY)
+        self.parameter("delay_steps", SENSORS.delay_steps,
+                       chk.integer_range(0, sensors.MAX_DELAY_STEPS),
+                       "delay of qm and dqm, a count of communication steps (Integer, no unit; "
+                       f"0 to {sensors.MAX_DELAY_STEPS})", kind=Integer)
+        self.output("qm", 3, "measured configuration (m, m, rad): the sensors' report of q",
+                    CONFIGURATION)
+        self.output("dqm", 3, "measured velocity (m/s, m/s, rad/s): the sensors' report of dq",
+                    VELOCITY)
+        self.output("nu_applied", 4, "voltage applied to each motor over the last step, after "
+                    "saturation and effectiveness (V)", "V")
         self.state = (np.zeros(3), np.zeros(3))
         self._k = None
+        self.start_time = 0.0
+        self.steps = 0            # k: the doSteps taken
+        self.history = ()         # m_{max(k-d,0)} .. m_k as (qm, dqm) tuples, () before a step
+        self.nu_applied = None    # over the last step's last substep; None before a step
 
     def changed(self, name):
         super().changed(name)
@@ -106,19 +149,69 @@ class OmniRobot(VectorSlave):
             effects = robot.PlantEffects(
                 **{n: float(d[n][0]) for n in ("payload_mass", "payload_inertia",
                                                "payload_time", "fault_time")},
-                effectiveness=tuple(d["effectiveness"]))
+                effectiveness=tuple(d["effectiveness"]), nu_max=float(d["nu_max"][0]))
             self._k = robot.switched_constants(par, effects)
         return self._k
 
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        """Keep the start time (nu_applied before the first step).
+
+        Parameters
+        ----------
+        start_time : s
+        stop_time : s, unused
+        tolerance : unused
+        """
+        self.start_time = float(start_time)
+
+    def sensors(self) -> sensors.SensorModel:
+        """The SensorModel of the present parameters."""
+        d = self.data
+        return sensors.SensorModel(
+            noise_q=tuple(d["noise_q"]), noise_dq=tuple(d["noise_dq"]),
+            noise_seed=int(d["noise_seed"][0]), quant_q=tuple(d["quant_q"]),
+            quant_dq=tuple(d["quant_dq"]), delay_steps=int(d["delay_steps"][0]))
+
+    def measurement(self, k):
+        """m_k of the present state, as a (qm, dqm) pair of tuples.
+
+        Parameters
+        ----------
+        k : the communication point's index, a count
+        """
+        qm, dqm = sensors.measured_state(*self.state, self.sensors(), k)
+        return tuple(qm), tuple(dqm)
+
     def outputs(self):
-        return {"q": self.state[0], "dq": self.state[1]}
+        reported = self.history[0] if self.history else self.measurement(0)
+        if self.nu_applied is None:
+            applied = robot.applied_voltages(self.constants(), self.data["nu"].copy(),
+                                             self.start_time)
+        else:
+            applied = self.nu_applied
+        return {"q": self.state[0], "dq": self.state[1], "qm": np.array(reported[0]),
+                "dqm": np.array(reported[1]), "nu_applied": np.array(applied, float)}
+
+    def internal_state(self):
+        return {"q": self.state[0].tolist(), "dq": self.state[1].tolist(), "steps": self.steps,
+                "start_time": self.start_time,
+                "history": [[*qm, *dqm] for qm, dqm in self.history],
+                "nu_applied": None if self.nu_applied is None else list(self.nu_applied)}
+
+    def set_internal_state(self, state):
+        self.state = (np.array(state["q"], float), np.array(state["dq"], float))
+        self.steps = int(state["steps"])
+        self.start_time = float(state["start_time"])
+        self.history = tuple((tuple(m[:3]), tuple(m[3:])) for m in state["history"])
+        self.nu_applied = None if state["nu_applied"] is None else tuple(state["nu_applied"])
 
     def disturbance(self, t):
         d = self.data
         return d["w"] + robot.disturbance_profile(t, d["w_amp"], d["w_freq"], d["w_phase"])
 
     def advance(self, t, h):
-        """Advance (q, q') over h with the plant effects (`robot.advance_with_effects`).
+        """Advance (q, q') over h with the plant effects (`robot.advance_with_effects`),
+        then count the step, take its measurement and keep the voltages applied.
 
         Parameters
         ----------
@@ -126,7 +219,13 @@ class OmniRobot(VectorSlave):
         h : the communication step, s
         """
         d = self.data
+        history = self.history or (self.measurement(0),)
+        nu, substeps = d["nu"].copy(), int(d["substeps"][0])
         self.state = robot.advance_with_effects(
-            *self.state, d["nu"].copy(), self.disturbance, t, h,
-            int(d["substeps"][0]), int(d["integrator"][0]), self.constants())
+            *self.state, nu, self.disturbance, t, h, substeps, int(d["integrator"][0]),
+            self.constants())
+        self.steps = self.steps + 1
+        keep = int(d["delay_steps"][0]) + 1
+        self.history = (history + (self.measurement(self.steps),))[-keep:]
+        self.nu_applied = tuple(robot.last_applied_voltages(self.constants(), nu, t, h, substeps))
         return True

@@ -25,9 +25,13 @@ effect switches on at the start of the first integrator substep whose
 start time t + j h/n (s) is >= its switch time (payload_time, fault_time):
 the effect is then on over that whole substep and every later one, and
 off over every substep that starts before. With one substep this is the
-first communication step whose start time t_k >= the switch time. At the
-defaults (no payload, effectiveness 1) `advance_with_effects` equals
-`advance` bit for bit.
+first communication step whose start time t_k >= the switch time.
+
+Voltage saturation (issue 20, `PlantEffects.nu_max`): with nu_max > 0 (V)
+each wheel's voltage is clip(nu_i, -nu_max, nu_max) before the
+effectiveness factor (`applied_voltages`); nu_max = 0 means no limit.
+At the defaults (no payload, effectiveness 1, no limit)
+`advance_with_effects` equals `advance` bit for bit.
 """
 from __future__ import annotations
 
@@ -37,12 +41,14 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-__all__ = ["B_MATRIX", "INTEGRATORS", "Disturbance", "PlantEffects", "RobotConstants",
-           "RobotParameters", "SwitchedConstants", "acceleration", "adjugate3", "advance",
-           "advance_with_effects", "constants", "constants_at", "coriolis_matrix",
-           "disturbance_profile", "dot", "effective_voltages", "friction", "inertia_matrix",
-           "input_matrix", "inverse3", "loaded_parameters", "matvec", "rotation", "step_euler",
-           "step_rk4", "switched_constants", "voltages_at", "wheel_matrix", "wheel_pinv"]
+__all__ = ["B_MATRIX", "Disturbance", "INTEGRATORS", "PlantEffects", "RobotConstants",
+           "RobotParameters", "SwitchedConstants", "acceleration", "adjugate3",
+           "advance", "advance_with_effects", "applied_voltages", "constants",
+           "constants_at", "coriolis_matrix", "disturbance_profile", "dot",
+           "effective_voltages", "friction", "inertia_matrix", "input_matrix",
+           "inverse3", "last_applied_voltages", "loaded_parameters", "matvec",
+           "rotation", "saturated_voltages", "step_euler", "step_rk4",
+           "switched_constants", "voltages_at", "wheel_matrix", "wheel_pinv"]
 
 
 @dataclass(frozen=True)
@@ -120,6 +126,8 @@ class PlantEffects:
     payload_time : from this time on the payload is on, s, finite
     effectiveness : factor per wheel on nu_i, 1 = healthy, 0 = dead, 4 values in [0, 1]
     fault_time : from this time on nu_i is multiplied by effectiveness_i, s, finite
+    nu_max : voltage limit, V, >= 0: each nu_i is clipped to [-nu_max, nu_max]
+        before the effectiveness factor; 0 = no limit
     """
 
     payload_mass: float = 0.0      # kg
@@ -127,6 +135,7 @@ class PlantEffects:
     payload_time: float = 0.0      # s
     effectiveness: tuple = field(default=(1.0, 1.0, 1.0, 1.0))  # (-), each in [0, 1]
     fault_time: float = 0.0        # s
+    nu_max: float = 0.0            # V, 0 = no limit
 
 
 class SwitchedConstants(NamedTuple):
@@ -138,6 +147,7 @@ class SwitchedConstants(NamedTuple):
     payload_time : s
     effectiveness : (4,), -, applied to nu from fault_time
     fault_time : s
+    nu_max : the voltage limit, V, 0 = none
     """
 
     unloaded: RobotConstants     # before payload_time
@@ -145,6 +155,7 @@ class SwitchedConstants(NamedTuple):
     payload_time: float          # s
     effectiveness: np.ndarray    # (4,), each in [0, 1]
     fault_time: float            # s
+    nu_max: float = 0.0          # V, 0 = no limit
 
 
 B_MATRIX = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
@@ -328,7 +339,7 @@ def switched_constants(par: RobotParameters, effects: PlantEffects) -> SwitchedC
         unloaded=constants(par), loaded=constants(loaded_parameters(par, effects)),
         payload_time=float(effects.payload_time),
         effectiveness=np.asarray(effects.effectiveness, float),
-        fault_time=float(effects.fault_time))
+        fault_time=float(effects.fault_time), nu_max=float(effects.nu_max))
 
 
 def constants_at(sc: SwitchedConstants, t: float) -> RobotConstants:
@@ -357,6 +368,45 @@ def effective_voltages(nu, effectiveness) -> np.ndarray:
     (4,), V
     """
     return np.asarray(effectiveness, float) * np.asarray(nu, float)
+
+
+def saturated_voltages(nu, nu_max: float):
+    """Each voltage clipped to [-nu_max, nu_max]; nu itself when nu_max is 0 (no limit).
+
+    Per wheel: nu_max if nu_i > nu_max, -nu_max if nu_i < -nu_max, else
+    nu_i (comparisons only, no arithmetic).
+
+    Parameters
+    ----------
+    nu : armature voltages, V, (4,)
+    nu_max : the limit, V, >= 0; 0 = none
+
+    Returns
+    -------
+    (4,), V (nu unchanged, the same object, when nu_max is 0)
+    """
+    if nu_max == 0.0:
+        return nu
+    out = []
+    for v in nu:
+        v = float(v)
+        out.append(nu_max if v > nu_max else (-nu_max if v < -nu_max else v))
+    return np.array(out)
+
+
+def applied_voltages(sc: SwitchedConstants, nu, t: float):
+    """The voltages (V) the motors receive over a substep that starts at t (s).
+
+    `voltages_at`(sc, `saturated_voltages`(nu, sc.nu_max), t): saturation
+    first, then the effectiveness factor from fault_time on.
+
+    Parameters
+    ----------
+    sc : the SwitchedConstants
+    nu : armature voltages, V, (4,)
+    t : the substep's start time, s
+    """
+    return voltages_at(sc, saturated_voltages(nu, sc.nu_max), t)
 
 
 def voltages_at(sc: SwitchedConstants, nu, t: float) -> np.ndarray:
@@ -562,9 +612,9 @@ def advance_with_effects(q, dq, nu, w: Disturbance, t: float, h: float, substeps
     """`advance` with the plant effects.
 
     Over the substep j that starts at t_j = t + j*h/n (s) the constants
-    `constants_at`(sc, t_j) and the voltages `voltages_at`(sc, nu, t_j) are held
-    (RK4 stages included). Equals `advance` bit for bit when sc has no payload
-    and effectiveness 1.
+    `constants_at`(sc, t_j) and the voltages `applied_voltages`(sc, nu, t_j)
+    are held (RK4 stages included). Equals `advance` bit for bit when sc has
+    no payload, effectiveness 1 and no voltage limit.
 
     Parameters
     ----------
@@ -579,5 +629,22 @@ def advance_with_effects(q, dq, nu, w: Disturbance, t: float, h: float, substeps
     hs = h / substeps
     for j in range(substeps):
         tj = t + j * hs
-        q, dq = step(q, dq, voltages_at(sc, nu, tj), w, tj, hs, constants_at(sc, tj))
+        q, dq = step(q, dq, applied_voltages(sc, nu, tj), w, tj, hs, constants_at(sc, tj))
     return q, dq
+
+
+def last_applied_voltages(sc: SwitchedConstants, nu, t: float, h: float, substeps: int):
+    """The voltages (V) applied over the last substep of the step from t over h.
+
+    `applied_voltages` at t_{n-1} = t + (n-1)*(h/n), the sub-time of
+    `advance_with_effects` (the plant FMU's output nu_applied).
+
+    Parameters
+    ----------
+    sc : the SwitchedConstants
+    nu : armature voltages, V, (4,), held over the step
+    t : the step's start time, s
+    h : the communication step, s
+    substeps : number of substeps n
+    """
+    return np.array(applied_voltages(sc, nu, t + (substeps - 1) * (h / substeps)), float)

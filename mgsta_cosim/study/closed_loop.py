@@ -4,8 +4,9 @@ Instances `robot` (OmniRobot.fmu), `controller` (MGSTAController.fmu) and
 `reference` (Reference.fmu), or their native C twins (OmniRobotNative.fmu,
 MGSTAControllerNative.fmu, ReferenceNative.fmu; chosen per instance, see
 `implementations`), coupled as in the paper's closed loop:
-robot q, dq and reference qd, dqd feed the controller, whose armature
-voltages nu drive the robot. Scenarios (paper section "Examples"):
+the robot's measured qm, dqm (its sensors' report; the true q, dq at the
+robot's defaults, bit for bit) and reference qd, dqd feed the controller,
+whose armature voltages nu drive the robot. Scenarios (paper section "Examples"):
 
 - `paper`: Table I plant, the paper's gains, q_d(t) = [0.5t, 0.5t, pi/4],
   explicit Euler with one substep at h = 1 ms, q(0) = dq(0) = 0, w = 0;
@@ -77,11 +78,15 @@ discretizations like with like (docs/discretization.md)."""
 
 
 def connections() -> list[Connection]:
-    """The closed loop of the paper's study, as a Connection list."""
+    """The closed loop of the paper's study, as a Connection list.
+
+    The controller sees what the robot's sensors report (robot.qm, robot.dqm,
+    equal to robot.q, robot.dq at the sensors' defaults); robot.q and
+    robot.dq stay the true state for the metrics and plots."""
     links = []
     for i in range(1, 4):
-        links += [Connection(f"robot.q[{i}]", f"controller.q[{i}]"),
-                  Connection(f"robot.dq[{i}]", f"controller.dq[{i}]"),
+        links += [Connection(f"robot.qm[{i}]", f"controller.q[{i}]"),
+                  Connection(f"robot.dqm[{i}]", f"controller.dq[{i}]"),
                   Connection(f"reference.qd[{i}]", f"controller.qd[{i}]"),
                   Connection(f"reference.dqd[{i}]", f"controller.dqd[{i}]")]
     links += [Connection(f"controller.nu[{j}]", f"robot.nu[{j}]") for j in range(1, 5)]

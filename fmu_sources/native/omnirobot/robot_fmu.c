@@ -9,9 +9,14 @@
  *               (built-in disturbance), integrator (1 Euler, 2 RK4),
  *               substeps (1 to 10000); payload_mass (kg), payload_inertia
  *               (kg m^2), payload_time (s), effectiveness[1..4] (-),
- *               fault_time (s) (the plant effects, robot_model.h)
+ *               fault_time (s) (the plant effects, robot_model.h); nu_max
+ *               (V, 0 = no limit); the sensors: noise_q, noise_dq (sigma),
+ *               noise_seed, quant_q, quant_dq (steps), delay_steps (a count)
  *   outputs     q = [x, y, theta] (m, m, rad), dq: the state itself (no
- *               direct feedthrough)
+ *               direct feedthrough); qm, dqm: the sensors' report
+ *               (sensor_noise.h); nu_applied (V): the voltages applied over
+ *               the last substep of the last step, before the first step
+ *               those the present nu give at the start time
  *
  * The state is q = q0, dq = dq0 until the first step (setting q0 or dq0,
  * possible before fmi2ExitInitializationMode only, sets it), then advanced
@@ -24,8 +29,15 @@
  * at the first step after the parameters were set, and kept in extra[]
  * (model_config.h); a restored state's cache must equal what its
  * parameters give, or the state is refused.
+ *
+ * The measurement m_k = quantize(x_k + sigma gauss(seed, k, channel)) of
+ * the k-th communication point (k counts the doSteps) is taken at the end
+ * of each step (m_0 of the initial state at the first) and kept in a ring
+ * of delay_steps + 1 slots in extra[]; qm, dqm report m_{max(k - d, 0)}.
+ * Before the first step they are m_0 of the present state.
  */
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "fmi2_core.h"
@@ -52,6 +64,20 @@ static void effects(const double *x, RobotEffects *fx) {
     fx->payload_time = x[VR_payload_time];
     for (int i = 0; i < 4; i++) fx->effectiveness[i] = x[VR_effectiveness + i];
     fx->fault_time = x[VR_fault_time];
+    fx->nu_max = x[VR_nu_max];
+}
+
+/* The measurement m_k of the state in values[] x into m[6] (qm then dqm). */
+static void measure(const double *x, uint64_t k, double m[SENSOR_CHANNELS]) {
+    int seed = (int)x[VR_noise_seed];
+    sensor_measure(&x[VR_q], &x[VR_noise_q], &x[VR_quant_q], N_AXES, seed, k, 0, m);
+    sensor_measure(&x[VR_dq], &x[VR_noise_dq], &x[VR_quant_dq], N_AXES, seed, k, N_AXES,
+                   m + N_AXES);
+}
+
+/* The ring slot of measurement j with delay d (model_config.h). */
+static double *slot(ModelState *st, uint64_t j, int d) {
+    return &st->extra[EXTRA_HISTORY + (int)(j % (uint64_t)(d + 1)) * SENSOR_CHANNELS];
 }
 
 /* Both constant sets for the parameters of values[] x. */
@@ -91,6 +117,9 @@ const char *model_check_state(const ModelState *st) {
         if (!isfinite(st->values[VR_q + i])) return NOT_FINITE[i];
         if (!isfinite(st->values[VR_dq + i])) return NOT_FINITE[N_AXES + i];
     }
+    double k = st->extra[EXTRA_STEPS];
+    if (!(k >= 0.0 && k <= 9007199254740992.0 && k == floor(k)))
+        return "the step count is not a count in [0, 2^53]";
     if (st->extra[0] == 1.0) {
         RobotSwitched sc;
         switched(st->values, &sc);
@@ -125,11 +154,30 @@ void model_value_set(ModelState *st, fmi2ValueReference vr) {
     if (vr >= VR_dq0 && vr < VR_dq0 + N_AXES) st->values[VR_dq + (vr - VR_dq0)] = st->values[vr];
 }
 
-/* The outputs q, dq are the state: nothing to compute. */
-void model_outputs(ModelState *st) { (void)st; }
+/* The outputs q, dq are the state; qm, dqm the delayed measurement (m_0
+ * of the present state before the first step); nu_applied kept by the
+ * last step (before the first: the present nu at the start time). */
+void model_outputs(ModelState *st) {
+    double *x = st->values;
+    uint64_t k = (uint64_t)st->extra[EXTRA_STEPS];
+    double m[SENSOR_CHANNELS];
+    const double *reported = m;
+    if (k == 0) {
+        measure(x, 0, m);
+        robot_applied_voltages(x[VR_nu_max], &x[VR_effectiveness], x[VR_fault_time], &x[VR_nu],
+                               st->time, &x[VR_nu_applied]);
+    } else {
+        int d = (int)x[VR_delay_steps];
+        reported = slot(st, k >= (uint64_t)d ? k - (uint64_t)d : 0, d);
+        memcpy(&x[VR_nu_applied], &st->extra[EXTRA_APPLIED], 4 * sizeof(double));
+    }
+    memcpy(&x[VR_qm], reported, N_AXES * sizeof(double));
+    memcpy(&x[VR_dqm], reported + N_AXES, N_AXES * sizeof(double));
+}
 
 /* Advance q, dq over [t, t + h] with nu and w held (the constants
- * computed at the first step, then taken from the cache). */
+ * computed at the first step, then taken from the cache); count the step,
+ * keep its measurement and the voltages applied over its last substep. */
 const char *model_step(ModelState *st, double t, double h) {
     RobotSwitched *sc = (RobotSwitched *)&st->extra[1];
     RobotDisturbance d;
@@ -138,8 +186,15 @@ const char *model_step(ModelState *st, double t, double h) {
         switched(x, sc);
         st->extra[0] = 1.0;
     }
+    uint64_t k = (uint64_t)st->extra[EXTRA_STEPS];
+    int n = (int)x[VR_substeps], delay = (int)x[VR_delay_steps];
+    if (k == 0) measure(x, 0, slot(st, 0, delay));  /* m_0 of the initial state */
     disturbance(x, &d);
-    robot_advance_switched(sc, &d, &x[VR_nu], t, h, (int)x[VR_substeps], (int)x[VR_integrator],
+    robot_advance_switched(sc, &d, &x[VR_nu], t, h, n, (int)x[VR_integrator],
                            &x[VR_q], &x[VR_dq]);
+    measure(x, k + 1, slot(st, k + 1, delay));
+    st->extra[EXTRA_STEPS] = (double)(k + 1);
+    robot_applied_voltages(sc->nu_max, sc->effectiveness, sc->fault_time, &x[VR_nu],
+                           t + (n - 1) * (h / n), &st->extra[EXTRA_APPLIED]);  /* last substep */
     return NULL;
 }

@@ -6,6 +6,7 @@
 #include "robot_model.h"
 
 #include "adjugate3.h"
+#include "sensor_noise.h"
 
 #include <math.h>
 #include <string.h>
@@ -142,17 +143,34 @@ void robot_switched_constants(const RobotParameters *par, const RobotEffects *fx
     sc->payload_time = fx->payload_time;
     memcpy(sc->effectiveness, fx->effectiveness, sizeof sc->effectiveness);
     sc->fault_time = fx->fault_time;
+    sc->nu_max = fx->nu_max;
+}
+
+/* robot.saturated_voltages: comparisons only; nu itself when nu_max is 0. */
+static void saturated(double nu_max, const double nu[4], double out[4]) {
+    for (int i = 0; i < 4; i++) {
+        double v = nu[i];
+        out[i] = nu_max == 0.0 ? v : (v > nu_max ? nu_max : (v < -nu_max ? -nu_max : v));
+    }
+}
+
+void robot_applied_voltages(double nu_max, const double effectiveness[4], double fault_time,
+                            const double nu[4], double t, double out[4]) {
+    double sat[4];
+    saturated(nu_max, nu, sat);
+    for (int i = 0; i < 4; i++) out[i] = t >= fault_time ? effectiveness[i] * sat[i] : sat[i];
 }
 
 void robot_advance_switched(const RobotSwitched *sc, const RobotDisturbance *dist,
                             const double nu[4], double t, double h, int substeps, int integrator,
                             double q[3], double dq[3]) {
-    double hs = h / substeps, effective[4];
-    for (int i = 0; i < 4; i++) effective[i] = sc->effectiveness[i] * nu[i];  /* effective_voltages */
+    double hs = h / substeps, sat[4], effective[4];
+    saturated(sc->nu_max, nu, sat);  /* saturated_voltages */
+    for (int i = 0; i < 4; i++) effective[i] = sc->effectiveness[i] * sat[i];  /* effective_voltages */
     for (int j = 0; j < substeps; j++) {
         double tj = t + j * hs;  /* t + j (h / n), never summed */
         const RobotConstants *k = tj >= sc->payload_time ? &sc->loaded : &sc->unloaded;
-        substep(k, dist, tj >= sc->fault_time ? effective : nu, integrator, tj, hs, q, dq);
+        substep(k, dist, tj >= sc->fault_time ? effective : sat, integrator, tj, hs, q, dq);
     }
 }
 
@@ -161,18 +179,22 @@ const char *robot_check_input(double value) {
 }
 
 /* The checks of omnirobot_slave.py: POSITIVE, NONNEGATIVE (with fv, fd,
- * payload_mass, payload_inertia), effectiveness in [0, 1], the finite rest
+ * payload_mass, payload_inertia, nu_max and the sensors' noise_q, noise_dq,
+ * quant_q, quant_dq), effectiveness in [0, 1], the finite rest
  * (payload_time and fault_time included), integrator in {1, 2}, substeps in
- * [1, 10000]. */
+ * [1, 10000], delay_steps in [0, 1000], noise_seed any Integer. */
 const char *robot_check_parameter(const char *vector, double value) {
     static const char *const POSITIVE[] = {"m1", "m2", "J1", "L", "r", "ka", "ra", "re"};
     static const char *const NONNEGATIVE[] = {"J2", "J3", "Jm", "l1", "l2", "fv", "fd",
-                                              "payload_mass", "payload_inertia"};
+                                              "payload_mass", "payload_inertia", "nu_max",
+                                              "noise_q", "noise_dq", "quant_q", "quant_dq"};
     if (strcmp(vector, "integrator") == 0)
         return value == ROBOT_EULER || value == ROBOT_RK4
             ? NULL : "must be one of 1 (explicit Euler), 2 (RK4)";
     if (strcmp(vector, "substeps") == 0)
         return value >= 1 && value <= ROBOT_MAX_SUBSTEPS ? NULL : "must lie in [1, 10000]";
+    if (strcmp(vector, "delay_steps") == 0)
+        return value >= 0 && value <= SENSOR_MAX_DELAY_STEPS ? NULL : "must lie in [0, 1000]";
     if (!isfinite(value)) return "is not finite";
     for (size_t i = 0; i < sizeof POSITIVE / sizeof *POSITIVE; i++)
         if (strcmp(vector, POSITIVE[i]) == 0) return value > 0.0 ? NULL : "must be > 0";

@@ -13,7 +13,9 @@
  * mass is m1 + payload_mass and the body inertia J1 + payload_inertia (M
  * and M^-1 switch); from the first substep whose start time is >=
  * fault_time nu_i is multiplied by effectiveness[i]. Both constant sets
- * are computed once (robot_switched_constants).
+ * are computed once (robot_switched_constants). With nu_max > 0 (V) each
+ * nu_i is first clipped to [-nu_max, nu_max] (saturation, before the
+ * effectiveness factor; nu_max = 0: no limit; robot_applied_voltages).
  */
 #ifndef ROBOT_MODEL_H
 #define ROBOT_MODEL_H
@@ -42,13 +44,15 @@ typedef struct {
     double w[3], amp[3], freq[3], phase[3];
 } RobotDisturbance;
 
-/* The payload and the actuator fault (robot.PlantEffects): payload_mass
- * (kg, >= 0), payload_inertia (kg m^2, >= 0), payload_time (s),
- * effectiveness (-, each in [0, 1]), fault_time (s). */
+/* The payload, the actuator fault and the saturation (robot.PlantEffects):
+ * payload_mass (kg, >= 0), payload_inertia (kg m^2, >= 0), payload_time
+ * (s), effectiveness (-, each in [0, 1]), fault_time (s), nu_max (V, >= 0,
+ * 0 = no limit). */
 typedef struct {
     double payload_mass, payload_inertia, payload_time;
     double effectiveness[4];
     double fault_time;
+    double nu_max;
 } RobotEffects;
 
 /* Both constant sets of the plant with its effects (robot.SwitchedConstants):
@@ -59,6 +63,7 @@ typedef struct {
     double payload_time;
     double effectiveness[4];
     double fault_time;
+    double nu_max;
 } RobotSwitched;
 
 void robot_constants(const RobotParameters *par, RobotConstants *k);
@@ -77,9 +82,15 @@ void robot_acceleration(const RobotConstants *k, const double q[3], const double
 void robot_advance(const RobotConstants *k, const RobotDisturbance *dist, const double nu[4],
                    double t, double h, int substeps, int integrator, double q[3], double dq[3]);
 
+/* The voltages the motors receive over a substep starting at t (s)
+ * (robot.applied_voltages): nu_i clipped to [-nu_max, nu_max] if nu_max
+ * > 0, then times effectiveness[i] if t >= fault_time. */
+void robot_applied_voltages(double nu_max, const double effectiveness[4], double fault_time,
+                            const double nu[4], double t, double out[4]);
+
 /* robot_advance with the effects: over the substep that starts at t_j =
  * t + j (h / n) the constants and voltages in force at t_j are held
- * (robot.advance_with_effects). */
+ * (robot.advance_with_effects), the voltages robot_applied_voltages. */
 void robot_advance_switched(const RobotSwitched *sc, const RobotDisturbance *dist,
                             const double nu[4], double t, double h, int substeps, int integrator,
                             double q[3], double dq[3]);
