@@ -40,10 +40,13 @@ def test_the_plant_interface_is_the_readme_table(models):
     for v in nat.modelVariables:
         by.setdefault(v.causality, []).append(v.name.split("[")[0])
     assert sorted(set(by["input"])) == ["nu", "w"]
-    assert sorted(set(by["output"])) == ["dq", "q"]
+    assert sorted(set(by["output"])) == ["dq", "dqm", "nu_applied", "q", "qm"]
     types = {v.name: v.type for v in nat.modelVariables}
-    assert (types["integrator"], types["substeps"]) == ("Integer", "Integer")
-    assert len(nat.modelVariables) == len(py.modelVariables) == 57
+    assert {types[n] for n in ("integrator", "substeps", "noise_seed", "delay_steps")} \
+        == {"Integer"}
+    # 57 + nu_max, noise_q[3], noise_dq[3], noise_seed, quant_q[3], quant_dq[3],
+    # delay_steps, qm[3], dqm[3], nu_applied[4]
+    assert len(nat.modelVariables) == len(py.modelVariables) == 82
 
 
 @pytest.mark.parametrize("native", TWINS)
@@ -80,7 +83,8 @@ def test_start_values_read_back_equal(models, native):
         values[fmu] = (list(inst.get(reals)), inst.get_integer(integers))
         inst.close()
     assert values[native] == values[TWINS[native]]
-    assert values[native][1] == ([1, 1] if native == ROBOT_NATIVE else [1])
+    # integrator, substeps, noise_seed, delay_steps; shape
+    assert values[native][1] == ([1, 1, 1, 0] if native == ROBOT_NATIVE else [1])
 
 
 NAN, INF = math.nan, math.inf
@@ -104,6 +108,11 @@ BAD = [  # (FMU, variable, value, the reason the issue / docs/fmus.md states)
     (ROBOT_NATIVE, "substeps", 10001, "must lie in [1, 10000]"),
     (ROBOT_NATIVE, "substeps", -5, "must lie in [1, 10000]"),
     (ROBOT_NATIVE, "substeps", 2147483647, "must lie in [1, 10000]"),
+    (ROBOT_NATIVE, "nu_max", -1.0, NONNEGATIVE), (ROBOT_NATIVE, "nu_max", INF, FINITE),
+    (ROBOT_NATIVE, "noise_q[1]", -1e-4, NONNEGATIVE), (ROBOT_NATIVE, "noise_dq[3]", NAN, FINITE),
+    (ROBOT_NATIVE, "quant_q[2]", -1e-3, NONNEGATIVE), (ROBOT_NATIVE, "quant_dq[1]", INF, FINITE),
+    (ROBOT_NATIVE, "delay_steps", -1, "must lie in [0, 1000]"),
+    (ROBOT_NATIVE, "delay_steps", 1001, "must lie in [0, 1000]"),
     (REFERENCE_NATIVE, "shape", 0, "must be one of 1 (line), 2 (circle)"),
     (REFERENCE_NATIVE, "shape", 3, "must be one of 1 (line), 2 (circle)"),
     (REFERENCE_NATIVE, "radius", 0.0, POSITIVE), (REFERENCE_NATIVE, "radius", -1.0, POSITIVE),
@@ -152,6 +161,9 @@ def test_bad_value_is_refused_with_the_python_reason(models, native, name, value
     (ROBOT_NATIVE, "substeps", 1), (ROBOT_NATIVE, "substeps", 10000),
     (ROBOT_NATIVE, "integrator", 2), (ROBOT_NATIVE, "J2", 0.0), (ROBOT_NATIVE, "fv[1]", 0.0),
     (ROBOT_NATIVE, "q0[1]", -3.0), (ROBOT_NATIVE, "w_phase[1]", -7.0),
+    (ROBOT_NATIVE, "nu_max", 0.0), (ROBOT_NATIVE, "noise_q[3]", 0.0),
+    (ROBOT_NATIVE, "delay_steps", 0), (ROBOT_NATIVE, "delay_steps", 1000),
+    (ROBOT_NATIVE, "noise_seed", -2147483648), (ROBOT_NATIVE, "noise_seed", 2147483647),
     (REFERENCE_NATIVE, "shape", 2), (REFERENCE_NATIVE, "radius", 1e-300),
     (REFERENCE_NATIVE, "omega", -2.0)])
 def test_admissible_edge_values_are_accepted(models, native, name, value):
