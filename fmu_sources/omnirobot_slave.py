@@ -1,7 +1,8 @@
 """OmniRobot.fmu: the four-wheeled omnidirectional robot (eq:rob).
 
 Inputs nu (armature voltages, V) and w (disturbance, N, N, N m), held over
-each communication step; outputs q, dq (states, no direct feedthrough).
+each communication step; outputs q, dq (the true state), qm, dqm, nu_applied (no
+direct feedthrough; nu_applied reads the present nu before the first step).
 The disturbance actually applied is w + w_amp sin(w_freq t + w_phase).
 Plant effects (robot.PlantEffects): payload_mass (kg) and payload_inertia
 (kg m^2) are added to m1 and J1 from payload_time (s) on, and nu_i is
