@@ -126,5 +126,6 @@ def test_ecos_cli_runs_the_all_native_closed_loop(models, tmp_path):
         if name in ours.dtype.names and name != "time":
             assert [row[j] for row in body] == [f"{x:f}" for x in ours[name]], name
             compared += 1
-    # every column but time: robot nu, w, q, dq; controller's 12 inputs, 14 outputs; qd, dqd
-    assert compared == len(ours.dtype.names) - 1 == (4 + 3 + 3 + 3) + (12 + 14) + 6
+    # every column but time: robot nu, w, q, dq, qm, dqm, nu_applied; controller's 12
+    # inputs, 14 outputs; qd, dqd
+    assert compared == len(ours.dtype.names) - 1 == (4 + 3 + 3 + 3 + 3 + 3 + 4) + (12 + 14) + 6
