@@ -22,7 +22,7 @@ import pytest
 
 from hosts.fmu_driver import Driven
 from mgsta_cosim import study
-from mgsta_cosim.equations import robot, sensors
+from mgsta_cosim.equations import sensors
 from mgsta_cosim.fmus import ROBOT_NATIVE
 
 PLANTS = ["OmniRobot", ROBOT_NATIVE]
