@@ -164,7 +164,7 @@ def test_a_disk_full_while_writing_is_one_line_and_keeps_the_runs(models, tmp_pa
     ('"robot.nonsense" = {uniform = [0, 1]}', "parameters.robot.nonsense: no variable 'nonsense' in robot"),
     ('"plant.m1" = {uniform = [0, 1]}', "parameters.plant.m1: no such instance in the closed loop"),
     ('"robot.q[1]" = {uniform = [0, 1]}', "parameters.robot.q[1]: is output, not a parameter"),
-    ('"controller.q[1]" = {uniform = [0, 1]}', "parameters.controller.q[1]: is connected to robot.q[1]"),
+    ('"controller.q[1]" = {uniform = [0, 1]}', "parameters.controller.q[1]: is connected to robot.qm[1]"),
     ('"reference.shape" = {uniform = [0, 2]}', "parameters.reference.shape: is Integer: sample it with choices"),
     ('"reference.shape" = {choices = [0, 4294967296]}', "choice 4294967296 is not a whole number in"),
     ('"reference.shape" = {choices = [0, 1.5]}', "choice 1.5 is not a whole number in"),

@@ -45,7 +45,7 @@ def test_a_value_that_is_not_a_decimal_number_is_refused(run, value):
     assert f"'robot.substeps={value}': value '{value}' is not a number" in done.stderr
 
 
-@pytest.mark.parametrize("name,source", [("controller.q[1]", "robot.q[1]"),
+@pytest.mark.parametrize("name,source", [("controller.q[1]", "robot.qm[1]"),
                                          ("robot.nu[4]", "controller.nu[4]")])
 def test_set_on_a_connected_input_is_refused(run, name, source):
     done = run("--set", f"{name}=1")

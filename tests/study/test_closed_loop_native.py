@@ -56,7 +56,8 @@ def test_build_writes_the_all_native_ssp_with_the_same_sets(models):
         assert list(native.parameter_sets) == list(python.parameter_sets) == list(study.SCENARIOS)
         for name, values in python.parameter_sets.items():
             assert native.parameter_sets[name] == values, name
-            assert len(values) == 44 + 22 + 11  # every parameter of robot, controller, reference
+            # every parameter of robot (15 of them its sensors and saturation), controller, reference
+            assert len(values) == (44 + 15) + 22 + 11
 
 
 def test_the_native_ssp_runs_as_the_study_does(models):
