@@ -29,11 +29,20 @@ WORST = "worst"
 
 def sampled_values(spec: Spec, nominal: dict, runs: int | None = None) -> list[dict]:
     """The start values ("instance.variable" -> value) of every run of
-    `spec` (run id = list index): `runs` runs (default spec.runs; for
-    method "grid" at most the grid's size, default all of it), sampled
-    with spec.method and spec.seed; `nominal`, the scenario's values (the
-    centres of the `percent` parameters). Raises SpecError (one line per
-    problem)."""
+    `spec` (run id = list index), sampled with spec.method and spec.seed.
+
+    Parameters
+    ----------
+    spec : the Spec
+    nominal : the scenario's values (the centres of the `percent` parameters)
+    runs : the number of runs (default spec.runs; for method "grid" at most
+        the grid's size, default all of it)
+
+    Raises
+    ------
+    SpecError
+        (one line per problem)
+    """
     dists = distributions(spec, nominal)
     count = runs or spec.runs
     if spec.method == "grid":
@@ -51,26 +60,41 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
              scheduler: str | None = None, out: Path | str | None = None, resume: bool = False,
              progress: Callable[[int, int, int], None] | None = None,
              models: Path | str = "models") -> list[dict]:
-    """Run the campaign `spec` (a Spec or the path of its TOML file).
+    """Run a campaign.
 
-    Parameters: runs, the number of runs (default the spec's, at most
-    MAX_RUNS); workers, parallel runs (default: the cores; at most one per
-    run); scheduler, None (local processes),
-    "local-dask" (a Dask LocalCluster started here) or the address of a
-    Dask scheduler (tcp://host:port); out, the results folder (None: write
-    nothing, return the table only); resume, skip the run ids already in
-    out/runs.csv (which must hold the same sampled values); progress(done,
-    failed, total), called after every run (failed: runs that failed or
-    diverged); models, the FMU folder (built there if missing or stale).
-    Returns the table: one dict per run, sorted by id, with the columns of
-    runs.csv (id, seed, each sampled value, the metrics of spec.METRICS,
-    pass, status, message). A run that fails or diverges is a row, never
-    an exception; Ctrl-C (KeyboardInterrupt) keeps every finished row in
-    out/runs.csv. The folder is locked (out/runs.csv.lock, as `run` does)
-    while the campaign writes there. Raises SpecError / CoSimulationError
-    (one line each) for a bad spec, a bad runs.csv to resume or a
-    scheduler out of reach, OutputError for a results folder in use, in
-    the way, holding symbolic links, or that cannot be written.
+    A run that fails or diverges is a row, never an exception; Ctrl-C
+    (KeyboardInterrupt) keeps every finished row in out/runs.csv. The
+    folder is locked (out/runs.csv.lock, as `run` does) while the campaign
+    writes there.
+
+    Parameters
+    ----------
+    spec : the campaign, a Spec or the path of its TOML file
+    runs : the number of runs (default the spec's, at most MAX_RUNS)
+    workers : parallel runs (default: the cores; at most one per run)
+    scheduler : None (local processes), "local-dask" (a Dask LocalCluster
+        started here) or the address of a Dask scheduler (tcp://host:port)
+    out : the results folder (None: write nothing, return the table only)
+    resume : skip the run ids already in out/runs.csv (which must hold the
+        same sampled values)
+    progress : progress(done, failed, total), called after every run
+        (failed: runs that failed or diverged)
+    models : the FMU folder (built there if missing or stale)
+
+    Returns
+    -------
+    the table: one dict per run, sorted by id, with the columns of runs.csv
+    (id, seed, each sampled value, the metrics of spec.METRICS, pass,
+    status, message)
+
+    Raises
+    ------
+    SpecError, CoSimulationError
+        (one line each) for a bad spec, a bad runs.csv to resume or a
+        scheduler out of reach
+    OutputError
+        for a results folder in use, in the way, holding symbolic links, or
+        that cannot be written
     """
     spec = spec if isinstance(spec, Spec) else load_spec(spec)
     build_models(Path(models), force=False, log=lambda *_: None)
@@ -95,7 +119,18 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
 
 def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | None,
          resume: bool, workers: int | None, scheduler: str | None, progress, models: Path):
-    """The body of `campaign`, with the results folder's lock held."""
+    """The body of `campaign`, with the results folder's lock held.
+
+    Parameters
+    ----------
+    spec : the Spec
+    loop : its System, the closed loop
+    values : the sampled start values of every run (run id = list index)
+    names : the sampled parameters
+    table : the results folder's Table, None: write nothing
+    resume, workers, scheduler, progress : `campaign`'s
+    models : the FMU folder
+    """
     done, envelope = _previous(table, values, resume)
     jobs = [_job(spec, i, v) for i, v in enumerate(values) if i not in done]
     if -1 not in envelope:
@@ -133,8 +168,15 @@ def _plain(value):
 
 
 def _job(spec: Spec, run_id: int, values: dict) -> Job:
-    """The Job of run `run_id` of `spec` with the sampled `values`, on top
-    of the spec's fixed start values."""
+    """The Job of a run: its sampled values on top of the spec's fixed
+    start values.
+
+    Parameters
+    ----------
+    spec : the Spec
+    run_id : the run's id
+    values : its sampled values
+    """
     return Job(run_id, {**spec.start_values, **values}, spec.scenario, spec.stop_time, spec.step)
 
 
@@ -145,7 +187,15 @@ def _closed(loop) -> Closed:
 
 
 def _results(closed: Closed, jobs: list[Job], workers: int, scheduler: str | None):
-    """The RunResults of `jobs` as they finish, on local processes or Dask."""
+    """The RunResults of `jobs` as they finish, on local processes or Dask.
+
+    Parameters
+    ----------
+    closed : the closed loop
+    jobs : the runs
+    workers : parallel runs
+    scheduler : None (local processes), else `dask_runs`'
+    """
     if scheduler is None:
         return local_runs(closed, jobs, workers)
     return dask_runs(closed, jobs, scheduler, workers)
@@ -155,9 +205,20 @@ def _previous(table: Table | None, values: list[dict], resume: bool):
     """The rows (by id) and envelope samples already in `table` if
     `resume`: a run is done only if all its records are there (its row,
     and its envelope sample unless it failed); the files are rewritten to
-    hold just those. Raises CoSimulationError if its runs.csv is there
-    without `resume`, is not a table of this campaign, or holds other
-    sampled values than `values`."""
+    hold just those.
+
+    Parameters
+    ----------
+    table : the results folder's Table, None: none
+    values : the sampled start values of every run
+    resume : whether to complete the runs there
+
+    Raises
+    ------
+    CoSimulationError
+        if its runs.csv is there without `resume`, is not a table of this
+        campaign, or holds other sampled values than `values`
+    """
     if table is None:
         return {}, {}
     if not resume:
@@ -180,7 +241,15 @@ def _previous(table: Table | None, values: list[dict], resume: bool):
 
 
 def _row(spec: Spec, result: RunResult, values: dict, names: list[str]) -> dict:
-    """The runs.csv row of `result` with its sampled `values`."""
+    """The runs.csv row of a run.
+
+    Parameters
+    ----------
+    spec : the Spec
+    result : the run's RunResult
+    values : its sampled values
+    names : the sampled parameters
+    """
     row = {"id": result.run_id, "seed": run_seed(spec.seed, result.run_id)}
     row.update({name: values[name] for name in names})
     row.update({name: float(result.metrics[name]) for name in METRICS})
@@ -191,13 +260,27 @@ def _row(spec: Spec, result: RunResult, values: dict, names: list[str]) -> dict:
 
 def _write_results(table: Table, rows: list[dict], envelope: dict, spec: Spec, models: Path) -> None:
     """Rewrite runs.csv sorted, write summary.txt, the figures and worst/
-    (a diverged run's infinities are numbers here, not warnings)."""
+    (a diverged run's infinities are numbers here, not warnings).
+
+    Parameters
+    ----------
+    table : the results folder's Table
+    rows : the campaign table
+    envelope : run id -> ||s|| samples
+    spec : the Spec
+    models : the FMU folder (of the worst run's re-run)
+    """
     with np.errstate(all="ignore"):
         _write_all(table, rows, envelope, spec, models)
 
 
 def _write_all(table: Table, rows: list[dict], envelope: dict, spec: Spec, models: Path) -> None:
-    """The body of _write_results."""
+    """The body of _write_results.
+
+    Parameters
+    ----------
+    table, rows, envelope, spec, models : _write_results'
+    """
     names = list(spec.parameters)
     table.rewrite(rows)
     (table.out / SUMMARY).write_text(summary_text(rows, names, spec.criteria))

@@ -44,10 +44,16 @@ def columns(parameters: list[str]) -> list[str]:
 
 
 class Table:
-    """runs.csv and envelope.csv in folder `out` for the sampled
-    `parameters`: rows appended and flushed one by one (`append`), the
-    rows already there read back and checked (`rows`, for resume). Never
-    writes through a symbolic link (`check_links`, O_NOFOLLOW)."""
+    """runs.csv and envelope.csv in a campaign's folder: rows appended and
+    flushed one by one (`append`), the rows already there read back and
+    checked (`rows`, for resume). Never writes through a symbolic link
+    (`check_links`, O_NOFOLLOW).
+
+    Parameters
+    ----------
+    out : the folder
+    parameters : the sampled parameters
+    """
 
     def __init__(self, out: Path, parameters: list[str]):
         self.out = Path(out)
@@ -56,8 +62,14 @@ class Table:
         self.runs, self.envelope = self.out / RUNS, self.out / ENVELOPE
 
     def check_links(self, worst: str) -> None:
-        """Raise OutputError (one line) if a file of the campaign (or the
-        folder `worst`, or a file in it) is a symbolic link."""
+        """Check that no file of the campaign (nor the folder `worst`, nor a
+        file in it) is a symbolic link.
+
+        Raises
+        ------
+        OutputError
+            (one line) if one is
+        """
         names = [RUNS, ENVELOPE, SUMMARY, *FIGURES, worst]
         paths = [self.out / name for name in names]
         if (self.out / worst).is_dir() and not (self.out / worst).is_symlink():
@@ -70,9 +82,14 @@ class Table:
     def rows(self, count: int) -> tuple[dict[int, dict], dict[int, np.ndarray]]:
         """The rows of runs.csv by id and the envelope samples by id of the
         files there (empty if none), of a campaign of `count` runs; a torn
-        last line (no newline yet) is left out. Raises CoSimulationError
-        (one line naming the file and line) for anything else that is not
-        what the campaign writes."""
+        last line (no newline yet) is left out.
+
+        Raises
+        ------
+        CoSimulationError
+            (one line naming the file and line) for anything else that is
+            not what the campaign writes
+        """
         rows, envelope = {}, {}
         lines = _lines(self.runs)
         if lines:
@@ -101,8 +118,14 @@ class Table:
         return rows, envelope
 
     def keep(self, rows: dict[int, dict], envelope: dict[int, np.ndarray]) -> None:
-        """Replace runs.csv by `rows` and envelope.csv by `envelope` (by id;
-        each atomically): what resume keeps, torn and orphan lines gone."""
+        """Replace runs.csv and envelope.csv (each atomically): what resume
+        keeps, torn and orphan lines gone.
+
+        Parameters
+        ----------
+        rows : the rows of runs.csv, by id
+        envelope : the envelope samples, by id
+        """
         self.rewrite([rows[i] for i in sorted(rows)])
         staged = self.envelope.with_suffix(".csv.tmp")
         with _open(staged, "w") as f:
@@ -110,9 +133,15 @@ class Table:
         os.replace(staged, self.envelope)
 
     def append(self, row: dict, s_norm: np.ndarray) -> None:
-        """Append `s_norm` to envelope.csv, then `row` (column -> value) to
-        runs.csv, each flushed to the disk: a run is in runs.csv only once
-        its envelope sample is on the disk."""
+        """Append `s_norm` to envelope.csv, then `row` to runs.csv, each
+        flushed to the disk: a run is in runs.csv only once its envelope
+        sample is on the disk.
+
+        Parameters
+        ----------
+        row : the run's row, column -> value
+        s_norm : its envelope sample (||s|| samples)
+        """
         self.append_envelope(row["id"], s_norm)
         new = not self.runs.is_file() or self.runs.stat().st_size == 0
         with _open(self.runs, "a") as f:
@@ -124,8 +153,14 @@ class Table:
             os.fsync(f.fileno())
 
     def append_envelope(self, run_id: int, s_norm: np.ndarray) -> None:
-        """Append `s_norm` (||s|| samples) of run `run_id` to envelope.csv,
-        flushed to the disk (nothing if empty)."""
+        """Append a run's ||s|| samples to envelope.csv, flushed to the disk
+        (nothing if empty).
+
+        Parameters
+        ----------
+        run_id : the run's id
+        s_norm : its ||s|| samples
+        """
         if len(s_norm):
             with _open(self.envelope, "a") as f:
                 f.write(_envelope_line(run_id, s_norm))
@@ -143,22 +178,43 @@ class Table:
 
 
 def _open(path: Path, mode: str):
-    """`path` opened as text for mode "a" or "w" (truncated), never
-    through a symbolic link (OSError ELOOP if it is one)."""
+    """A file opened as text, never through a symbolic link.
+
+    Parameters
+    ----------
+    path : the file
+    mode : "a" or "w" (truncated)
+
+    Raises
+    ------
+    OSError
+        ELOOP if `path` is a symbolic link
+    """
     flags = os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | (os.O_APPEND if mode == "a" else os.O_TRUNC)
     return os.fdopen(os.open(path, flags, 0o644), mode, newline="")
 
 
 def _envelope_line(run_id: int, s_norm: np.ndarray) -> str:
-    """The envelope.csv line of run `run_id`'s ||s|| samples."""
+    """The envelope.csv line of a run.
+
+    Parameters
+    ----------
+    run_id : the run's id
+    s_norm : its ||s|| samples
+    """
     return ",".join([str(run_id), *map(repr, map(float, s_norm))]) + "\n"
 
 
 def _lines(path: Path) -> list[str]:
     """The lines of the UTF-8 text file `path` (none if it is missing) up
     to its last newline: a line torn by a kill is left out, so its run is
-    done again. Raises CoSimulationError (one line) for a file that is no
-    UTF-8 text."""
+    done again.
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) for a file that is no UTF-8 text
+    """
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW)
     except FileNotFoundError:
@@ -184,21 +240,56 @@ _REAL = re.compile(r"[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]{1,4})?|-?inf
 
 
 def _integer(text: str, where: str) -> int:
-    """The whole number `text` (decimal digits), else CoSimulationError."""
+    """The whole number `text` (decimal digits).
+
+    Parameters
+    ----------
+    text : a cell
+    where : the file and line, named in the error
+
+    Raises
+    ------
+    CoSimulationError
+        if `text` is not one
+    """
     if not _INTEGER.fullmatch(text):
         raise CoSimulationError(f"{where}: {text[:30]!r} is not a whole number")
     return int(text)
 
 
 def _real(text: str, where: str) -> float:
-    """The number `text` as the campaign writes it (repr), else CoSimulationError."""
+    """The number `text` as the campaign writes it (repr).
+
+    Parameters
+    ----------
+    text : a cell
+    where : the file and line, named in the error
+
+    Raises
+    ------
+    CoSimulationError
+        if `text` is not one
+    """
     if not _REAL.fullmatch(text):
         raise CoSimulationError(f"{where}: {text[:30]!r} is not a number")
     return float(text)
 
 
 def _check_id(run_id: int, low: int, count: int, seen: dict, where: str) -> None:
-    """CoSimulationError unless `run_id` is in [low, count) and not in `seen`."""
+    """Check a run id read back.
+
+    Parameters
+    ----------
+    run_id : the id
+    low, count : the ids allowed, [low, count)
+    seen : the ids read so far (its keys)
+    where : the file and line, named in the error
+
+    Raises
+    ------
+    CoSimulationError
+        unless `run_id` is in [low, count) and not in `seen`
+    """
     if not low <= run_id < count:
         raise CoSimulationError(f"{where}: run id {run_id} is not one of this campaign's "
                                 f"{low}..{count - 1} (another spec or --runs?)")
@@ -216,9 +307,18 @@ def _text(value) -> str:
 
 
 def _typed(line: dict, where: str) -> dict:
-    """A runs.csv line (column -> text) with its numbers as numbers (int
-    if whole text); CoSimulationError (one line, at `where`) for a cell
-    the campaign does not write."""
+    """A runs.csv line with its numbers as numbers (int if whole text).
+
+    Parameters
+    ----------
+    line : the line, column -> text
+    where : the file and line, named in the error
+
+    Raises
+    ------
+    CoSimulationError
+        (one line, at `where`) for a cell the campaign does not write
+    """
     row = {}
     for key, text in line.items():
         if key == "message":
@@ -240,9 +340,13 @@ def _typed(line: dict, where: str) -> dict:
 
 
 def passes(metrics: dict, criteria: dict) -> bool:
-    """Whether `metrics` (METRICS key -> value) meet every entry of
-    `criteria` (metric -> {"max": bound, "min": bound}); a nan metric
-    meets none."""
+    """Whether `metrics` meet every entry of `criteria`; a nan metric meets none.
+
+    Parameters
+    ----------
+    metrics : METRICS key -> value
+    criteria : metric -> {"max": bound, "min": bound}
+    """
     for name, bounds in criteria.items():
         value = metrics[name]
         if math.isnan(value) or value > bounds.get("max", math.inf) \
@@ -259,8 +363,14 @@ def worst_run(rows: list[dict]) -> dict | None:
 
 
 def summary_text(rows: list[dict], parameters: list[str], criteria: dict) -> str:
-    """summary.txt of the campaign table `rows` with the sampled
-    `parameters` and the pass `criteria`."""
+    """summary.txt of a campaign.
+
+    Parameters
+    ----------
+    rows : the campaign table
+    parameters : the sampled parameters
+    criteria : the pass criteria
+    """
     status = {s: sum(r["status"] == s for r in rows) for s in STATUSES}
     passed = sum(r["pass"] for r in rows)
     lines = [f"runs: {len(rows)} (" + ", ".join(f"{s} {n}" for s, n in status.items()) + ")",
@@ -288,10 +398,19 @@ def summary_text(rows: list[dict], parameters: list[str], criteria: dict) -> str
 
 
 def best_parameter(rows: list[dict], parameters: list[str], metric: str = "steady_s"):
-    """The entry of `parameters` (the sampled ones) whose values explain
-    `metric` best over the finished `rows`: the largest |Spearman rank
-    correlation|. Returns
-    (name, rho), or (None, nan) if no parameter varies."""
+    """The entry of `parameters` whose values explain `metric` best over
+    the finished `rows`: the largest |Spearman rank correlation|.
+
+    Parameters
+    ----------
+    rows : the campaign table
+    parameters : the sampled parameters
+    metric : the metric, a METRICS key (default "steady_s")
+
+    Returns
+    -------
+    (name, rho), or (None, nan) if no parameter varies
+    """
     ran = [r for r in rows if not math.isnan(r[metric])]
     best, best_rho = None, math.nan
     for name in parameters:
@@ -306,12 +425,23 @@ def best_parameter(rows: list[dict], parameters: list[str], metric: str = "stead
 
 
 def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[str]) -> list[Path]:
-    """Write FIGURES into folder `out`: the envelope of ||s||(t) over the
-    runs of `envelope` (id -> samples every ENVELOPE_STEP s; median and
-    5-95 % band, log scale, the nominal run -1 on top), the histograms of
-    the metrics of `rows`, and steady_s and the reaching time each against
-    the `parameters` entry that explains it best (best_parameter), failed
-    runs marked. Returns the paths."""
+    """Write FIGURES: the envelope of ||s||(t) over the runs of `envelope`
+    (median and 5-95 % band, log scale, the nominal run -1 on top), the
+    histograms of the metrics of `rows`, and floor_s and the reaching time
+    (SENSITIVITY) each against the `parameters` entry that explains it best
+    (best_parameter), failed runs marked.
+
+    Parameters
+    ----------
+    out : the folder
+    rows : the campaign table
+    envelope : run id -> ||s|| samples every ENVELOPE_STEP s
+    parameters : the sampled parameters
+
+    Returns
+    -------
+    the paths of the figures
+    """
     plt = _pyplot()
     out = Path(out)
     paths = [out / name for name in FIGURES]
@@ -356,6 +486,7 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
 
 
 def _pyplot():
+    """matplotlib.pyplot on the Agg backend (no display needed)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -365,6 +496,14 @@ def _pyplot():
 
 
 def _save(plt, fig, path: Path) -> None:
+    """Save a figure and close it.
+
+    Parameters
+    ----------
+    plt : matplotlib.pyplot
+    fig : the figure
+    path : the file, written at 110 dpi
+    """
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -46,9 +46,15 @@ RECORD = ([f"controller.s[{i}]" for i in range(1, 4)] + [f"controller.nu[{j}]" f
 
 @dataclass(frozen=True)
 class Job:
-    """One run: `run_id` (-1: the nominal run), `values`
-    ("instance.variable" -> start value), the `scenario` (parameter set),
-    `stop_time` and `step` (s)."""
+    """One run.
+
+    Parameters
+    ----------
+    run_id : the run's id (-1: the nominal run)
+    values : "instance.variable" -> start value
+    scenario : the parameter set
+    stop_time, step : s
+    """
 
     run_id: int
     values: dict
@@ -79,8 +85,13 @@ class RunResult:
 
 @dataclass
 class Closed:
-    """The closed loop shipped to the workers: `ssp`, the bytes of its SSP
-    archive, and `digest`, their SHA-256 (hex)."""
+    """The closed loop shipped to the workers.
+
+    Parameters
+    ----------
+    ssp : the bytes of its SSP archive
+    digest : their SHA-256 (hex)
+    """
 
     ssp: bytes
     digest: str = ""
@@ -160,10 +171,19 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
 
 
 def local_runs(closed: Closed, jobs: list[Job], workers: int):
-    """Run `jobs` on the closed loop `closed` (a Closed) on `workers` local
-    processes (ProcessPoolExecutor);
-    yields each RunResult as it finishes (in no set order). Closing the
-    generator (e.g. on Ctrl-C) cancels the runs not started."""
+    """Run jobs on local processes (ProcessPoolExecutor). Closing the
+    generator (e.g. on Ctrl-C) cancels the runs not started.
+
+    Parameters
+    ----------
+    closed : the closed loop, a Closed
+    jobs : the runs
+    workers : the number of local processes
+
+    Yields
+    ------
+    each RunResult as it finishes (in no set order)
+    """
     pool = futures.ProcessPoolExecutor(max_workers=workers, initializer=_worker_start,
                                        initargs=(os.getpid(),))
     try:
@@ -206,11 +226,26 @@ def _watch(parent: int) -> None:
 
 
 def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
-    """Run `jobs` on the closed loop `closed` (a Closed) on Dask: `scheduler` "local-dask" starts a LocalCluster
-    of `workers` single-threaded worker processes, else it is the address
-    of an existing scheduler (tcp://host:port). The SSP's bytes are
-    scattered to every worker once. Yields each RunResult as it finishes.
-    Raises CoSimulationError (one line) if the scheduler cannot be reached."""
+    """Run jobs on Dask. The SSP's bytes are scattered to every worker once.
+
+    Parameters
+    ----------
+    closed : the closed loop, a Closed
+    jobs : the runs
+    scheduler : "local-dask" starts a LocalCluster of `workers`
+        single-threaded worker processes, else it is the address of an
+        existing scheduler (tcp://host:port)
+    workers : the worker processes of a "local-dask" cluster
+
+    Yields
+    ------
+    each RunResult as it finishes
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) if the scheduler cannot be reached
+    """
     import dask  # imported here: Dask takes a second to import, the other commands need none
     from distributed import Client, LocalCluster, as_completed
 
@@ -240,10 +275,16 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
 
 
 def _local_cluster(cluster_class, workers: int, scratch: str):
-    """A `cluster_class` (distributed.LocalCluster) of `workers`
-    single-threaded worker processes, started with SIGINT ignored, which
-    they inherit: Ctrl-C is the campaign's (it closes the cluster), not a
-    traceback from every worker."""
+    """A cluster of single-threaded worker processes, started with SIGINT
+    ignored, which they inherit: Ctrl-C is the campaign's (it closes the
+    cluster), not a traceback from every worker.
+
+    Parameters
+    ----------
+    cluster_class : distributed.LocalCluster
+    workers : the number of worker processes
+    scratch : the workers' local directory
+    """
     in_main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
     try:
@@ -255,12 +296,24 @@ def _local_cluster(cluster_class, workers: int, scratch: str):
 
 
 def _connect(client_class, address: str):
-    """A `client_class` (distributed.Client) of the scheduler at `address`
-    within CONNECT_TIMEOUT, the handshake included (a peer that never
-    answers would hold Client forever): the attempt runs in a thread of its
-    own, left behind if it does not finish. Raises TimeoutError, or
-    OSError for whatever the attempt raised (a peer sending garbage, a
-    tls:// address without a TLS configuration)."""
+    """A client of the scheduler at `address` within CONNECT_TIMEOUT, the
+    handshake included (a peer that never answers would hold Client
+    forever): the attempt runs in a thread of its own, left behind if it
+    does not finish.
+
+    Parameters
+    ----------
+    client_class : distributed.Client
+    address : the scheduler's address
+
+    Raises
+    ------
+    TimeoutError
+        if the attempt does not finish in time
+    OSError
+        for whatever the attempt raised (a peer sending garbage, a tls://
+        address without a TLS configuration)
+    """
     from dask.utils import parse_timedelta
 
     found = {}

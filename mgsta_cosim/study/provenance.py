@@ -38,10 +38,16 @@ converged, not converged, diverged)."""
 
 
 def describe(scenario: str, overrides: list[Override], step: float = PAPER_STEP) -> str:
-    """What a run is, in words: "scenario 'paper'", and with `overrides`
-    (the Overrides that take effect) or a communication `step` (s) other
-    than the paper's "scenario 'paper' with controller.k1=40,
-    controller.k2=13, h = 0.002 s". `scenario`: a study scenario."""
+    """What a run is, in words: "scenario 'paper'", and with overrides or a
+    communication step other than the paper's "scenario 'paper' with
+    controller.k1=40, controller.k2=13, h = 0.002 s".
+
+    Parameters
+    ----------
+    scenario : a study scenario
+    overrides : the Overrides that take effect
+    step : the communication step, s (named if other than the paper's)
+    """
     changes = [f"{o.name}={o.value!r}" for o in overrides]
     if step != PAPER_STEP:
         changes.append(f"h = {step:g} s")
@@ -57,8 +63,13 @@ def command_line(argv: list[str]) -> str:
 
 def fmus_used(models: Path | str, chosen: dict[str, str]) -> dict[str, dict]:
     """instance -> {"implementation", "file", "sha256", "guid"} of the FMUs
-    of folder `models` a run with the implementations `chosen` (instance ->
-    "native" or "python") used."""
+    a run used.
+
+    Parameters
+    ----------
+    models : the folder of the FMUs
+    chosen : the run's implementations, instance -> "native" or "python"
+    """
     return {instance: {"implementation": choice,
                        **fmu_fingerprint(Path(models) / FMU_FILES[instance][choice])}
             for instance, choice in chosen.items()}
@@ -107,12 +118,18 @@ def run_record(settings: RunSettings, argv: list[str], fmus: dict[str, dict], st
                wall_time: float, algorithm: str = "gauss-seidel") -> dict:
     """The record of a run as a JSON-ready dict.
 
-    Parameters: settings, the run's RunSettings; argv, its arguments as
-    typed (without the program); fmus, `fmus_used`'s table; status and
-    reason, `run_status`'s; metrics, metrics.summary's values (None for a
-    run that stopped early); rows, the rows of its CSV; started, its start
-    (an aware datetime in UTC); wall_time, s from the start to the end of
-    the run; algorithm, the master's ("gauss-seidel" or "jacobi")."""
+    Parameters
+    ----------
+    settings : the run's RunSettings
+    argv : its arguments as typed (without the program)
+    fmus : `fmus_used`'s table
+    status, reason : `run_status`'s
+    metrics : metrics.summary's values (None for a run that stopped early)
+    rows : the rows of its CSV
+    started : its start (an aware datetime in UTC)
+    wall_time : s from the start to the end of the run
+    algorithm : the master's ("gauss-seidel" or "jacobi")
+    """
     used = {id(o) for o in settings.used()}
     return {
         "format": FORMAT,
@@ -138,7 +155,17 @@ def run_record(settings: RunSettings, argv: list[str], fmus: dict[str, dict], st
 
 
 def write_record(path: Path | str, record: dict) -> Path:
-    """Write `record` (run_record's) as JSON to the file `path`; returns it."""
+    """Write a record as JSON to a file.
+
+    Parameters
+    ----------
+    path : the file
+    record : run_record's
+
+    Returns
+    -------
+    `path`, a Path
+    """
     path = Path(path)
     path.write_text(json.dumps(record, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     return path
