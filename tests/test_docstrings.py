@@ -3,7 +3,7 @@ parameters has a numpydoc Parameters section naming each parameter at the
 start of its own line (`name : ...`, or `a, b : ...` for a group), not
 run-on prose. SCOPE lists the directories (and files) held to it so far;
 the rest of the package is added to it as it is converted. PENDING lists
-files inside SCOPE that are left out for now."""
+files inside SCOPE left out until they are converted (none at present)."""
 import ast
 import re
 from pathlib import Path
@@ -16,10 +16,9 @@ SCOPE = ["mgsta_cosim/cosim", "mgsta_cosim/equations", "mgsta_cosim/fmus", "fmu_
          "mgsta_cosim/study", "mgsta_cosim/campaign", "mgsta_cosim/cli", "mgsta_cosim/design",
          "mgsta_cosim/__init__.py"]
 
-# Rewritten in another change; add them once they follow the habit (remove
-# each from this list as it is converted).
-PENDING = ["mgsta_cosim/study/provenance.py", "mgsta_cosim/campaign/results.py",
-           "mgsta_cosim/campaign/driver.py", "mgsta_cosim/campaign/runner.py"]
+# Files of SCOPE not yet converted (e.g. one being rewritten in another
+# change), each removed from this list once it follows the habit; none now.
+PENDING = []
 
 ENTRY = re.compile(r"^\s*([A-Za-z_]\w*(?:\s*,\s*[A-Za-z_]\w*)*)\s*:")
 
