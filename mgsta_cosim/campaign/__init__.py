@@ -3,7 +3,8 @@
 `spec`: the TOML campaign spec and its checks; `sampling`: distributions
 and the sampling methods (Latin hypercube, random, grid); `runner`: the
 runs on local processes or Dask; `results`: runs.csv, summary.txt, the
-figures; `driver`: `campaign`, from the spec to the results.
+figures; `region`: the region of attraction over sampled initial states;
+`driver`: `campaign`, from the spec to the results.
 """
 from ..cosim.lazy import exports
 

@@ -12,6 +12,7 @@ import numpy as np
 from ..cosim import CoSimulationError, write_csv, write_ssp
 from ..study import build_models, default_fmus, plots, run, system
 from ..study.outputs import OutputError, OutputFiles
+from .region import REGION
 from .results import ENVELOPE, FIGURES, RUNS, SUMMARY, Table, passes, summary_text, worst_run, write_figures
 from .runner import Closed, Job, RunResult, dask_runs, default_workers, local_runs
 from .sampling import grid_size, run_seed, unit_points
@@ -106,7 +107,7 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     with contextlib.ExitStack() as stack:
         table = None
         if out is not None:
-            stack.enter_context(OutputFiles(Path(out) / RUNS, (ENVELOPE, SUMMARY, *FIGURES)))
+            stack.enter_context(OutputFiles(Path(out) / RUNS, (ENVELOPE, SUMMARY, *FIGURES, REGION)))
             table = Table(Path(out), names)
             table.check_links(WORST)
         try:

@@ -23,6 +23,7 @@ from scipy.stats import spearmanr
 from ..cosim import CoSimulationError
 from ..study import verdict
 from ..study.outputs import OutputError
+from .region import REGION, region_axes, region_lines, region_points
 from .runner import ENVELOPE_STEP
 from .spec import METRICS
 
@@ -36,6 +37,9 @@ SENSITIVITY = ("floor_s", "reaching_time")
 PERCENTILES = (5, 50, 95)
 STATUSES = (*verdict.STATUSES, "failed")
 """The statuses of a row of runs.csv: a run's verdict, or failed."""
+REGION_STYLE = {verdict.CONVERGED: ("tab:green", "o", 10), verdict.NOT_CONVERGED: ("tab:orange", "s", 12),
+                verdict.DIVERGED: ("tab:red", "x", 16), "failed": ("0.4", "+", 16)}
+"""The colour, marker and size of each status in the region figure."""
 
 
 def columns(parameters: list[str]) -> list[str]:
@@ -70,7 +74,7 @@ class Table:
         OutputError
             (one line) if one is
         """
-        names = [RUNS, ENVELOPE, SUMMARY, *FIGURES, worst]
+        names = [RUNS, ENVELOPE, SUMMARY, *FIGURES, REGION, worst]
         paths = [self.out / name for name in names]
         if (self.out / worst).is_dir() and not (self.out / worst).is_symlink():
             paths += sorted((self.out / worst).iterdir())
@@ -387,6 +391,9 @@ def summary_text(rows: list[dict], parameters: list[str], criteria: dict) -> str
             [math.nan] * (len(PERCENTILES) + 1)
         lines.append(f"{name:<16}" + "".join(f"{v:>12.4g}" for v in cells)
                      + f"{values.size - good.size:>6}")
+    region = region_lines(rows, parameters)
+    if region:
+        lines += ["", "region of attraction: the verdicts by distance from the origin", *region]
     worst = worst_run(rows)
     lines.append("")
     if worst is None:
@@ -429,7 +436,8 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
     (median and 5-95 % band, log scale, the nominal run -1 on top), the
     histograms of the metrics of `rows`, and floor_s and the reaching time
     (SENSITIVITY) each against the `parameters` entry that explains it best
-    (best_parameter), failed runs marked.
+    (best_parameter), failed runs marked; and REGION, the region of
+    attraction, when the campaign samples two initial states or more.
 
     Parameters
     ----------
@@ -479,10 +487,45 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
             ax.set(xlabel=name, title=f"{METRICS[metric]} against {name}\n"
                                       f"(Spearman rho {rho:+.2f}, the largest |rho|)")
             ax.legend(fontsize=8)
-        ax.set(ylabel=METRICS[metric], yscale="log" if metric == "steady_s" else "linear")
+        ax.set(ylabel=METRICS[metric], yscale="log" if metric == "floor_s" else "linear")
         ax.grid(alpha=0.3)
     _save(plt, fig, paths[2])
-    return paths
+    region = _region_figure(plt, out / REGION, rows, parameters)
+    return paths + ([region] if region else [])
+
+
+def _region_figure(plt, path: Path, rows: list[dict], parameters: list[str]) -> Path | None:
+    """Draw the region of attraction: one panel per pair of sampled initial
+    states (region.region_axes), each run a point at its initial state in
+    the colour of its status.
+
+    Parameters
+    ----------
+    plt : matplotlib.pyplot
+    path : the figure's file (removed if the campaign samples fewer than
+        two initial states: an older campaign's)
+    rows : the campaign table
+    parameters : the sampled parameters
+
+    Returns
+    -------
+    `path`, or None if there is no figure to draw
+    """
+    pairs = region_axes(parameters)
+    if not pairs:
+        path.unlink(missing_ok=True)
+        return None
+    fig, axes = plt.subplots(1, len(pairs), figsize=(4.6 * len(pairs), 4.4), squeeze=False)
+    for ax, (x, y) in zip(axes[0], pairs):
+        for status, (xs, ys) in region_points(rows, x, y).items():
+            colour, marker, size = REGION_STYLE[status]
+            ax.scatter(xs, ys, c=colour, marker=marker, s=size, label=f"{status} ({len(xs)})")
+        ax.set(xlabel=x, ylabel=y)
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle("Region of attraction: each run's verdict at its initial state", fontsize=10)
+    _save(plt, fig, path)
+    return path
 
 
 def _pyplot():

@@ -21,7 +21,7 @@ PROG = "python -m mgsta_cosim.cli.discretization"
 
 def main(argv=None) -> int:
     """The command line `argv` (default sys.argv[1:]): write the comparison
-    figure into --out and print both tables.
+    figure into --out and print the three tables.
 
     Returns
     -------
@@ -44,6 +44,8 @@ def main(argv=None) -> int:
     print(discretization.markdown(rows))
     print()
     print(discretization.markdown(discretization.scaling(args.models), with_step=True))
+    print()
+    print(discretization.markdown(discretization.conditions(args.models)))
     return 0
 
 

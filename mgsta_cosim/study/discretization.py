@@ -5,7 +5,9 @@ command that writes them: `python -m mgsta_cosim.cli.discretization`).
 For the paper's nominal (`paper`, `disturbed`: kappa = 0.84, 0.84, 40.6)
 and the matched one (`matched`, `matched-disturbed`: kappa = 1), each
 discretization of the controller (1 explicit Euler, 2 implicit, 3
-implicit-d) at h = 1 ms, and the floor's scaling over h = 0.5, 1, 2 ms.
+implicit-d) at h = 1 ms, the floor's scaling over h = 0.5, 1, 2 ms, and
+each under the plant's sensor noise, a measurement delay and a voltage
+limit (CONDITIONS).
 """
 from __future__ import annotations
 
@@ -17,18 +19,28 @@ from ..equations import implicit
 from . import metrics
 from .runner import StudyRun, run
 
-__all__ = ["DISCRETIZATIONS", "run_discretized", "comparison", "scaling", "figure",
-           "markdown"]
+__all__ = ["DISCRETIZATIONS", "CONDITIONS", "run_discretized", "comparison", "scaling",
+           "conditions", "figure", "markdown"]
 
 DISCRETIZATIONS = {implicit.EXPLICIT: "explicit", implicit.IMPLICIT: "implicit",
                    implicit.IMPLICIT_D: "implicit-d"}
 """Codes of the controller's `discretization` parameter."""
 SCENARIOS = ("paper", "disturbed", "matched", "matched-disturbed")
 STEPS = (5e-4, 1e-3, 2e-3)
+NOISE = 1e-4
+"""The noise's standard deviation of CONDITIONS, on every q (m, m, rad) and dq (m/s, m/s, rad/s)."""
+CONDITIONS = {
+    "ideal": {},
+    f"noise sigma {NOISE:g}": {f"robot.{v}[{i}]": NOISE for v in ("noise_q", "noise_dq")
+                               for i in (1, 2, 3)},
+    "delay 1 step": {"robot.delay_steps": 1},
+    "nu_max 12 V": {"robot.nu_max": 12.0},
+}
+"""The plant's actuators and sensors of the `conditions` table: name -> start values."""
 
 
 def run_discretized(models: Path, scenario: str, code: int, step: float = 1e-3,
-                    stop_time: float = 10.0) -> StudyRun:
+                    stop_time: float = 10.0, plant: dict | None = None) -> StudyRun:
     """The all-native closed loop of the FMUs in folder `models` for one scenario
     and discretization.
 
@@ -39,13 +51,15 @@ def run_discretized(models: Path, scenario: str, code: int, step: float = 1e-3,
     code : the controller's `discretization`
     step : communication step, s, also the controller's h; default 1e-3
     stop_time : s, default 10
+    plant : more start values (the plant's sensors and actuators), default none
 
     Returns
     -------
     the StudyRun
     """
     return run(models, scenario, stop_time, step, fmus="native",
-               start_values={"controller.discretization": code, "controller.h": step})
+               start_values={"controller.discretization": code, "controller.h": step,
+                             **(plant or {})})
 
 
 def _row(result: StudyRun, scenario: str, code: int, step: float) -> dict:
@@ -103,6 +117,26 @@ def scaling(models: Path, scenarios=("matched", "matched-disturbed", "paper"),
             for scenario in scenarios for code in DISCRETIZATIONS for step in STEPS]
 
 
+def conditions(models: Path, scenarios=("matched-disturbed", "disturbed"),
+               stop_time: float = 10.0) -> list[dict]:
+    """Each discretization at h = 1 ms under each of CONDITIONS.
+
+    Parameters
+    ----------
+    models : the folder of the FMUs
+    scenarios : the scenarios, default matched-disturbed and disturbed
+    stop_time : of each run, s, default 10
+
+    Returns
+    -------
+    table rows, each with its "condition"
+    """
+    return [{**_row(run_discretized(models, scenario, code, 1e-3, stop_time, plant), scenario,
+                    code, 1e-3), "condition": name}
+            for scenario in scenarios for name, plant in CONDITIONS.items()
+            for code in DISCRETIZATIONS]
+
+
 def figure(runs: dict, path: Path) -> Path:
     """||s|| (log scale) and a steady-state zoom of nu_1 (t in [8, 8.03] s),
     explicit vs implicit vs implicit-d, for the disturbed scenario with the
@@ -151,14 +185,18 @@ def markdown(rows: list[dict], with_step: bool = False) -> str:
     ----------
     rows : the table rows
     with_step : add a column of the step h, default False
+
+    Rows with a "condition" (`conditions`') have a column of it.
     """
-    head = "| scenario | discretization |" + (" h (ms) |" if with_step else "") + \
-        " steady sup‖s‖ | chattering (V/s) | reaching (s) |"
+    condition = bool(rows) and "condition" in rows[0]
+    head = "| scenario |" + (" plant |" if condition else "") + " discretization |" + \
+        (" h (ms) |" if with_step else "") + " steady sup‖s‖ | chattering (V/s) | reaching (s) |"
     lines = [head, "|" + " --- |" * (head.count("|") - 1)]
     for r in rows:
         reach = "not reached" if not np.isfinite(r["reaching"]) else f"{r['reaching']:.3f}"
         step = f" {r['h'] * 1e3:g} |" if with_step else ""
-        lines.append(f"| {r['scenario']} | {r['discretization']} |{step} {r['steady']:.3g} | "
+        plant = f" {r['condition']} |" if condition else ""
+        lines.append(f"| {r['scenario']} |{plant} {r['discretization']} |{step} {r['steady']:.3g} | "
                      f"{r['chattering']:.3g} | {reach} |")
     return "\n".join(lines)
 

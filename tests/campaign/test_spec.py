@@ -1,5 +1,6 @@
 """The campaign spec (issue #11, item 2): the shipped spec loads; every
 bad entry is one line naming it; `percent` is around the nominal."""
+import math
 from pathlib import Path
 
 import pytest
@@ -86,6 +87,18 @@ def test_the_shipped_spec_loads():
         assert name in spec.parameters
     assert spec.parameters["robot.payload_mass"]["uniform"] == [0.0, 0.5 * 2.8]
     assert spec.parameters["robot.effectiveness[1]"]["uniform"] == [0.5, 1.0]
+
+
+def test_the_shipped_initial_states_spec_loads_and_fits_the_loop(models):
+    from mgsta_cosim import study
+    from mgsta_cosim.campaign.spec import check_against
+
+    spec = load_spec(ROOT / "campaigns" / "initial_states.toml")
+    assert (spec.scenario, spec.stop_time, spec.fmus, spec.runs) == ("paper", 20.0, "native", 500)
+    assert spec.parameters["robot.q0[1]"]["uniform"] == [-5.0, 5.0]
+    assert spec.parameters["robot.q0[3]"]["uniform"] == [-math.pi, math.pi]
+    assert {f"robot.dq0[{i}]" for i in (1, 2, 3)} <= set(spec.parameters)
+    check_against(spec, study.system(models, fmus="native"))      # every name is the loop's
 
 
 def test_percent_is_around_the_nominal_and_needs_one():
