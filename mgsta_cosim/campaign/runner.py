@@ -14,6 +14,7 @@ from __future__ import annotations
 import atexit
 import concurrent.futures as futures
 import hashlib
+import logging
 import math
 import multiprocessing.util
 import os
@@ -268,10 +269,22 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
             pending = [client.submit(execute_run, shipped, job, pure=False) for job in jobs]
             for done in as_completed(pending):
                 yield done.result()
+        except BaseException:   # Ctrl-C, SIGTERM, a closed generator: the cluster goes quietly
+            _quiet_distributed()
+            raise
         finally:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def _quiet_distributed() -> None:
+    """Silence distributed's loggers in this process below CRITICAL: a
+    campaign stopped part-way closes its client and cluster mid-operation
+    (a scatter, a gather), which the scheduler (in this process for
+    "local-dask") would log as a traceback on stderr."""
+    for name in ("distributed", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 def _local_cluster(cluster_class, workers: int, scratch: str):

@@ -109,3 +109,44 @@ def test_resume_refuses_a_binary_or_latin_1_runs_csv(models, tmp_path, data, pro
         campaign(parse_spec(SPEC), workers=1, out=out, resume=True, models=models)
     assert str(info.value) == f"{out / 'runs.csv'}, {problem} (not written by a campaign); use another --out"
     assert (out / "runs.csv").read_bytes() == data
+
+
+@pytest.mark.slow
+def test_a_dask_campaign_stopped_mid_scatter_logs_no_traceback(models, monkeypatch, capfd):
+    """Ctrl-C while the SSP is scattered: closing the client mid-operation
+    makes the in-process scheduler log a traceback (seen under load); the
+    campaign silences distributed's loggers before it closes them."""
+    import logging
+
+    import distributed
+
+    from mgsta_cosim.campaign import runner
+
+    for name in ("distributed", "tornado"):   # restored after the test
+        monkeypatch.setattr(logging.getLogger(name), "level", logging.getLogger(name).level)
+    real_close = distributed.Client.close
+
+    def scatter(self, *args, **kwargs):
+        raise KeyboardInterrupt
+
+    def close(self, *args, **kwargs):
+        try:
+            raise OSError("stream closed")
+        except OSError:
+            logging.getLogger("distributed.core").exception("Exception while handling op scatter")
+        return real_close(self, *args, **kwargs)
+
+    monkeypatch.setattr(distributed.Client, "scatter", scatter)
+    monkeypatch.setattr(distributed.Client, "close", close)
+    logged = []
+    handler = logging.Handler()
+    handler.emit = logged.append
+    logging.getLogger("distributed.core").addHandler(handler)
+    try:
+        closed = runner.Closed(b"not an ssp", "0" * 64)
+        with pytest.raises(KeyboardInterrupt):
+            list(runner.dask_runs(closed, [], "local-dask", 1))
+    finally:
+        logging.getLogger("distributed.core").removeHandler(handler)
+    assert [r.getMessage() for r in logged if r.exc_info] == []
+    assert "Traceback" not in capfd.readouterr().err
