@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 
 from .. import design
@@ -136,6 +137,9 @@ def _academic(args, progress: design.bounds.Progress) -> int:
     args : the parsed args
     progress : reported to
     """
+    if args.figure and not os.path.isdir(os.path.dirname(os.path.abspath(args.figure))):
+        print(f"error: --figure: no directory {os.path.dirname(args.figure)}", file=sys.stderr)
+        return 2
     plant = design.AcademicPlant(gbar=args.gbar, d1=args.d1, h0=args.h0, b=args.b)
     extra = []
     out, _ = run_design(design.academic_model(plant), _sampling(args), _sampling(args, seed=1),
@@ -159,8 +163,64 @@ def _academic(args, progress: design.bounds.Progress) -> int:
                              "initial_norm": 2.0, "initial_states": 8}
         extra.append(f"simulation (Euler h={args.h:g}, g = gbar sign(sin 5t), 8 states "
                              f"with ||x0|| = 2): reaching time {t_reach:.4g} s, floor {floor:.3g}")
+    if args.simulated_boundary or args.figure:
+        code = _boundary(args, plant, out, extra, progress)
+        if code:
+            return code
     progress.close()
     _emit(out, args, extra)
+    return 0
+
+
+def _boundary(args, plant, out, extra, progress) -> int:
+    """`--simulated-boundary` / `--figure`: Theorem 1's bracket of the largest
+    gbar beside the simulated one for the designed gains, into `out` and `extra`.
+
+    Parameters
+    ----------
+    args : the parsed args
+    plant : the AcademicPlant (--d1, --h0, --b; its gbar is replaced)
+    out : `run_design`'s dict, gets "boundary"
+    extra : the lines printed after the table, get two more
+    progress : reported to
+
+    Returns
+    -------
+    the exit code, 0 if it went through
+    """
+    bd = design.boundary
+    d = out["algorithm1"]
+    if not d["feasible"]:
+        print(f"error: cannot simulate: {d['message']}", file=sys.stderr)
+        return 2
+    th = bd.theorem_bracket(_sampling(args), progress=progress)
+    sim, verdicts = bd.simulated_bracket(d["k1"], d["k2"], plant=plant, progress=progress)
+    failing = [v.worst for v in verdicts if not v.converged]
+    exact = math.sqrt(5.0) - 2.0
+    ratio = sim.lo / th.lo
+    r = bd.RUN
+    out["boundary"] = {
+        "sqrt5_minus_2": exact, "theorem": th.as_dict(),
+        "simulated": {**sim.as_dict(), "k1": d["k1"], "k2": d["k2"], **bd.RUN,
+                      "initial_states": 8, "initial_norm": 2.0,
+                      "switchings": [s.name for s in bd.SWITCHINGS],
+                      "failing_switchings": sorted(set(failing))},
+        "ratio": ratio}
+    hi = "none below 0.999" if math.isnan(sim.hi) else f"{sim.hi:.4f}"
+    extra += [f"largest gbar, Theorem 1 (eq:FeasibCond): [{th.lo:.5f}, {th.hi:.5f}] "
+              f"(sqrt(5) - 2 = {exact:.5f})",
+              f"largest gbar, simulation with k1 = {d['k1']:.4g}, k2 = {d['k2']:.4g} "
+              f"({len(bd.SWITCHINGS)} switchings incl. greedy, 8 states ||x0|| = 2, Euler "
+              f"h = {r['h']:g} s, ||x|| <= {r['threshold']:g} over the last {r['hold']:g} s of "
+              f"{r['T']:g} s): [{sim.lo:.4f}, {hi}], {ratio:.2f}x the theorem's"]
+    if args.figure:
+        grid = [round(0.1 * i, 2) for i in range(9)] + [round(0.9 + 0.01 * i, 2) for i in range(10)]
+        sweep = bd.sweep(d["k1"], d["k2"], grid, plant=plant, progress=progress)
+        bd.plot_boundary(args.figure, sweep, th, sim)
+        out["boundary"]["figure"] = str(args.figure)
+        out["boundary"]["sweep"] = [{"gbar": v.gbar, "tail_sup": v.tail_sup,
+                                     "converged": v.converged} for v in sweep]
+        extra.append(f"figure: {args.figure}")
     return 0
 
 
@@ -246,6 +306,13 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="also bisect the largest gbar with (eq:FeasibCond)")
     a.add_argument("--simulate", action="store_true",
                    help="also simulate the loop with the designed gains (--h, --T)")
+    a.add_argument("--simulated-boundary", action="store_true",
+                   help="also bisect the largest gbar at which the loop with the designed gains "
+                        "converges in simulation under worst-case switching, beside the theorem's "
+                        "bracket (about a minute)")
+    a.add_argument("--figure", metavar="PNG",
+                   help="also sweep gbar and write the figure of --simulated-boundary to PNG "
+                        "(implies it; a few minutes)")
     a.add_argument("--d1", type=float, default=0.5,
                    help="||Delta_1|| of the perturbation (default: 0.5)")
     a.add_argument("--h0", type=float, default=0.25, help="amplitude of h(t) in f2 (default: 0.25)")

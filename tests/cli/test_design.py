@@ -54,3 +54,33 @@ def test_robot_progress_goes_to_stderr_and_json_stays_valid(capsys):
     assert any(line.startswith("design: Q check of k1 = 42, k2 = 13 over 12 values of p2 (")
                for line in lines)
     assert "design:" not in out
+
+
+def test_academic_simulated_boundary_json_and_table(monkeypatch, capsys):
+    """--simulated-boundary: the theorem's bracket (real, around sqrt(5) - 2) and the
+    simulated one (here of a stand-in verdict that converges below 0.6) side by
+    side, in the table and in --json; the bracket is as wide as the tolerance."""
+    from mgsta_cosim.design import boundary as bd
+
+    def fake(plant, k1, k2, **kw):
+        ok = plant.gbar < 0.6
+        return bd.Verdict(plant.gbar, ok, False, 1e-6 if ok else 1.0, "greedy", 6.0)
+
+    monkeypatch.setattr(bd, "run", fake)
+    argv = ["design", "academic", "--directions", "8", "--simulated-boundary"]
+    assert main(argv + ["--json"]) == 0
+    b = json.loads(capsys.readouterr().out)["boundary"]
+    assert b["theorem"]["lo"] <= b["sqrt5_minus_2"] + 1e-3 and b["theorem"]["width"] <= 1e-4
+    s = b["simulated"]
+    assert s["lo"] < 0.6 <= s["hi"] and s["width"] <= 1e-3 and s["failing_switchings"] == ["greedy"]
+    assert b["ratio"] == pytest.approx(s["lo"] / b["theorem"]["lo"])
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "largest gbar, Theorem 1 (eq:FeasibCond): [0.236" in text
+    assert f"[{s['lo']:.4f}, {s['hi']:.4f}]" in text
+
+
+def test_academic_figure_in_a_missing_directory_is_one_line(tmp_path, capsys):
+    assert main(["design", "academic", "--figure", str(tmp_path / "no" / "f.png")]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 1 and "--figure" in err
