@@ -312,7 +312,7 @@ def register(subparsers) -> argparse.ArgumentParser:
                         "bracket (about a minute)")
     a.add_argument("--figure", metavar="PNG",
                    help="also sweep gbar and write the figure of --simulated-boundary to PNG "
-                        "(implies it; a few minutes)")
+                        "(implies it; a few minutes) (default: no figure)")
     a.add_argument("--d1", type=float, default=0.5,
                    help="||Delta_1|| of the perturbation (default: 0.5)")
     a.add_argument("--h0", type=float, default=0.25, help="amplitude of h(t) in f2 (default: 0.25)")
