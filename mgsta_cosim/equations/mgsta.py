@@ -2,7 +2,7 @@
 "Problem Statement" and "The Motivation Example").
 
     u  = -k1 phi1(s) + b G0(q)^-1 v                       (eq:GSTA)
-    v' = -k2 phi2(s)
+    v' = -k2 phi2(s)                                        (eq:GSTA), (eq:ST2)
     phi1(x) = (alpha ||x||^-p + beta) x                     (eq:ST1)
     phi2(x) = J(x) phi1(x) = c(x) phi1(x)                   (eq:ST2)
     c(x)    = alpha (1 - p) ||x||^-p + beta                 (eq:c)
@@ -10,6 +10,13 @@
 For the robot, x is the sliding variable s = Theta q~ + q~' (q~ = q - q_d),
 G0(q) = M0(q) = (k_an r_en / r_an) M_n^-1 R(theta)^T, and the armature
 voltages are nu = E^+ u.
+
+The controller structure (issue 21, item 4; `control`'s `structure`):
+PAPER = 1 is (eq:GSTA) above, the default; G0_NORMALISED = 2 applies G0^-1
+to the whole law, u = G0(q)^-1 (-k1 phi1(s) + b v), so that with G = G0 the
+sliding dynamics become s' = -k1 phi1(s) + b v + (perturbation): the
+classical decoupled MGSTA in s, instead of s' = -k1 G0 phi1(s) + b v. The
+integrator v' = -k2 phi2(s) is the same in both.
 
 The functions broadcast over leading axes (x of shape (..., n)) so the
 design tool can evaluate them on many samples at once. At x = 0 they are
@@ -35,10 +42,15 @@ import numpy as np
 
 from .robot import RobotParameters, constants, matvec, rotation, wheel_pinv
 
-__all__ = ["ControlOutputs", "ControllerParameters", "MAX_SAMPLE_STEPS", "c_scalar", "control",
-           "integrator_rate", "is_sample_instant", "jacobian_phi1", "matched_parameters", "matvec3",
+__all__ = ["ControlOutputs", "ControllerParameters", "G0_NORMALISED", "MAX_SAMPLE_STEPS", "PAPER",
+           "STRUCTURES", "c_scalar", "control", "control_input", "integrator_rate", "is_sample_instant", "jacobian_phi1", "matched_parameters", "matvec3",
            "nominal_input_matrix", "nominal_input_matrix_inv", "phi1", "phi2", "sample_period",
            "sampled_integrator_step", "scaled_jacobian", "sliding_variable", "voltages"]
+
+PAPER, G0_NORMALISED = 1, 2   # values of the controller FMUs' `structure` parameter
+STRUCTURES = {PAPER: "paper", G0_NORMALISED: "G0-normalised"}
+"""Controller structure code -> name: 1 u = -k1 phi1(s) + b G0^-1 v (eq:GSTA),
+2 u = G0^-1 (-k1 phi1(s) + b v)."""
 
 MAX_SAMPLE_STEPS = 1_000_000
 """The largest admitted `sample_steps` N (a sample period of N communication steps)."""
@@ -276,7 +288,43 @@ class ControlOutputs(NamedTuple):
     s: np.ndarray    # sliding variable, (3,)
 
 
-def control(q, dq, qd, dqd, v, par: ControllerParameters, Epinv=None) -> ControlOutputs:
+def control_input(s, v, theta, par: ControllerParameters, structure: int = PAPER) -> np.ndarray:
+    """The MGSTA control u from s and v, in the chosen structure.
+
+    1 (PAPER, the default): u = -k1 phi1(s) + b G0(q)^-1 v (eq:GSTA), as
+    -k1 phi1(s) plus b times `matvec3`(G0^-1, v). 2 (G0_NORMALISED):
+    u = G0(q)^-1 (-k1 phi1(s) + b v), as `matvec3`(G0^-1, -k1 phi1(s) + b v).
+    phi1 is (eq:ST1), G0^-1 `nominal_input_matrix_inv`.
+
+    Parameters
+    ----------
+    s : the sliding variable, (m/s, m/s, rad/s), (3,)
+    v : the integrator state, (m/s2, m/s2, rad/s2), (3,)
+    theta : the heading q[2] of G0(q), rad
+    par : the ControllerParameters
+    structure : 1 (PAPER) or 2 (G0_NORMALISED)
+
+    Returns
+    -------
+    u, (V/m, V/m, V) (u = E nu), (3,)
+
+    Raises
+    ------
+    ValueError
+        if `structure` is not a key of STRUCTURES
+    """
+    G0inv = nominal_input_matrix_inv(theta, par.Mn, par.kan, par.ran, par.ren)
+    f = phi1(s, par.alpha, par.beta, par.p)
+    if structure == PAPER:
+        return -par.k1 * f + par.b * matvec3(G0inv, v)
+    if structure == G0_NORMALISED:
+        return matvec3(G0inv, -par.k1 * f + par.b * np.asarray(v, float))
+    raise ValueError(f"structure = {structure!r} must be one of "
+                     + ", ".join(f"{k} ({name})" for k, name in STRUCTURES.items()))
+
+
+def control(q, dq, qd, dqd, v, par: ControllerParameters, Epinv=None,
+            structure: int = PAPER) -> ControlOutputs:
     """Direct-feedthrough part of the controller: s, u (eq:GSTA), nu = E^+ u.
 
     Parameters
@@ -285,14 +333,15 @@ def control(q, dq, qd, dqd, v, par: ControllerParameters, Epinv=None) -> Control
     v : integrator state, (3,)
     par : the ControllerParameters
     Epinv : precomputed E^+ (4x3), default wheel_pinv(par.L, par.r)
+    structure : the law of `control_input`: 1 (PAPER, eq:GSTA, the default)
+        or 2 (G0_NORMALISED)
 
     Returns
     -------
     ControlOutputs(nu, u, s)
     """
     s = sliding_variable(q, dq, qd, dqd, par.Theta)
-    G0inv = nominal_input_matrix_inv(q[2], par.Mn, par.kan, par.ran, par.ren)
-    u = -par.k1 * phi1(s, par.alpha, par.beta, par.p) + par.b * matvec3(G0inv, v)
+    u = control_input(s, v, q[2], par, structure)
     return ControlOutputs(nu=voltages(u, par, Epinv), u=u, s=s)
 
 

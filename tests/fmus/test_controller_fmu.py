@@ -4,24 +4,9 @@ import numpy as np
 import pytest
 
 from mgsta_cosim.equations import mgsta
-from helpers import get, open_fmu, put
+from helpers import get, hand_written_law, open_fmu, put
 
 PAR = mgsta.ControllerParameters()
-
-
-def expected(q, dq, qd, dqd, v):
-    """Hand-written (eq:GSTA) for diagonal Theta, independent of mgsta.control."""
-    s = 2.0 * (q - qd) + (dq - dqd)
-    ns = np.linalg.norm(s)
-    r = ns ** -0.4 if ns > 0 else 0.0
-    th = q[2]
-    R = np.array([[np.cos(th), np.sin(th), 0], [-np.sin(th), np.cos(th), 0], [0, 0, 1]])
-    G0 = (0.0130 * 57 / 1.9) * np.linalg.inv(7.7341 * np.eye(3)) @ R.T
-    u = -42.0 * (r + 1.0) * s + 3.0 * np.linalg.solve(G0, v)
-    E = np.array([[1, 1, 1, 1], [1, -1, 1, -1], [0.11, -0.11, -0.11, 0.11]]) / 0.042
-    nu = np.linalg.lstsq(E, u, rcond=None)[0]  # minimum-norm solution = E^+ u
-    vdot = -13.0 * (0.6 * r + 1.0) * (r + 1.0) * s
-    return s, u, nu, vdot
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -37,7 +22,7 @@ def test_outputs_match_the_law_on_random_inputs(models, seed):
                 qd, dqd = q.copy(), dq.copy()
             for name, value in zip(("q", "dq", "qd", "dqd"), (q, dq, qd, dqd)):
                 put(fmu, vr, name, value)
-            s, u, nu, vdot = expected(q, dq, qd, dqd, v)
+            s, u, nu, vdot = hand_written_law(q, dq, qd, dqd, v)
             assert get(fmu, vr, "s", 3) == pytest.approx(s, rel=1e-12, abs=1e-14)
             assert get(fmu, vr, "u", 3) == pytest.approx(u, rel=1e-10, abs=1e-10)
             assert get(fmu, vr, "nu", 4) == pytest.approx(nu, rel=1e-10, abs=1e-10)

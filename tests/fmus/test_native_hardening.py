@@ -90,6 +90,8 @@ HOSTILE = {
                            "sampling phase extra[4] must be a whole number"),
     "sample_steps 0": (lambda i: _value_offset(i, "sample_steps"), "<d", 0.0,
                        "sample_steps = 0 must lie in [1, 1000000]"),
+    "structure 3": (lambda i: _value_offset(i, "structure"), "<d", 3.0,
+                    "structure = 3 must be one of 1 (paper), 2 (G0-normalised)"),
     "discretization 4": (lambda i: _value_offset(i, "discretization"), "<d", 4.0,
                          "discretization = 4 must be one of"),
     "h = 0": (lambda i: _value_offset(i, "h"), "<d", 0.0, "h = 0 must be > 0"),
@@ -138,7 +140,7 @@ def test_serialized_state_layout_is_the_documented_one(models):
     inst = _warm(models)
     blob = _good_state(inst)
     assert len(blob) == VALUES + 8 * (len(inst.vr) + N_EXTRA)
-    assert blob[:8] == b"MGSTA3\0\0"
+    assert blob[:8] == b"MGSTA4\0\0"
     assert struct.unpack_from("<I", blob, MODE)[0] == LEGAL_MODES["StepComplete"]
     assert struct.unpack_from("<d", blob, TIME)[0] == 5 * H
     assert struct.unpack_from("<d", blob, _value_offset(inst, "v0[1]"))[0] == 0.25

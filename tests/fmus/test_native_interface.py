@@ -22,7 +22,7 @@ def descriptions(models):
 
 def test_same_variables_and_modelstructure(descriptions):
     py, native = descriptions
-    assert len(native.modelVariables) == 49   # 45 + discretization, h, sample_steps, iterations[1]
+    assert len(native.modelVariables) == 50   # 45 + discretization, h, sample_steps, iterations[1], structure
     assert interface(native) == interface(py)
     assert structure(native.outputs) == structure(py.outputs)
     assert structure(native.initialUnknowns) == structure(py.initialUnknowns)
@@ -55,7 +55,7 @@ def test_start_values_read_back_equal(models, descriptions):
     table against the Python slave's own defaults."""
     names = [v.name for v in descriptions[0].modelVariables if v.type == "Real"]
     integers = [v.name for v in descriptions[0].modelVariables if v.type == "Integer"]
-    assert integers == ["discretization", "sample_steps"]
+    assert integers == ["discretization", "sample_steps", "structure"]
     values = {}
     for fmu in (PYTHON, NATIVE):
         inst = Driven(models / fmu).initialize()

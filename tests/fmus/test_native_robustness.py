@@ -116,8 +116,8 @@ def test_null_and_out_of_range_arguments(lib):
     assert inst.GetReal(None, 1, value) == ERROR
     assert inst.GetReal(refs(0), 1, None) == ERROR
     assert inst.SetReal(refs(0), 1, None) == ERROR
-    assert inst.GetReal(refs(49), 1, value) == ERROR
-    assert "value reference 49" in inst.last()[1]
+    assert inst.GetReal(refs(50), 1, value) == ERROR
+    assert "value reference 50" in inst.last()[1]
     assert inst.SetReal(refs(12), 1, reals(1.0)) == ERROR         # nu[1] is an output
     assert inst.GetInteger(refs(0), 1, (ctypes.c_int * 1)()) == ERROR
     assert inst.GetReal(None, 0, None) == OK                        # nothing asked

@@ -57,7 +57,7 @@ def test_build_writes_the_all_native_ssp_with_the_same_sets(models):
         for name, values in python.parameter_sets.items():
             assert native.parameter_sets[name] == values, name
             # every parameter of robot (15 of them its sensors and saturation), controller, reference
-            assert len(values) == (44 + 15) + 23 + 11
+            assert len(values) == (44 + 15) + 24 + 11
 
 
 def test_the_native_ssp_runs_as_the_study_does(models):

@@ -59,15 +59,33 @@ static double dot3(const double a[3], const double b[3]) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+/* mgsta.control_input: 1 (paper) u = -k1 phi1(s) + b G0^-1 v (eq:GSTA),
+ * 2 (G0-normalised) u = G0^-1 (-k1 phi1(s) + b v). */
+void mgsta_control_input(const MgstaParameters *par, const double s[3], const double v[3],
+                         double theta, int structure, double u[3]) {
+    double f[3], G[3][3], w[3];
+    phi1(par, s, f);
+    nominal_input_matrix_inv(par, theta, G);
+    if (structure == MGSTA_G0_NORMALISED) {
+        for (int i = 0; i < 3; i++) w[i] = -par->k1 * f[i] + par->b * v[i];
+        for (int i = 0; i < 3; i++) u[i] = dot3(G[i], w);
+    } else {
+        for (int i = 0; i < 3; i++) u[i] = -par->k1 * f[i] + par->b * dot3(G[i], v);
+    }
+}
+
+void mgsta_outputs_structure(const MgstaParameters *par, const double q[3], const double dq[3],
+                             const double qd[3], const double dqd[3], const double v[3],
+                             int structure, MgstaOutputs *out) {
+    mgsta_sliding(par, q, dq, qd, dqd, out->s);
+    mgsta_control_input(par, out->s, v, q[2], structure, out->u);
+    mgsta_voltages(par, out->u, out->nu);
+}
+
 void mgsta_outputs(const MgstaParameters *par, const double q[3], const double dq[3],
                    const double qd[3], const double dqd[3], const double v[3],
                    MgstaOutputs *out) {
-    double f[3], G[3][3];
-    mgsta_sliding(par, q, dq, qd, dqd, out->s);
-    phi1(par, out->s, f);
-    nominal_input_matrix_inv(par, q[2], G);
-    for (int i = 0; i < 3; i++) out->u[i] = -par->k1 * f[i] + par->b * dot3(G[i], v);
-    mgsta_voltages(par, out->u, out->nu);
+    mgsta_outputs_structure(par, q, dq, qd, dqd, v, MGSTA_PAPER, out);
 }
 
 void mgsta_sliding(const MgstaParameters *par, const double q[3], const double dq[3],
@@ -91,6 +109,9 @@ const char *mgsta_check_parameter(const char *vector, double value) {
     if (strcmp(vector, "discretization") == 0)
         return value == MGSTA_EXPLICIT || value == MGSTA_IMPLICIT || value == MGSTA_IMPLICIT_D
                    ? NULL : "must be one of 1 (explicit Euler), 2 (implicit), 3 (implicit-d)";
+    if (strcmp(vector, "structure") == 0)
+        return value == MGSTA_PAPER || value == MGSTA_G0_NORMALISED
+                   ? NULL : "must be one of 1 (paper), 2 (G0-normalised)";
     if (strcmp(vector, "sample_steps") == 0)
         return value >= 1 && value <= MGSTA_MAX_SAMPLE_STEPS ? NULL : "must lie in [1, 1000000]";
     if (strcmp(vector, "p") == 0) return value > 0.0 && value <= 0.5 ? NULL : "must lie in (0, 0.5]";

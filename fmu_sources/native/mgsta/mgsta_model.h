@@ -3,7 +3,8 @@
  * mgsta_cosim/equations/mgsta.py, with no FMI in it.
  *
  *   s  = Theta (q - qd) + (dq - dqd)                 sliding variable
- *   u  = -k1 phi1(s) + b G0(q)^-1 v                  (eq:GSTA)
+ *   u  = -k1 phi1(s) + b G0(q)^-1 v                  (eq:GSTA), structure 1
+ *   u  = G0(q)^-1 (-k1 phi1(s) + b v)                G0-normalised, structure 2
  *   v' = -k2 phi2(s)
  *   phi1(x) = (alpha ||x||^-p + beta) x              (eq:ST1)
  *   phi2(x) = c(x) phi1(x),
@@ -39,11 +40,26 @@ typedef struct {
 void mgsta_sliding(const MgstaParameters *par, const double q[3], const double dq[3],
                    const double qd[3], const double dqd[3], double s[3]);
 
+/* Values of the parameter `structure` (mgsta.STRUCTURES). */
+#define MGSTA_PAPER 1
+#define MGSTA_G0_NORMALISED 2
+
 /* s, u and nu for configuration q = [x, y, theta], velocity dq, desired
- * qd, dqd and integrator state v (the direct-feedthrough part). */
+ * qd, dqd and integrator state v (the direct-feedthrough part), with the
+ * paper's law (eq:GSTA). */
 void mgsta_outputs(const MgstaParameters *par, const double q[3], const double dq[3],
                    const double qd[3], const double dqd[3], const double v[3],
                    MgstaOutputs *out);
+
+/* The same in the controller structure `structure`: MGSTA_PAPER
+ * (eq:GSTA) or MGSTA_G0_NORMALISED, u = G0(q)^-1 (-k1 phi1(s) + b v). */
+void mgsta_outputs_structure(const MgstaParameters *par, const double q[3], const double dq[3],
+                             const double qd[3], const double dqd[3], const double v[3],
+                             int structure, MgstaOutputs *out);
+
+/* u of structure `structure` from s, v and the heading theta (rad) of G0. */
+void mgsta_control_input(const MgstaParameters *par, const double s[3], const double v[3],
+                         double theta, int structure, double u[3]);
 
 /* Values of the parameter `discretization` and of the solve's status. */
 #define MGSTA_EXPLICIT 1

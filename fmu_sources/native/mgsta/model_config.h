@@ -3,7 +3,8 @@
 #ifndef MODEL_CONFIG_H
 #define MODEL_CONFIG_H
 
-#define MODEL_STATE_MAGIC "MGSTA3"  /* tags its FMU states (3: with the sampling phase and hold) */
+#define MODEL_STATE_MAGIC "MGSTA4"  /* tags its FMU states (3: with the sampling phase and hold,
+                                       4: with the parameter structure) */
 #define N_EXTRA 16                  /* prediction p[0..2] and its flag, the phase k mod N, the
                                        held nu, u, s, iterations (v is the output v[1..3]) */
 
