@@ -19,9 +19,8 @@ stays. The implicit modes take `h` as T: every doStep must be h / N.
 The Integer parameter `structure` (issue 21, item 4) picks the law's form:
 1 the paper's u = -k1 phi1(s) + b G0(q)^-1 v (eq:GSTA, the default), 2 the
 G0-normalised u = G0(q)^-1 (-k1 phi1(s) + b v) (mgsta.control_input); v's
-integrator is the same. Structure 2 is defined for explicit Euler (also
-sampled); with discretization 2 or 3 nu and u are NaN and every doStep is
-refused with the reason.
+integrator is the same; in the implicit modes the step of
+implicit.implicit_step for that structure.
 Equations: mgsta_equations.mgsta and mgsta_equations.implicit.
 """
 import numpy as np
@@ -51,8 +50,6 @@ U_UNITS = ("V/m", "V/m", "V")
 """Units of u = E nu (E has 1/r in its x and y rows, L/r in its theta row)."""
 DISCRETIZATIONS = {implicit.EXPLICIT: "explicit Euler", implicit.IMPLICIT: "implicit",
                    implicit.IMPLICIT_D: "implicit-d"}
-STRUCTURE_REASON = ("structure = 2 (G0-normalised) is defined for discretization = 1 "
-                    "(explicit Euler) only, not for the implicit discretizations 2 and 3")
 H_TOLERANCE = 1e-9   # relative: N times the communication step must equal h (implicit modes)
 HELD = ("nu", "u", "s", "iterations")
 """The outputs held between samples (zero-order hold); v is the state."""
@@ -108,7 +105,7 @@ class MGSTAController(VectorSlave):
         self.parameter("structure", mgsta.PAPER, chk.one_of(mgsta.STRUCTURES),
                        "structure of the law, a code (Integer, no unit): 1 = the paper's "
                        "u = -k1 phi1(s) + b G0^-1 v (eq:GSTA, the default), 2 = G0-normalised "
-                       "u = G0^-1 (-k1 phi1(s) + b v), with discretization 1 only", kind=Integer)
+                       "u = G0^-1 (-k1 phi1(s) + b v)", kind=Integer)
         self.v = np.array(DEFAULTS.v0, float)
         self.prediction = None   # p_k of "implicit-d"; None until the first step (p_0 = s_0)
         self.phase = 0           # k mod N: the communication point k's place in its period
@@ -144,11 +141,8 @@ class MGSTAController(VectorSlave):
                                 structure)
             return {"nu": out.nu, "u": out.u, "s": out.s, "v": self.v, "iterations": [0.0]}
         s = mgsta.sliding_variable(d["q"], d["dq"], d["qd"], d["dqd"], par.Theta)
-        if structure != mgsta.PAPER:    # not defined: refused at doStep (STRUCTURE_REASON)
-            return {"nu": np.full(4, np.nan), "u": np.full(3, np.nan), "s": s, "v": self.v,
-                    "iterations": [0.0]}
         step = implicit.implicit_step(s, self.v, self.prediction, d["q"][2], self.value("h"),
-                                      par, variant)
+                                      par, variant, structure)
         return {"nu": mgsta.voltages(step.u, par, self._Epinv), "u": step.u, "s": s, "v": self.v,
                 "iterations": [float(step.iterations)], "step": step}
 
@@ -170,8 +164,8 @@ class MGSTAController(VectorSlave):
 
         At a sample (phase 0) the outputs are held (if N > 1) and v advances
         over the sample period T = N step_size in one; between samples only
-        the phase advances. Explicit: v += T v' (either structure). Implicit
-        (structure 1 only, else `fail`): N step_size must
+        the phase advances. Explicit: v += T v' (either structure). Implicit:
+        N step_size must
         equal h (within H_TOLERANCE) at every step, and a failed scalar solve
         fails the sample's step (`fail`).
 
@@ -182,9 +176,6 @@ class MGSTAController(VectorSlave):
         """
         n = int(self.data["sample_steps"][0])
         explicit = int(self.data["discretization"][0]) == implicit.EXPLICIT
-        if not explicit and int(self.data["structure"][0]) != mgsta.PAPER:
-            self.fail(STRUCTURE_REASON)
-            return False
         if not explicit:
             h = self.value("h")
             if abs(mgsta.sample_period(n, step_size) - h) > H_TOLERANCE * h:

@@ -23,6 +23,13 @@ BRACKET_FAILED and y = NaN: the FMUs turn it into fmi2Error.
 At p = 1/2, h^2 b k2 phi2(y) has norm -> C0 = h^2 b k2 alpha^2 (1 - p) as
 y -> 0 (phi2 is set-valued at 0): y = 0 solves step 3 whenever ||w|| <= C0,
 with phi2(0) := w / (h^2 b k2). w = 0 gives y = 0 for every p.
+The G0-normalised structure (mgsta.G0_NORMALISED, u = G0^-1 (-k1 phi1(s) +
+b v)): with G = G0 the sliding dynamics are s' = -k1 phi1(s) + b v, and
+the implicit Euler step s_{k+1} = s_k + e_k + h (-k1 phi1(s_{k+1}) +
+b v_{k+1}), v_{k+1} = v_k - h k2 phi2(s_{k+1}) gives step 3 with G0k
+replaced by I (Sym(I) > 0: the bracket never fails) and
+u_k = G0k^-1 (-k1 phi1(y) + b v_{k+1}); p_{k+1} = y - e_k = s_k + h G0k u_k
+as before.
 The 3x3 solves use the adjugate (Cramer's rule); like every operation of
 the step they are plain IEEE double arithmetic and libm's exp, log, pow
 and sqrt in a fixed order, which the native controller's C code
@@ -35,7 +42,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .mgsta import ControllerParameters, matvec3, nominal_input_matrix, nominal_input_matrix_inv
+from .mgsta import (G0_NORMALISED, PAPER, ControllerParameters, nominal_input_matrix,
+                    nominal_input_matrix_inv, structured_input)
 from .robot import adjugate3, dot
 
 __all__ = ["EXPLICIT", "IMPLICIT", "IMPLICIT_D", "MAX_ITERATIONS", "OK", "BRACKET_FAILED",
@@ -215,8 +223,12 @@ def solve_radius(w, G0, h, par: ControllerParameters) -> RadiusSolution:
 
 
 def implicit_step(s, v, prediction, theta, h, par: ControllerParameters,
-                  variant: int) -> ImplicitStep:
+                  variant: int, structure: int = PAPER) -> ImplicitStep:
     """One step of the implicit MGSTA (module docstring, steps 1-4).
+
+    Structure 2 (G0-normalised, u = G0^-1 (-k1 phi1 + b v)): step 3 with
+    G0k replaced by I and u_k = G0k^-1 (-k1 phi1(y) + b v_{k+1}) (module
+    docstring).
 
     Parameters
     ----------
@@ -227,6 +239,8 @@ def implicit_step(s, v, prediction, theta, h, par: ControllerParameters,
     h : sampling period, s
     par : ControllerParameters
     variant : IMPLICIT or IMPLICIT_D
+    structure : the controller structure, mgsta.PAPER (eq:GSTA) or
+        mgsta.G0_NORMALISED
 
     Returns
     -------
@@ -239,9 +253,12 @@ def implicit_step(s, v, prediction, theta, h, par: ControllerParameters,
     else:
         e = np.zeros(3)
     w = s + e + h * par.b * v
-    G0 = nominal_input_matrix(theta, par.Mn, par.kan, par.ran, par.ren)
+    if structure == G0_NORMALISED:
+        G0 = np.eye(3)
+    else:
+        G0 = nominal_input_matrix(theta, par.Mn, par.kan, par.ran, par.ren)
     sol = solve_radius(w, G0, h, par)
     v_next = v - h * par.k2 * sol.phi2
     G0inv = nominal_input_matrix_inv(theta, par.Mn, par.kan, par.ran, par.ren)
-    u = -par.k1 * sol.phi1 + par.b * matvec3(G0inv, v_next)
+    u = structured_input(sol.phi1, v_next, G0inv, par, structure)
     return ImplicitStep(u, v_next, sol.y - e, sol.iterations, sol.status)

@@ -45,7 +45,8 @@ from .robot import RobotParameters, constants, matvec, rotation, wheel_pinv
 __all__ = ["ControlOutputs", "ControllerParameters", "G0_NORMALISED", "MAX_SAMPLE_STEPS", "PAPER",
            "STRUCTURES", "c_scalar", "control", "control_input", "integrator_rate", "is_sample_instant", "jacobian_phi1", "matched_parameters", "matvec3",
            "nominal_input_matrix", "nominal_input_matrix_inv", "phi1", "phi2", "sample_period",
-           "sampled_integrator_step", "scaled_jacobian", "sliding_variable", "voltages"]
+           "sampled_integrator_step", "scaled_jacobian", "sliding_variable", "structured_input",
+           "voltages"]
 
 PAPER, G0_NORMALISED = 1, 2   # values of the controller FMUs' `structure` parameter
 STRUCTURES = {PAPER: "paper", G0_NORMALISED: "G0-normalised"}
@@ -288,19 +289,19 @@ class ControlOutputs(NamedTuple):
     s: np.ndarray    # sliding variable, (3,)
 
 
-def control_input(s, v, theta, par: ControllerParameters, structure: int = PAPER) -> np.ndarray:
-    """The MGSTA control u from s and v, in the chosen structure.
+def structured_input(f, v, G0inv, par: ControllerParameters, structure: int = PAPER):
+    """u from phi1's value f, v and G0^-1 in the chosen structure.
 
-    1 (PAPER, the default): u = -k1 phi1(s) + b G0(q)^-1 v (eq:GSTA), as
-    -k1 phi1(s) plus b times `matvec3`(G0^-1, v). 2 (G0_NORMALISED):
-    u = G0(q)^-1 (-k1 phi1(s) + b v), as `matvec3`(G0^-1, -k1 phi1(s) + b v).
-    phi1 is (eq:ST1), G0^-1 `nominal_input_matrix_inv`.
+    1 (PAPER): u = -k1 f + b G0^-1 v (eq:GSTA), as -k1 f plus b times
+    `matvec3`(G0^-1, v). 2 (G0_NORMALISED): u = G0^-1 (-k1 f + b v), as
+    `matvec3`(G0^-1, -k1 f + b v). f is phi1(s) (`control_input`) or
+    phi1(y) of the implicit step (implicit.implicit_step).
 
     Parameters
     ----------
-    s : the sliding variable, (m/s, m/s, rad/s), (3,)
+    f : the value of phi1 (eq:ST1), (3,)
     v : the integrator state, (m/s2, m/s2, rad/s2), (3,)
-    theta : the heading q[2] of G0(q), rad
+    G0inv : G0(q)^-1, `nominal_input_matrix_inv`, (3, 3)
     par : the ControllerParameters
     structure : 1 (PAPER) or 2 (G0_NORMALISED)
 
@@ -313,14 +314,33 @@ def control_input(s, v, theta, par: ControllerParameters, structure: int = PAPER
     ValueError
         if `structure` is not a key of STRUCTURES
     """
-    G0inv = nominal_input_matrix_inv(theta, par.Mn, par.kan, par.ran, par.ren)
-    f = phi1(s, par.alpha, par.beta, par.p)
     if structure == PAPER:
         return -par.k1 * f + par.b * matvec3(G0inv, v)
     if structure == G0_NORMALISED:
         return matvec3(G0inv, -par.k1 * f + par.b * np.asarray(v, float))
     raise ValueError(f"structure = {structure!r} must be one of "
                      + ", ".join(f"{k} ({name})" for k, name in STRUCTURES.items()))
+
+
+def control_input(s, v, theta, par: ControllerParameters, structure: int = PAPER) -> np.ndarray:
+    """The MGSTA control u from s and v, in the chosen structure.
+
+    1 (PAPER, the default): u = -k1 phi1(s) + b G0(q)^-1 v (eq:GSTA);
+    2 (G0_NORMALISED): u = G0(q)^-1 (-k1 phi1(s) + b v); by
+    `structured_input` with f = phi1(s) (eq:ST1).
+
+    Parameters
+    ----------
+    s : the sliding variable, (m/s, m/s, rad/s), (3,)
+    theta : the heading q[2] of G0(q), rad
+    v, par, structure : as in `structured_input`
+
+    Returns
+    -------
+    u as `structured_input` returns it (ValueError for another structure)
+    """
+    G0inv = nominal_input_matrix_inv(theta, par.Mn, par.kan, par.ran, par.ren)
+    return structured_input(phi1(s, par.alpha, par.beta, par.p), v, G0inv, par, structure)
 
 
 def control(q, dq, qd, dqd, v, par: ControllerParameters, Epinv=None,

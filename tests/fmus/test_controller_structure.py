@@ -4,8 +4,9 @@ u = G0(q)^-1 (-k1 phi1(s) + b v), in both controller FMUs. Structure 2's
 outputs equal a hand-written law at random states (and both twins agree bit
 for bit); structure 1 set explicitly is the default run, bit for bit; the
 closed loop with structure 2 is the same in both twins, its controller
-columns recomputed from its inputs; structure 2 with an implicit
-discretization and bad codes are refused with a reason."""
+columns recomputed from its inputs; its implicit step (G0 replaced by I in
+the solve) solves its equations and runs in both twins bit for bit; bad
+codes are refused with a reason."""
 import numpy as np
 import pytest
 
@@ -19,7 +20,6 @@ H = 1e-3
 CONTROLLERS = ["MGSTAController.fmu", "MGSTAControllerNative.fmu"]
 PAR = mgsta.ControllerParameters()
 SCENARIO_PAR = {"paper": PAR, "matched": mgsta.matched_parameters()}   # study's nominal models
-X = [0.1, -0.2, 0.3, 0.05, 0.0, -0.1, 0.0, 0.0, 0.7, 0.5, 0.5, 0.0]   # q, dq, qd, dqd
 NU, U, S, V = (slice(OUTPUTS.index(f"{n}[1]"), OUTPUTS.index(f"{n}[1]") + k)
                for n, k in (("nu", 4), ("u", 3), ("s", 3), ("v", 3)))
 
@@ -152,25 +152,73 @@ def test_bad_structure_is_refused_with_the_same_reason(models, value):
         f"structure = {value} must be one of 1 (paper), 2 (G0-normalised)")
 
 
-@pytest.mark.parametrize("fmu", CONTROLLERS)
+def hand_phi(y, power):
+    """(alpha ||y||^-p + beta) y and c(y) phi1(y) at the default alpha, beta, p,
+    by NumPy's norm (independent of mgsta)."""
+    n = np.linalg.norm(y)
+    r = n ** -0.4 if n > 0 else 0.0
+    f1 = (r + 1.0) * y
+    return f1 if power == 1 else (0.6 * r + 1.0) * f1
+
+
+@pytest.mark.parametrize("variant", [im.IMPLICIT, im.IMPLICIT_D])
+@pytest.mark.parametrize("seed", range(4))
+def test_implicit_step_of_structure_two_solves_its_equations(variant, seed):
+    """implicit_step(structure=2), at any heading (also |theta| >= pi/2, where
+    the paper structure's solve fails): y = p_{k+1} + e_k solves y + h k1
+    phi1(y) + h^2 b k2 phi2(y) = w (G0 replaced by I), v_{k+1} = v_k - h k2
+    phi2(y), G0 u_k = -k1 phi1(y) + b v_{k+1}, s_k + h G0 u_k = p_{k+1}."""
+    rng = np.random.default_rng(seed)
+    s, v, prediction = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
+    theta, h = rng.uniform(-3.0, 3.0), 10.0 ** rng.uniform(-4, -1)
+    step = im.implicit_step(s, v, prediction, theta, h, PAR, variant, mgsta.G0_NORMALISED)
+    assert step.status == im.OK and step.iterations > 0
+    e = s - prediction if variant == im.IMPLICIT_D else np.zeros(3)
+    y = step.p_next + e
+    w = s + e + h * 3.0 * v
+    np.testing.assert_allclose(y + h * 42.0 * hand_phi(y, 1) + h * h * 3.0 * 13.0 * hand_phi(y, 2),
+                               w, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(step.v_next, v - h * 13.0 * hand_phi(y, 2), rtol=1e-11, atol=1e-12)
+    G0 = mgsta.nominal_input_matrix(theta, PAR.Mn, PAR.kan, PAR.ran, PAR.ren)
+    np.testing.assert_allclose(G0 @ step.u, -42.0 * hand_phi(y, 1) + 3.0 * step.v_next,
+                               rtol=1e-11, atol=1e-11)
+    np.testing.assert_allclose(s + h * (G0 @ step.u), step.p_next, rtol=1e-11, atol=1e-12)
+    paper = im.implicit_step(s, v, prediction, theta, h, PAR, variant)
+    assert not np.array_equal(paper.u, step.u)
+
+
 @pytest.mark.parametrize("mode", [im.IMPLICIT, im.IMPLICIT_D])
 @pytest.mark.parametrize("order", ["structure first", "discretization first"])
-def test_structure_two_with_an_implicit_discretization_is_refused(models, fmu, mode, order):
-    """Structure 2 is defined for explicit Euler only: with discretization 2
-    or 3 (set in either order) nu and u cannot be read (not finite) and
-    doStep is fmi2Error with the reason, the state kept."""
+def test_implicit_structure_two_in_both_twins(models, mode, order):
+    """Structure 2 with discretization 2 or 3 (set in either order): both
+    twins give the outputs of implicit_step(structure=2) chained over random
+    inputs (v and the prediction p carried), bit for bit, with heading
+    beyond pi/2 too; the iterations are the solve's."""
+    inputs = random_inputs(11, n=20)
     pairs = [("structure", 2), ("discretization", mode)]
     if order == "discretization first":
         pairs.reverse()
-    inst = Driven(models / fmu).initialize(**dict(pairs), h=H)
-    inst.set(INPUTS, X)
-    assert inst.status_of(inst.slave.getReal, [inst.vr["u[1]"]]) == "error"
-    before = inst.get(["s[1]", "s[2]", "s[3]", "v[1]", "v[2]", "v[3]"])
-    assert inst.status_of(inst.slave.doStep, 0.0, H) == "error"
-    assert any("structure = 2 (G0-normalised) is defined for discretization = 1" in e
-               for e in inst.errors()), inst.log
-    assert np.array_equal(inst.get(["s[1]", "s[2]", "s[3]", "v[1]", "v[2]", "v[3]"]), before)
-    inst.close()
+    got = {}
+    for fmu in CONTROLLERS:
+        inst = Driven(models / fmu).initialize(**dict(pairs), h=H)
+        rows = []
+        for k, row in enumerate(inputs):
+            inst.set(INPUTS, row)
+            rows.append(inst.get(OUTPUTS + ["iterations[1]"]))
+            inst.step(k, H)
+            assert not inst.errors(), inst.log
+        inst.close()
+        got[fmu] = np.array(rows)
+    assert np.array_equal(got[CONTROLLERS[0]], got[CONTROLLERS[1]])
+    v, prediction = np.zeros(3), None
+    for k, row in enumerate(inputs):
+        s = mgsta.sliding_variable(row[0:3], row[3:6], row[6:9], row[9:12], PAR.Theta)
+        step = im.implicit_step(s, v, prediction, row[2], H, PAR, mode, mgsta.G0_NORMALISED)
+        expected = np.concatenate([mgsta.voltages(step.u, PAR), step.u, s, v,
+                                   [step.iterations]])
+        assert np.array_equal(got[CONTROLLERS[0]][k], expected), k
+        v, prediction = step.v_next, step.p_next
+    assert np.any(np.abs(inputs[:, 2]) > np.pi / 2)
 
 
 @pytest.mark.parametrize("fmu", CONTROLLERS)

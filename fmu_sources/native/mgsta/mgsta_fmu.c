@@ -11,8 +11,7 @@
  *               sampling period the implicit law assumes, s), sample_steps
  *               (N >= 1, the controller's sample period in communication
  *               steps), structure (1 the paper's law (eq:GSTA), 2 the
- *               G0-normalised u = G0^-1 (-k1 phi1(s) + b v), explicit
- *               Euler only)
+ *               G0-normalised u = G0^-1 (-k1 phi1(s) + b v))
  *   outputs     nu (armature voltages, V), u (eq:GSTA), s (sliding
  *               variable), v (the integrator state of (eq:GSTA)),
  *               iterations (of the implicit scalar solve, 0 if explicit)
@@ -34,9 +33,9 @@
  * and v stays. N = 1 is the unsampled law above, with the same operations.
  *
  * Structure 2 (issue 21 item 4; mgsta.control_input) changes u only; v,
- * the sampling and the hold are those above. It is defined for explicit
- * Euler: with discretization 2 or 3, nu and u are NaN (reading them is
- * fmi2Error) and every doStep is refused with the reason.
+ * the sampling and the hold are those above. In the implicit modes it is
+ * the implicit step with G0 replaced by I in the solve and u = G0^-1
+ * (-k1 phi1(y) + b v_{k+1}) (implicit.implicit_step).
  */
 #include <math.h>
 #include <string.h>
@@ -48,8 +47,6 @@
 #define HAS_PREDICTION 3  /* extra[HAS_PREDICTION]: 1 once p (extra[0..2]) is set */
 #define H_TOLERANCE 1e-9  /* relative: N x communication step = h in the implicit modes */
 #define PHASE 4           /* extra[PHASE]: k mod N, 0 at a sample instant */
-#define STRUCTURE_REASON "structure = 2 (G0-normalised) is defined for discretization = 1 " \
-    "(explicit Euler) only, not for the implicit discretizations 2 and 3"
 #define HELD 5            /* extra[HELD..HELD + 10]: the held nu[4], u[3], s[3], iterations */
 
 /* The parameter values of values[] as the equations take them. */
@@ -103,7 +100,7 @@ static void implicit_step(const ModelState *st, const MgstaParameters *par, Mgst
     const double *x = st->values;
     const double *prediction = st->extra[HAS_PREDICTION] == 1.0 ? st->extra : NULL;
     mgsta_implicit_step(par, &x[VR_s], &x[VR_v], prediction, x[VR_q + 2], x[VR_h],
-                        (int)x[VR_discretization], step);
+                        (int)x[VR_discretization], (int)x[VR_structure], step);
 }
 
 /* s = Theta (q - qd) + (dq - dqd), u of (eq:GSTA) or of the implicit step,
@@ -125,10 +122,6 @@ void model_outputs(ModelState *st) {
         mgsta_outputs_structure(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_v],
                                 (int)x[VR_structure], &out);
         memcpy(&x[VR_s], out.s, sizeof out.s);
-    } else if (x[VR_structure] != MGSTA_PAPER) {  /* not defined: refused at doStep */
-        mgsta_sliding(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_s]);
-        for (int i = 0; i < 4; i++) out.nu[i] = NAN;
-        for (int i = 0; i < N_AXES; i++) out.u[i] = NAN;
     } else {
         MgstaImplicitStep step;
         mgsta_sliding(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_s]);
@@ -176,8 +169,6 @@ const char *model_step(ModelState *st, double t, double h) {
     double period = n * h;  /* mgsta.sample_period: N = 1 gives h exactly */
     int explicit_mode = st->values[VR_discretization] == MGSTA_EXPLICIT;
     (void)t;
-    if (!explicit_mode && st->values[VR_structure] != MGSTA_PAPER)
-        return STRUCTURE_REASON;
     if (!explicit_mode && fabs(period - st->values[VR_h]) > H_TOLERANCE * st->values[VR_h])
         return "communicationStepSize times sample_steps differs from h, the sampling period "
                "the implicit discretization assumes";

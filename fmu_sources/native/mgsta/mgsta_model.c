@@ -59,19 +59,26 @@ static double dot3(const double a[3], const double b[3]) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-/* mgsta.control_input: 1 (paper) u = -k1 phi1(s) + b G0^-1 v (eq:GSTA),
- * 2 (G0-normalised) u = G0^-1 (-k1 phi1(s) + b v). */
-void mgsta_control_input(const MgstaParameters *par, const double s[3], const double v[3],
-                         double theta, int structure, double u[3]) {
-    double f[3], G[3][3], w[3];
-    phi1(par, s, f);
-    nominal_input_matrix_inv(par, theta, G);
+/* mgsta.structured_input: from phi1's value f, v and G = G0^-1, 1 (paper)
+ * u = -k1 f + b G0^-1 v (eq:GSTA), 2 (G0-normalised) u = G0^-1 (-k1 f + b v). */
+static void structured_input(const MgstaParameters *par, const double f[3], const double v[3],
+                             const double G[3][3], int structure, double u[3]) {
+    double w[3];
     if (structure == MGSTA_G0_NORMALISED) {
         for (int i = 0; i < 3; i++) w[i] = -par->k1 * f[i] + par->b * v[i];
         for (int i = 0; i < 3; i++) u[i] = dot3(G[i], w);
     } else {
         for (int i = 0; i < 3; i++) u[i] = -par->k1 * f[i] + par->b * dot3(G[i], v);
     }
+}
+
+/* mgsta.control_input: structured_input with f = phi1(s). */
+void mgsta_control_input(const MgstaParameters *par, const double s[3], const double v[3],
+                         double theta, int structure, double u[3]) {
+    double f[3], G[3][3];
+    phi1(par, s, f);
+    nominal_input_matrix_inv(par, theta, G);
+    structured_input(par, f, v, G, structure, u);
 }
 
 void mgsta_outputs_structure(const MgstaParameters *par, const double q[3], const double dq[3],
@@ -235,15 +242,20 @@ static int solve_radius(const MgstaParameters *par, const double w[3], const dou
 
 void mgsta_implicit_step(const MgstaParameters *par, const double s[3], const double v[3],
                          const double *prediction, double theta, double h, int variant,
-                         MgstaImplicitStep *out) {
+                         int structure, MgstaImplicitStep *out) {
     double e[3], w[3], G0[3][3], G[3][3], y[3], f1[3], f2[3];
     for (int i = 0; i < 3; i++)
         e[i] = variant == MGSTA_IMPLICIT_D && prediction != NULL ? s[i] - prediction[i] : 0.0;
     for (int i = 0; i < 3; i++) w[i] = s[i] + e[i] + h * par->b * v[i];
-    nominal_input_matrix(par, theta, G0);
+    if (structure == MGSTA_G0_NORMALISED) {  /* step 3 with G0 replaced by I */
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) G0[i][j] = i == j ? 1.0 : 0.0;
+    } else {
+        nominal_input_matrix(par, theta, G0);
+    }
     out->status = solve_radius(par, w, G0, h, y, f1, f2, &out->iterations);
     for (int i = 0; i < 3; i++) out->v_next[i] = v[i] - h * par->k2 * f2[i];
     nominal_input_matrix_inv(par, theta, G);
-    for (int i = 0; i < 3; i++) out->u[i] = -par->k1 * f1[i] + par->b * dot3(G[i], out->v_next);
+    structured_input(par, f1, out->v_next, G, structure, out->u);
     for (int i = 0; i < 3; i++) out->p_next[i] = y[i] - e[i];
 }

@@ -80,10 +80,12 @@ typedef struct {
 
 /* One implicit step from s_k, v_k, the prediction p_k (NULL at the first
  * step: p_0 = s_0), heading theta, sampling period h (s), variant
- * MGSTA_IMPLICIT or MGSTA_IMPLICIT_D. */
+ * MGSTA_IMPLICIT or MGSTA_IMPLICIT_D, structure MGSTA_PAPER or
+ * MGSTA_G0_NORMALISED (the solve with G0 replaced by I, then
+ * u = G0^-1 (-k1 phi1(y) + b v_{k+1}); implicit.implicit_step). */
 void mgsta_implicit_step(const MgstaParameters *par, const double s[3], const double v[3],
                          const double *prediction, double theta, double h, int variant,
-                         MgstaImplicitStep *out);
+                         int structure, MgstaImplicitStep *out);
 
 /* E^+ u: the armature voltages (V) of a control u. */
 void mgsta_voltages(const MgstaParameters *par, const double u[3], double nu[4]);
