@@ -16,6 +16,11 @@ outputs are computed from the current inputs and state, and the doStep
 from there advances v over T in one (explicit: v <- v + T (-k2 phi2(s_j)));
 between samples nu, u, s and iterations hold their sampled values and v
 stays. The implicit modes take `h` as T: every doStep must be h / N.
+The Integer parameter `structure` (issue 21, item 4) picks the law's form:
+1 the paper's u = -k1 phi1(s) + b G0(q)^-1 v (eq:GSTA, the default), 2 the
+G0-normalised u = G0(q)^-1 (-k1 phi1(s) + b v) (mgsta.control_input); v's
+integrator is the same; in the implicit modes the step of
+implicit.implicit_step for that structure.
 Equations: mgsta_equations.mgsta and mgsta_equations.implicit.
 """
 import numpy as np
@@ -97,6 +102,10 @@ class MGSTAController(VectorSlave):
                        "between; 1 (the default) samples at every one", kind=Integer)
         self.output("iterations", 1, "iterations of the implicit scalar solve at the last "
                     "output computation (0: explicit), a count (unit 1)", "1", depends_on=inputs)
+        self.parameter("structure", mgsta.PAPER, chk.one_of(mgsta.STRUCTURES),
+                       "structure of the law, a code (Integer, no unit): 1 = the paper's "
+                       "u = -k1 phi1(s) + b G0^-1 v (eq:GSTA, the default), 2 = G0-normalised "
+                       "u = G0^-1 (-k1 phi1(s) + b v)", kind=Integer)
         self.v = np.array(DEFAULTS.v0, float)
         self.prediction = None   # p_k of "implicit-d"; None until the first step (p_0 = s_0)
         self.phase = 0           # k mod N: the communication point k's place in its period
@@ -126,12 +135,14 @@ class MGSTAController(VectorSlave):
         d = self.data
         par = self.parameters()
         variant = int(d["discretization"][0])
+        structure = int(d["structure"][0])
         if variant == implicit.EXPLICIT:
-            out = mgsta.control(d["q"], d["dq"], d["qd"], d["dqd"], self.v, par, self._Epinv)
+            out = mgsta.control(d["q"], d["dq"], d["qd"], d["dqd"], self.v, par, self._Epinv,
+                                structure)
             return {"nu": out.nu, "u": out.u, "s": out.s, "v": self.v, "iterations": [0.0]}
         s = mgsta.sliding_variable(d["q"], d["dq"], d["qd"], d["dqd"], par.Theta)
         step = implicit.implicit_step(s, self.v, self.prediction, d["q"][2], self.value("h"),
-                                      par, variant)
+                                      par, variant, structure)
         return {"nu": mgsta.voltages(step.u, par, self._Epinv), "u": step.u, "s": s, "v": self.v,
                 "iterations": [float(step.iterations)], "step": step}
 
@@ -153,7 +164,8 @@ class MGSTAController(VectorSlave):
 
         At a sample (phase 0) the outputs are held (if N > 1) and v advances
         over the sample period T = N step_size in one; between samples only
-        the phase advances. Explicit: v += T v'. Implicit: N step_size must
+        the phase advances. Explicit: v += T v' (either structure). Implicit:
+        N step_size must
         equal h (within H_TOLERANCE) at every step, and a failed scalar solve
         fails the sample's step (`fail`).
 

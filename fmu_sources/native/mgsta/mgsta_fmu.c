@@ -10,7 +10,8 @@
  *               (1 explicit Euler, 2 implicit, 3 implicit-d), h (the
  *               sampling period the implicit law assumes, s), sample_steps
  *               (N >= 1, the controller's sample period in communication
- *               steps)
+ *               steps), structure (1 the paper's law (eq:GSTA), 2 the
+ *               G0-normalised u = G0^-1 (-k1 phi1(s) + b v))
  *   outputs     nu (armature voltages, V), u (eq:GSTA), s (sliding
  *               variable), v (the integrator state of (eq:GSTA)),
  *               iterations (of the implicit scalar solve, 0 if explicit)
@@ -30,6 +31,11 @@
  * T (-k2 phi2(s_j)), or the implicit step at h = T, which then needs
  * N h_c = h at every step. At other phases the outputs are the held ones
  * and v stays. N = 1 is the unsampled law above, with the same operations.
+ *
+ * Structure 2 (issue 21 item 4; mgsta.control_input) changes u only; v,
+ * the sampling and the hold are those above. In the implicit modes it is
+ * the implicit step with G0 replaced by I in the solve and u = G0^-1
+ * (-k1 phi1(y) + b v_{k+1}) (implicit.implicit_step).
  */
 #include <math.h>
 #include <string.h>
@@ -94,7 +100,7 @@ static void implicit_step(const ModelState *st, const MgstaParameters *par, Mgst
     const double *x = st->values;
     const double *prediction = st->extra[HAS_PREDICTION] == 1.0 ? st->extra : NULL;
     mgsta_implicit_step(par, &x[VR_s], &x[VR_v], prediction, x[VR_q + 2], x[VR_h],
-                        (int)x[VR_discretization], step);
+                        (int)x[VR_discretization], (int)x[VR_structure], step);
 }
 
 /* s = Theta (q - qd) + (dq - dqd), u of (eq:GSTA) or of the implicit step,
@@ -113,7 +119,8 @@ void model_outputs(ModelState *st) {
     parameters(x, &par);
     x[VR_iterations] = 0.0;
     if (x[VR_discretization] == MGSTA_EXPLICIT) {
-        mgsta_outputs(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_v], &out);
+        mgsta_outputs_structure(&par, &x[VR_q], &x[VR_dq], &x[VR_qd], &x[VR_dqd], &x[VR_v],
+                                (int)x[VR_structure], &out);
         memcpy(&x[VR_s], out.s, sizeof out.s);
     } else {
         MgstaImplicitStep step;
