@@ -11,7 +11,8 @@ from ..cosim.values import parse_number
 from ..study import settings
 
 __all__ = ["positive", "whole", "byte_count", "at_least_two", "assignment", "setting_type",
-           "figure_formats", "time_window", "theta_bound", "coupling_bound"]
+           "figure_formats", "time_window", "theta_bound", "coupling_bound", "mgsta_power",
+           "non_negative", "wheel_factors", "fraction"]
 
 
 def positive(text: str) -> float:
@@ -139,3 +140,49 @@ def coupling_bound(text: str) -> float:
     if not 0 <= v < 1:
         raise argparse.ArgumentTypeError(f"gbar must be in [0, 1), got {text}")
     return v
+
+
+def _number(text: str) -> float:
+    """`text` as a finite number."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"'{text}' is not a finite number")
+    return v
+
+
+def mgsta_power(text: str) -> float:
+    """`text` as the MGSTA power p, in (0, 1/2]."""
+    v = _number(text)
+    if not 0 < v <= 0.5:
+        raise argparse.ArgumentTypeError(f"p must be in (0, 1/2], got {text}")
+    return v
+
+
+def non_negative(text: str) -> float:
+    """`text` as a finite number >= 0."""
+    v = _number(text)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return v
+
+
+def fraction(text: str) -> float:
+    """`text` as a number in (0, 1]."""
+    v = _number(text)
+    if not 0 < v <= 1:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1], got {text}")
+    return v
+
+
+def wheel_factors(text: str) -> tuple:
+    """`text` as four comma-separated wheel effectiveness factors, each in (0, 1]."""
+    parts = text.split(",")
+    if len(parts) != 4:
+        raise argparse.ArgumentTypeError(f"'{text}' is not four comma-separated factors (E1,E2,E3,E4)")
+    values = tuple(_number(part) for part in parts)
+    if not all(0 < v <= 1 for v in values):
+        raise argparse.ArgumentTypeError(f"each factor must be in (0, 1], got {text}")
+    return values

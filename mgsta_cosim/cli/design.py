@@ -7,10 +7,13 @@ import json
 import math
 import sys
 
+from dataclasses import replace
+
 from .. import design
-from ..design.options import NOMINALS, RobotBox
+from ..design.options import DISTURBED, NOMINALS, STRUCTURES, RobotBox
 from .argparser import Parser
-from .argtypes import at_least_two, coupling_bound, positive, theta_bound
+from .argtypes import (at_least_two, coupling_bound, mgsta_power, non_negative, positive,
+                       theta_bound, wheel_factors)
 from .progress import StageProgress
 
 __all__ = ["cmd_academic", "cmd_robot", "register", "render", "run_design"]
@@ -33,13 +36,15 @@ def run_design(model, sampling: design.Sampling, q_sampling: design.Sampling,
     (dict of the results, Constants)
     """
     c = design.estimate_constants(model, sampling, progress=progress)
-    d = design.design_gains(c, model.b)
+    refused = design.algorithm.assumption_1_2_problem(model)
+    d = design.Design(False, refused, failed_step=1) if refused else design.design_gains(c, model.b)
     out = {"model": model.name, "parameters": dict(alpha=model.alpha, beta=model.beta,
                                                    p=model.p, b=model.b, **model.notes),
            "samples": {"pairs": c.pairs, "contexts": c.contexts, "states": c.states,
                        "decades": list(sampling.decades), "directions": sampling.directions},
            "constants": c.values, "feasib_margin": design.feasibility_margin(c),
-           "feasib_cond": design.feasibility_margin(c) > 0, "algorithm1": d.as_dict()}
+           "feasib_cond": design.feasibility_margin(c) > 0,
+           "algorithm1": d.as_dict(), "refused": refused or None}
     if d.feasible:
         q = design.check_q(model, d, q_sampling, progress)
         out["q_check"] = {"min_eig_exact": q.min_eig_exact, "min_eig_paper": q.min_eig_paper,
@@ -76,7 +81,9 @@ def render(out: dict, paper: dict | None = None) -> str:
     lines += ["", f"(eq:FeasibCond) gamma1 g_m - gamma4 - 2 sqrt(gamma3 gamma5) = "
               f"{out['feasib_margin']:.6g} -> {'holds' if out['feasib_cond'] else 'FAILS'}"]
     d = out["algorithm1"]
-    if d["feasible"]:
+    if out.get("refused"):
+        lines.append(out["refused"])
+    elif d["feasible"]:
         lines += [f"Algorithm 1: p2* = {d['p2']:.6g}, p1* = {d['p1_star']:.6g}, "
                   f"p1# = {d['p1_sharp']:.6g}, p1 = {d['p1']:.6g}",
                   f"  k2 = b p1/p2 = {d['k2']:.6g}, k1 in ({d['k1_low']:.6g}, {d['k1_high']:.6g}),"
@@ -185,18 +192,30 @@ def _robot(args, progress: design.bounds.Progress) -> int:
     progress : reported to
     """
     box = RobotBox(theta_max=args.theta_max, omega_max=args.omega_max, err_max=args.err_max,
-                   speed_max=args.speed_max, grid=args.grid)
-    ctrl = design.examples.robot_controller(args.nominal)
-    kappa = design.kappa.channel_gain_ratios(design.examples.PLANT, ctrl)
+                   speed_max=args.speed_max, grid=args.grid,
+                   w_amp=DISTURBED if args.disturbed else (0.0, 0.0, 0.0))
+    ctrl = replace(design.examples.robot_controller(args.nominal), p=args.p)
+    plant = design.examples.loaded_plant(args.payload_mass, args.payload_inertia)
+    kappa = design.kappa.channel_gain_ratios(plant, ctrl, args.effectiveness)
     ok = design.kappa.admitted(kappa)
-    print(f"nominal '{args.nominal}': true/nominal input gain kappa per channel (x, y, theta) = "
-          + ", ".join(f"{k:.4g}" for k in kappa) + "; admits " + ", ".join(ok)
+    effects = ""
+    if args.payload_mass or args.payload_inertia or args.effectiveness != (1.0,) * 4:
+        effects = (f" with payload {args.payload_mass:g} kg, {args.payload_inertia:g} kg m^2 and "
+                   f"wheel effectiveness {','.join(f'{e:g}' for e in args.effectiveness)}")
+    print(f"nominal '{args.nominal}'{effects}: true/nominal input gain kappa per channel "
+          "(x, y, theta) = " + ", ".join(f"{k:.4g}" for k in kappa) + "; admits " + ", ".join(ok)
           + f" ({_ranges()})", file=sys.stderr if args.json else sys.stdout)
-    model = design.robot_model(box, ctrl=ctrl)
+    model = design.robot_model(box, plant=plant, ctrl=ctrl, effectiveness=args.effectiveness,
+                               structure=args.structure)
     out, c = run_design(model, _sampling(args), _sampling(args, seed=1), progress)
     out["nominal"] = args.nominal
+    out["structure"] = args.structure
     out["kappa"] = [float(k) for k in kappa]
     out["discretizations_admitted"] = ok
+    if out["refused"]:
+        progress.close()
+        _emit(out, args, [], design.examples.PAPER_ROBOT)
+        return 0
     inside = design.gains_inside(c, model.b, 42.0, 13.0)
     out["paper_gains_42_13_inside"] = inside is not None
     out["paper_gains_design"] = inside.as_dict() if inside else None
@@ -272,6 +291,22 @@ def register(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--nominal", choices=NOMINALS, default="paper",
                    help="nominal model for G0: paper (M_n = 7.7341 I, r_en = 57), table "
                         "(M_n = Table-I M, r_en = 57) or matched (Delta_M = 0) (default: paper)")
+    r.add_argument("--structure", choices=STRUCTURES, default="paper",
+                   help="controller structure: paper (u = -k1 phi1 + b G0^-1 v) or normalised "
+                        "(u = G0^-1 (-k1 phi1 + b v)) (default: paper)")
+    r.add_argument("--p", type=mgsta_power, default=0.4,
+                   help="MGSTA power p in (0, 1/2]; below 1/2 a perturbation whose derivative "
+                        "does not vanish at s = 0 is refused (default: 0.4, the paper's)")
+    r.add_argument("--disturbed", action="store_true",
+                   help="include the disturbed scenario's w(t) = [0.5 sin t, 0.5 cos t, 0.05 sin 2t] "
+                        "(default: no disturbance)")
+    r.add_argument("--payload-mass", type=non_negative, default=0.0,
+                   help="payload on the body, kg (in kappa and the constants) (default: 0)")
+    r.add_argument("--payload-inertia", type=non_negative, default=0.0,
+                   help="payload inertia on the body, kg m^2 (default: 0)")
+    r.add_argument("--effectiveness", type=wheel_factors, default=(1.0, 1.0, 1.0, 1.0),
+                   metavar="E1,E2,E3,E4",
+                   help="wheel effectiveness factors, each in (0, 1] (default: 1,1,1,1)")
     r.set_defaults(func=cmd_robot)
     return p
 

@@ -18,8 +18,31 @@ import numpy as np
 from .bounds import (FEASIBILITY_TERMS, Constants, Progress, Sampling, UncertaintyModel,
                      estimate_constants, pair_blocks, pair_count, part_of, sym2)
 
-__all__ = ["Design", "QCheck", "alphas", "best_q_for_gains", "bisect_feasible", "check_q",
+__all__ = ["Design", "QCheck", "alphas", "assumption_1_2_problem", "best_q_for_gains", "bisect_feasible", "check_q",
            "design_gains", "feasibility_margin", "gains_inside", "q_matrices", "steps_2_3"]
+
+
+def assumption_1_2_problem(model: UncertaintyModel) -> str:
+    """Why Theorem 1 cannot certify `model` at its p ("" if it can be tried).
+
+    For p < 1/2, phi2 is continuous with phi2(0) = 0, so v' = -k2 phi2(s) = 0 on
+    s = 0 and v cannot follow a perturbation whose derivative does not vanish
+    there: Delta_2 phi2 = d/dt[(I + Delta_G)^-1 f2] needs ||Delta_2|| ~ ||s||^(2p-1) -> inf
+    (Assumption 1.2 fails). At p = 1/2, ||phi2(s)|| >= alpha^2 / 2 keeps Delta_2 bounded.
+
+    Parameters
+    ----------
+    model : the UncertaintyModel (p, df2_at_zero)
+
+    Returns
+    -------
+    one line, or ""
+    """
+    if model.p >= 0.5 or not model.df2_at_zero:
+        return ""
+    return (f"not certified: Assumption 1.2 fails at p = {model.p:g} < 1/2: {model.df2_at_zero} "
+            f"does not vanish at s = 0, where phi2(s) -> 0 (Delta_2 ~ ||s||^{2 * model.p - 1:g}); "
+            f"use p = 1/2")
 
 
 def feasibility_margin(c: Constants) -> float:

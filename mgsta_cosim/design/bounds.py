@@ -57,6 +57,8 @@ class UncertaintyModel:
     alpha, beta, p, b : MGSTA parameters (eq:GSTA)
     name : label for output
     notes : extra parameters to report
+    df2_at_zero : what of d/dt[(I + Delta_G)^-1 f2] does not vanish at x = 0
+        ("" if all of it does): for p < 1/2 Assumption 1.2 then fails
     """
 
     n: int
@@ -72,6 +74,7 @@ class UncertaintyModel:
     b: float = 1.0
     name: str = ""
     notes: dict = field(default_factory=dict)
+    df2_at_zero: str = ""
 
 
 @dataclass(frozen=True)

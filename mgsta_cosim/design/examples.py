@@ -15,12 +15,14 @@ import numpy as np
 
 from ..equations.mgsta import (ControllerParameters, matched_parameters, nominal_input_matrix, phi1,
                                phi2)
-from ..equations.robot import B_MATRIX, RobotParameters, constants, coriolis_matrix, input_matrix
+from ..equations.robot import (B_MATRIX, PlantEffects, RobotParameters, constants, coriolis_matrix,
+                               input_matrix, loaded_parameters)
 from .bounds import UncertaintyModel
-from .options import NOMINALS, RobotBox
+from .options import NOMINALS, STRUCTURES, RobotBox
 
-__all__ = ["NOMINALS", "PAPER_ROBOT", "PLANT", "SWAP", "AcademicPlant", "RobotBox", "academic_model",
-           "robot_controller", "robot_model"]
+__all__ = ["NOMINALS", "PAPER_ROBOT", "PLANT", "STRUCTURES", "SWAP", "AcademicPlant", "RobotBox",
+           "academic_model", "effective_input_matrix", "loaded_plant", "robot_controller", "robot_df2_at_zero",
+           "robot_model", "tracking_residual"]
 
 SWAP = np.array([[0.0, 1.0], [1.0, 0.0]])
 
@@ -139,7 +141,8 @@ def academic_model(plant: AcademicPlant, n_t: int = 24, g_levels: int = 5) -> Un
         D3=lambda t, x, w: np.zeros((2, 2)), contexts=contexts,
         alpha=plant.alpha, beta=plant.beta, p=plant.p, b=plant.b,
         name=f"academic gbar={plant.gbar:g}",
-        notes={"gbar": plant.gbar, "d1": plant.d1, "h0": plant.h0})
+        notes={"gbar": plant.gbar, "d1": plant.d1, "h0": plant.h0},
+        df2_at_zero="h'(t)" if plant.h0 != 0 else "")
 
 
 PAPER_ROBOT = {
@@ -150,6 +153,20 @@ PAPER_ROBOT = {
 """Values the paper reports (section "The Motivation Example"), for display only."""
 PLANT = RobotParameters()
 """The true plant of the robot example (Table I)."""
+
+
+def loaded_plant(payload_mass: float = 0.0, payload_inertia: float = 0.0,
+                 plant: RobotParameters = PLANT) -> RobotParameters:
+    """`plant` with a payload on the body (equations.robot.loaded_parameters).
+
+    Parameters
+    ----------
+    payload_mass : kg, added to m1
+    payload_inertia : kg m^2, added to J1
+    plant : the RobotParameters, default Table I
+    """
+    return loaded_parameters(plant, PlantEffects(payload_mass=payload_mass,
+                                                 payload_inertia=payload_inertia))
 
 
 def robot_controller(nominal: str = "paper", plant: RobotParameters = PLANT):
@@ -181,33 +198,130 @@ def robot_controller(nominal: str = "paper", plant: RobotParameters = PLANT):
     return matched if nominal == "matched" else replace(ctrl, Mn=matched.Mn)
 
 
-def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = PLANT,
-                ctrl: ControllerParameters = ControllerParameters()) -> UncertaintyModel:
-    """x = s; G0 = M0(q), Delta_G = Delta_M = (Mbar - M0) M0^-1 with
-    Mbar = (k_a r_e / r_a) M^-1 R^T (Table I); Delta_1..3 of section
-    "The Motivation Example" (Delta_3 with q'' replaced by s', as the paper does).
+def effective_input_matrix(theta, k, effectiveness=(1.0, 1.0, 1.0, 1.0)):
+    """Mbar_eff = (k_a r_e / r_a) M^-1 R(theta)^T W with W = E diag(effectiveness) E^+.
+
+    u = E nu and the wheels receive effectiveness_i nu_i, nu = E^+ u, so the
+    s-dynamics see W u; W = I for healthy wheels.
 
     Parameters
     ----------
-    box : the RobotBox operating box
-    plant : the true RobotParameters (eq:rob)
+    theta : heading, rad; broadcasts
+    k : the RobotConstants of the (loaded) plant
+    effectiveness : factor per wheel, (4,)
+
+    Returns
+    -------
+    Mbar_eff, (..., 3, 3)
+    """
+    W = k.E @ np.diag(np.asarray(effectiveness, float)) @ np.linalg.pinv(k.E)
+    return input_matrix(theta, k) @ W
+
+
+def tracking_residual(qerr, s, dq, k, Th, ig_inv_minv, D3):
+    """The part of d/dt[(I + Delta_M)^-1 f2] the paper's (Delta_2, Delta_3) drop.
+
+    With q_d' constant, q~' = s - Theta q~ and q'' = s' - Theta s + Theta^2 q~; the
+    paper writes q~' as s (in Delta_2 phi2) and q'' as s' (in Delta_3 s'), so the
+    exact derivative is Delta_2 s + Delta_3 s' + r with
+    r = -(I+Delta_M)^-1 M^-1 (C Theta + F_v - M Theta^2) Theta q~ + Delta_3 (Theta^2 q~ - Theta s),
+    whose leading part is (I+Delta_M)^-1 Theta^3 q~ (docs/design.md, section 6).
+
+    Parameters
+    ----------
+    qerr : q~, (N, 3)
+    s : the sliding variable, (N, 3)
+    dq : q', (N, 3)
+    k : the RobotConstants
+    Th : Theta, 3x3
+    ig_inv_minv : (I + Delta_M)^-1 M^-1, (N, 3, 3) or 3x3
+    D3 : the paper's Delta_3, (N, 3, 3)
+
+    Returns
+    -------
+    r, (N, 3)
+    """
+    C = coriolis_matrix(dq, k)
+    inner = C @ Th + np.diag(k.fv) - k.M @ Th @ Th
+    tq = (Th @ np.asarray(qerr, float)[..., None])
+    lead = -(ig_inv_minv @ inner @ tq)[..., 0]
+    rest = (D3 @ (Th @ tq - (Th @ np.asarray(s, float)[..., None])))[..., 0]
+    return lead + rest
+
+
+def _rank_one(r, x, ctrl):
+    """r phi2(x)^T / ||phi2(x)||^2, the Delta_2 with Delta_2 phi2(x) = r.
+
+    Parameters
+    ----------
+    r : vectors, (N, n)
+    x : states, (N, n), x != 0
+    ctrl : the ControllerParameters (alpha, beta, p)
+    """
+    f = phi2(x, ctrl.alpha, ctrl.beta, ctrl.p)
+    return r[..., :, None] * f[..., None, :] / np.sum(f * f, -1)[..., None, None]
+
+
+def robot_df2_at_zero(box: RobotBox, exact: bool = True) -> str:
+    """What of the robot's d/dt[(I + Delta_M)^-1 f2] does not vanish at s = 0 ("" if nothing).
+
+    Parameters
+    ----------
+    box : the RobotBox (err_max, the disturbance)
+    exact : with the tracking term the paper drops (`tracking_residual`)
+
+    Returns
+    -------
+    a phrase naming the terms, or ""
+    """
+    terms = []
+    if any(a * f != 0 for a, f in zip(box.w_amp, box.w_freq)):
+        terms.append("the disturbance's w'(t)")
+    if exact and box.err_max > 0:
+        terms.append(f"the tracking term (I+Delta_M)^-1 Theta^3 q~ (|q~| <= {box.err_max:g} m)")
+    return " and ".join(terms)
+
+
+def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = PLANT,
+                ctrl: ControllerParameters = ControllerParameters(), exact: bool = True,
+                effectiveness=(1.0, 1.0, 1.0, 1.0), structure: str = "paper") -> UncertaintyModel:
+    """x = s; G0 = M0(q), Delta_G = Delta_M = (Mbar - M0) M0^-1 with
+    Mbar = (k_a r_e / r_a) M^-1 R^T W (Table I, W of `effective_input_matrix`);
+    Delta_1..3 of section "The Motivation Example" (Delta_3 with q'' replaced
+    by s', as the paper does) and, if `exact`, Delta_2 corrected by the
+    rank-one r phi2^T / ||phi2||^2 of `tracking_residual` (and of the
+    disturbance's derivative (I+Delta_M)^-1 M^-1 w'(t)), so that
+    Delta_2 phi2 + Delta_3 s' is d/dt[(I+Delta_M)^-1 f2].
+
+    Parameters
+    ----------
+    box : the RobotBox operating box (and disturbance)
+    plant : the true RobotParameters (eq:rob), the payload included if any
     ctrl : the ControllerParameters (nominal model and MGSTA parameters)
+    exact : correct Delta_2 as above (False: the paper's Delta_2)
+    effectiveness : factor per wheel on nu, (4,)
+    structure : "paper" (u = -k1 phi1 + b G0^-1 v) or "normalised"
+        (u = G0^-1 (-k1 phi1 + b v): G0 = I, Delta_G unchanged)
 
     Returns
     -------
     the UncertaintyModel
     """
+    if structure not in STRUCTURES:
+        raise ValueError(f"structure must be one of {STRUCTURES}, got {structure!r}")
     k = constants(plant)
     Th = np.diag(ctrl.Theta)
     fv, fd = np.diag(k.fv), np.diag(k.fd)
     qd_dot = np.asarray(box.qd_dot, float)
     e3 = np.array([0.0, 0.0, 1.0])
+    amp, freq, phase = (np.asarray(v, float) for v in (box.w_amp, box.w_freq, box.w_phase))
+    disturbed = bool(np.any(amp * freq != 0))
 
     def m0(w):
         return nominal_input_matrix(w["theta"], ctrl.Mn, ctrl.kan, ctrl.ran, ctrl.ren)
 
     def mbar(w):
-        return input_matrix(w["theta"], k)
+        return effective_input_matrix(w["theta"], k, effectiveness)
 
     def ig_inv_minv(w):
         """(I + Delta_M)^-1 M^-1 = M0 Mbar^-1 M^-1."""
@@ -234,15 +348,24 @@ def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = PLANT,
         return Th - k.Minv @ (coriolis_matrix(w["dq"], k) + fv)
 
     def d2(t, x, w):
-        """Delta_2 = (I + Delta_M)^-1 M^-1 (C Theta + F_v - M Theta^2) (a MatrixFn).
+        """Delta_2 = (I + Delta_M)^-1 M^-1 (C Theta + F_v - M Theta^2), plus the
+        rank-one correction if `exact` (a MatrixFn).
 
         Parameters
         ----------
-        t, x : time and states (unused)
-        w : the context dict ("theta", "dq")
+        t : time (the disturbance's)
+        x : states s
+        w : the context dict ("theta", "dq", "qerr", "omega")
         """
         C = coriolis_matrix(w["dq"], k)
-        return ig_inv_minv(w) @ (C @ Th + fv - k.M @ Th @ Th)
+        paper = ig_inv_minv(w) @ (C @ Th + fv - k.M @ Th @ Th)
+        if not exact:
+            return paper
+        r = tracking_residual(w["qerr"], x, w["dq"], k, Th, ig_inv_minv(w), d3(t, x, w))
+        if disturbed:
+            wdot = amp * freq * np.cos(np.asarray(t, float)[:, None] * freq + phase)
+            r = r + (ig_inv_minv(w) @ wdot[..., None])[..., 0]
+        return paper + _rank_one(r, x, ctrl)
 
     def d3(t, x, w):
         """Delta_3: the Coriolis and dry-friction terms through (I + Delta_M)^-1 M^-1 (a MatrixFn).
@@ -260,17 +383,24 @@ def robot_model(box: RobotBox = RobotBox(), plant: RobotParameters = PLANT,
 
     def contexts(rng):
         """theta x theta' on a grid, (x~, y~) at the box corners and centre,
-        |x'| = |y'| in {0, speed_max} (only the tiny dry-friction term uses it)."""
+        |x'| = |y'| in {0, speed_max} (only the tiny dry-friction term uses it);
+        with a disturbance, t at 4 points of its period 2 pi."""
         g = np.linspace(-1.0, 1.0, box.grid)
         corners = box.err_max * np.array([[0, 0], [1, 1], [1, -1], [-1, 1], [-1, -1]], float)
-        th, om, ci, vi = np.meshgrid(box.theta_max * g, box.omega_max * g,
-                                     np.arange(len(corners)), [0.0, box.speed_max], indexing="ij")
-        th, om, ci, vi = (a.ravel() for a in (th, om, ci, vi))
+        times = 2.0 * np.pi * np.arange(4) / 4 if disturbed else [0.0]
+        th, om, ci, vi, tt = np.meshgrid(box.theta_max * g, box.omega_max * g,
+                                         np.arange(len(corners)), [0.0, box.speed_max], times,
+                                         indexing="ij")
+        th, om, ci, vi, tt = (a.ravel() for a in (th, om, ci, vi, tt))
         qerr = np.concatenate([corners[ci], np.zeros((len(ci), 1))], -1)
-        return np.zeros_like(th), {"theta": th, "omega": om, "qerr": qerr,
-                                   "dq": np.stack([vi, vi, om], -1)}
+        return tt, {"theta": th, "omega": om, "qerr": qerr, "dq": np.stack([vi, vi, om], -1)}
 
+    eye = np.eye(3)
+    g0 = (lambda t, x, w: m0(w)) if structure == "paper" else (lambda t, x, w: eye)
     return UncertaintyModel(
-        n=3, G0=lambda t, x, w: m0(w), DG=delta_m, D1=d1, D2=d2, D3=d3,
+        n=3, G0=g0, DG=delta_m, D1=d1, D2=d2, D3=d3,
         contexts=contexts, alpha=ctrl.alpha, beta=ctrl.beta, p=ctrl.p, b=ctrl.b,
-        name="robot", notes=dict(box.__dict__))
+        name="robot",
+        notes={**box.__dict__, "structure": structure,
+               "effectiveness": tuple(float(e) for e in effectiveness)},
+        df2_at_zero=robot_df2_at_zero(box, exact))

@@ -15,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..equations.mgsta import ControllerParameters, nominal_input_matrix_inv
-from ..equations.robot import RobotParameters, constants, input_matrix
+from ..equations.robot import RobotParameters, constants
+from .examples import effective_input_matrix
 
 __all__ = ["KAPPA_RANGES", "channel_gain_ratios", "admitted"]
 
@@ -23,20 +24,26 @@ KAPPA_RANGES = {"explicit": (0.0, np.inf), "implicit": (0.0, 2.0), "implicit-d":
 """Open interval of kappa each discretization admits (explicit: any kappa > 0)."""
 
 
-def channel_gain_ratios(plant: RobotParameters, ctrl: ControllerParameters) -> np.ndarray:
+def channel_gain_ratios(plant: RobotParameters, ctrl: ControllerParameters,
+                        effectiveness=(1.0, 1.0, 1.0, 1.0)) -> np.ndarray:
     """kappa per channel (x, y, theta): the eigenvalues of Mbar G0^-1, sorted as
-    the channels.
+    the channels (sorted if Mbar G0^-1 is not diagonal, e.g. a weak wheel).
+
+    Mbar = (k_a r_e / r_a) M^-1 R^T W, W = E diag(effectiveness) E^+: a payload
+    is in `plant` (equations.robot.loaded_parameters), the wheels' effectiveness in W.
+    The eigenvalues are real and do not depend on theta (M^-1, M_n commute with R).
 
     Parameters
     ----------
-    plant : the true plant (Table I)
+    plant : the true plant (Table I), with its payload if any
     ctrl : the controller's nominal model (M_n, k_an, r_an, r_en)
+    effectiveness : factor per wheel on nu, (4,), default healthy
 
     Returns
     -------
     kappa, (3,), -
     """
-    ratio = input_matrix(0.0, constants(plant)) @ nominal_input_matrix_inv(
+    ratio = effective_input_matrix(0.0, constants(plant), effectiveness) @ nominal_input_matrix_inv(
         0.0, ctrl.Mn, ctrl.kan, ctrl.ran, ctrl.ren)
     return np.real(np.diag(ratio)) if np.allclose(ratio, np.diag(np.diag(ratio)), rtol=0,
                                                     atol=1e-12 * np.abs(ratio).max()) \

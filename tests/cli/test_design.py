@@ -44,7 +44,7 @@ def test_bad_option_is_one_clear_line_and_a_hint(argv, capsys):
 def test_robot_progress_goes_to_stderr_and_json_stays_valid(capsys):
     """The cheapest robot design that reaches every stage (the matched
     nominal is feasible, so the Q check runs)."""
-    assert main(["design", "robot", "--nominal", "matched", "--directions", "2", "--grid", "2",
+    assert main(["design", "robot", "--nominal", "matched", "--p", "0.5", "--directions", "2", "--grid", "2",
                  "--json"]) == 0
     out, err = capsys.readouterr()
     result = json.loads(out)
@@ -54,3 +54,24 @@ def test_robot_progress_goes_to_stderr_and_json_stays_valid(capsys):
     assert any(line.startswith("design: Q check of k1 = 42, k2 = 13 over 12 values of p2 (")
                for line in lines)
     assert "design:" not in out
+
+
+def test_robot_at_p_below_one_half_is_refused_with_one_line(capsys):
+    """The paper's p = 0.4 with the corrected d fbar2/dt: the constants and
+    (eq:FeasibCond) are printed, Algorithm 1 is replaced by one line."""
+    assert main(["design", "robot", "--nominal", "matched", "--directions", "2", "--grid", "2",
+                 "--disturbed"]) == 0
+    out, _ = capsys.readouterr()
+    refused = [line for line in out.splitlines() if line.startswith("not certified:")]
+    assert len(refused) == 1 and "Assumption 1.2 fails at p = 0.4" in refused[0]
+    assert "w'(t)" in refused[0] and "Theta^3 q~" in refused[0]
+    assert "Algorithm 1:" not in out and "Q check" not in out and "(eq:FeasibCond)" in out
+
+
+def test_robot_kappa_includes_payload_and_effectiveness(capsys):
+    assert main(["design", "robot", "--nominal", "matched", "--directions", "2", "--grid", "2",
+                 "--payload-mass", "0.7", "--effectiveness", "0.6,1,1,1", "--json"]) == 0
+    out, err = capsys.readouterr()
+    kappa = json.loads(out)["kappa"]
+    assert "payload 0.7 kg" in err and "0.6,1,1,1" in err
+    assert len(kappa) == 3 and min(kappa) < 0.8 and max(kappa) <= 1.0 + 1e-12
