@@ -10,6 +10,7 @@ from typing import Callable
 import numpy as np
 
 from ..cosim import CoSimulationError, write_csv, write_ssp
+from ..design.certificate import case_from_values, certify as certify_case, verdict
 from ..study import build_models, default_fmus, plots, run, system
 from ..study.outputs import OutputError, OutputFiles
 from .region import REGION
@@ -60,7 +61,7 @@ def sampled_values(spec: Spec, nominal: dict, runs: int | None = None) -> list[d
 def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | None = None,
              scheduler: str | None = None, out: Path | str | None = None, resume: bool = False,
              progress: Callable[[int, int, int], None] | None = None,
-             models: Path | str = "models") -> list[dict]:
+             models: Path | str = "models", certify: bool = False) -> list[dict]:
     """Run a campaign.
 
     A run that fails or diverges is a row, never an exception; Ctrl-C
@@ -81,12 +82,15 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     progress : progress(done, failed, total), called after every run
         (failed: runs that failed or diverged)
     models : the FMU folder (built there if missing or stale)
+    certify : add each plant's Theorem-1 certificate (the (eq:FeasibCond)
+        margin) and verdict (certified / not certified / falsified) as the
+        columns `certificate` and `verdict` (design.certificate)
 
     Returns
     -------
     the table: one dict per run, sorted by id, with the columns of runs.csv
     (id, seed, each sampled value, the metrics of spec.METRICS, pass,
-    status, message)
+    status, with `certify` certificate and verdict, message)
 
     Raises
     ------
@@ -108,18 +112,20 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
         table = None
         if out is not None:
             stack.enter_context(OutputFiles(Path(out) / RUNS, (ENVELOPE, SUMMARY, *FIGURES, REGION)))
-            table = Table(Path(out), names)
+            table = Table(Path(out), names, certify)
             table.check_links(WORST)
+        base = {**loop.parameter_sets[spec.scenario], **spec.start_values} if certify else None
         try:
             return _run(spec, loop, values, names, table, resume, workers, scheduler,
-                        progress, Path(models))
+                        progress, Path(models), base)
         except OSError as exc:
             raise OutputError(f"cannot write in {out}: {exc.strerror or exc}; the finished runs "
                               f"are kept (--resume completes the campaign)") from None
 
 
 def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | None,
-         resume: bool, workers: int | None, scheduler: str | None, progress, models: Path):
+         resume: bool, workers: int | None, scheduler: str | None, progress, models: Path,
+         base: dict | None = None):
     """The body of `campaign`, with the results folder's lock held.
 
     Parameters
@@ -131,6 +137,8 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
     table : the results folder's Table, None: write nothing
     resume, workers, scheduler, progress : `campaign`'s
     models : the FMU folder
+    base : the scenario's and the spec's fixed values, to certify each plant
+        (None: no certificate)
     """
     done, envelope = _previous(table, values, resume)
     jobs = [_job(spec, i, v) for i, v in enumerate(values) if i not in done]
@@ -148,7 +156,7 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
                 if table:
                     table.append_envelope(-1, result.s_norm)
                 continue
-            row = _row(spec, result, values[result.run_id], names)
+            row = _row(spec, result, values[result.run_id], names, base)
             done[row["id"]] = row
             envelope[row["id"]] = result.s_norm
             failed += row["status"] in BAD
@@ -241,7 +249,8 @@ def _previous(table: Table | None, values: list[dict], resume: bool):
     return rows, envelope
 
 
-def _row(spec: Spec, result: RunResult, values: dict, names: list[str]) -> dict:
+def _row(spec: Spec, result: RunResult, values: dict, names: list[str],
+         base: dict | None = None) -> dict:
     """The runs.csv row of a run.
 
     Parameters
@@ -250,12 +259,16 @@ def _row(spec: Spec, result: RunResult, values: dict, names: list[str]) -> dict:
     result : the run's RunResult
     values : its sampled values
     names : the sampled parameters
+    base : the fixed values under `values`, to certify the plant (None: no certificate)
     """
     row = {"id": result.run_id, "seed": run_seed(spec.seed, result.run_id)}
     row.update({name: values[name] for name in names})
     row.update({name: float(result.metrics[name]) for name in METRICS})
     row.update({"pass": result.status == CONVERGED and passes(result.metrics, spec.criteria),
                 "status": result.status, "message": result.message})
+    if base is not None:
+        cert = certify_case(case_from_values({**base, **values}))
+        row.update({"certificate": cert.margin, "verdict": verdict(cert, result.status)})
     return row
 
 

@@ -21,13 +21,14 @@ import numpy as np
 from scipy.stats import spearmanr
 
 from ..cosim import CoSimulationError
+from ..design.certificate import VERDICTS
 from ..study import verdict
 from ..study.outputs import OutputError
 from .region import REGION, region_axes, region_lines, region_points
 from .runner import ENVELOPE_STEP
 from .spec import METRICS
 
-__all__ = ["RUNS", "ENVELOPE", "SUMMARY", "FIGURES", "columns", "Table", "passes", "worst_run",
+__all__ = ["RUNS", "ENVELOPE", "SUMMARY", "FIGURES", "CERTIFICATE_COLUMNS", "columns", "Table", "passes", "worst_run",
            "summary_text", "write_figures", "best_parameter"]
 
 RUNS, ENVELOPE, SUMMARY = "runs.csv", "envelope.csv", "summary.txt"
@@ -42,9 +43,21 @@ REGION_STYLE = {verdict.CONVERGED: ("tab:green", "o", 10), verdict.NOT_CONVERGED
 """The colour, marker and size of each status in the region figure."""
 
 
-def columns(parameters: list[str]) -> list[str]:
-    """The header of runs.csv for the sampled `parameters`."""
-    return ["id", "seed", *parameters, *METRICS, "pass", "status", "message"]
+CERTIFICATE_COLUMNS = ("certificate", "verdict")
+"""The columns `campaign --certify` adds: the plant's (eq:FeasibCond) margin
+and its verdict (design.certificate.VERDICTS)."""
+
+
+def columns(parameters: list[str], certify: bool = False) -> list[str]:
+    """The header of runs.csv.
+
+    Parameters
+    ----------
+    parameters : the sampled parameters
+    certify : with the CERTIFICATE_COLUMNS (before message)
+    """
+    extra = list(CERTIFICATE_COLUMNS) if certify else []
+    return ["id", "seed", *parameters, *METRICS, "pass", "status", *extra, "message"]
 
 
 class Table:
@@ -57,12 +70,13 @@ class Table:
     ----------
     out : the folder
     parameters : the sampled parameters
+    certify : with the CERTIFICATE_COLUMNS
     """
 
-    def __init__(self, out: Path, parameters: list[str]):
+    def __init__(self, out: Path, parameters: list[str], certify: bool = False):
         self.out = Path(out)
         self.parameters = list(parameters)
-        self.header = columns(parameters)
+        self.header = columns(parameters, certify)
         self.runs, self.envelope = self.out / RUNS, self.out / ENVELOPE
 
     def check_links(self, worst: str) -> None:
@@ -331,6 +345,11 @@ def _typed(line: dict, where: str) -> dict:
             if text not in STATUSES:
                 raise CoSimulationError(f"{where}: status {text[:30]!r} is none of "
                                         f"{', '.join(STATUSES)}")
+            row[key] = text
+        elif key == "verdict":
+            if text not in VERDICTS:
+                raise CoSimulationError(f"{where}: verdict {text[:30]!r} is none of "
+                                        f"{', '.join(VERDICTS)}")
             row[key] = text
         elif key == "pass":
             if text not in ("0", "1"):

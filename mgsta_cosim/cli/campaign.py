@@ -20,7 +20,7 @@ def cmd_campaign(args) -> int:
     update, close = progress_bar(args.runs or spec.runs)
     try:
         rows = campaigns.campaign(spec, args.runs, args.workers, args.scheduler, out,
-                                  args.resume, update, args.models)
+                                  args.resume, update, args.models, args.certify)
     finally:
         close()
     passed = sum(row["pass"] for row in rows)
@@ -28,6 +28,12 @@ def cmd_campaign(args) -> int:
     print(f"wrote {out / 'runs.csv'} ({len(rows)} runs, {passed} passed, "
           f"{failed} failed or diverged), summary.txt, figures and {campaigns.WORST}/")
     print((out / "summary.txt").read_text(), end="")
+    if args.certify:
+        counts = {v: sum(row["verdict"] == v for row in rows)
+                  for v in ("certified", "not certified", "falsified")}
+        best = max((row["certificate"] for row in rows), default=float("nan"))
+        print("Theorem 1 (columns certificate, verdict): " + ", ".join(
+            f"{n} {v}" for v, n in counts.items()) + f"; largest (eq:FeasibCond) margin {best:.4g}")
     return 0
 
 
@@ -67,6 +73,10 @@ def register(sub) -> argparse.ArgumentParser:
                    help="skip the runs already in the --out folder's runs.csv")
     c.add_argument("--models", type=Path, default=Path("models"),
                    help="FMU folder, built there if missing or built from other sources (default: models)")
+    c.add_argument("--certify", action="store_true",
+                   help="add each plant's Theorem-1 certificate, the (eq:FeasibCond) margin, and "
+                        "its verdict (certified, not certified, falsified) to runs.csv as the "
+                        "columns certificate and verdict (default: off)")
     c.set_defaults(func=cmd_campaign)
 
     return c

@@ -179,3 +179,26 @@ def test_a_diverging_and_a_non_finite_run_are_rows(models, tmp_path):
     (row,) = campaign(nan, workers=1, out=tmp_path / "b", models=models)
     assert row["status"] == "failed" and "is not finite" in row["message"]
     assert "worst run: none ran to the end" in (tmp_path / "b" / "summary.txt").read_text()
+
+
+def test_certify_adds_the_certificate_and_the_verdict(models, tmp_path):
+    """--certify: the paper's loop from q(0) = 0 converges but is not certified
+    (margin -540, Assumption 1.2 fails at p = 0.4); from (-3, -3, 0) m it
+    diverges: a counterexample, "falsified". A payload lowers no margin of the
+    paper's nominal below its own certificate (design.certificate)."""
+    from mgsta_cosim.design.certificate import case_from_values, certify
+    grid = parse_spec({"stop_time": 20.0, "step": 1e-3, "method": "grid", "fmus": "native",
+                       "parameters": {"robot.q0[1]": {"choices": [0.0, -3.0]},
+                                      "robot.q0[2]": {"choices": [0.0, -3.0]}}})
+    rows = {(r["robot.q0[1]"], r["robot.q0[2]"]): r
+            for r in campaign(grid, workers=1, out=tmp_path / "a", models=models, certify=True)}
+    home, far = rows[0.0, 0.0], rows[-3.0, -3.0]
+    assert home["status"] == "converged" and home["verdict"] == "not certified"
+    assert far["status"] == "diverged" and far["verdict"] == "falsified"
+    assert home["certificate"] == pytest.approx(-540.06, abs=0.05)
+    assert home["certificate"] == certify(case_from_values({"robot.q0[1]": 0.0})).margin
+    header = (tmp_path / "a" / "runs.csv").read_text().splitlines()[0].split(",")
+    assert header[-3:] == ["certificate", "verdict", "message"]
+    # resuming with the same columns keeps the rows
+    again = campaign(grid, workers=1, out=tmp_path / "a", models=models, certify=True, resume=True)
+    assert sorted(r["verdict"] for r in again) == sorted(r["verdict"] for r in rows.values())

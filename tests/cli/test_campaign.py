@@ -57,6 +57,20 @@ def test_a_run_writes_the_table_and_says_so(campaign, models, tmp_path):
     assert "pass rate:" in done.stdout and f"{tmp_path / 'c' / 'runs.csv'} (3 runs" in done.stdout
 
 
+@pytest.mark.slow
+def test_certify_adds_two_columns_and_a_line(campaign, models, tmp_path):
+    """--certify: short runs (not converged: counterexamples of the paper's
+    finite-time claim over 0.3 s) are "falsified"; each certificate is the
+    plant's own (eq:FeasibCond) margin, around -540 (m1 within 20 %)."""
+    done = campaign(write_spec(tmp_path), "--out", tmp_path / "c", "--models", models, "--certify")
+    assert done.returncode == 0, done.stderr
+    table = rows(tmp_path / "c" / "runs.csv")
+    assert all(r["verdict"] == "falsified" for r in table)
+    assert all(-700 < float(r["certificate"]) < -400 for r in table)
+    assert "Theorem 1 (columns certificate, verdict): 0 certified, 0 not certified, 3 falsified" \
+        in done.stdout
+
+
 @pytest.mark.parametrize("args, problem", [
     (["--runs", "0"], "--runs: '0' is not a positive whole number"),
     (["--runs", "1.5"], "--runs: '1.5' is not a positive whole number"),
