@@ -9,14 +9,15 @@ import sys
 
 from dataclasses import replace
 
-from .. import design
+from .. import campaign, design, study
 from ..design.options import DISTURBED, NOMINALS, STRUCTURES, RobotBox
 from .argparser import Parser
-from .argtypes import (at_least_two, coupling_bound, mgsta_power, non_negative, positive,
-                       theta_bound, wheel_factors)
+from .argtypes import (at_least_two, coupling_bound, fraction, mgsta_power, non_negative,
+                       positive, theta_bound, wheel_factors)
 from .progress import StageProgress
 
-__all__ = ["cmd_academic", "cmd_robot", "register", "render", "run_design"]
+__all__ = ["cmd_academic", "cmd_certify", "cmd_robot", "register", "render", "render_box",
+           "run_design"]
 
 
 def run_design(model, sampling: design.Sampling, q_sampling: design.Sampling,
@@ -233,6 +234,101 @@ def _robot(args, progress: design.bounds.Progress) -> int:
     return 0
 
 
+def _spec_ranges(spec, base: dict) -> dict:
+    """Each sampled parameter's range (low, high): a uniform's ends, a normal's
+    clip (else mean -+ 3 sd), the smallest and largest of numeric choices.
+
+    Parameters
+    ----------
+    spec : the campaign Spec
+    base : the values the percent parameters are centred on
+    """
+    out = {}
+    for d in campaign.spec.distributions(spec, base):
+        if d.kind == "uniform":
+            out[d.name] = (float(d.low), float(d.high))
+        elif d.kind == "normal":
+            low = d.low if math.isfinite(d.low) else d.mean - 3 * d.sd
+            high = d.high if math.isfinite(d.high) else d.mean + 3 * d.sd
+            out[d.name] = (float(low), float(high))
+        elif all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in d.choices):
+            out[d.name] = (float(min(d.choices)), float(max(d.choices)))
+    return out
+
+
+def cmd_certify(args) -> int:
+    """`design certify SPEC.toml`: the largest certified box of the spec's
+    parameter box for each structure asked, progress on stderr.
+
+    Parameters
+    ----------
+    args : the parsed args (spec, json, structure, nominal, tol, corners, samples)
+
+    Returns
+    -------
+    the exit code
+    """
+    spec = campaign.load_spec(args.spec)
+    base = {**design.certificate.default_values(),
+            **study.closed_loop.SCENARIOS[spec.scenario], **spec.start_values}
+    ranges = _spec_ranges(spec, base)
+    structures = STRUCTURES if args.structure == "both" else (args.structure,)
+    out = {"spec": str(args.spec), "nominal": args.nominal, "tol": args.tol, "structures": {}}
+    with StageProgress() as progress:
+        for structure in structures:
+            r = design.box.largest_box(base, ranges, structure, args.nominal, tol=args.tol,
+                                       corners=args.corners, samples=args.samples,
+                                       progress=progress)
+            out["structures"][structure] = r.as_dict()
+    centre = design.box.centre_values(base, ranges)
+    case = design.certificate.case_from_values({**base, **centre})
+    out["assumption_1_2"] = design.certificate.certify(case, q_check=False).assumption or None
+    if args.json:
+        print(json.dumps(out, indent=2, default=float))
+    else:
+        print(render_box(out))
+    return 0
+
+
+def render_box(out: dict) -> str:
+    """Human-readable text of `cmd_certify`'s dict.
+
+    Parameters
+    ----------
+    out : the dict (spec, nominal, structures, assumption_1_2)
+
+    Returns
+    -------
+    the text
+    """
+    lines = [f"spec: {out['spec']}   nominal model: {out['nominal']}   "
+             f"(eq:FeasibCond) over the spec's box scaled about its centre by eps"]
+    for structure, r in out["structures"].items():
+        lines += ["", f"structure '{structure}': centre margin {r['centre_margin']:.6g}"]
+        if r["outer"] == 0.0:
+            lines.append(f"  not certified even at the centre (eps = 0): {r['binding']}")
+            continue
+        outer = "none up to eps = 1" if r["outer"] is None else f"{r['outer']:.6g}"
+        lines += [f"  eps* = {r['epsilon']:.6g}: inner bound {r['inner']:.6g} (certified on the "
+                  f"plants checked), outer bound {outer} (a plant with margin <= 0)",
+                  "  checked at each eps: " + ", ".join(f"{k} {v}" for k, v in r["checked"].items()
+                                                         if k != "total")
+                  + f" ({r['checked']['total']} plants) and a greedy descent over the corners"]
+        if r["outer"] is not None:
+            lines += [f"  binding: {r['binding']}",
+                      f"  breaking plant (margin {r['breaker_margin']:.4g}):"]
+            for name, value in r["breaker"].items():
+                low, c, high = r["parameters"][name]
+                side = (value - c) / ((high - c) if value > c else (c - low)) if value != c else 0.0
+                lines.append(f"    {name:<26}{value:>14.6g}   ({100 * side:+.2f} % of the way "
+                             f"to the range's end)")
+        if r["held"]:
+            lines.append("  held at the centre (not in (eq:FeasibCond)): " + ", ".join(r["held"]))
+    if out["assumption_1_2"]:
+        lines += ["", "Theorem 1 still cannot certify the spec's loop: " + out["assumption_1_2"]]
+    return "\n".join(lines)
+
+
 def _ranges() -> str:
     """The kappa ranges as text, e.g. "implicit needs kappa in (0, 2)"."""
     return "; ".join(f"{name} needs kappa in ({low:g}, {high:.4g})"
@@ -240,13 +336,14 @@ def _ranges() -> str:
 
 
 def register(subparsers) -> argparse.ArgumentParser:
-    """Add `design` with `academic` and `robot` to an argparse `subparsers` object.
+    """Add `design` with `academic`, `robot` and `certify` to an argparse `subparsers` object.
 
     Returns
     -------
     the `design` parser
     """
-    about = "MGSTA gain design (Theorem 1, Algorithm 1) for the paper's two examples"
+    about = ("MGSTA gain design (Theorem 1, Algorithm 1) for the paper's two examples, and the "
+             "certified box of a campaign")
     p = subparsers.add_parser("design", help=about, description=about)
     sub = p.add_subparsers(dest="design_command", required=True, metavar="EXAMPLE",
                            title="examples", parser_class=Parser)
@@ -308,5 +405,25 @@ def register(subparsers) -> argparse.ArgumentParser:
                    metavar="E1,E2,E3,E4",
                    help="wheel effectiveness factors, each in (0, 1] (default: 1,1,1,1)")
     r.set_defaults(func=cmd_robot)
+
+    about = ("the largest box of a campaign spec's plants (scaled about its centre) that "
+             "Theorem 1's (eq:FeasibCond) certifies, with inner and outer bounds")
+    c = sub.add_parser("certify", help=about, description=about)
+    c.add_argument("spec", metavar="SPEC.toml", help="campaign spec, e.g. campaigns/robustness.toml")
+    c.add_argument("--json", action="store_true",
+                   help="print the results as JSON on stdout instead of text (default: off)")
+    c.add_argument("--structure", choices=(*STRUCTURES, "both"), default="both",
+                   help="controller structure to certify: paper, normalised or both (default: both)")
+    c.add_argument("--nominal", choices=("matched", "spec"), default="matched",
+                   help="the controller's nominal model: matched to the box's centre plant, or "
+                        "the spec's controller as it is (default: matched)")
+    c.add_argument("--tol", type=fraction, default=0.01,
+                   help="relative tolerance of eps*, in (0, 1] (default: 0.01)")
+    c.add_argument("--corners", type=at_least_two, default=256,
+                   help="random corners checked at each eps when there are more than 1024 "
+                        "(default: 256)")
+    c.add_argument("--samples", type=at_least_two, default=64,
+                   help="uniform interior plants checked at each eps (default: 64)")
+    c.set_defaults(func=cmd_certify)
     return p
 

@@ -8,6 +8,8 @@ __all__, __getattr__ = exports(__name__, {
     "algorithm": ["Design", "bisect_feasible", "check_q", "design_gains", "feasibility_margin",
                   "gains_inside"],
     "bounds": ["Constants", "Sampling", "UncertaintyModel", "estimate_constants"],
+    "box": ["BoxResult", "largest_box"],
+    "certificate": ["Case", "Certificate", "certify", "verdict"],
     "examples": ["AcademicPlant", "academic_model", "robot_model"],
     "options": ["RobotBox"],
 })

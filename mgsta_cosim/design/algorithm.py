@@ -40,9 +40,9 @@ def assumption_1_2_problem(model: UncertaintyModel) -> str:
     """
     if model.p >= 0.5 or not model.df2_at_zero:
         return ""
-    return (f"not certified: Assumption 1.2 fails at p = {model.p:g} < 1/2: {model.df2_at_zero} "
-            f"does not vanish at s = 0, where phi2(s) -> 0 (Delta_2 ~ ||s||^{2 * model.p - 1:g}); "
-            f"use p = 1/2")
+    return (f"not certified: Assumption 1.2 fails at p = {model.p:g} < 1/2: d/dt[(I+Delta_G)^-1 f2] "
+            f"does not vanish at s = 0 ({model.df2_at_zero}), where phi2(s) -> 0 "
+            f"(Delta_2 ~ ||s||^{2 * model.p - 1:g}); use p = 1/2")
 
 
 def feasibility_margin(c: Constants) -> float:

@@ -31,14 +31,15 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from ..equations.mgsta import ControllerParameters, nominal_input_matrix_inv
-from ..equations.robot import RobotParameters, constants
+from ..equations.robot import PlantEffects, RobotParameters, constants
+from ..equations.sensors import SensorModel
 from .algorithm import assumption_1_2_problem, best_q_for_gains
 from .bounds import Sampling, eig_extremes, gram, sym2, unit_directions
 from .examples import effective_input_matrix, loaded_plant, robot_model
 from .options import STRUCTURES, RobotBox
 
 __all__ = ["CERTIFIED", "Case", "Certificate", "FALSIFIED", "NOT_CERTIFIED", "VERDICTS",
-           "case_from_values", "certify", "fast_constants", "margin_of", "verdict"]
+           "case_from_values", "default_values", "certify", "fast_constants", "margin_of", "verdict"]
 
 CERTIFIED, NOT_CERTIFIED, FALSIFIED = "certified", "not certified", "falsified"
 VERDICTS = (CERTIFIED, NOT_CERTIFIED, FALSIFIED)
@@ -130,6 +131,42 @@ def case_from_values(values: dict) -> Case:
                 effectiveness=_vector(values, "robot.effectiveness", (1.0,) * 4),
                 w_amp=_vector(values, "robot.w_amp", (0.0,) * 3),
                 w_freq=_vector(values, "robot.w_freq", (0.0,) * 3))
+
+
+def default_values() -> dict:
+    """The FMU defaults as start values, "instance.variable[i]" -> number: the
+    robot's RobotParameters, PlantEffects and SensorModel fields, q0, dq0 and
+    the disturbance (zeros), the controller's ControllerParameters and structure 1.
+
+    Returns
+    -------
+    the dict
+    """
+    out = {}
+
+    def add(instance, obj):
+        """Add the numeric fields of the dataclass `obj` under `instance`.
+
+        Parameters
+        ----------
+        instance : "robot" or "controller"
+        obj : a dataclass instance of defaults
+        """
+        for f in fields(obj):
+            value = getattr(obj, f.name)
+            if isinstance(value, tuple):
+                out.update({f"{instance}.{f.name}[{i + 1}]": float(v) for i, v in enumerate(value)})
+            elif isinstance(value, (int, float)) and not isinstance(value, bool):
+                out[f"{instance}.{f.name}"] = value
+
+    add("robot", RobotParameters())
+    add("robot", PlantEffects())
+    add("robot", SensorModel())
+    for name in ("q0", "dq0", "w_amp", "w_freq", "w_phase"):
+        out.update({f"robot.{name}[{i}]": 0.0 for i in range(1, 4)})
+    add("controller", ControllerParameters())
+    out["controller.structure"] = 1
+    return out
 
 
 def _jacobians(p: float, directions: int) -> np.ndarray:
