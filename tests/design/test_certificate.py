@@ -116,3 +116,16 @@ def test_a_few_ms_per_plant():
         certify(case)
     assert (time.perf_counter() - start) / 10 < 0.1   # ~12 ms here with 4 phases, ~3 ms with 1
     assert np.isfinite(certify(case).margin)
+
+
+@pytest.mark.slow
+def test_the_normalised_law_gets_modest_certified_gains():
+    """58/57 nominal, p = 1/2, normalised: Algorithm 1 finds k1 ~ 19, k2 ~ 140
+    (docs/design.md, section 7) and Q is positive definite on fresh samples."""
+    from mgsta_cosim.design.algorithm import check_q, design_gains
+    ctrl = replace(robot_controller("table"), p=0.5)
+    model = robot_model(RobotBox(grid=3), ctrl=ctrl, structure="normalised")
+    c = estimate_constants(model, Sampling(directions=12, per_decade=1))
+    d = design_gains(c, model.b)
+    assert d.feasible and 5 < d.k1 < 50 and 20 < d.k2 < 500
+    assert check_q(model, d, Sampling(directions=12, per_decade=1, seed=1)).min_eig_exact > 0
