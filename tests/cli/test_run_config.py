@@ -160,11 +160,12 @@ def test_a_bad_gains_file_is_one_line_and_writes_nothing(run, models, tmp_path, 
 
 @pytest.mark.slow
 def test_the_output_of_a_real_design_is_usable(run, cli, models, tmp_path):
-    """`design robot --nominal matched --json` on a reduced sampling (the
-    paper's nominal has no gains) feeds `run --gains` as it is; it names
-    its nominal, and a scenario with another nominal model warns once."""
-    design = cli("design", "robot", "--nominal", "matched", "--json", "--directions", "2",
-                 "--grid", "2")
+    """`design robot --nominal matched --p 0.5 --json` on a reduced sampling
+    (the paper's nominal has no gains, p = 0.4 is refused) feeds `run --gains`
+    as it is; it names its nominal, and a scenario with another nominal model
+    warns once."""
+    design = cli("design", "robot", "--nominal", "matched", "--p", "0.5", "--json",
+                 "--directions", "2", "--grid", "2")
     assert design.returncode == 0, design.stderr
     path = tmp_path / "design.json"
     path.write_text(design.stdout)
