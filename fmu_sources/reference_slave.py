@@ -52,6 +52,12 @@ class Reference(VectorSlave):
             qd, dqd = reference.line(self.time, d["start"], d["velocity"])
         return {"qd": qd, "dqd": dqd}
 
+    def internal_state(self):
+        return {"time": self.time}
+
+    def set_internal_state(self, state):
+        self.time = float(state["time"])
+
     def advance(self, t, h):
         """Move the trajectory's clock to t + h.
 

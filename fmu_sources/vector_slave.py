@@ -37,6 +37,10 @@ from pythonfmu.enums import Fmi2Status
 from si_units import unit_definitions
 
 
+FMU_STATE = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True}
+"""The CoSimulation flags every VectorSlave declares: its FMU state is whole."""
+
+
 class VectorSlave(Fmi2Slave):
     """Base slave: register vectors, validate on set, lazy cached outputs."""
 
@@ -135,8 +139,16 @@ class VectorSlave(Fmi2Slave):
     def to_xml(self, model_options=None):
         """pythonfmu's modelDescription with the units (see `add_units`) and
         ModelStructure rewritten from the declared feedthrough: Outputs with
-        `dependencies` (1-based indices of the inputs) and InitialUnknowns."""
-        root = super().to_xml(model_options or {})
+        `dependencies` (1-based indices of the inputs) and InitialUnknowns.
+        Every VectorSlave declares canGetAndSetFMUstate and
+        canSerializeFMUstate (`FMU_STATE`): `_get_fmu_state` saves all of
+        it, the variables and the model's `internal_state`.
+
+        Parameters
+        ----------
+        model_options : pythonfmu's CoSimulation options (the build's)
+        """
+        root = super().to_xml({**(model_options or {}), **FMU_STATE})
         self.add_units(root)
         indices: dict[str, list[int]] = {}
         outputs = []
@@ -325,6 +337,9 @@ class VectorSlave(Fmi2Slave):
     # --- FMU state (canGetAndSetFMUstate, canSerializeFMUstate) ---------
     # pythonfmu alone saves the registered variables through their getters
     # and restores them through the checking setters: no internal state.
+    # These save every vector and the model's internal_state (a model whose
+    # state lives in attributes must return it there, or its FMU state is
+    # not whole: FMU_STATE declares it is).
     def _get_fmu_state(self):
         return {"data": {name: value.tolist() for name, value in self.data.items()},
                 "initialized": self.initialized, "internal": self.internal_state()}
