@@ -94,7 +94,11 @@ def register(sub) -> argparse.ArgumentParser:
     s.add_argument("--algorithm", choices=ALGORITHM_NAMES, default="gauss-seidel",
                    help="master algorithm: gauss-seidel (direct feedthrough in dependency order) "
                         "or jacobi (ecos's fixed-step algorithm) (default: gauss-seidel)")
-    s.add_argument("--parameter-set", default=None, help="named parameter set (default: the first)")
+    s.add_argument("--variant", "--parameter-set", dest="parameter_set", default=None,
+                   metavar="NAME",
+                   help="the SSP variant (its NAME.ssd; --parameter-set is the same option), "
+                        "or a named parameter set of an older archive (default: "
+                        "SystemStructure.ssd)")
     s.add_argument("--input", default=None, metavar="CSV",
                    help="table driving unconnected inputs: time,instance.variable,... "
                         "(default: none)")

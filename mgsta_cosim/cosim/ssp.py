@@ -16,10 +16,25 @@ unpacked, and only if the archive's declared uncompressed size is within
 `max_unpacked_size`. Values are read by their XML Schema grammar
 (xs:double, xs:int; an ssv:Enumeration value is read like an Integer).
 
-`write_ssp` writes a System as an archive: SystemStructure.ssd, the FMUs
-under resources/, one `.ssv` per parameter set and component under
-resources/<set>/<component>.ssv (ecos and our reader apply a set by name,
-component by component).
+Parameter sets are SSP 1.0 variants (SSP 1.0 section 3: an archive may
+hold several .ssd files, SystemStructure.ssd the default one): every
+`<name>.ssd` in the archive's root besides SystemStructure.ssd is the
+variant `name`. Within one .ssd, all ParameterBindings of a component
+apply, in document order, later ones winning (section 5), so a variant
+is one parameter set: named by its file's stem, the default one by the
+common name of its ssv:ParameterSets (else "SystemStructure"). A variant
+must have the default's components and connections (else it is left
+out, with a warning). An archive of the older kind, whose one .ssd binds
+several differently named sets to a component (ecos reads those as named
+alternatives, a conforming tool applies them all), is read the old way,
+a set per name, with a warning saying so.
+
+`write_ssp` writes a System as an archive: SystemStructure.ssd binding
+the first parameter set, one `<set>.ssd` variant per further set (one
+ParameterBinding per component), the FMUs under resources/ and one
+`.ssv` per set and component under resources/<set>/<component>.ssv; with
+a `step`, each .ssd carries the OSP fixed-step annotation (libcosim then
+runs it without a step argument).
 """
 from __future__ import annotations
 
@@ -48,12 +63,14 @@ __all__ = ["read_ssp", "open_ssp", "read_ssd", "write_ssp"]
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
-      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
 for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 TYPES = ("Real", "Integer", "Boolean", "String")
 SSD = "SystemStructure.ssd"
+OSP_ANNOTATION = "com.opensimulationplatform"
 _SCHEME = re.compile(r"[A-Za-z][A-Za-z0-9+.-]*:")
 
 
@@ -136,9 +153,11 @@ def _unpack(archive: Path, folder: Path, limit: int) -> None:
             entries = _entries(z, archive.name, limit)
             if SSD not in entries:
                 raise CoSimulationError(f"{archive.name}: {SSD} not found")
-            _extract(z, entries[SSD], folder / SSD, archive.name)
-            root = _parse(folder / SSD, archive.name)
-            for name in sorted(set(_references(root, folder)) & set(entries)):
+            wanted: set[str] = set()
+            for ssd in [SSD] + _variant_files(entries):
+                _extract(z, entries[ssd], folder / ssd, archive.name)
+                wanted.update(_references(_parse(folder / ssd, archive.name), folder))
+            for name in sorted(wanted & set(entries)):
                 _extract(z, entries[name], folder / name, archive.name)
     except CoSimulationError:
         raise
@@ -174,6 +193,13 @@ def _entries(z: zipfile.ZipFile, label: str, limit: int) -> dict[str, zipfile.Zi
         raise CoSimulationError(f"{label}: the archive would unpack to {size} bytes, "
                                 f"more than the limit of {limit} bytes")
     return {posixpath.normpath(i.filename): i for i in infos if not i.is_dir()}
+
+
+def _variant_files(names) -> list[str]:
+    """The variant .ssd files among the archive or folder names `names`: those
+    in the root, SystemStructure.ssd left out, sorted by variant name."""
+    return sorted((n for n in names if n.endswith(".ssd") and "/" not in n and n != SSD),
+                  key=lambda n: n[:-len(".ssd")])
 
 
 def _parents(name: str):
@@ -323,8 +349,9 @@ def _has_units(node: ET.Element) -> bool:
             or any(e.get("unit") for e in node.iter()))
 
 
-def _bindings(comp: ET.Element, root: Path, context: str) -> dict[str, dict]:
-    """The parameter sets of the SSD component `comp`: set name -> variable -> value.
+def _bindings(comp: ET.Element, root: Path, context: str) -> list[tuple[str, dict]]:
+    """The ParameterBindings of the SSD component `comp`, in document order:
+    (ssv:ParameterSet name, variable -> value) each.
 
     Parameters
     ----------
@@ -332,7 +359,7 @@ def _bindings(comp: ET.Element, root: Path, context: str) -> dict[str, dict]:
     root : the unpacked SSP, where .ssv sources lie
     context : starts the one-line CoSimulationError
     """
-    sets: dict[str, dict] = {}
+    sets: list[tuple[str, dict]] = []
     for binding in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
         inline = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
         source = binding.get("source")
@@ -350,7 +377,7 @@ def _bindings(comp: ET.Element, root: Path, context: str) -> dict[str, dict]:
         else:
             node = _parse(root / source, context)
         name, values = _parameter_set(node, binding.get("prefix", ""), f"{context} ({source or 'inline'})")
-        sets.setdefault(name, {}).update(values)
+        sets.append((name, values))
     return sets
 
 
@@ -467,7 +494,8 @@ def _experiment(root: ET.Element, label: str) -> tuple[float, float | None]:
 
 
 def read_ssd(folder: Path, label: str | None = None) -> System:
-    """Read SystemStructure.ssd (and its .ssv files) in `folder`, an unpacked SSP.
+    """Read SystemStructure.ssd, its variants (the folder's other .ssd files)
+    and their .ssv files in `folder`, an unpacked SSP.
 
     Parameters
     ----------
@@ -475,9 +503,71 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
     label : names the file in messages, default the folder
     """
     label = label or folder.name
-    root = _parse(folder / SSD, label)
+    default = _read_structure(folder, SSD, label)
+    name, components, connections, start_time, stop_time, problems, bindings, _ = default
+    parameter_sets = _default_sets(bindings, label)
+    for file in _variant_files(p.name for p in folder.iterdir() if p.is_file()):
+        variant = file[:-len(".ssd")]
+        try:
+            other = _read_structure(folder, file, label, check_fmus=False)
+        except CoSimulationError as exc:
+            warnings.warn(f"{exc}: variant '{variant}' left out", stacklevel=2)
+            continue
+        if other[7] != default[7] or other[2] != connections or other[5]:
+            warnings.warn(f"{label}: variant {file} has other components or connections than "
+                          f"{SSD} (not supported): left out", stacklevel=2)
+            continue
+        values: dict = {}
+        for comp, sets in other[6]:
+            for _, bound in sets:  # all bindings apply, later ones winning (SSP 1.0 section 5)
+                values.update({f"{comp}.{var}": value for var, value in bound.items()})
+        parameter_sets[variant] = values
+    return System(name, components, connections, parameter_sets, start_time, stop_time, problems)
+
+
+def _default_sets(bindings: list, label: str) -> dict[str, dict]:
+    """The parameter sets of the default .ssd's `bindings` ((component,
+    [(set name, values)]) each): one, all bindings applied in order, named by
+    their common set name; several, one per name, when a component binds
+    differently named sets (the older archives; with a warning).
+
+    Parameters
+    ----------
+    bindings : per component, its bindings in document order
+    label : names the SSP in the warning
+    """
+    names = list(dict.fromkeys(n for _, sets in bindings for n, _ in sets))
+    alternatives = any(len({n for n, _ in sets}) > 1 for _, sets in bindings)
+    if alternatives:
+        warnings.warn(f"{label}: {SSD} binds several named parameter sets ({', '.join(names)}) "
+                      f"to one component: read as named alternatives (as ecos does); SSP 1.0 "
+                      f"applies them all, later ones winning: write one .ssd variant per set "
+                      f"instead (mgsta-cosim build does)", stacklevel=3)
+    sets: dict[str, dict] = {}
+    single = names[0] if len(names) == 1 else "SystemStructure"
+    for comp, comp_sets in bindings:
+        for set_name, values in comp_sets:
+            sets.setdefault(set_name if alternatives else single, {}).update(
+                {f"{comp}.{var}": value for var, value in values.items()})
+    return sets
+
+
+def _read_structure(folder: Path, file: str, label: str, check_fmus: bool = True) -> tuple:
+    """The content of the .ssd `file` in `folder`: (system name, components,
+    connections, start time, stop time, problems, bindings, sources), bindings
+    [(component, [(set name, values)])], sources [(component, FMU source)].
+
+    Parameters
+    ----------
+    folder : the unpacked SSP
+    file : the .ssd's name in it
+    label : names the SSP in messages
+    check_fmus : load each FMU's model description and check its connectors
+        (False for a variant, whose FMUs the default's check covers)
+    """
+    root = _parse(folder / file, label)
     if root.tag != _q("ssd:SystemStructureDescription"):
-        raise CoSimulationError(f"{label}: SystemStructure.ssd is no ssd:SystemStructureDescription")
+        raise CoSimulationError(f"{label}: {file} is no ssd:SystemStructureDescription")
     if root.get("version") != "1.0":
         raise CoSimulationError(f"{label}: SSP version {root.get('version')!r} is not supported (1.0 is)")
     system = root.find("ssd:System", NS)
@@ -485,9 +575,9 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
         raise CoSimulationError(f"{label}: no ssd:System")
     if _has_units(root):
         warnings.warn(f"{label}: units are not supported (ignored): values and connections are "
-                      f"used as written, without conversion", stacklevel=2)
+                      f"used as written, without conversion", stacklevel=3)
     problems: list[str] = []
-    components, parameter_sets = [], {}
+    components, bindings, sources = [], [], []
     elements = system.find("ssd:Elements", NS)
     for element in (list(elements) if elements is not None else []):
         name = element.get("name", "")
@@ -498,15 +588,17 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
         if element.get("type", FMU_TYPE) != FMU_TYPE:
             problems.append(f"{label}: component '{name}' is of type {element.get('type')}, not an FMU")
             continue
-        fmu = _component_fmu(element, folder, problems)  # None: reported, the master skips it
-        for set_name, values in _bindings(element, folder, f"{label}: {shown(name)}").items():
-            parameter_sets.setdefault(set_name, {}).update(
-                {f"{name}.{var}": value for var, value in values.items()})
+        if check_fmus:
+            fmu = _component_fmu(element, folder, problems)  # None: reported, the master skips it
+        else:
+            fmu = _inside(folder, element.get("source", ""))
+        bindings.append((name, _bindings(element, folder, f"{label}: {shown(name)}")))
+        sources.append((name, element.get("source", "")))
         components.append(Component(name, fmu))
     connections = _connections(system, label, problems)
     start_time, stop_time = _experiment(root, label)
-    return System(system.get("name", label), components, connections, parameter_sets,
-                  start_time, stop_time, problems)
+    return (system.get("name", label), components, connections, start_time, stop_time,
+            problems, bindings, sources)
 
 
 def _typed(parent: ET.Element, ns: str, type_: str, value=None) -> ET.Element:
@@ -546,46 +638,80 @@ def _ssv(set_name: str, values: dict, types: dict) -> bytes:
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
-def write_ssp(system: System, path: Path | str) -> Path:
+def write_ssp(system: System, path: Path | str, step: float | None = None) -> Path:
     """Write `system` as an SSP 1.0 archive at `path` (FMUs included).
+
+    SystemStructure.ssd binds the first parameter set, each further set is
+    the variant `<set>.ssd` (the same system, binding that set alone).
 
     Parameters
     ----------
     system : the System
     path : the archive written
+    step : s; if given, the OSP fixed-step annotation (libcosim's step) in
+        each .ssd's DefaultExperiment
 
     Returns
     -------
     the path written
     """
     path = Path(path)
-    root = ET.Element(_q("ssd:SystemStructureDescription"), version="1.0", name=system.name)
-    sys_node = ET.SubElement(root, _q("ssd:System"), name=system.name)
-    elements = ET.SubElement(sys_node, _q("ssd:Elements"))
     files: dict[str, bytes] = {}
+    types: dict[str, dict] = {}
     for comp in system.components:
         fmu = Path(comp.fmu)
-        md = read_model_description(str(fmu))
+        files[f"resources/{fmu.name}"] = fmu.read_bytes()
+        types[comp.name] = read_model_description(str(fmu))
+    sets = list(system.parameter_sets.items()) or [(None, {})]
+    documents = {}
+    for index, (set_name, values) in enumerate(sets):
+        if index and (not set_name or not re.fullmatch(r"[A-Za-z0-9_.+-]+", set_name)
+                      or set_name in ("SystemStructure",) or set_name.startswith(".")):
+            raise CoSimulationError(f"{system.name}: parameter set '{shown(set_name)}' cannot name "
+                                    f"an .ssd variant (letters, digits, _ . + - only)")
+        ssd = SSD if index == 0 else f"{set_name}.ssd"
+        documents[ssd] = _ssd(system, types, set_name, values, files, step)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        for name, data in {**documents, **files}.items():
+            z.writestr(name, data)
+    return path
+
+
+def _ssd(system: System, descriptions: dict, set_name: str | None, values: dict, files: dict,
+         step: float | None) -> bytes:
+    """One .ssd of `system` binding the parameter set `set_name` (its .ssv files go into `files`).
+
+    Parameters
+    ----------
+    system : the System
+    descriptions : component name -> its FMU's model description
+    set_name : the set's name, None for none
+    values : the set's "instance.variable" -> value
+    files : archive name -> bytes, where the .ssv files are added
+    step : s, the OSP fixed-step annotation's, or None for none
+    """
+    root = ET.Element(_q("ssd:SystemStructureDescription"), version="1.0",
+                      name=set_name or system.name)
+    sys_node = ET.SubElement(root, _q("ssd:System"), name=system.name)
+    elements = ET.SubElement(sys_node, _q("ssd:Elements"))
+    for comp in system.components:
+        md = descriptions[comp.name]
         types = {v.name: value_type(v) for v in md.modelVariables}
-        source = f"resources/{fmu.name}"
-        files[source] = fmu.read_bytes()
         node = ET.SubElement(elements, _q("ssd:Component"), name=comp.name, type=FMU_TYPE,
-                             source=source)
+                             source=f"resources/{Path(comp.fmu).name}")
         connectors = ET.SubElement(node, _q("ssd:Connectors"))
         for v in md.modelVariables:
             if v.causality in ("input", "output") and types[v.name] in TYPES:
                 _typed(ET.SubElement(connectors, _q("ssd:Connector"), name=v.name,
                                      kind=v.causality), "ssc", types[v.name])
-        bindings = ET.SubElement(node, _q("ssd:ParameterBindings"))
-        for set_name, values in system.parameter_sets.items():
-            mine = {split_name(q)[1]: value for q, value in values.items()
-                    if instance_of(q) == comp.name}
-            if mine:
-                ssv = f"resources/{set_name}/{comp.name}.ssv"
-                files[ssv] = _ssv(set_name, mine, types)
-                ET.SubElement(bindings, _q("ssd:ParameterBinding"), source=ssv)
-        if not len(bindings):
-            node.remove(bindings)
+        mine = {split_name(q)[1]: value for q, value in values.items()
+                if instance_of(q) == comp.name}
+        if mine:
+            ssv = f"resources/{set_name}/{comp.name}.ssv"
+            files[ssv] = _ssv(set_name, mine, types)
+            bindings = ET.SubElement(node, _q("ssd:ParameterBindings"))
+            ET.SubElement(bindings, _q("ssd:ParameterBinding"), source=ssv)
     connections = ET.SubElement(sys_node, _q("ssd:Connections"))
     for c in system.connections:
         (a, y), (b, u) = split_name(c.source), split_name(c.target)
@@ -594,11 +720,11 @@ def write_ssp(system: System, path: Path | str) -> Path:
     experiment = {"startTime": repr(float(system.start_time))}
     if system.stop_time is not None:
         experiment["stopTime"] = repr(float(system.stop_time))
-    ET.SubElement(root, _q("ssd:DefaultExperiment"), **experiment)
+    node = ET.SubElement(root, _q("ssd:DefaultExperiment"), **experiment)
+    if step is not None:
+        annotation = ET.SubElement(ET.SubElement(node, _q("ssd:Annotations")),
+                                   _q("ssc:Annotation"), type=OSP_ANNOTATION)
+        algorithm = ET.SubElement(annotation, _q("osp:Algorithm"))
+        ET.SubElement(algorithm, _q("osp:FixedStepAlgorithm"), baseStepSize=repr(float(step)))
     ET.indent(root)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
-        z.writestr("SystemStructure.ssd", ET.tostring(root, encoding="UTF-8", xml_declaration=True))
-        for name, data in files.items():
-            z.writestr(name, data)
-    return path
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)

@@ -28,7 +28,7 @@ from ..equations import mgsta
 from ..equations.robot import RobotParameters
 from ..fmus import (CONTROLLER, CONTROLLER_NATIVE, REFERENCE, REFERENCE_NATIVE, ROBOT,
                     ROBOT_NATIVE, build_all)
-from .options import IMPLEMENTATIONS, INSTANCES
+from .options import IMPLEMENTATIONS, INSTANCES, PAPER_STEP
 
 __all__ = ["SCENARIOS", "DISTURBANCE", "matched_nominal", "INSTANCES", "IMPLEMENTATIONS", "FMU_FILES", "CONTROLLER_FMUS",
            "SSP_FILES", "connections", "default_fmus", "implementations", "system", "write_closed_loop",
@@ -171,8 +171,11 @@ def _description(comp: Component):
 
 
 def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "python") -> Path:
-    """Write `models`/ClosedLoop.ssp with parameter sets `paper` and
-    `disturbed` if `force`, missing, or older than one of its FMUs.
+    """Write `models`/ClosedLoop.ssp if `force`, missing, or older than one of its FMUs.
+
+    SystemStructure.ssd is scenario `paper`; each other scenario is the
+    variant `<scenario>.ssd` (write_ssp), each .ssd with the OSP step
+    annotation of PAPER_STEP.
 
     Parameters
     ----------
@@ -191,7 +194,7 @@ def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "
     if force or not target.is_file() or any(
             target.stat().st_mtime < path.stat().st_mtime for path in fmu_files):
         log(f"writing {target}")
-        write_ssp(system(models, fmus=fmus), target)
+        write_ssp(system(models, fmus=fmus), target, step=PAPER_STEP)
     return target
 
 

@@ -149,16 +149,20 @@ def ssd_root(ssp):
 
 
 def ssv_values(ssp):
-    """set -> "component.variable" -> value text, from the .ssv files the SSD binds."""
+    """set -> "component.variable" -> value text, from the .ssv files each
+    .ssd binds: SystemStructure.ssd's set under its .ssv name, each variant
+    <name>.ssd's under its name."""
     sets = {}
     with zipfile.ZipFile(ssp) as z:
-        for comp in ssd_root(ssp).iterfind(".//ssd:Component", NS):
-            for binding in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
-                ssv = ET.fromstring(z.read(binding.get("source")))
-                for p in ssv.iterfind("ssv:Parameters/ssv:Parameter", NS):
-                    typed = next(iter(p))
-                    sets.setdefault(ssv.get("name"), {})[
-                        f"{comp.get('name')}.{p.get('name')}"] = typed.get("value")
+        for ssd in (n for n in z.namelist() if n.endswith(".ssd")):
+            for comp in ET.fromstring(z.read(ssd)).iterfind(".//ssd:Component", NS):
+                for binding in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+                    ssv = ET.fromstring(z.read(binding.get("source")))
+                    name = ssv.get("name") if ssd == "SystemStructure.ssd" else ssd[:-4]
+                    for p in ssv.iterfind("ssv:Parameters/ssv:Parameter", NS):
+                        typed = next(iter(p))
+                        sets.setdefault(name, {})[
+                            f"{comp.get('name')}.{p.get('name')}"] = typed.get("value")
     return sets
 
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from c_fmus import built_fmus
-from ecos_env import load_ecospy
+from ecos_env import load_ecospy, variant_folder
 from mgsta_cosim.cosim import Component, Connection, System, simulate_system, write_ssp
 
 try:
@@ -43,8 +43,9 @@ def as_table(data: np.ndarray, names) -> np.ndarray:
 
 @pytest.mark.parametrize("scenario", ["paper", "disturbed"])
 @pytest.mark.slow
-def test_closed_loop_agrees_with_ecos(models, scenario):
-    """ClosedLoop.ssp, 10 s at 1 ms. ecos adds the step up (t += h) where
+def test_closed_loop_agrees_with_ecos(models, scenario, tmp_path):
+    """ClosedLoop.ssp's variant of `scenario` (in ecos: as the
+    SystemStructure.ssd of an unpacked copy, its set applied by name), 10 s at 1 ms. ecos adds the step up (t += h) where
     the master computes t_k = k h: with ecos's clock the master's Jacobi is
     bit for bit ecos; with its own clock (q_d(t) and sin(t) evaluated at
     times some 1e-14 apart) the trajectories q, dq, s, v stay within 1e-9,
@@ -54,7 +55,8 @@ def test_closed_loop_agrees_with_ecos(models, scenario):
     ours = simulate_system(ssp, stop_time=10.0, step=1e-3, algorithm="jacobi",
                            parameter_set=scenario)
     names = [n for n in ours.dtype.names if n != "time"]
-    theirs = ecos_run(ssp, 1e-3, 10000, names, parameter_set=scenario)
+    theirs = ecos_run(variant_folder(ssp, scenario, tmp_path / "ssp"), 1e-3, 10000, names,
+                      parameter_set=scenario)
     summed = simulate_system(ssp, stop_time=10.0, step=1e-3, algorithm="jacobi",
                              parameter_set=scenario, clock="summed")
     assert np.array_equal(theirs, as_table(summed, names))

@@ -80,16 +80,14 @@ def test_a_transformation_is_still_refused(folder, transformation):
                                "not supported")
 
 
-def test_bindings_in_a_set_that_is_not_selected_are_reported(folder):
+def test_every_binding_of_the_ssd_applies_whatever_its_set_is_named(folder):
+    """SSP 1.0 section 5: all bindings of one .ssd apply; sets of different
+    names on different components are one parameter set, the .ssd's."""
     edit(folder, 'name="base"', 'name="tuned"', file="resources/base/g.ssv")
-    x, lines = run(folder)  # the first set, 'base', holds int's binding only: g keeps k = 1
-    assert lines == ["g: its parameter bindings are not applied: they are in set(s) 'tuned', "
-                     "and set 'base' is selected"]
-    assert np.allclose(x, 1.1 ** STEPS, rtol=1e-14, atol=0)
-    x, lines = run(folder, parameter_set="tuned")  # now int keeps x0 = 0
-    assert lines == ["int: its parameter bindings are not applied: they are in set(s) 'base', "
-                     "and set 'tuned' is selected"]
-    assert np.array_equal(x, np.zeros(len(STEPS)))
+    x, lines = run(folder)
+    assert lines == []
+    assert np.allclose(x, 0.95 ** STEPS, rtol=1e-14, atol=0)
+    assert list(read_ssp(folder).parameter_sets) == ["SystemStructure"]
 
 
 def test_a_parameter_mapping_is_reported_not_supported(folder):

@@ -18,9 +18,10 @@ import shutil
 import site
 import stat
 import sys
+import zipfile
 from pathlib import Path
 
-__all__ = ["tbb_library", "load_ecospy", "ecos_environment", "ecos_executable"]
+__all__ = ["tbb_library", "load_ecospy", "ecos_environment", "ecos_executable", "variant_folder"]
 
 TBB = "libtbb.so.12"
 
@@ -68,3 +69,14 @@ def ecos_executable(folder: Path) -> Path | None:
     shutil.copy2(shipped, exe)
     exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
     return exe
+
+
+def variant_folder(ssp: Path, variant: str, folder: Path) -> Path:
+    """The SSP archive `ssp` unpacked into `folder` with its variant
+    `variant`.ssd as SystemStructure.ssd (ecos reads SystemStructure.ssd
+    only); "paper", the default, unpacks it as it is. Returns `folder`."""
+    with zipfile.ZipFile(ssp) as z:
+        z.extractall(folder)
+    if variant != "paper":
+        shutil.copy2(Path(folder) / f"{variant}.ssd", Path(folder) / "SystemStructure.ssd")
+    return Path(folder)

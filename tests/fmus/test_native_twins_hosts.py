@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ecos_env import ecos_environment, ecos_executable
+from ecos_env import ecos_environment, ecos_executable, variant_folder
 from hosts.c_host import build_host, extract_fmu, recompile_shipped, run_host, scenario_xml
 from mgsta_cosim.cosim import Component, simulate, simulate_system
 from mgsta_cosim.fmus import REFERENCE_NATIVE, ROBOT_NATIVE
@@ -101,15 +101,17 @@ def test_ecos_cli_csv_matches_the_master(models, tmp_path, name):
 
 @pytest.mark.slow
 def test_ecos_cli_runs_the_all_native_closed_loop(models, tmp_path):
-    """`ecos simulate ClosedLoopNative.ssp --parameterSet disturbed`, no
-    Python in its process: every input and output it prints (%f) is our
+    """`ecos simulate` on ClosedLoopNative.ssp's variant disturbed.ssd (as
+    the SystemStructure.ssd of an unpacked copy: ecos reads no other .ssd)
+    `--parameterSet disturbed` (ecos applies a binding only by its set's
+    name), no Python in its process: every input and output it prints (%f) is our
     master's Jacobi run on ecos's summed clock printed so, at every row."""
     exe = ecos_executable(tmp_path)
     if exe is None:
         pytest.skip("ecospy is not installed (pip install -e '.[test]')")
-    ssp = tmp_path / "ClosedLoopNative.ssp"
-    shutil.copy2(models / ssp.name, ssp)
-    out = subprocess.run([str(exe), "simulate", "--path", str(ssp), "--stopTime", "10",
+    ssp = models / "ClosedLoopNative.ssp"
+    folder = variant_folder(ssp, "disturbed", tmp_path / "ClosedLoopNative")
+    out = subprocess.run([str(exe), "simulate", "--path", str(folder), "--stopTime", "10",
                           "--stepSize", repr(H), "--parameterSet", "disturbed"],
                          capture_output=True, text=True, cwd=tmp_path, env=ecos_environment(),
                          timeout=300)
