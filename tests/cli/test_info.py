@@ -101,16 +101,21 @@ def test_info_json_is_the_model_description(info, models):
 
 
 def ssv_sets(ssp):
-    """set -> [("component.variable", value text)] from the .ssv files the SSD binds."""
+    """(SystemStructure.ssd's root, set -> [("component.variable", value
+    text)]) from the .ssv files each .ssd binds: SystemStructure.ssd's set
+    under its .ssv name, each variant <name>.ssd's under its name."""
     sets = {}
     with zipfile.ZipFile(ssp) as z:
+        for file in (n for n in z.namelist() if n.endswith(".ssd")):
+            root = ET.fromstring(z.read(file))
+            for comp in root.iterfind(".//ssd:Component", NS):
+                for binding in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+                    ssv = ET.fromstring(z.read(binding.get("source")))
+                    name = ssv.get("name") if file == "SystemStructure.ssd" else file[:-4]
+                    for p in ssv.iterfind("ssv:Parameters/ssv:Parameter", NS):
+                        sets.setdefault(name, []).append(
+                            (f"{comp.get('name')}.{p.get('name')}", next(iter(p)).get("value")))
         ssd = ET.fromstring(z.read("SystemStructure.ssd"))
-        for comp in ssd.iterfind(".//ssd:Component", NS):
-            for binding in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
-                ssv = ET.fromstring(z.read(binding.get("source")))
-                for p in ssv.iterfind("ssv:Parameters/ssv:Parameter", NS):
-                    sets.setdefault(ssv.get("name"), []).append(
-                        (f"{comp.get('name')}.{p.get('name')}", next(iter(p)).get("value")))
     return ssd, sets
 
 
@@ -127,7 +132,7 @@ def test_info_on_an_ssp_lists_components_connections_and_parameter_sets(info, mo
         link = (f"  {c.get('startElement')}.{c.get('startConnector')} -> "
                 f"{c.get('endElement')}.{c.get('endConnector')}")
         assert link in lines
-    assert set(sets) >= {"paper", "disturbed"}
+    assert set(sets) == {"paper", "disturbed", "matched", "matched-disturbed"}
     for name, values in sets.items():
         at = lines.index(f"  {name} ({len(values)} values):")
         shown = [line.split() for line in lines[at + 1:at + 1 + len(values)]]
