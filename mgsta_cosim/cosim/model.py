@@ -45,7 +45,8 @@ class System:
     name : the system's name
     components : the Component list
     connections : the Connection list
-    parameter_sets : set name -> {"instance.variable": value}, in document order
+    parameter_sets : set name -> {"instance.variable": value}, in document order;
+        of an SSP, one per .ssd variant (see `ssp`)
     start_time, stop_time : the DefaultExperiment, s (stop_time None if the file has none)
     problems : lines found while reading the system file, reported with the
         engine's checks before anything runs

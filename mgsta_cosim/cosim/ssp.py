@@ -156,7 +156,11 @@ def _unpack(archive: Path, folder: Path, limit: int) -> None:
             wanted: set[str] = set()
             for ssd in [SSD] + _variant_files(entries):
                 _extract(z, entries[ssd], folder / ssd, archive.name)
-                wanted.update(_references(_parse(folder / ssd, archive.name), folder))
+                try:
+                    wanted.update(_references(_parse(folder / ssd, archive.name), folder))
+                except CoSimulationError:
+                    if ssd == SSD:
+                        raise  # a broken variant: read_ssd leaves it out, with a warning
             for name in sorted(wanted & set(entries)):
                 _extract(z, entries[name], folder / name, archive.name)
     except CoSimulationError:

@@ -144,3 +144,17 @@ def test_the_unpacked_archive_holds_the_variants(ssp, tmp_path):
     finally:
         system.unpacked.cleanup()
     shutil.rmtree(tmp_path, ignore_errors=True)
+
+
+def test_a_broken_variant_is_left_out_with_a_warning(ssp, tmp_path):
+    broken = tmp_path / "Broken.ssp"
+    with zipfile.ZipFile(ssp) as z, zipfile.ZipFile(broken, "w") as out:
+        for info in z.infolist():
+            out.writestr(info, b"<not xml" if info.filename == "tuned.ssd" else z.read(info))
+    system, lines = quiet_read(broken)
+    try:
+        assert list(system.parameter_sets) == ["base", "half"]
+        assert len(lines) == 1 and lines[0].startswith("Broken.ssp: tuned.ssd is not valid XML")
+        assert lines[0].endswith(": variant 'tuned' left out")
+    finally:
+        system.unpacked.cleanup()
