@@ -34,6 +34,10 @@ CORE = "core"
 """Folder of the generic FMI 2.0 layer in fmu_sources/native/."""
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 GENERATED_HEADER = "model_variables.h"
+EXPORT_FLAGS = ("-fvisibility=hidden",)
+"""Only the fmi2* functions are exported (the FMI headers' FMI2_Export marks
+them visible): the model's own functions (model_step, mgsta_*, robot_*)
+cannot clash with another FMU's or the host's in one process."""
 
 CAUSALITIES = {"input": "CAUSALITY_INPUT", "output": "CAUSALITY_OUTPUT",
                "parameter": "CAUSALITY_PARAMETER"}
@@ -203,7 +207,7 @@ def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str) -> 
         stage = Path(tmp)
         sources = _stage(spec, root, stage)
         binary = compile_shared([stage / name for name in c_files], stage / f"{spec.name}.so",
-                                [stage], ["-lm"])
+                                [stage], ["-lm"], EXPORT_FLAGS)
         with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml",
                        ET.tostring(root, encoding="UTF-8", xml_declaration=True))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..cosim.compiler import TIMEOUT_VARIABLE, CompileError, compile_timeout, compiler, run_compiler
 
-__all__ = ["BuildError", "compile_shared", "fmi_headers", "source_dir"]
+__all__ = ["BuildError", "compile_shared", "fmi_headers", "run_tool", "source_dir"]
 
 
 class BuildError(RuntimeError):
@@ -32,7 +32,8 @@ def fmi_headers() -> Path:
     return Path(fmpy.__file__).with_name("c-code")
 
 
-def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (), libs=()) -> Path:
+def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (), libs=(),
+                   flags=()) -> Path:
     """Compile C `sources` into the shared library `output`.
 
     The C compiler is the engine's step loop's (cosim.compiler.compiler: $CC,
@@ -46,6 +47,7 @@ def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (),
     output : the shared library written
     includes : include folders
     libs : extra linker arguments, e.g. "-lm"
+    flags : extra compiler arguments, e.g. "-fvisibility=hidden"
 
     Returns
     -------
@@ -64,14 +66,41 @@ def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (),
     except CompileError as exc:
         raise BuildError(str(exc)) from None
     cmd = [*words, "-shared", "-fPIC", "-O2", "-std=c99", "-ffp-contract=off", "-Wall",
-           *[f"-I{i}" for i in includes], "-o", str(output), *map(str, sources), *libs]
+           *flags, *[f"-I{i}" for i in includes], "-o", str(output), *map(str, sources), *libs]
+    run_tool(cmd, output.name, cc, timeout)
+    return output
+
+
+def run_tool(cmd: list[str], target: str, label: str, timeout: float | None = None) -> str:
+    """Run the compiler command `cmd` that writes `target`.
+
+    Parameters
+    ----------
+    cmd : the command line
+    target : the file it writes, for the messages
+    label : the compiler's name, for the messages
+    timeout : seconds before it is stopped (None: $MGSTA_COSIM_CC_TIMEOUT, default 120)
+
+    Returns
+    -------
+    `target`
+
+    Raises
+    ------
+    BuildError
+        when the compiler is not found, fails or takes too long
+    """
+    try:
+        timeout = compile_timeout() if timeout is None else timeout
+    except CompileError as exc:
+        raise BuildError(str(exc)) from None
     try:
         status, err = run_compiler(cmd, timeout)
     except OSError as exc:
-        raise BuildError(f"no C compiler found ({cc}): install gcc or set CC") from exc
+        raise BuildError(f"no C compiler found ({label}): install gcc or set CC") from exc
     except subprocess.TimeoutExpired:
-        raise BuildError(f"compiling {output.name} with {cc} took longer than {timeout:g} s "
+        raise BuildError(f"compiling {target} with {label} took longer than {timeout:g} s "
                          f"(${TIMEOUT_VARIABLE})") from None
     if status != 0:
-        raise BuildError(f"compiling {output.name} failed:\n{err.strip()}")
-    return output
+        raise BuildError(f"compiling {target} failed:\n{err.strip()}")
+    return target
