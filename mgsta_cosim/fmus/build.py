@@ -11,7 +11,8 @@ from .stamp import stale, write_stamp
 __all__ = ["build_all", "fmu_files"]
 
 
-def build_all(dest: Path | str | None = None, force: bool = True, log=print) -> dict[str, Path]:
+def build_all(dest: Path | str | None = None, force: bool = True, log=print,
+              platforms=None) -> dict[str, Path]:
     """Build the pythonfmu FMUs, then their native twins, into `dest`.
 
     Existing ones are skipped unless `force`, or unless they were built from
@@ -22,6 +23,8 @@ def build_all(dest: Path | str | None = None, force: bool = True, log=print) -> 
     dest : the models folder, default ./models at call time
     force : rebuild the FMUs that exist, default True
     log : log(text) reports each FMU built, default print
+    platforms : the native FMUs' binaries/ folders (platforms.PLATFORMS
+        names), default None: this machine's
 
     Returns
     -------
@@ -38,7 +41,7 @@ def build_all(dest: Path | str | None = None, force: bool = True, log=print) -> 
         if force or not target.is_file():
             log(f"building {target}")
             if isinstance(spec, NativeSpec):
-                build_native(spec, dest, built[spec.twin])
+                build_native(spec, dest, built[spec.twin], platforms)
             else:
                 build_fmu(spec, dest)
             changed = True

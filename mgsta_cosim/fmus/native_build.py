@@ -9,7 +9,8 @@ From that XML this module generates the C variable table
 `model_variables.h` (value references, types, start values, the GUID),
 compiles it with the model's files (fmu_sources/native/<model>/: its
 equations and its hooks) and the generic FMI 2.0 layer
-(fmu_sources/native/core/) into binaries/linux64, and ships every C source
+(fmu_sources/native/core/) into binaries/<platform> (this machine's by
+the system compiler, others by zig: platforms.py), and ships every C source
 plus the FMI 2.0 headers flat in sources/ (listed in SourceFiles), so that
 another tool or platform can compile the FMU itself.
 """
@@ -25,9 +26,10 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from .catalog import NativeSpec
+from .platforms import PLATFORMS, cross_compile, host_platform
 from .toolchain import BuildError, compile_shared, fmi_headers, source_dir
 
-__all__ = ["build_native", "model_description", "variables_header", "description_root",
+__all__ = ["build_native", "binary_path", "model_description", "variables_header", "description_root",
            "native_sources", "CORE"]
 
 CORE = "core"
@@ -178,7 +180,40 @@ def _stage(spec: NativeSpec, root: ET.Element, folder: Path) -> list[Path]:
     return paths + [generated]
 
 
-def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str) -> Path:
+def binary_path(platform: str, model: str) -> str:
+    """The archive path of a binary in an FMU.
+
+    Parameters
+    ----------
+    platform : a platforms.PLATFORMS folder
+    model : the model identifier
+    """
+    return f"binaries/{platform}/{model}{PLATFORMS[platform].extension}"
+
+
+def _compile(model: str, c_files: list[Path], stage: Path, platforms) -> dict[str, Path]:
+    """Each platform's binary of `model`: platform -> path.
+
+    Parameters
+    ----------
+    model : the model identifier
+    c_files : the staged C files
+    stage : the staging folder (its headers; a subfolder per platform)
+    platforms : the platforms.PLATFORMS folders
+    """
+    host, binaries = host_platform(), {}
+    for name in platforms:
+        out = stage / name / f"{model}{PLATFORMS[name].extension}"
+        out.parent.mkdir()
+        if name == host:
+            binaries[name] = compile_shared(c_files, out, [stage], ["-lm"], EXPORT_FLAGS)
+        else:
+            binaries[name] = cross_compile(name, c_files, out, [stage], EXPORT_FLAGS)
+    return binaries
+
+
+def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str,
+                 platforms=None) -> Path:
     """Build the native FMU `spec` into folder `dest` with the interface of its twin.
 
     Parameters
@@ -186,6 +221,9 @@ def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str) -> 
     spec : the NativeSpec
     dest : the models folder
     python_fmu : the twin's FMU file
+    platforms : the binaries/ folders to compile (platforms.PLATFORMS names);
+        None: this machine's. Its own is compiled with the system compiler,
+        the others with zig (platforms.cross_compile)
 
     Returns
     -------
@@ -206,12 +244,13 @@ def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str) -> 
     with tempfile.TemporaryDirectory(prefix=f"mgsta_{spec.name}_") as tmp:
         stage = Path(tmp)
         sources = _stage(spec, root, stage)
-        binary = compile_shared([stage / name for name in c_files], stage / f"{spec.name}.so",
-                                [stage], ["-lm"], EXPORT_FLAGS)
+        binaries = _compile(spec.name, [stage / name for name in c_files], stage,
+                            platforms or (host_platform(),))
         with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml",
                        ET.tostring(root, encoding="UTF-8", xml_declaration=True))
-            z.write(binary, f"binaries/linux64/{spec.name}.so")
+            for name, binary in binaries.items():
+                z.write(binary, binary_path(name, spec.name))
             for path in sources:
                 z.write(path, f"sources/{path.name}")
     return target

@@ -195,7 +195,8 @@ def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "
     return target
 
 
-def build_models(models: Path | str | None = None, force: bool = True, log=print) -> dict:
+def build_models(models: Path | str | None = None, force: bool = True, log=print,
+                 platforms=None) -> dict:
     """Build every FMU (fmus.build_all), ClosedLoop.ssp and ClosedLoopNative.ssp.
 
     Parameters
@@ -204,13 +205,15 @@ def build_models(models: Path | str | None = None, force: bool = True, log=print
     force : rebuild existing ones too; without it they are skipped unless built
         from other sources (fmus.stamp); default True
     log : `log(text)` reports each file, default print
+    platforms : the native FMUs' binaries/ folders, default None: this
+        machine's (fmus.build_all)
 
     Returns
     -------
     name -> path
     """
     models = Path("models") if models is None else Path(models)
-    built = build_all(models, force, log)
+    built = build_all(models, force, log, platforms)
     for fmus, ssp in SSP_FILES.items():
         built[Path(ssp).stem] = write_closed_loop(models, force, log, fmus)
     return built
