@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from fmpy import read_model_description
 
+from mgsta_cosim.fmus.platforms import zig_command
 from mgsta_cosim.fmus.toolchain import fmi_headers
 
 HOST = Path(__file__).with_name("fmi2_host.c")
@@ -28,6 +29,22 @@ def build_host(folder: Path) -> Path:
     return exe
 
 
+CROSS_TARGETS = {"win64": ("x86_64-windows-gnu", "fmi2_host.exe"),
+                 "aarch64-linux": ("aarch64-linux-gnu.2.17", "fmi2_host")}
+"""The zig target and executable name of the C host on each emulated platform."""
+
+
+def build_cross_host(folder: Path, platform: str) -> Path:
+    """Compile the C host with zig for `platform` (a CROSS_TARGETS key) into `folder`."""
+    target, name = CROSS_TARGETS[platform]
+    exe = folder / name
+    libs = ["-ldl"] if "linux" in target else []
+    subprocess.run([*zig_command(), "-target", target, "-std=c99", "-O2", "-Wall",
+                    f"-I{fmi_headers()}", "-o", str(exe), str(HOST), *libs],
+                   check=True, capture_output=True, text=True)
+    return exe
+
+
 def extract_fmu(fmu: Path, folder: Path) -> tuple[str, dict]:
     """Unzip `fmu` into `folder`; returns (GUID, {name: value reference})."""
     with zipfile.ZipFile(fmu) as z:
@@ -37,16 +54,19 @@ def extract_fmu(fmu: Path, folder: Path) -> tuple[str, dict]:
 
 
 def run_host(exe: Path, folder: Path, model: str, guid: str, vr: dict, values: dict,
-             outputs: list[str], steps: int, h: float) -> np.ndarray:
+             outputs: list[str], steps: int, h: float, runner=(), env=None) -> np.ndarray:
     """The host's rows of `outputs` at t_0 ... t_steps (step h, s) of the
-    unzipped FMU in `folder` with `values` set (ints as Integers)."""
+    unzipped FMU in `folder` with `values` set (ints as Integers); `runner`
+    the emulator's words before the host (e.g. wine), `env` its environment
+    (default ENV), `folder` a string as the emulated host names it."""
     settings = [f"i{vr[k]}={v}" if isinstance(v, int) else f"{vr[k]}={v!r}"
                 for k, v in values.items()]
-    args = [str(exe), str(folder), model, guid, str(steps), repr(h),
+    args = [*runner, str(exe), str(folder), model, guid, str(steps), repr(h),
             ",".join(str(vr[n]) for n in outputs), *settings]
-    out = subprocess.run(args, capture_output=True, text=True, env=ENV)
+    out = subprocess.run(args, capture_output=True, text=True, env=env or ENV)
     assert out.returncode == 0, out.stderr
-    rows = np.array([[float(x) for x in line.split(",")] for line in out.stdout.splitlines()])
+    rows = np.array([[float(x) for x in line.split(",")] for line in out.stdout.splitlines()
+                     if line.strip()])
     assert np.array_equal(rows[:, 0], np.arange(steps + 1) * h)
     return rows[:, 1:]
 

@@ -2,15 +2,17 @@
  *
  *   fmi2_host DIR ID GUID N H OUTPUTS [[i]VR=VALUE ...]
  *
- * dlopens DIR/binaries/linux64/ID.so of the FMU extracted into the
- * absolute folder DIR (ID its modelIdentifier), instantiates it with GUID
+ * dlopens DIR/binaries/PLATFORM/ID.EXT of the FMU extracted into the
+ * absolute folder DIR (ID its modelIdentifier; PLATFORM and EXT those of
+ * the machine it is compiled for: linux64 .so, aarch64-linux .so, win64
+ * .dll with LoadLibrary, so that it runs under Wine and qemu-user too),
+ * instantiates it with GUID
  * and resources file://DIR/resources, sets each VR=VALUE (value reference = Real value;
  * iVR=VALUE an Integer) before initialization, and prints one CSV line per communication point
  * t_k = k H, k = 0..N: "t_k,y_1,...,y_m" with y the Real values of the
  * comma-separated value references OUTPUTS, read before stepping from t_k.
  * Any fmi2 status other than fmi2OK ends it with exit code 1.
  */
-#include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,6 +21,30 @@
 #include "fmi2Functions.h"
 
 #define MAX_VARIABLES 256
+
+#ifdef _WIN32
+#include <windows.h>
+#define PLATFORM "win64"
+#define EXT "dll"
+static HMODULE library;
+static void *load(const char *path) { return library = LoadLibraryA(path); }
+static void *find(const char *name) { return (void *)GetProcAddress(library, name); }
+static const char *load_error(void) { return "LoadLibrary failed"; }
+static void unload(void) { FreeLibrary(library); }
+#else
+#include <dlfcn.h>
+#if defined(__aarch64__)
+#define PLATFORM "aarch64-linux"
+#else
+#define PLATFORM "linux64"
+#endif
+#define EXT "so"
+static void *library;
+static void *load(const char *path) { return library = dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *find(const char *name) { return dlsym(library, name); }
+static const char *load_error(void) { return dlerror(); }
+static void unload(void) { dlclose(library); }
+#endif
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
@@ -31,12 +57,10 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status
     fputc('\n', stderr);
 }
 
-static void *library;
-
 static void *symbol(const char *name) {
-    void *f = dlsym(library, name);
+    void *f = find(name);
     if (!f) {
-        fprintf(stderr, "missing %s: %s\n", name, dlerror());
+        fprintf(stderr, "missing %s: %s\n", name, load_error());
         exit(2);
     }
     return f;
@@ -60,7 +84,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "usage: %s DIR ID GUID N H OUTPUTS [[i]VR=VALUE ...]\n", argv[0]);
         return 2;
     }
-    snprintf(binary, sizeof binary, "%s/binaries/linux64/%s.so", argv[1], argv[2]);
+    snprintf(binary, sizeof binary, "%s/binaries/" PLATFORM "/%s." EXT, argv[1], argv[2]);
     snprintf(resources, sizeof resources, "file://%s/resources", argv[1]);
     long n = strtol(argv[4], NULL, 10);
     double h = strtod(argv[5], NULL);
@@ -68,9 +92,8 @@ int main(int argc, char **argv) {
     for (item = strtok(list, ","); item && n_out < MAX_VARIABLES; item = strtok(NULL, ","))
         out[n_out++] = (fmi2ValueReference)strtoul(item, NULL, 10);
 
-    library = dlopen(binary, RTLD_NOW | RTLD_LOCAL);
-    if (!library) {
-        fprintf(stderr, "cannot load %s: %s\n", binary, dlerror());
+    if (!load(binary)) {
+        fprintf(stderr, "cannot load %s: %s\n", binary, load_error());
         return 2;
     }
     fmi2InstantiateTYPE *instantiate = (fmi2InstantiateTYPE *)symbol("fmi2Instantiate");
@@ -116,6 +139,6 @@ int main(int argc, char **argv) {
     }
     CHECK(terminate(c));
     free_instance(c);
-    dlclose(library);
+    unload();
     return 0;
 }
