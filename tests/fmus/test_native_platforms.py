@@ -19,7 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hosts.c_host import ENV, build_cross_host, build_host, extract_fmu, run_host
+from hosts.c_host import (ENV, LOOP_HOST, build_cross_host, build_host, extract_fmu, run_host,
+                          run_loop)
+from mgsta_cosim.cosim import simulate_system
 from mgsta_cosim.cosim.describe import describe
 from mgsta_cosim.fmus import NATIVE_FMUS, PYTHON_FMUS
 from mgsta_cosim.fmus.native_build import binary_path, build_native
@@ -118,16 +120,26 @@ def linux64_rows(unpacked, tmp_path_factory):
             for name, (folder, guid, vr) in unpacked.items()}
 
 
+def wine(tmp_path: Path) -> tuple[list[str], dict]:
+    """The runner words and environment of Wine (a prefix in `tmp_path`), or skip."""
+    found = shutil.which("wine64") or shutil.which("wine")
+    if found is None:
+        pytest.skip("wine is not installed (Debian: apt-get install wine wine64; .ci/run does)")
+    return [found], {**ENV, "WINEPREFIX": str(tmp_path / "prefix"), "WINEDEBUG": "-all"}
+
+
+def windows_path(folder: Path) -> str:
+    """`folder` as Wine names it (drive Z: is /)."""
+    return "Z:" + str(folder).replace("/", "\\")
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_win64_under_wine_prints_the_linux64_rows(unpacked, linux64_rows, tmp_path, name):
-    wine = shutil.which("wine64") or shutil.which("wine")
-    if wine is None:
-        pytest.skip("wine is not installed (Debian: apt-get install wine64; .ci/run does)")
+    runner, env = wine(tmp_path)
     exe = build_cross_host(tmp_path, "win64")
     folder, guid, vr = unpacked[name]
-    env = {**ENV, "WINEPREFIX": str(tmp_path / "prefix"), "WINEDEBUG": "-all"}
-    rows = run_host(exe, "Z:" + str(folder).replace("/", "\\"), name, guid, vr, *RUNS[name],
-                    N, H, runner=[wine], env=env)
+    rows = run_host(exe, windows_path(folder), name, guid, vr, *RUNS[name],
+                    N, H, runner=runner, env=env)
     expected = linux64_rows[name]
     if name in WINE_BIT_EQUAL:
         assert np.array_equal(rows, expected)
@@ -141,17 +153,83 @@ SYSROOT = Path("/usr/aarch64-linux-gnu")
 """Debian's libc6-arm64-cross: the aarch64 glibc qemu-user runs the host with."""
 
 
-@pytest.mark.parametrize("name", NAMES)
-def test_aarch64_under_qemu_prints_the_linux64_rows(unpacked, linux64_rows, tmp_path, name):
-    qemu = shutil.which("qemu-aarch64")
-    if qemu is None or not (SYSROOT / "lib" / "ld-linux-aarch64.so.1").exists():
+def qemu() -> tuple[list[str], dict]:
+    """The runner words and environment of qemu-aarch64 with the aarch64 glibc, or skip."""
+    found = shutil.which("qemu-aarch64")
+    if found is None or not (SYSROOT / "lib" / "ld-linux-aarch64.so.1").exists():
         pytest.skip("qemu-aarch64 or the aarch64 glibc is not installed (Debian: apt-get "
                     "install qemu-user libc6-arm64-cross; .ci/run does)")
+    return [found, "-L", str(SYSROOT)], {k: v for k, v in ENV.items() if not k.startswith("QEMU_")}
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_aarch64_under_qemu_prints_the_linux64_rows(unpacked, linux64_rows, tmp_path, name):
+    runner, env = qemu()
     exe = build_cross_host(tmp_path, "aarch64-linux")
     folder, guid, vr = unpacked[name]
-    env = {k: v for k, v in ENV.items() if not k.startswith("QEMU_")}
-    rows = run_host(exe, folder, name, guid, vr, *RUNS[name], N, H,
-                    runner=[qemu, "-L", str(SYSROOT)], env=env)
+    rows = run_host(exe, folder, name, guid, vr, *RUNS[name], N, H, runner=runner, env=env)
     assert np.array_equal(rows, linux64_rows[name])
     assert np.ptp(rows, axis=0).max() > 0.05
     assert os.path.getsize(folder / "binaries" / "aarch64-linux" / f"{name}.so") > 0
+
+
+LOOP_ORDER = ("OmniRobotNative", "MGSTAControllerNative", "ReferenceNative")
+"""The closed loop's FMUs in the loop host, as ClosedLoopNative.ssp connects
+them: the plant's measurements and the reference into the controller
+(direct feedthrough), then the controller's nu into the plant."""
+ROBOT, CONTROLLER, REFERENCE = range(3)
+LINKS = [link for i in (1, 2, 3) for link in (
+    ((ROBOT, f"qm[{i}]"), (CONTROLLER, f"q[{i}]")), ((ROBOT, f"dqm[{i}]"), (CONTROLLER, f"dq[{i}]")),
+    ((REFERENCE, f"qd[{i}]"), (CONTROLLER, f"qd[{i}]")),
+    ((REFERENCE, f"dqd[{i}]"), (CONTROLLER, f"dqd[{i}]")))] + [
+    ((CONTROLLER, f"nu[{i}]"), (ROBOT, f"nu[{i}]")) for i in (1, 2, 3, 4)]
+LOOP_OUTPUTS = [(ROBOT, f"q[{i}]") for i in (1, 2, 3)] + [(CONTROLLER, f"nu[{i}]")
+                                                          for i in (1, 2, 3, 4)]
+LOOP_N = 1000
+
+
+def loop_fmus(unpacked: dict, name_folder=str) -> list[tuple]:
+    """The loop host's FMU list of the unzipped FMUs, folders named by `name_folder`."""
+    return [(name_folder(unpacked[n][0]), n, *unpacked[n][1:]) for n in LOOP_ORDER]
+
+
+@pytest.fixture(scope="module")
+def linux64_loop(unpacked, tmp_path_factory):
+    """The loop host's closed-loop rows of the linux64 binaries."""
+    exe = build_host(tmp_path_factory.mktemp("loop"), LOOP_HOST)
+    return run_loop(exe, loop_fmus(unpacked), LINKS, LOOP_OUTPUTS, LOOP_N, H)
+
+
+def test_loop_host_runs_the_masters_closed_loop(models, tmp_path):
+    """The C loop host is the master's closed loop: ClosedLoopNative.ssp at
+    the start values, bit for bit, on the session's FMUs."""
+    fmus = []
+    for name in LOOP_ORDER:
+        guid, vr = extract_fmu(models / f"{name}.fmu", tmp_path / name)
+        fmus.append((str(tmp_path / name), name, guid, vr))
+    rows = run_loop(build_host(tmp_path, LOOP_HOST), fmus, LINKS, LOOP_OUTPUTS, LOOP_N, H)
+    data = simulate_system(models / "ClosedLoopNative.ssp", stop_time=LOOP_N * H, step=H)
+    instances = {ROBOT: "robot", CONTROLLER: "controller"}   # the SSP's names
+    master = np.stack([data[f"{instances[a]}.{v}"] for a, v in LOOP_OUTPUTS], axis=1)
+    assert np.ptp(master, axis=0).min() > 0.01
+    assert np.array_equal(rows, master)
+
+
+def test_closed_loop_under_wine_is_the_linux64_loop(unpacked, linux64_loop, tmp_path):
+    """The win64 DLLs' closed loop: within 4 ulp of each column's scale
+    (measured: 8.9e-16, half of one)."""
+    runner, env = wine(tmp_path)
+    exe = build_cross_host(tmp_path, "win64", LOOP_HOST)
+    rows = run_loop(exe, loop_fmus(unpacked, windows_path), LINKS, LOOP_OUTPUTS, LOOP_N, H,
+                    runner=runner, env=env)
+    bound = 4 * np.spacing(np.abs(linux64_loop).max(axis=0))
+    assert (np.abs(rows - linux64_loop) <= bound).all()
+
+
+def test_closed_loop_under_qemu_is_the_linux64_loop(unpacked, linux64_loop, tmp_path):
+    """The aarch64 binaries' closed loop, bit for bit."""
+    runner, env = qemu()
+    exe = build_cross_host(tmp_path, "aarch64-linux", LOOP_HOST)
+    rows = run_loop(exe, loop_fmus(unpacked), LINKS, LOOP_OUTPUTS, LOOP_N, H,
+                    runner=runner, env=env)
+    assert np.array_equal(rows, linux64_loop)

@@ -23,11 +23,11 @@ agree bit for bit too: test_native_equivalence.py).
 """
 import ctypes
 import math
-import zipfile
 
 import numpy as np
 import pytest
 
+from hosts.c_host import model_library
 from hosts.fmu_driver import Driven
 from mgsta_cosim import study
 from mgsta_cosim.equations import reference, robot
@@ -45,10 +45,7 @@ DISTURBED = {k.split(".", 1)[1]: v for k, v in study.SCENARIOS["disturbed"].item
 def library(models, tmp_path_factory):
     """The native plant's shared library (its C functions robot_constants
     and robot_acceleration called directly)."""
-    folder = tmp_path_factory.mktemp("plant")
-    with zipfile.ZipFile(models / f"{ROBOT_NATIVE}.fmu") as z:
-        z.extractall(folder)
-    return ctypes.CDLL(str(folder / "binaries" / "linux64" / f"{ROBOT_NATIVE}.so"))
+    return model_library(models / f"{ROBOT_NATIVE}.fmu", tmp_path_factory.mktemp("plant"))
 
 
 def _c_constants(library, par: robot.RobotParameters) -> dict:

@@ -16,11 +16,11 @@ OmniRobot.fmu and OmniRobotNative.fmu, driven call by call:
 import ctypes
 import math
 import struct
-import zipfile
 
 import numpy as np
 import pytest
 
+from hosts.c_host import model_library
 from hosts.fmu_driver import Driven
 from mgsta_cosim import study
 from mgsta_cosim.equations import robot
@@ -163,9 +163,7 @@ def _flat(k: robot.RobotConstants) -> list:
 def test_native_switched_constants_equal_python_bit_for_bit(models, tmp_path):
     """robot_switched_constants (C) against robot.switched_constants on
     Table I with a payload and on 200 random plants and effects."""
-    with zipfile.ZipFile(models / f"{ROBOT_NATIVE}.fmu") as z:
-        z.extractall(tmp_path)
-    library = ctypes.CDLL(str(tmp_path / "binaries" / "linux64" / f"{ROBOT_NATIVE}.so"))
+    library = model_library(models / f"{ROBOT_NATIVE}.fmu", tmp_path)
     rng = np.random.default_rng(12)
     for i in range(201):
         par = PAR if i == 0 else robot.RobotParameters(

@@ -4,6 +4,7 @@ own, and the scenario file of the ecos command-line tool. Shared by the
 tests of the native controller and of the native plant and reference."""
 from __future__ import annotations
 
+import ctypes
 import os
 import shutil
 import subprocess
@@ -14,18 +15,20 @@ import numpy as np
 from fmpy import read_model_description
 
 from mgsta_cosim.fmus.platforms import zig_command
-from mgsta_cosim.fmus.toolchain import fmi_headers
+from mgsta_cosim.fmus.toolchain import compile_shared, fmi_headers
 
 HOST = Path(__file__).with_name("fmi2_host.c")
+LOOP_HOST = Path(__file__).with_name("loop_host.c")
+"""The C host of a closed loop of several FMUs."""
 ENV = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
 """The environment of a host without Python preloaded."""
 
 
-def build_host(folder: Path) -> Path:
-    """Compile the C host into `folder`; returns the executable."""
-    exe = folder / "fmi2_host"
+def build_host(folder: Path, source: Path = HOST) -> Path:
+    """Compile the C host `source` (default HOST) into `folder`; returns the executable."""
+    exe = folder / source.stem
     subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", f"-I{fmi_headers()}", "-o", str(exe),
-                    str(HOST), "-ldl"], check=True, capture_output=True, text=True)
+                    str(source), "-ldl"], check=True, capture_output=True, text=True)
     return exe
 
 
@@ -34,13 +37,14 @@ CROSS_TARGETS = {"win64": ("x86_64-windows-gnu", "fmi2_host.exe"),
 """The zig target and executable name of the C host on each emulated platform."""
 
 
-def build_cross_host(folder: Path, platform: str) -> Path:
-    """Compile the C host with zig for `platform` (a CROSS_TARGETS key) into `folder`."""
+def build_cross_host(folder: Path, platform: str, source: Path = HOST) -> Path:
+    """Compile the C host `source` (default HOST) with zig for `platform` (a
+    CROSS_TARGETS key) into `folder`."""
     target, name = CROSS_TARGETS[platform]
-    exe = folder / name
+    exe = folder / name.replace("fmi2_host", source.stem)
     libs = ["-ldl"] if "linux" in target else []
     subprocess.run([*zig_command(), "-target", target, "-std=c99", "-O2", "-Wall",
-                    f"-I{fmi_headers()}", "-o", str(exe), str(HOST), *libs],
+                    f"-I{fmi_headers()}", "-o", str(exe), str(source), *libs],
                    check=True, capture_output=True, text=True)
     return exe
 
@@ -53,6 +57,16 @@ def extract_fmu(fmu: Path, folder: Path) -> tuple[str, dict]:
     return md.guid, {v.name: v.valueReference for v in md.modelVariables}
 
 
+def _rows(args: list[str], steps: int, h: float, env) -> np.ndarray:
+    """The columns after t of the CSV a host run `args` prints, its t checked."""
+    out = subprocess.run(args, capture_output=True, text=True, env=env or ENV)
+    assert out.returncode == 0, out.stderr
+    rows = np.array([[float(x) for x in line.split(",")] for line in out.stdout.splitlines()
+                     if line.strip()])
+    assert np.array_equal(rows[:, 0], np.arange(steps + 1) * h)
+    return rows[:, 1:]
+
+
 def run_host(exe: Path, folder: Path, model: str, guid: str, vr: dict, values: dict,
              outputs: list[str], steps: int, h: float, runner=(), env=None) -> np.ndarray:
     """The host's rows of `outputs` at t_0 ... t_steps (step h, s) of the
@@ -63,12 +77,30 @@ def run_host(exe: Path, folder: Path, model: str, guid: str, vr: dict, values: d
                 for k, v in values.items()]
     args = [*runner, str(exe), str(folder), model, guid, str(steps), repr(h),
             ",".join(str(vr[n]) for n in outputs), *settings]
-    out = subprocess.run(args, capture_output=True, text=True, env=env or ENV)
-    assert out.returncode == 0, out.stderr
-    rows = np.array([[float(x) for x in line.split(",")] for line in out.stdout.splitlines()
-                     if line.strip()])
-    assert np.array_equal(rows[:, 0], np.arange(steps + 1) * h)
-    return rows[:, 1:]
+    return _rows(args, steps, h, env)
+
+
+def run_loop(exe: Path, fmus: list[tuple], links: list[tuple], outputs: list[tuple],
+             steps: int, h: float, runner=(), env=None) -> np.ndarray:
+    """The loop host's rows of `outputs` at t_0 ... t_steps (step h, s).
+
+    Parameters
+    ----------
+    exe : the loop host (LOOP_HOST compiled)
+    fmus : (folder as the host names it, model identifier, GUID, {name: value
+        reference}) of each unzipped FMU, in stepping order
+    links : ((a, output name), (b, input name)) copied in this order at each point
+    outputs : (a, name) of each printed column; a, b index `fmus`
+    steps, h : N and the step (s)
+    runner, env : as for run_host
+    """
+    def port(p):
+        return f"{p[0]}.{fmus[p[0]][3][p[1]]}"
+    args = [*runner, str(exe), str(steps), repr(h), str(len(fmus))]
+    for folder, model, guid, _ in fmus:
+        args += [str(folder), model, guid]
+    args += [",".join(f"{port(a)}>{port(b)}" for a, b in links), ",".join(map(port, outputs))]
+    return _rows(args, steps, h, env)
 
 
 def recompile_shipped(folder: Path, rebuilt: Path, model: str) -> Path:
@@ -83,6 +115,21 @@ def recompile_shipped(folder: Path, rebuilt: Path, model: str) -> Path:
                    check=True, capture_output=True, text=True, cwd=rebuilt.parent)
     assert binary.is_file()
     return rebuilt
+
+
+def model_library(fmu: Path, folder: Path) -> ctypes.CDLL:
+    """The model functions of native `fmu` to call directly (robot_constants, ...).
+
+    Its shipped binary exports only fmi2*, so its sources/ are compiled here
+    into `folder` with the build's flags but the default visibility: the same
+    code, every function exported.
+    """
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(folder)
+    sources = folder / "sources"
+    library = compile_shared(sorted(sources.glob("*.c")), folder / f"{fmu.stem}-model.so",
+                             [sources], ["-lm"])
+    return ctypes.CDLL(str(library))
 
 
 def scenario_xml(values: dict) -> str:
