@@ -4,8 +4,8 @@ FMI 2.0 names three 64-bit platform folders: win64, linux64, darwin64.
 darwin64 holds one universal ("fat") Mach-O dylib with an x86_64 and an
 arm64 slice, as FMI 2.0 allows (the standard has no separate arm64 macOS
 folder; macOS loads the slice of its CPU). Linux on aarch64 has no FMI 2.0
-name: its binary goes into aarch64-linux, the FMI 3.0 platform tuple that
-FMPy also looks for under FMI 2.0. This machine's platform is compiled
+name: its binary goes into aarch64-linux, the FMI 3.0 platform tuple (FMPy
+0.3 looks in linux64 for an FMI 2.0 FMU on an aarch64 machine). This machine's platform is compiled
 with the system C compiler (toolchain.compile_shared); every other one with
 zig's clang (the PyPI `ziglang` wheel, `python -m ziglang cc`), which
 brings the C libraries and linkers of all of them.
