@@ -16,6 +16,11 @@ outputs are computed from the current inputs and state, and the doStep
 from there advances v over T in one (explicit: v <- v + T (-k2 phi2(s_j)));
 between samples nu, u, s and iterations hold their sampled values and v
 stays. The implicit modes take `h` as T: every doStep must be h / N.
+In the explicit mode `h` is the sample period too, but not needed: a
+doStep with N times its step other than h (the host ignored the
+DefaultExperiment's step) runs the law at the host's period, and the first
+such doStep of an instance returns fmi2Warning with the warning logged
+(issue 22, item 4; `step_warning`, the text of the native twin's).
 The Integer parameter `structure` (issue 21, item 4) picks the law's form:
 1 the paper's u = -k1 phi1(s) + b G0(q)^-1 v (eq:GSTA, the default), 2 the
 G0-normalised u = G0(q)^-1 (-k1 phi1(s) + b v) (mgsta.control_input); v's
@@ -28,6 +33,7 @@ import numpy as np
 from mgsta_equations import implicit, mgsta, validation as chk
 from mgsta_equations.robot import wheel_pinv
 from si_units import ACCELERATION, CONFIGURATION, INERTIA, VELOCITY
+from pythonfmu.enums import Fmi2Status
 from vector_slave import Integer, VectorSlave
 
 DEFAULTS = mgsta.ControllerParameters()
@@ -92,8 +98,9 @@ class MGSTAController(VectorSlave):
                        "discretization of the law, a code (Integer, no unit): 1 = explicit "
                        "Euler (the paper's), 2 = implicit, 3 = implicit-d", kind=Integer)
         self.parameter("h", 1e-3, chk.positive,
-                       "the sampling period the implicit law assumes (s), > 0; in modes 2 "
-                       "and 3 it must equal sample_steps times the communication step",
+                       "the controller's sample period (s), > 0: in modes 2 and 3 it must "
+                       "equal sample_steps times the communication step; in mode 1 another "
+                       "product runs, with a warning (once)",
                        unit="s")
         self.parameter("sample_steps", 1, chk.integer_range(1, mgsta.MAX_SAMPLE_STEPS),
                        "sample period of the controller in communication steps, a count "
@@ -112,6 +119,7 @@ class MGSTAController(VectorSlave):
         self.held = None         # the HELD outputs of the last sample (N > 1), else None
         self._par = None
         self._Epinv = None
+        self.step_warned = False  # once per instance: no part of the FMU state
 
     def changed(self, name):
         super().changed(name)
@@ -158,6 +166,48 @@ class MGSTAController(VectorSlave):
         self.phase = int(state["phase"])
         self.held = None if state["held"] is None else dict(zip(
             HELD, np.split(np.array(state["held"], float), HELD_SPLIT)))
+
+    def step_warning(self, step_size) -> str | None:
+        """The warning of an explicit-mode doStep whose sample period
+        N step_size is not h (within H_TOLERANCE), else None.
+
+        Parameters
+        ----------
+        step_size : the communication step, s
+
+        Returns
+        -------
+        the text, as the native twin's model_step_warning writes it (``:g``
+        as C's ``%g``), or None
+        """
+        n = int(self.data["sample_steps"][0])
+        h = self.value("h")
+        period = mgsta.sample_period(n, step_size)
+        if int(self.data["discretization"][0]) != implicit.EXPLICIT or \
+                abs(period - h) <= H_TOLERANCE * h:
+            return None
+        return (f"communication step {step_size:g} s times sample_steps {n} is {period:g} s, "
+                f"not h = {h:g} s: the explicit law runs at the host's sample period; set the "
+                f"host's step to h / sample_steps = {h / n:g} s (or h to the period)")
+
+    def do_step(self, current_time, step_size):
+        """fmi2DoStep (VectorSlave.do_step); the first completed step of the
+        instance with a `step_warning` logs it with status fmi2Warning (the
+        status shim returns it).
+
+        Parameters
+        ----------
+        current_time : the step's start time t, s
+        step_size : the communication step, s
+        """
+        if not super().do_step(current_time, step_size):
+            return False
+        if not self.step_warned:
+            warning = self.step_warning(step_size)
+            if warning is not None:
+                self.step_warned = True
+                self.log(f"fmi2DoStep: {warning}", Fmi2Status.warning)
+        return True
 
     def advance(self, t, step_size):
         """Advance the integrator state v (and the prediction p) over the step.

@@ -6,7 +6,9 @@
  * library beside it (pythonfmu-export.so) and watches the log messages the
  * slave emits during the call. A call whose messages include one with
  * status fmi2Error (the slave refused a bad parameter or input and kept
- * the old value) returns fmi2Error instead of fmi2OK/fmi2Discard.
+ * the old value) returns fmi2Error instead of fmi2OK/fmi2Discard; one
+ * whose worst message is an fmi2Warning (the controller's step warning)
+ * returns fmi2Warning instead of fmi2OK.
  *
  * pythonfmu only emits messages while debug logging is on, so the shim
  * keeps it on inside and applies the host's setting itself: warnings and
@@ -86,6 +88,7 @@ static int load_inner(const fmi2CallbackFunctions *functions, fmi2String instanc
 
 static fmi2Status verdict(Shim *shim, fmi2Status status) {
     if (shim->worst >= fmi2Error && status < fmi2Error) return fmi2Error;
+    if (shim->worst == fmi2Warning && status == fmi2OK) return fmi2Warning;
     return status;
 }
 

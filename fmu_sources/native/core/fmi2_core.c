@@ -30,14 +30,16 @@ typedef struct {
     char *name;
     fmi2CallbackFunctions cb;
     ModelState st;
+    int warned;  /* a step warning was logged: once per instance, 0 again after fmi2Reset */
 } Instance;
 
 /* --- logging and guards ------------------------------------------------ */
 
-/* Log the formatted reason with status fmi2Error and return fmi2Error. The
- * text goes as the logger's message with any '%' doubled, so hosts that
- * print it with or without formatting show the same. */
-static fmi2Status fail(Instance *inst, const char *format, ...) {
+/* Log the formatted text with `status` (fmi2Error: category
+ * "logStatusError", fmi2Warning: "logStatusWarning") and return `status`.
+ * The text goes as the logger's message with any '%' doubled, so hosts
+ * that print it with or without formatting show the same. */
+static fmi2Status log_status(Instance *inst, fmi2Status status, const char *format, ...) {
     char text[512], message[1024];
     size_t j = 0;
     va_list args;
@@ -50,10 +52,13 @@ static fmi2Status fail(Instance *inst, const char *format, ...) {
     }
     message[j] = '\0';
     if (inst->cb.logger)
-        inst->cb.logger(inst->cb.componentEnvironment, inst->name, fmi2Error, "logStatusError",
-                        message);
-    return fmi2Error;
+        inst->cb.logger(inst->cb.componentEnvironment, inst->name, status,
+                        status == fmi2Warning ? "logStatusWarning" : "logStatusError", message);
+    return status;
 }
+
+/* Log the formatted reason with status fmi2Error and return fmi2Error. */
+#define fail(inst, ...) log_status((inst), fmi2Error, __VA_ARGS__)
 
 /* The instance of a call allowed in every mode, whatever st.mode holds
  * (fmi2Reset, fmi2FreeFMUstate). */
@@ -293,6 +298,7 @@ fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values, from any m
     COMPONENT();
     reset_values(&inst->st);
     inst->st.mode = MODE_INSTANTIATED;
+    inst->warned = 0;
     return fmi2OK;
 }
 
@@ -489,6 +495,12 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                     "refused, the state at t = %g is kept", currentCommunicationPoint,
                     communicationStepSize, what, currentCommunicationPoint);
     inst->st = next;
+#ifdef MODEL_STEP_WARNING
+    if (!inst->warned && model_step_warning(&inst->st, communicationStepSize, what, sizeof what)) {
+        inst->warned = 1;
+        return log_status(inst, fmi2Warning, "fmi2DoStep: %s", what);
+    }
+#endif
     return fmi2OK;
 }
 

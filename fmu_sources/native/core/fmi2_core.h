@@ -99,4 +99,17 @@ void model_outputs(ModelState *st);
  * refused step leaves the instance as it was. */
 const char *model_step(ModelState *st, double t, double h);
 
+#ifdef MODEL_STEP_WARNING
+#include <stddef.h>
+/* Optional, for a model whose model_config.h defines MODEL_STEP_WARNING:
+ * after a step of size h the core has committed (st is the new state), 1
+ * with a warning about the step in text[size] (e.g. a step size the model
+ * was not made for), else 0. The first warning of an instance is logged
+ * with status fmi2Warning, category "logStatusWarning", as
+ * "fmi2DoStep: <text>", and that fmi2DoStep returns fmi2Warning; the hook
+ * is not called again until fmi2Reset (once per instance: the flag is no
+ * part of the FMU state, so restoring a state does not re-arm it). */
+int model_step_warning(const ModelState *st, double h, char *text, size_t size);
+#endif
+
 #endif

@@ -32,12 +32,18 @@
  * N h_c = h at every step. At other phases the outputs are the held ones
  * and v stays. N = 1 is the unsampled law above, with the same operations.
  *
+ * Explicit mode with N h_c != h (issue 22 item 4; h is the sample period
+ * in every mode, the implicit ones refuse such a step): the first such
+ * doStep of an instance is fmi2Warning with the warning logged
+ * (model_step_warning, the same text as the pythonfmu twin's).
+ *
  * Structure 2 (issue 21 item 4; mgsta.control_input) changes u only; v,
  * the sampling and the hold are those above. In the implicit modes it is
  * the implicit step with G0 replaced by I in the solve and u = G0^-1
  * (-k1 phi1(y) + b v_{k+1}) (implicit.implicit_step).
  */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "fmi2_core.h"
@@ -186,4 +192,20 @@ const char *model_step(ModelState *st, double t, double h) {
     }
     st->extra[PHASE] = st->extra[PHASE] + 1.0 == n ? 0.0 : st->extra[PHASE] + 1.0;
     return NULL;
+}
+
+/* The explicit mode with N h_c != h (within H_TOLERANCE): the law runs at
+ * the host's sample period N h_c, not at h. The text is the pythonfmu
+ * twin's (MGSTAController.step_warning), printf's %g as Python's :g. */
+int model_step_warning(const ModelState *st, double h, char *text, size_t size) {
+    const double *x = st->values;
+    double n = x[VR_sample_steps];
+    double period = n * h;
+    if (x[VR_discretization] != MGSTA_EXPLICIT || fabs(period - x[VR_h]) <= H_TOLERANCE * x[VR_h])
+        return 0;
+    snprintf(text, size, "communication step %g s times sample_steps %d is %g s, not h = %g s: "
+             "the explicit law runs at the host's sample period; set the host's step to "
+             "h / sample_steps = %g s (or h to the period)", h, (int)n, period, x[VR_h],
+             x[VR_h] / n);
+    return 1;
 }
