@@ -95,6 +95,26 @@ def _vector(values: dict, name: str, default) -> tuple:
     return tuple(float(values.get(f"{name}[{i + 1}]", d)) for i, d in enumerate(default))
 
 
+def _overridden(defaults, instance: str, values: dict):
+    """`defaults` (a parameters dataclass) with the entries of `values` named
+    "instance.field" or "instance.field[i]" put in.
+
+    Parameters
+    ----------
+    defaults : RobotParameters or ControllerParameters
+    instance : the FMU instance its fields belong to, "robot" or "controller"
+    values : "instance.variable[i]" -> number
+    """
+    changed = {}
+    for f in fields(defaults):
+        default, name = getattr(defaults, f.name), f"{instance}.{f.name}"
+        if isinstance(default, tuple):
+            changed[f.name] = _vector(values, name, default)
+        elif name in values:
+            changed[f.name] = float(values[name])
+    return replace(defaults, **changed)
+
+
 def case_from_values(values: dict) -> Case:
     """The Case of a run's start values ("robot.m1", "robot.fv[1]",
     "controller.k1", "controller.Mn[2]", "controller.structure", ...); what
@@ -108,23 +128,9 @@ def case_from_values(values: dict) -> Case:
     -------
     the Case
     """
-    robot, ctrl = RobotParameters(), ControllerParameters()
-    plant = {}
-    for f in fields(RobotParameters):
-        default = getattr(robot, f.name)
-        if isinstance(default, tuple):
-            plant[f.name] = _vector(values, f"robot.{f.name}", default)
-        elif f"robot.{f.name}" in values:
-            plant[f.name] = float(values[f"robot.{f.name}"])
-    control = {}
-    for f in fields(ControllerParameters):
-        default = getattr(ctrl, f.name)
-        if isinstance(default, tuple):
-            control[f.name] = _vector(values, f"controller.{f.name}", default)
-        elif f"controller.{f.name}" in values:
-            control[f.name] = float(values[f"controller.{f.name}"])
     structure = int(values.get("controller.structure", 1))
-    return Case(plant=replace(robot, **plant), ctrl=replace(ctrl, **control),
+    return Case(plant=_overridden(RobotParameters(), "robot", values),
+                ctrl=_overridden(ControllerParameters(), "controller", values),
                 structure=STRUCTURES[structure - 1] if structure in (1, 2) else "paper",
                 payload_mass=float(values.get("robot.payload_mass", 0.0)),
                 payload_inertia=float(values.get("robot.payload_inertia", 0.0)),

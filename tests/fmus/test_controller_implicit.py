@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from hosts import fmu_driver
 from hosts.fmu_driver import INPUTS, OUTPUT_VECTORS, OUTPUTS, Driven
 from mgsta_cosim import study
 from mgsta_cosim.equations import implicit as im
@@ -32,18 +33,7 @@ def start(fmu, mode, h=H):
 
 def drive(fmu, inputs, mode):
     """Outputs and iterations (ALL order) at t_k = k H, inputs row k at t_k."""
-    inst = start(fmu, mode)
-    rows = []
-    try:
-        for k, row in enumerate(inputs):
-            inst.set(INPUTS, row)
-            rows.append(inst.get(ALL))
-            if k < len(inputs) - 1:
-                inst.step(k, H)
-                assert not inst.errors()
-    finally:
-        inst.close()
-    return np.array(rows)
+    return fmu_driver.drive(fmu, inputs, H, {"discretization": mode, "h": H}, names=ALL, strict=True)
 
 
 @pytest.fixture(scope="module")

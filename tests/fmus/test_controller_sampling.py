@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hosts import fmu_driver
 from hosts.fmu_driver import INPUTS, OUTPUT_VECTORS, OUTPUTS, Driven
 from mgsta_cosim import study
 from mgsta_cosim.equations import implicit as im
@@ -35,18 +36,7 @@ def sl(name):
 
 def drive(fmu, inputs, **start):
     """Outputs and iterations (ALL order) at t_k = k H, inputs row k set at t_k."""
-    inst = Driven(fmu).initialize(**start)
-    rows = []
-    try:
-        for k, row in enumerate(inputs):
-            inst.set(INPUTS, row)
-            rows.append(inst.get(ALL))
-            if k < len(inputs) - 1:
-                inst.step(k, H)
-                assert not inst.errors(), inst.log
-    finally:
-        inst.close()
-    return np.array(rows)
+    return fmu_driver.drive(fmu, inputs, H, start, names=ALL, strict=True)
 
 
 def law(row, v):

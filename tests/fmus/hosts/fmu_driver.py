@@ -119,17 +119,20 @@ def structure(unknowns) -> list[tuple]:
             for u in unknowns]
 
 
-def drive(fmu, inputs: np.ndarray, h: float, parameters: dict | None = None) -> np.ndarray:
-    """Outputs (OUTPUTS order) at t_0..t_N of `fmu` fed row k of `inputs`
-    (INPUTS order) at t_k, stepped by h in between."""
+def drive(fmu, inputs: np.ndarray, h: float, parameters: dict | None = None,
+          names: list[str] = OUTPUTS, strict: bool = False) -> np.ndarray:
+    """Outputs `names` (default OUTPUTS) at t_0..t_N of `fmu` fed row k of
+    `inputs` (INPUTS order) at t_k, stepped by h in between; `strict`:
+    assert that no step logged an error."""
     fmu = Driven(fmu).initialize(**(parameters or {}))
     rows = []
     try:
         for k, row in enumerate(inputs):
             fmu.set(INPUTS, row)
-            rows.append(fmu.get(OUTPUTS))
+            rows.append(fmu.get(names))
             if k < len(inputs) - 1:
                 fmu.step(k, h)
+                assert not (strict and fmu.errors()), fmu.log
     finally:
         fmu.close()
     return np.array(rows)
