@@ -6,7 +6,7 @@ Data model (`model`): Component, Connection, System. Files: SSP 1.0
 its settings, one `options.RunOptions` record) with its algorithms
 (`algorithms`), the coupling of values (`coupling`, `exchange`,
 `schedule`), the clock (`clock`), the recorder (`recorder`), the checks
-(`validate`), the FMU instance (`instance`, and `FmuLibrary` keeping FMUs
+(`validate`), timed events (`events`), real-time pacing (`pacing`), the FMU instance (`instance`, and `FmuLibrary` keeping FMUs
 loaded across runs), the compiled step loop (`step_loop`, `compiler`); on
 top, `simulate_system`. What an FMU or SSP holds, without running it:
 `describe`, `describe_text`. Light to import: `options` (the defaults and
@@ -19,6 +19,7 @@ __all__, __getattr__ = exports(__name__, {
     "algorithms": ["ALGORITHMS", "GaussSeidel", "Jacobi"],
     "csv_files": ["read_csv", "write_csv"],
     "errors": ["CoSimulationError", "Interrupted", "StoppedEarly"],
+    "events": ["Event", "Events", "read_events"],
     "execution": ["Execution"],
     "inputs": ["InputTable"],
     "instance": ["FmuLibrary"],

@@ -54,7 +54,7 @@ class GaussSeidel:
     def program(self, coupling) -> list:
         """`exchange` as (opcode, transfer index) pairs (coupling: a Coupling)."""
         return [(DRIVE, None)] + [(GET if isinstance(op, Get) else SET, i)
-                                  for i, op in enumerate(coupling.ops)]
+                                  for i, op in enumerate(coupling.all_ops)]
 
 
 class Jacobi:
@@ -111,8 +111,8 @@ class Jacobi:
 
     def program(self, coupling) -> list:
         """`exchange` as (opcode, transfer index) pairs (coupling: a Coupling)."""
-        gets = [(GET, i) for i, op in enumerate(coupling.ops) if isinstance(op, Get)]
-        sets = [i for i, op in enumerate(coupling.ops) if isinstance(op, Set)]
+        gets = [(GET, i) for i, op in enumerate(coupling.all_ops) if isinstance(op, Get)]
+        sets = [i for i, op in enumerate(coupling.all_ops) if isinstance(op, Set)]
         return (gets + [(TRANSFER, i) for i in sets] + [(SEND, i) for i in sets]
                 + [(DRIVE, None)] + gets)
 

@@ -14,6 +14,7 @@ from . import schedule
 from .exchange import Get, Set
 from .instance import TYPES, value_type
 from .names import split_name
+from .values import parse_double
 
 __all__ = ["Coupling", "WINDOW", "interpolated"]
 
@@ -31,6 +32,31 @@ def interpolated(var) -> bool:
     var : the input's fmpy ScalarVariable
     """
     return var.type == "Real" and var.variability in (None, "continuous")
+
+
+def _initial(names: list[str], instances: dict, components) -> dict:
+    """The value of each variable an event sets before any event: its start
+    value in the run, else its modelDescription's (0 if it has none).
+
+    Parameters
+    ----------
+    names : the "instance.variable" names
+    instances : name -> FmuInstance
+    components : the Component list (their start values)
+    """
+    given = {f"{c.name}.{v}": value for c in components for v, value in c.start_values.items()}
+    values = {}
+    for name in names:
+        if name in given:
+            values[name] = float(given[name])
+            continue
+        instance, variable = split_name(name)
+        var = instances[instance].variables[variable]
+        start = (var.start or "0").strip()
+        values[name] = {"true": 1.0, "false": 0.0}.get(start, None)
+        if values[name] is None:
+            values[name] = float(parse_double(start))
+    return values
 
 
 def _skipped(*args) -> int:
@@ -66,7 +92,7 @@ class Coupling:
     """Instances, their transfers in the algorithm's order, the row."""
 
     def __init__(self, instances, components, connections, algorithm, inputs, record,
-                 check_finite, clock):
+                 check_finite, clock, events=None):
         """Order the transfers and lay out the row.
 
         Parameters
@@ -79,6 +105,7 @@ class Coupling:
         record : the recorded names; None: every input and output
         check_finite : check connected Real values for NaN/inf
         clock : the Clock of the communication points t_0 ... t_N
+        events : the run's events.Events (checked), or None
         """
         self.instances, self.components = instances, components
         self.clock = clock
@@ -86,8 +113,12 @@ class Coupling:
         self.batches = algorithm.plan(instances, self.sources)
         driven = inputs.names if inputs is not None else []
         self.driven_batches = schedule.group([("set", *split_name(n)) for n in driven], instances)
+        named = events.names if events is not None else []
+        self.event_batches = schedule.group([("set", *split_name(n)) for n in named], instances)
+        self.tracks = events.tracks(clock.start, clock.step, _initial(
+            named, instances, components)) if named else {}
         handled = {f"{b.instance}.{v}" for b in self.batches + self.driven_batches
-                   for v in b.variables}
+                   + self.event_batches for v in b.variables}
         self.columns = record if record is not None else [
             f"{i.name}.{v.name}" for i in instances.values()
             for v in i.of("input", "output") if value_type(v) in TYPES]
@@ -99,10 +130,11 @@ class Coupling:
         self.layout = _Layout()
         self.starts = [self.layout.claim(b.instance, b.variables)
                        for b in self.batches + self.driven_batches
-                       + self.fixed_batches + self.extra_batches]
+                       + self.fixed_batches + self.extra_batches + self.event_batches]
         self.row = np.zeros(len(self.layout.slot))
         self.record_slots = np.array([self.layout.slot[c] for c in self.columns], dtype=np.intp)
         self.inputs, self.check_finite = inputs, check_finite
+        self.rates = {c.name: c.rate for c in components if c.rate != 1}
 
     def make_transfers(self) -> None:
         """Build the ctypes transfers (after instantiation)."""
@@ -124,43 +156,95 @@ class Coupling:
                                     check=self.check_finite))
             else:
                 ops.append(transfer(b))
-        self.ops = ops
-        self.gets = [op for op in ops if isinstance(op, Get)]
-        self.sets = [op for op in ops if isinstance(op, Set)]
+        self.all_ops = ops
         self.driven = [(transfer(b), b) for b in self.driven_batches]
-        self.window, self.window_values = range(0), []
+        self.window, self.window_values, self.window_masks = range(0), [], []
         self.fixed = [transfer(b) for b in self.fixed_batches]
-        self.extra = [transfer(b) for b in self.extra_batches]
+        self.all_extra = [transfer(b) for b in self.extra_batches]
+        self.driven += [(transfer(b), b) for b in self.event_batches]
+        self._views: dict = {}
+        self.at(0)
+
+    def at(self, k: int) -> None:
+        """Make `ops`, `gets`, `sets` and `extra` the transfers of the
+        instances at a point of theirs at t_k (all, unless a component steps
+        every n-th point: `rates`, see `due`) (k: step index)."""
+        due = frozenset(name for name, n in self.rates.items() if not self.due(name, k))
+        if due not in self._views:
+            ops = [op for op in self.all_ops if op.inst.name not in due]
+            self._views[due] = (ops, [op for op in ops if isinstance(op, Get)],
+                                [op for op in ops if isinstance(op, Set)],
+                                [op for op in self.all_extra if op.inst.name not in due])
+        self.ops, self.gets, self.sets, self.extra = self._views[due]
+
+    def due(self, name: str, k: int) -> bool:
+        """Whether instance `name` is at a point of its own at t_k: k a multiple
+        of its rate, or the last point N.
+
+        Parameters
+        ----------
+        name : the instance
+        k : step index
+        """
+        n = self.rates.get(name, 1)
+        return k % n == 0 or k == self.clock.n_steps
 
     def _sample(self, k: int) -> None:
-        """The table-driven inputs' values at t_k ... t_k+WINDOW-1 (k: step index)."""
+        """The driven inputs' values at t_k ... t_k+WINDOW-1 (k: step index)."""
         times = self.clock.times(k, k + WINDOW)
         self.window = range(k, k + len(times))
-        self.window_values = self.drive_values(times)
+        self.window_values = self.drive_values(k, times)
+        self.window_masks = self.drive_masks(k, len(times))
 
-    def drive_values(self, times: np.ndarray) -> list[np.ndarray]:
-        """The table-driven inputs' values at `times` (s): per driven set, a
-        C-contiguous (len(times), n) float array."""
+    def drive_values(self, first: int, times: np.ndarray) -> list[np.ndarray]:
+        """The driven variables' values at t_first, ... (`times`, s): per driven
+        set (the table's, then the events'), a C-contiguous (len(times), n)
+        float array.
+
+        Parameters
+        ----------
+        first : the step index of times[0]
+        times : the points, s
+        """
+        ks = np.arange(first, first + len(times))
         return [np.ascontiguousarray(np.column_stack([
-            self.inputs.sample(f"{b.instance}.{v}", times, interpolate=interpolated(
+            self.tracks[f"{b.instance}.{v}"].values(ks) if b in self.event_batches
+            else self.inputs.sample(f"{b.instance}.{v}", times, interpolate=interpolated(
                 self.instances[b.instance].variables[v])) for v in b.variables]))
             for _, b in self.driven]
 
+    def drive_masks(self, first: int, n: int) -> list:
+        """Per driven set, None (the table's: set at every point) or, for an
+        event set, a uint8 array saying at which of the n points from step
+        `first` it is set (an event or a ramp at that point).
+
+        Parameters
+        ----------
+        first : step index
+        n : the number of points
+        """
+        ks = np.arange(first, first + n)
+        return [None if b not in self.event_batches else np.bitwise_or.reduce(
+            [self.tracks[f"{b.instance}.{v}"].changes(ks) for v in b.variables])
+            for _, b in self.driven]
+
     def drive(self, k: int) -> None:
-        """Set the table-driven inputs to their values at t_k (k: step index)."""
+        """Set the driven inputs to their values at t_k: the table's at every
+        point, the events' where one applies (k: step index)."""
         if not self.driven:
             return
         if k not in self.window:
             self._sample(k)
         row = k - self.window.start
-        for (op, _), values in zip(self.driven, self.window_values):
+        for (op, _), values, mask in zip(self.driven, self.window_values, self.window_masks):
             op.region[:] = values[row]
-            op()
+            if mask is None or mask[row]:
+                op()
 
     def mute(self, instance: str) -> None:
         """From now on, skip every set call to `instance` (an FMU that asked
         to stop: the standard allows no set after its doStep discarded)."""
-        for op in self.ops + [op for op, _ in self.driven]:
+        for op in self.all_ops + [op for op, _ in self.driven]:
             if isinstance(op, Set) and op.inst.name == instance:
                 op.func = _skipped
 

@@ -12,9 +12,12 @@ from __future__ import annotations
 
 import ctypes
 import math
+import numbers
 import signal
 import threading
 import warnings
+from dataclasses import replace
+from pathlib import Path
 from typing import Sequence
 
 import numpy as np
@@ -25,10 +28,12 @@ from .clock import CLOCKS, Clock
 from .coupling import Coupling
 from .csv_files import CsvWriteError
 from .errors import CoSimulationError, Interrupted, StoppedEarly
+from .events import Events, read_events
 from .exchange import NonFiniteValue
 from .instance import FmuFailure, FmuInstance, release, shared_callbacks
 from .model import Component, Connection
 from .options import RunOptions
+from .pacing import Pacer, check_factor
 from .recorder import CHUNK, Recorder
 from .status import Status, status_name
 from .step_loop import CALL, DO_STEP, LOOPS, NON_FINITE, StepPlan, choose_loop
@@ -50,6 +55,9 @@ class Execution:
     algorithm : the algorithm object
     clock : the Clock of t_0 ... t_N (`clock.n_steps`, N: the one count of the run's steps)
     instances : name -> FmuInstance
+    events : the run's Events, or None
+    every : a row every `every`-th point (and at t_N)
+    pacer : the real-time Pacer, or None
     coupling, recorder, compiled : made by `setup` (compiled: the step_loop
         library, None: the Python loop)
     k, t : where the run is: the step index and the communication point t (s)
@@ -70,7 +78,8 @@ class Execution:
         Raises
         ------
         CoSimulationError
-            for an unknown algorithm, clock or loop, or no stop time
+            for an unknown algorithm, clock or loop, no stop time, a bad
+            record_every, rate or real-time factor, a bad events file
         """
         self.algorithm = algorithm_named(options.algorithm)
         if self.algorithm is None:
@@ -87,8 +96,21 @@ class Execution:
         start = 0.0 if options.start_time is None else options.start_time
         self.clock = Clock(start, options.step, step_count(start, options.stop_time, options.step),
                            options.clock)
-        self.components, self.connections = list(components), list(connections)
+        self.every = _whole(options.record_every, "record_every")
+        self.components = _with_rates(components, options.rates or {})
+        self.connections = list(connections)
         self.options, self.problems = options, problems
+        given = options.events
+        self.events = read_events(given) if isinstance(given, (str, Path)) else given
+        if self.events is not None and not isinstance(self.events, Events):
+            raise CoSimulationError(f"events must be an Events or the path of an events file, "
+                                    f"got {type(given).__name__}")
+        self.pacer = None
+        if options.real_time is not None:
+            try:
+                check_factor(options.real_time)
+            except ValueError as exc:
+                raise CoSimulationError(str(exc)) from None
         self.instances: dict[str, FmuInstance] = {}
         self.coupling: Coupling | None = None
         self.recorder: Recorder | None = None
@@ -123,14 +145,17 @@ class Execution:
         file is refused here)."""
         o = self.options
         check_system(self.components, self.connections, self.instances, o.inputs, o.record,
-                     self.problems, o.library)
+                     self.problems, o.library, self.events)
         self.compiled = choose_loop(o.loop, self.algorithm)
         self.coupling = Coupling(self.instances, self.components, self.connections,
                                  self.algorithm, o.inputs,
                                  list(o.record) if o.record is not None else None,
-                                 o.check_finite, self.clock)
-        self.recorder = Recorder(self.clock.n_steps + 1, self.coupling.columns,
+                                 o.check_finite, self.clock, self.events)
+        self.recorder = Recorder(self._rows_through(self.clock.n_steps), self.coupling.columns,
                                  self.coupling.record_slots, o.output_file, o.on_complete)
+        if o.real_time is not None:
+            clock = self.compiled.mgsta_now if self.compiled is not None else None
+            self.pacer = Pacer(o.real_time, self.clock.start, *([clock] if clock else []))
 
     def execute(self) -> np.ndarray:
         """Instantiate, initialize, step to the stop time, stop; every
@@ -138,9 +163,11 @@ class Execution:
         recorded. Returns the rows (see `run`)."""
         recorder, start = self.recorder, self.clock.start
         try:
-            with self._interrupt:
+            with self._interrupt, _Reporting(self.pacer, self.options.on_pacing):
                 self.instantiate()
                 self.initialize()
+                if self.pacer is not None:
+                    self.pacer.begin()
                 ended = self.python_steps() if self.compiled is None else self.compiled_steps()
                 if ended:
                     return self._end(ended)
@@ -210,17 +237,20 @@ class Execution:
         every doStep, the algorithm's exchange, the row. Returns the FMUs
         that asked to stop ([(instance, time reached)], see `_stepped`)
         if one did, else []."""
-        do_step, step, n_steps = self._do_steps(), self.clock.step, self.clock.n_steps
+        do_step, n_steps, pacer = self._do_steps(), self.clock.n_steps, self.pacer
         for first in range(1, n_steps + 1, CHUNK):
             window = self.clock.times(first - 1, first + CHUNK).tolist()
             for k in range(first, first + len(window) - 1):
                 self.k, self.t = k, window[k - first]
-                ended = _step(do_step, self.t, step)
+                ended = _step(self._due_steps(do_step, k), self.t)
                 self.t = window[k - first + 1]
                 if ended:
                     return ended
+                self.coupling.at(k)
                 self.algorithm.exchange(self.coupling, k)
                 self._record(k, self.t)
+                if pacer is not None:
+                    pacer.wait(self.t)
                 if self._interrupt.requested:
                     raise KeyboardInterrupt
                 if k % PROGRESS_EVERY == 0:
@@ -234,12 +264,12 @@ class Execution:
         failure, which raises here what the Python loop raises (an FMU
         that asked to stop: returns [(instance, time reached)])."""
         plan = StepPlan(self.compiled, self.coupling, self.algorithm.program(self.coupling),
-                        self.recorder)
-        recorder, n_steps = self.recorder, self.clock.n_steps
+                        self.recorder, self.every, self.pacer)
+        recorder, n_steps, every = self.recorder, self.clock.n_steps, self.every
         first = 1
         while first <= n_steps:
             last = min(n_steps, -(-first // PROGRESS_EVERY) * PROGRESS_EVERY,
-                       recorder.base + len(recorder.data) - 1)
+                       (recorder.base + len(recorder.data) - 1) * every)
             times = self.clock.times(first - 1, last + 1)
             code = plan.run(first, last, times, self.clock.step)
             k = plan.outcome.k  # the failing step, or the next one
@@ -247,7 +277,9 @@ class Execution:
             failed = code in (CALL, NON_FINITE, DO_STEP)
             if failed:
                 self.k, self.t = k, float(times[k - first + (code != DO_STEP)])
-            recorder.advance(k, float(times[k - first]))
+            rows = self._rows_through(k - 1)
+            recorded = min((rows - 1) * every, n_steps)  # the step of the last row
+            recorder.advance(rows, float(times[max(recorded - first + 1, 0)]))
             if failed:
                 return self._compiled_failure(plan, code, times[k - first:k - first + 2])
             if self._interrupt.requested:
@@ -273,22 +305,44 @@ class Execution:
         if self.options.progress is not None:
             self.options.progress(k, self.clock.n_steps)
 
-    def _record(self, k: int, t: float) -> None:
-        """Record row k at t: read what no transfer reads, hand the row over.
+    def _record(self, k: int, t: float, always: bool = False) -> None:
+        """Record the row of point k at t if it is one (every `every`-th and
+        the last): read what no transfer reads, hand the row over.
 
         Parameters
         ----------
-        k : the row's step index
+        k : the point's step index
         t : its communication point, s
+        always : record it whatever k is (the last point of a run that ended early)
         """
-        self.coupling.read_extra()
-        self.recorder.record(k, t, self.coupling.row)
+        if always or k % self.every == 0 or k == self.clock.n_steps:
+            self.coupling.read_extra()
+            self.recorder.record(-(-k // self.every), t, self.coupling.row)
+
+    def _rows_through(self, k: int) -> int:
+        """The rows recorded once point k is: every `every`-th point from t_0, and t_N."""
+        last = k == self.clock.n_steps and k % self.every != 0
+        return k // self.every + 1 + last
 
     def _do_steps(self) -> list:
-        """(instance, its raw fmi2DoStep, its fmi2Component) of each
-        component, in the order they step."""
-        return [(inst, inst.raw("fmi2DoStep"), inst.fmu.component)
-                for inst in (self.instances[c.name] for c in self.components)]
+        """(instance, its raw fmi2DoStep, its fmi2Component, its rate) of
+        each component, in the order they step."""
+        return [(inst, inst.raw("fmi2DoStep"), inst.fmu.component, c.rate)
+                for c, inst in ((c, self.instances[c.name]) for c in self.components)]
+
+    def _due_steps(self, do_step: list, k: int) -> list:
+        """The doSteps of step k (from t_k-1): (instance, fmi2DoStep,
+        component, step in s) of each component due, a component of rate n
+        every n-th point over n h (the last over what is left to t_N).
+
+        Parameters
+        ----------
+        do_step : `_do_steps()`
+        k : the step index
+        """
+        h, left = self.clock.step, self.clock.n_steps - (k - 1)
+        return [(inst, func, comp, min(n, left) * h) for inst, func, comp, n in do_step
+                if (k - 1) % n == 0]
 
     def _compiled_failure(self, plan: StepPlan, code: int, times: np.ndarray) -> list:
         """The compiled loop stopped at a failure: raise what the Python loop raises.
@@ -307,7 +361,7 @@ class Execution:
             do_step, t = self._do_steps(), float(times[0])
             ended: list = []
             _stepped(do_step[out.index][0], out.status, t, ended)
-            ended += _step(do_step[out.index + 1:], t, self.clock.step)
+            ended += _step(self._due_steps(do_step[out.index + 1:], self.k), t)
             self.t = float(times[1])
             return ended
         transfer = plan.transfers[out.index]
@@ -327,8 +381,9 @@ class Execution:
         if reached >= self.t - 1e-9 * self.clock.step:
             for inst, _ in ended:
                 coupling.mute(inst.name)
+            coupling.at(self.k)
             self.algorithm.exchange(coupling, self.k)
-            self._record(self.k, self.t)
+            self._record(self.k, self.t, always=True)
         recorder.flush()
         self._terminate_quietly()
         who = ", ".join(inst.name for inst, _ in ended)
@@ -344,14 +399,13 @@ class Execution:
                 inst.raw("fmi2Terminate")(inst.fmu.component)
 
 
-def _step(do_step: list, t: float, step: float) -> list:
-    """fmi2DoStep of every FMU from t over step.
+def _step(do_step: list, t: float) -> list:
+    """fmi2DoStep of every FMU given from t.
 
     Parameters
     ----------
-    do_step : (instance, its fmi2DoStep, its component) of each FMU
+    do_step : (instance, its fmi2DoStep, its component, its step in s) of each FMU
     t : the step's start, s
-    step : the step, s
 
     Returns
     -------
@@ -364,7 +418,7 @@ def _step(do_step: list, t: float, step: float) -> list:
         for any other status worse than fmi2Warning
     """
     ended = []
-    for inst, func, component in do_step:
+    for inst, func, component, step in do_step:
         _stepped(inst, func(component, t, step, 1), t, ended)
     return ended
 
@@ -414,6 +468,69 @@ def _asked_to_stop(inst: FmuInstance, t: float) -> float | None:
     status = inst.raw("fmi2GetRealStatus")(inst.fmu.component, fmi2LastSuccessfulTime,
                                            ctypes.byref(reached))
     return reached.value if status <= Status.WARNING and math.isfinite(reached.value) else t
+
+
+def _whole(value, name: str) -> int:
+    """`value` if it is a whole number >= 1 (not a bool).
+
+    Parameters
+    ----------
+    value : the value given
+    name : what it is, for the message
+
+    Raises
+    ------
+    CoSimulationError
+        otherwise, naming `name`
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+        raise CoSimulationError(f"{name} must be a whole number >= 1, got {value!r}")
+    return int(value)
+
+
+def _with_rates(components: Sequence[Component], rates: dict) -> list:
+    """The components with the rates of `rates` over their own.
+
+    Parameters
+    ----------
+    components : the Component list
+    rates : instance -> n
+
+    Raises
+    ------
+    CoSimulationError
+        for a rate of an unknown instance or one that is not a whole number >= 1
+    """
+    names = {c.name for c in components}
+    unknown = sorted(set(rates) - names)
+    if unknown:
+        raise CoSimulationError(f"rate of unknown instance(s) {', '.join(unknown)} (instances: "
+                                f"{', '.join(sorted(names))})")
+    chosen = [replace(c, rate=rates[c.name]) if c.name in rates else c for c in components]
+    for c in chosen:
+        _whole(c.rate, f"the rate of {c.name}")
+    return chosen
+
+
+class _Reporting:
+    """Hands a paced run's report to on_pacing once the run ends, however it ends.
+
+    Parameters
+    ----------
+    pacer : the run's Pacer, or None (nothing to report)
+    on_pacing : on_pacing(report), or None
+    """
+
+    def __init__(self, pacer, on_pacing):
+        self.pacer, self.on_pacing = pacer, on_pacing
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.pacer is not None and self.on_pacing is not None:
+            self.on_pacing(self.pacer.report())
+        return False
 
 
 class _Interrupt:

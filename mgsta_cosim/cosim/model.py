@@ -21,11 +21,14 @@ class Component:
     name : how connections, records and start values refer to it
     fmu : path of the FMU file (None: missing, reported by the checks)
     start_values : variable name -> value set before initialization
+    rate : it steps every `rate`-th communication point (over rate h), its
+        outputs held in between (1: at every point)
     """
 
     name: str
     fmu: Path | str | None
     start_values: dict = field(default_factory=dict)
+    rate: int = 1
 
 
 @dataclass(frozen=True)

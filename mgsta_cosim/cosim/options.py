@@ -39,6 +39,16 @@ class RunOptions:
     inputs : an InputTable driving unconnected inputs (`simulate_system`:
         also the path of its CSV)
     record : the names recorded (None: every input and output)
+    record_every : a row every record_every-th communication point (and at
+        t_N), default 1: every point
+    events : timed events (`events`): an Events, the path of an events
+        TOML file, or None
+    rates : instance -> n, the instance steps every n-th point (over n h),
+        its outputs held in between (over the Component's own rate)
+    real_time : pace the loop to the wall clock, simulated s per wall s (1:
+        real time; None: as fast as it goes)
+    on_pacing : on_pacing(report), called once with a paced run's
+        `pacing.Pacer.report` (complete or stopped)
     output_file : a CSV file the rows stream to while the run goes
     check_finite : stop on NaN/inf on a Real connection
     progress : progress(k, n), called after step k of the run's n steps
@@ -62,6 +72,11 @@ class RunOptions:
     start_values: dict | None = None
     inputs: Any = None  # an InputTable, a Path or str, None (light: not imported)
     record: Sequence[str] | None = None
+    record_every: int = 1
+    events: Any = None  # an events.Events, a Path or str, None (light: not imported)
+    rates: dict | None = None
+    real_time: float | None = None
+    on_pacing: Callable[[dict], None] | None = None
     output_file: Path | str | None = None
     check_finite: bool = True
     progress: Callable[[int, int], None] | None = None

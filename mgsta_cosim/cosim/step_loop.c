@@ -2,7 +2,12 @@
  * of a run over a flat plan the Python master built once. Every step:
  * fmi2DoStep of every FMU from t_k-1 over h, the algorithm's exchange
  * program (GET, TRANSFER, SEND, SET, DRIVE), the extra gets of recorded
- * variables, the row written into the recorder's table. It returns at the
+ * variables, the row written into the recorder's table (every
+ * record_every-th point and the last). A component of rate n steps from
+ * every n-th point over n h (the last step shorter, ending at t_N), and its
+ * gets and sets are made only at its points (its outputs held in between).
+ * With a real-time factor the loop sleeps until each point's wall-clock
+ * deadline and notes its slack and wake-up lateness. It returns at the
  * last step, after the step that exceeds the time budget, or at the first
  * failing status (worse than fmi2Warning) or non-finite connected value,
  * saying where in `failure`. It knows nothing of FMI headers: every
@@ -28,6 +33,7 @@ typedef struct {
     int *typed;                /* Integer/Boolean buffer; NULL for Real */
     const ptrdiff_t *sources;  /* row slots copied in by TRANSFER; NULL: none */
     int check;                 /* TRANSFER checks the values are finite */
+    int owner;                 /* the FMU whose rate gates it; -1: none */
 } transfer_t;
 
 typedef struct {
@@ -46,7 +52,17 @@ typedef struct {
     int n_slots;
     const ptrdiff_t *slots;    /* row slots of the recorded columns */
     double *table;             /* the recorder's rows, n_slots + 1 wide */
-    long base;                 /* step index of table's first row */
+    long base;                 /* row index of table's first row */
+    const int *rates;          /* per FMU: it steps every rates[i]-th point */
+    long n_steps;              /* N, the last point */
+    long record_every;         /* a row every record_every-th point (and at N) */
+    const unsigned char **drive_masks; /* per driven set: NULL (every point) or
+                                          per window row, 1: set at that point */
+    double rt_factor;          /* > 0: pace to the wall clock (1: real time) */
+    double rt_origin;          /* wall clock (s) of t0 */
+    double t0;                 /* the run's start time, s */
+    double *slack;             /* per window row: deadline - time the step ended, s */
+    double *wake;              /* per window row: time released - deadline, s */
 } plan_t;
 
 typedef struct {
@@ -60,6 +76,25 @@ static double now(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The loop's wall clock (s), for the master's pacing origin. */
+double mgsta_now(void) { return now(); }
+
+static void sleep_until(double deadline) {
+    double left = deadline - now();
+    while (left > 0) {
+        struct timespec ts;
+        ts.tv_sec = (time_t)left;
+        ts.tv_nsec = (long)((left - (double)ts.tv_sec) * 1e9);
+        nanosleep(&ts, NULL);
+        left = deadline - now();
+    }
+}
+
+/* Whether FMU i is at a point of its own at t_k. */
+static int due(const plan_t *p, int i, long k) {
+    return i < 0 || k % p->rates[i] == 0 || k == p->n_steps;
 }
 
 static int get(const transfer_t *tr) {
@@ -97,6 +132,7 @@ static int drive(const plan_t *p, long j, long k, failure_t *f) {
     for (int d = 0; d < p->n_driven; d++) {
         const transfer_t *tr = &p->transfers[p->driven[d]];
         memcpy(tr->region, p->drive_values[d] + j * (long)tr->n, tr->n * sizeof(double));
+        if (p->drive_masks[d] && !p->drive_masks[d][j]) continue;
         int status = send(tr);
         if (status > 1) return call_failed(f, k, p->driven[d], status);
     }
@@ -114,6 +150,7 @@ static int exchange(const plan_t *p, long j, long k, failure_t *f) {
             continue;
         }
         const transfer_t *tr = &p->transfers[index];
+        if (!due(p, tr->owner, k)) continue;
         if (op == OP_TRANSFER || op == OP_SET) {
             long bad = transfer(tr, p->row);
             if (bad >= 0) {
@@ -125,7 +162,9 @@ static int exchange(const plan_t *p, long j, long k, failure_t *f) {
         else if (op == OP_SEND || op == OP_SET) status = send(tr);
         if (status > 1) return call_failed(f, k, index, status);
     }
+    if (k % p->record_every && k != p->n_steps) return RUN_DONE;  /* no row at t_k */
     for (int e = 0; e < p->n_extra; e++) {
+        if (!due(p, p->transfers[p->extra[e]].owner, k)) continue;
         int status = get(&p->transfers[p->extra[e]]);
         if (status > 1) return call_failed(f, k, p->extra[e], status);
     }
@@ -140,7 +179,10 @@ int mgsta_run(const plan_t *p, long first, long last, const double *times, doubl
     for (long k = first; k <= last; k++) {
         long j = k - first;
         for (int i = 0; i < p->n_fmus; i++) {
-            int status = p->do_step[i](p->components[i], times[j], h, 1);
+            long n = p->rates[i];
+            if ((k - 1) % n) continue;
+            if (n > p->n_steps - (k - 1)) n = p->n_steps - (k - 1);
+            int status = p->do_step[i](p->components[i], times[j], (double)n * h, 1);
             if (status > 1) {
                 f->k = k; f->index = i; f->status = status;
                 return RUN_DO_STEP;
@@ -148,9 +190,18 @@ int mgsta_run(const plan_t *p, long first, long last, const double *times, doubl
         }
         int code = exchange(p, j, k, f);
         if (code != RUN_DONE) return code;
-        double *line = p->table + (k - p->base) * (long)(p->n_slots + 1);
-        line[0] = times[j + 1];
-        for (int s = 0; s < p->n_slots; s++) line[s + 1] = p->row[p->slots[s]];
+        if (k % p->record_every == 0 || k == p->n_steps) {
+            long r = (k + p->record_every - 1) / p->record_every;
+            double *line = p->table + (r - p->base) * (long)(p->n_slots + 1);
+            line[0] = times[j + 1];
+            for (int s = 0; s < p->n_slots; s++) line[s + 1] = p->row[p->slots[s]];
+        }
+        if (p->rt_factor > 0) {
+            double point = p->rt_origin + (times[j + 1] - p->t0) / p->rt_factor;
+            p->slack[j] = point - now();
+            sleep_until(point);
+            p->wake[j] = now() - point;
+        }
         if (k < last && now() > deadline) {
             f->k = k + 1;
             return RUN_BUDGET;

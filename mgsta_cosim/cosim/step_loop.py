@@ -54,7 +54,8 @@ set failed, a non-finite connected value, the time budget spent."""
 class _Transfer(ctypes.Structure):
     _fields_ = [("func", ctypes.c_void_p), ("component", ctypes.c_void_p),
                 ("vr", ctypes.c_void_p), ("n", ctypes.c_size_t), ("region", ctypes.c_void_p),
-                ("typed", ctypes.c_void_p), ("sources", ctypes.c_void_p), ("check", ctypes.c_int)]
+                ("typed", ctypes.c_void_p), ("sources", ctypes.c_void_p), ("check", ctypes.c_int),
+                ("owner", ctypes.c_int)]
 
 
 class _Plan(ctypes.Structure):
@@ -64,7 +65,11 @@ class _Plan(ctypes.Structure):
                 ("n_driven", ctypes.c_int), ("driven", ctypes.c_void_p),
                 ("drive_values", ctypes.c_void_p), ("n_extra", ctypes.c_int),
                 ("extra", ctypes.c_void_p), ("row", ctypes.c_void_p), ("n_slots", ctypes.c_int),
-                ("slots", ctypes.c_void_p), ("table", ctypes.c_void_p), ("base", ctypes.c_long)]
+                ("slots", ctypes.c_void_p), ("table", ctypes.c_void_p), ("base", ctypes.c_long),
+                ("rates", ctypes.c_void_p), ("n_steps", ctypes.c_long),
+                ("record_every", ctypes.c_long), ("drive_masks", ctypes.c_void_p),
+                ("rt_factor", ctypes.c_double), ("rt_origin", ctypes.c_double),
+                ("t0", ctypes.c_double), ("slack", ctypes.c_void_p), ("wake", ctypes.c_void_p)]
 
 
 class Outcome(ctypes.Structure):
@@ -98,6 +103,7 @@ def library():
                             ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
                             ctypes.POINTER(Outcome)]
             run.restype = ctypes.c_int
+            lib.mgsta_now.argtypes, lib.mgsta_now.restype = [], ctypes.c_double
             _LOADED[key] = (lib, None)
     return _LOADED[key]
 
@@ -164,7 +170,7 @@ def _ints(values, ctype=ctypes.c_int):
 class StepPlan:
     """The flat plan of one run for the C loop (see the module's docstring)."""
 
-    def __init__(self, lib, coupling, program, recorder):
+    def __init__(self, lib, coupling, program, recorder, record_every: int = 1, pacer=None):
         """Lay out the run's transfers, program and table for the C loop.
 
         Parameters
@@ -173,13 +179,20 @@ class StepPlan:
         coupling : the run's Coupling (transfers made)
         program : the algorithm's (opcode, transfer index) pairs
         recorder : the run's Recorder (the C loop writes the rows into its table)
+        record_every : a row every record_every-th point (and at t_N), default 1
+        pacer : the run's pacing.Pacer, or None (as fast as it goes)
         """
-        self.lib, self.coupling, self.recorder = lib, coupling, recorder
+        self.lib, self.coupling, self.recorder, self.pacer = lib, coupling, recorder, pacer
         insts = [coupling.instances[c.name] for c in coupling.components]
-        self.transfers = coupling.ops + [op for op, _ in coupling.driven] + coupling.extra
-        driven = range(len(coupling.ops), len(coupling.ops) + len(coupling.driven))
+        ops = coupling.all_ops
+        self.transfers = ops + [op for op, _ in coupling.driven] + coupling.all_extra
+        driven = range(len(ops), len(ops) + len(coupling.driven))
         extra = range(driven.stop, len(self.transfers))
-        self._keep = [self._transfer(t) for t in self.transfers]
+        index = {c.name: i for i, c in enumerate(coupling.components)}
+        gated = [index[t.inst.name] if t.inst.name in coupling.rates else -1 for t in ops]
+        owners = gated + [-1] * len(driven) + [
+            index[t.inst.name] if t.inst.name in coupling.rates else -1 for t in coupling.all_extra]
+        self._keep = [self._transfer(t, o) for t, o in zip(self.transfers, owners)]
         self._structs = (_Transfer * max(len(self.transfers), 1))(*self._keep)
         code = [x for op, index in program for x in (_OPCODES[op], -1 if index is None else index)]
         self._arrays = dict(
@@ -187,25 +200,37 @@ class StepPlan:
             components=_ints([i.fmu.component for i in insts], ctypes.c_void_p),
             program=_ints(code), driven=_ints(list(driven)), extra=_ints(list(extra)),
             slots=_ints(list(recorder.slots), ctypes.c_ssize_t),
-            values=(ctypes.c_void_p * max(len(driven), 1))())
+            values=(ctypes.c_void_p * max(len(driven), 1))(),
+            masks=(ctypes.c_void_p * max(len(driven), 1))(),
+            rates=_ints([coupling.rates.get(c.name, 1) for c in coupling.components]))
         a = self._arrays
         self.plan = _Plan(len(insts), ctypes.addressof(a["do_step"]),
                           ctypes.addressof(a["components"]), ctypes.addressof(self._structs),
                           len(program), ctypes.addressof(a["program"]), len(driven),
                           ctypes.addressof(a["driven"]), ctypes.addressof(a["values"]),
                           len(extra), ctypes.addressof(a["extra"]), coupling.row.ctypes.data,
-                          len(recorder.slots), ctypes.addressof(a["slots"]), 0, 0)
+                          len(recorder.slots), ctypes.addressof(a["slots"]), 0, 0,
+                          ctypes.addressof(a["rates"]), coupling.clock.n_steps, record_every,
+                          ctypes.addressof(a["masks"]),
+                          0.0 if pacer is None else pacer.factor, 0.0,
+                          float(coupling.clock.start), None, None)
         self.outcome = Outcome()
 
     @staticmethod
-    def _transfer(t) -> _Transfer:
-        """The C description of transfer `t` (an exchange.Get or Set)."""
+    def _transfer(t, owner: int) -> _Transfer:
+        """The C description of transfer `t` (an exchange.Get or Set).
+
+        Parameters
+        ----------
+        t : the transfer
+        owner : the index of the FMU whose rate gates it, -1 for none
+        """
         sources = getattr(t, "sources", None)
         return _Transfer(_address(t.func), t.component, ctypes.addressof(t.vr), t.n,
                          t.region.ctypes.data,
                          None if t.typed is None else ctypes.addressof(t.buffer),
                          None if sources is None else sources.ctypes.data,
-                         int(bool(getattr(t, "check", False))))
+                         int(bool(getattr(t, "check", False))), owner)
 
     def run(self, first: int, last: int, times: np.ndarray, step: float) -> int:
         """Steps first ... last in the C loop; `outcome` says where it returned.
@@ -220,10 +245,19 @@ class StepPlan:
         -------
         DONE, DO_STEP, CALL, NON_FINITE or BUDGET_SPENT
         """
-        drive = self.coupling.drive_values(times[1:])
-        for d, values in enumerate(drive):
+        drive = self.coupling.drive_values(first, times[1:])
+        masks = self.coupling.drive_masks(first, len(times) - 1)
+        for d, (values, mask) in enumerate(zip(drive, masks)):
             self._arrays["values"][d] = values.ctypes.data
+            self._arrays["masks"][d] = None if mask is None else mask.ctypes.data
         self.plan.table = self.recorder.data.ctypes.data
         self.plan.base = self.recorder.base
-        return self.lib.mgsta_run(ctypes.byref(self.plan), first, last, times.ctypes.data, step,
+        if self.pacer is not None:
+            slack, wake = self.pacer.window(len(times) - 1)
+            self.plan.rt_origin = self.pacer.origin
+            self.plan.slack, self.plan.wake = slack.ctypes.data, wake.ctypes.data
+        code = self.lib.mgsta_run(ctypes.byref(self.plan), first, last, times.ctypes.data, step,
                                   BUDGET, ctypes.byref(self.outcome))
+        if self.pacer is not None:
+            self.pacer.done(self.outcome.k - first)
+        return code

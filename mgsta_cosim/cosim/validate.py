@@ -146,7 +146,7 @@ class _Checker:
 
 
 def check_system(components, connections, instances: dict, inputs=None, record=None,
-                 known=(), library=None) -> None:
+                 known=(), library=None, events=None) -> None:
     """Load the components' FMUs into `instances` and check everything.
 
     A component whose fmu is None is missing, already known.
@@ -160,6 +160,7 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
     record : the recorded names (None: the default)
     known : problems found before (e.g. reading the system file), reported first
     library : an FmuLibrary the FMUs are taken from (None: each is loaded for this run)
+    events : the run's events.Events, or None
 
     Raises
     ------
@@ -228,6 +229,14 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
         else:
             problems += _bad_cells(inputs, name, value_type(var), context)
 
+    driven = set(inputs.names) if inputs is not None else set()
+    for event in (events.events if events is not None else []):
+        context = f"{events.source}: event at t = {event.time:g} s"
+        for name, value in event.values.items():
+            var = check.variable(name, context)
+            if var is not None:
+                problems += _event_problems(var, name, value, event.ramp, sources, driven, context)
+
     if record is not None:
         if len(set(record)) != len(record):
             problems.append("a recorded variable is named twice")
@@ -264,6 +273,47 @@ def _check_start_values(comp, inst, sources: dict, problems: list) -> None:
         elif not _value_fits(var, value):
             need = f" (it must be {INTEGER_RANGE})" if value_type(var) == "Integer" else ""
             problems.append(f"{where} is {value_type(var)}, cannot be set to {value!r}{need}")
+
+
+def _event_problems(var, name: str, value, ramp: float, sources: dict, driven: set,
+                    context: str) -> list[str]:
+    """What keeps an event from setting `name` to `value`: a variable that is
+    neither an input nor a tunable parameter, a connected or table-driven
+    input, a value of the wrong type, a ramp of a variable that is not Real.
+
+    Parameters
+    ----------
+    var : the variable's fmpy ScalarVariable
+    name : instance.variable
+    value : the event's value
+    ramp : the event's ramp, s (0: none)
+    sources : connected inputs -> their source
+    driven : the table-driven inputs
+    context : starts each problem's line
+
+    Returns
+    -------
+    the problems (empty if none)
+    """
+    kind = value_type(var)
+    if var.causality == "parameter" and var.variability != "tunable":
+        return [f"{context}: {name} is a {var.variability or 'fixed'} parameter, not tunable: "
+                f"an event cannot change it during the run"]
+    if var.causality not in SETTABLE:
+        return [f"{context}: {name} is {_article(var.causality)}: an event sets only inputs "
+                f"and tunable parameters"]
+    if name in sources:
+        return [f"{context}: {name} is connected to {sources[name]}: an event cannot set it"]
+    if name in driven:
+        return [f"{context}: {name} is driven by the input table: an event cannot also set it"]
+    if kind not in TYPES:
+        return [f"{context}: {name} is {kind}: an event sets only Real, Integer and Boolean"]
+    if not _value_fits(var, value):
+        need = f" (it must be {INTEGER_RANGE})" if kind == "Integer" else ""
+        return [f"{context}: {name} is {kind}, cannot be set to {value!r}{need}"]
+    if ramp and kind != "Real":
+        return [f"{context}: {name} is {kind}: only a Real can ramp"]
+    return []
 
 
 def _bad_cells(inputs, name: str, kind: str, context: str) -> list[str]:

@@ -11,6 +11,7 @@ tests, compiled from the C files beside this one (see fmu_core.h):
 - Logic: Integer count of steps and Boolean odd (no feedthrough), Integer
   twice = 2 k and Boolean negated = not flag (direct feedthrough);
 - GainDiscrete: the Gain binary with u and y declared discrete Reals;
+- GainTunable: the Gain binary with k a tunable parameter;
 - Stopper: y = t; the doStep that reaches end_at asks to stop (fmi2Discard
   with fmi2Terminated, fmi2LastSuccessfulTime = end_at); with answers = 0
   it does not answer those status queries (fmi2Discard, as the native
@@ -62,6 +63,8 @@ SPECS["GainDiscrete"] = ("gain.c", [("u", "Real", "input", 0.0, "discrete"),
 SPECS["Stopper"] = ("stopper.c", [("u", "Real", "input", 0.0), ("y", "Real", "output", None),
                                   ("end_at", "Real", "parameter", 1e300),
                                   ("answers", "Integer", "parameter", 1)], {"y": []})
+SPECS["GainTunable"] = ("gain.c", [("u", "Real", "input", 0.0), ("y", "Real", "output", None),
+                                   ("k", "Real", "parameter", 1.0, "tunable")], {"y": ["u"]})
 SPECS["Slow"] = ("slow.c", [("y", "Real", "output", None), ("delay", "Real", "parameter", 0.0)],
                  {"y": []})
 
