@@ -14,7 +14,8 @@ from ..design.certificate import case_from_values, certify as certify_case, verd
 from ..study import build_models, default_fmus, plots, run, system
 from ..study.outputs import OutputError, OutputFiles
 from .region import REGION
-from .results import ENVELOPE, FIGURES, RUNS, SUMMARY, Table, passes, summary_text, worst_run, write_figures
+from .results import (ENVELOPE, FIGURES, RUNS, RUNS_PARQUET, SUMMARY, Table, passes, summary_text,
+                      worst_run, write_figures, write_runs_parquet)
 from .runner import Closed, Job, RunResult, dask_runs, default_workers, local_runs
 from .sampling import grid_size, run_seed, unit_points
 from .spec import MAX_RUNS, METRICS, Spec, SpecError, check_against, distributions, load_spec
@@ -61,7 +62,8 @@ def sampled_values(spec: Spec, nominal: dict, runs: int | None = None) -> list[d
 def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | None = None,
              scheduler: str | None = None, out: Path | str | None = None, resume: bool = False,
              progress: Callable[[int, int, int], None] | None = None,
-             models: Path | str = "models", certify: bool = False) -> list[dict]:
+             models: Path | str = "models", certify: bool = False,
+             parquet: bool = False) -> list[dict]:
     """Run a campaign.
 
     A run that fails or diverges is a row, never an exception; Ctrl-C
@@ -85,6 +87,8 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     certify : add each plant's Theorem-1 certificate (the (eq:FeasibCond)
         margin) and verdict (certified / not certified / falsified) as the
         columns `certificate` and `verdict` (design.certificate)
+    parquet : also write runs.csv's table as out/runs.parquet at the end
+        (results.write_runs_parquet; needs pyarrow)
 
     Returns
     -------
@@ -111,8 +115,10 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     with contextlib.ExitStack() as stack:
         table = None
         if out is not None:
-            stack.enter_context(OutputFiles(Path(out) / RUNS, (ENVELOPE, SUMMARY, *FIGURES, REGION)))
-            table = Table(Path(out), names, certify)
+            extra = (RUNS_PARQUET,) if parquet else ()
+            stack.enter_context(OutputFiles(Path(out) / RUNS,
+                                            (ENVELOPE, SUMMARY, *FIGURES, REGION, *extra)))
+            table = Table(Path(out), names, certify, parquet)
             table.check_links(WORST)
         base = {**loop.parameter_sets[spec.scenario], **spec.start_values} if certify else None
         try:
@@ -297,6 +303,8 @@ def _write_all(table: Table, rows: list[dict], envelope: dict, spec: Spec, model
     """
     names = list(spec.parameters)
     table.rewrite(rows)
+    if table.parquet:
+        write_runs_parquet(table.out / RUNS_PARQUET, table.header, rows)
     (table.out / SUMMARY).write_text(summary_text(rows, names, spec.criteria))
     write_figures(table.out, rows, envelope, names)
     worst = worst_run(rows)

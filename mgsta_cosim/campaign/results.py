@@ -6,6 +6,10 @@
   repr, so reading them back gives the same bits;
 - `envelope.csv`: run id (-1: the nominal run) and ||s||(t) every
   ENVELOPE_STEP s, appended the same way (the envelope figure's data);
+- `runs.parquet` (with `parquet`): runs.csv's table as Parquet, written at
+  the end from the sorted rows (id, seed as int64, pass as bool, status,
+  verdict and message as strings, every other column float64, or int64 if
+  each of its values is an int), the same bits as runs.csv read back;
 - `summary.txt`: counts, pass rate, percentiles of each metric, the worst run;
 - figures: `envelope.png`, `histograms.png`, `sensitivity.png`.
 """
@@ -21,6 +25,7 @@ import numpy as np
 from scipy.stats import spearmanr
 
 from ..cosim import CoSimulationError
+from ..cosim.results_files import parquet_modules
 from ..design.certificate import VERDICTS
 from ..study import verdict
 from ..study.outputs import OutputError
@@ -28,10 +33,13 @@ from .region import REGION, region_axes, region_lines, region_points
 from .runner import ENVELOPE_STEP
 from .spec import METRICS
 
-__all__ = ["RUNS", "ENVELOPE", "SUMMARY", "FIGURES", "CERTIFICATE_COLUMNS", "columns", "Table", "passes", "worst_run",
+__all__ = ["RUNS", "RUNS_PARQUET", "write_runs_parquet", "ENVELOPE", "SUMMARY", "FIGURES", "CERTIFICATE_COLUMNS", "columns", "Table", "passes", "worst_run",
            "summary_text", "write_figures", "best_parameter"]
 
 RUNS, ENVELOPE, SUMMARY = "runs.csv", "envelope.csv", "summary.txt"
+RUNS_PARQUET = "runs.parquet"
+"""runs.csv's table as Parquet (campaign --results parquet)."""
+_TEXT_COLUMNS = ("status", "verdict", "message")
 FIGURES = ("envelope.png", "histograms.png", "sensitivity.png")
 SENSITIVITY = ("floor_s", "reaching_time")
 """Metrics shown against the parameter that explains each best."""
@@ -71,13 +79,16 @@ class Table:
     out : the folder
     parameters : the sampled parameters
     certify : with the CERTIFICATE_COLUMNS
+    parquet : also runs.parquet, written at the end (write_runs_parquet)
     """
 
-    def __init__(self, out: Path, parameters: list[str], certify: bool = False):
+    def __init__(self, out: Path, parameters: list[str], certify: bool = False,
+                 parquet: bool = False):
         self.out = Path(out)
         self.parameters = list(parameters)
         self.header = columns(parameters, certify)
         self.runs, self.envelope = self.out / RUNS, self.out / ENVELOPE
+        self.parquet = parquet
 
     def check_links(self, worst: str) -> None:
         """Check that no file of the campaign (nor the folder `worst`, nor a
@@ -88,7 +99,7 @@ class Table:
         OutputError
             (one line) if one is
         """
-        names = [RUNS, ENVELOPE, SUMMARY, *FIGURES, REGION, worst]
+        names = [RUNS, RUNS_PARQUET, ENVELOPE, SUMMARY, *FIGURES, REGION, worst]
         paths = [self.out / name for name in names]
         if (self.out / worst).is_dir() and not (self.out / worst).is_symlink():
             paths += sorted((self.out / worst).iterdir())
@@ -193,6 +204,43 @@ class Table:
             writer.writerow(self.header)
             writer.writerows([_text(row[c]) for c in self.header] for row in rows)
         os.replace(staged, self.runs)
+
+
+def write_runs_parquet(path: Path, header: list[str], rows: list[dict]) -> Path:
+    """Write the campaign table `rows` as Parquet at `path`, atomically
+    (staged as path.tmp, then renamed; see the module for the column types).
+
+    Parameters
+    ----------
+    path : the .parquet file
+    header : the columns, in order (runs.csv's)
+    rows : the rows, one dict per run
+
+    Returns
+    -------
+    the path written
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) if pyarrow is not installed
+    """
+    pa, pq = parquet_modules()
+    arrays = []
+    for name in header:
+        values = [row[name] for row in rows]
+        if name in _TEXT_COLUMNS:
+            arrays.append(pa.array([str(v) for v in values], type=pa.string()))
+        elif name == "pass":
+            arrays.append(pa.array([bool(v) for v in values], type=pa.bool_()))
+        elif name in ("id", "seed") or (values and all(type(v) is int for v in values)):
+            arrays.append(pa.array(values, type=pa.int64()))
+        else:
+            arrays.append(pa.array([float(v) for v in values], type=pa.float64()))
+    staged = path.with_name(path.name + ".tmp")
+    pq.write_table(pa.Table.from_arrays(arrays, names=list(header)), staged)
+    os.replace(staged, path)
+    return path
 
 
 def _open(path: Path, mode: str):

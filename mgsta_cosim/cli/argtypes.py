@@ -6,12 +6,15 @@ from __future__ import annotations
 import argparse
 import math
 
-from .. import study
+from .. import cosim, study
+from ..cosim.names import NameProblem, split_name
+from ..cosim.options import RESULT_FORMATS
 from ..cosim.values import parse_number
 from ..study import settings
 
-__all__ = ["positive", "whole", "byte_count", "at_least_two", "assignment", "setting_type",
-           "figure_formats", "time_window", "theta_bound", "coupling_bound", "mgsta_power",
+__all__ = ["positive", "whole", "byte_count", "at_least_two", "assignment", "system_assignment",
+           "setting_type",
+           "figure_formats", "result_formats", "recorded_name", "time_window", "theta_bound", "coupling_bound", "mgsta_power",
            "non_negative", "wheel_factors", "fraction"]
 
 
@@ -63,6 +66,18 @@ def assignment(text: str) -> tuple[str, int | float]:
     """`text` "instance.variable=value" as (name, value), checked as a run
     file's [set] entry (study.settings): an int for a whole decimal literal
     (kept exact, so the checks see 4294967297 as it is), else a float."""
+    name, number = system_assignment(text)
+    problem = settings.start_value_problem(name, number)
+    if problem:
+        raise argparse.ArgumentTypeError(problem)
+    return name, number
+
+
+def system_assignment(text: str) -> tuple[str, int | float]:
+    """`text` "instance.variable=value" of any system (simulate --set) as
+    (name, value): the name by the engine's rule (cosim.names.split_name),
+    the value an int for a whole decimal literal, else a float (whether the
+    variable exists and takes it is the master's check)."""
     name, sep, value = text.partition("=")
     if not sep:
         raise argparse.ArgumentTypeError(f"'{text}' is not instance.variable=value")
@@ -70,9 +85,10 @@ def assignment(text: str) -> tuple[str, int | float]:
         number = parse_number(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"'{text}': value '{value}' is not a number") from None
-    problem = settings.start_value_problem(name.strip(), number)
-    if problem:
-        raise argparse.ArgumentTypeError(problem)
+    try:
+        split_name(name.strip())
+    except NameProblem as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
     return name.strip(), number
 
 
@@ -107,6 +123,29 @@ def figure_formats(text: str) -> tuple[str, ...]:
         raise argparse.ArgumentTypeError(
             f"unknown figure format '{unknown[0]}' (one of {', '.join(known)})")
     return formats
+
+
+def result_formats(text: str) -> tuple[str, ...]:
+    """`text`, one result format or a comma list of them ("csv,mat"), as a
+    tuple of cosim.options.RESULT_FORMATS; parquet only with pyarrow
+    installed (else the one line naming the extra)."""
+    formats = tuple(part.strip().lower() for part in text.split(","))
+    unknown = [fmt for fmt in formats if fmt not in RESULT_FORMATS]
+    if unknown:
+        raise argparse.ArgumentTypeError(
+            f"unknown result format '{unknown[0]}' (one of {', '.join(RESULT_FORMATS)})")
+    missing = "parquet" in formats and cosim.results_files.parquet_problem()
+    if missing:
+        raise argparse.ArgumentTypeError(missing)
+    return formats
+
+
+def recorded_name(text: str) -> str:
+    """`text` as a recorded variable "instance.variable" (cosim.names.split_name's check)."""
+    problem = settings.start_value_problem(text, 0)
+    if problem:
+        raise argparse.ArgumentTypeError(problem)
+    return text
 
 
 def time_window(text: str) -> tuple[float, float]:

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from .. import campaign as campaigns
 from .argtypes import whole
+from .common import add_results_option
 from .progress import progress_bar
 
 __all__ = ["cmd_campaign", "register"]
@@ -20,13 +21,15 @@ def cmd_campaign(args) -> int:
     update, close = progress_bar(args.runs or spec.runs)
     try:
         rows = campaigns.campaign(spec, args.runs, args.workers, args.scheduler, out,
-                                  args.resume, update, args.models, args.certify)
+                                  args.resume, update, args.models, args.certify,
+                                  "parquet" in args.results)
     finally:
         close()
     passed = sum(row["pass"] for row in rows)
     failed = sum(row["status"] in campaigns.BAD for row in rows)
+    parquet = f", {campaigns.results.RUNS_PARQUET}" if "parquet" in args.results else ""
     print(f"wrote {out / 'runs.csv'} ({len(rows)} runs, {passed} passed, "
-          f"{failed} failed or diverged), summary.txt, figures and {campaigns.WORST}/")
+          f"{failed} failed or diverged){parquet}, summary.txt, figures and {campaigns.WORST}/")
     print((out / "summary.txt").read_text(), end="")
     if args.certify:
         counts = {v: sum(row["verdict"] == v for row in rows)
@@ -77,6 +80,9 @@ def register(sub) -> argparse.ArgumentParser:
                    help="add each plant's Theorem-1 certificate, the (eq:FeasibCond) margin, and "
                         "its verdict (certified, not certified, falsified) to runs.csv as the "
                         "columns certificate and verdict (default: off)")
+    add_results_option(c, ("csv", "parquet"),
+                       what=" (runs.csv is always written; parquet adds runs.parquet, written "
+                            "at the end, needs pyarrow)")
     c.set_defaults(func=cmd_campaign)
 
     return c

@@ -104,10 +104,11 @@ def register(sub) -> argparse.ArgumentParser:
                                    "figures of one run CSV or of several overlaid (colours: "
                                    "runs, line styles: components) into "
                                    "<out>/<name>_<figure>.<format>, where name is the CSV's "
-                                   f"file name without .csv, or '{OVERLAY}' for several.")
+                                   "file name without .csv (.mat, .parquet), or "
+                                   f"'{OVERLAY}' for several.")
     p.add_argument("csv", nargs="+", type=Path, metavar="CSV",
                    help="run CSV (as `run` writes it, or any CSV with the same columns, in any "
-                        "order); several are overlaid")
+                        "order), or its .mat or .parquet (run --results); several are overlaid")
     p.add_argument("--out", type=Path, default=None,
                    help="folder for the figures (default: the folder of the first CSV)")
     add_format_option(p)

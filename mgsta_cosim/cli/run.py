@@ -12,8 +12,9 @@ from ..cosim import CoSimulationError
 from ..study.options import IMPLEMENTATIONS, SCENARIO_NAMES
 from ..study.outputs import OutputFiles
 from ..study.settings import DEFAULTS, SETTINGS
-from .argtypes import assignment, setting_type
-from .common import add_format_option, exit_code, stopped_after_run
+from .argtypes import assignment, recorded_name, setting_type
+from .common import (add_format_option, add_results_option, exit_code, result_names,
+                     stage_results, stopped_after_run)
 from .progress import step_progress
 
 __all__ = ["cmd_run", "register", "CONFIGURABLE", "DIVERGED_EXIT"]
@@ -33,10 +34,13 @@ def cmd_run(args) -> int:
     settings = _settings(args)   # a bad run file or gains file: one line, nothing written
     name = settings.name
     figures = study.plots.figure_names(name, args.format)
-    files = OutputFiles(Path(args.out) / f"{name}.csv",
-                        [f"{name}.json", *figures, f"{name}_summary.txt"])
+    csv = Path(args.out) / f"{name}.csv"
+    results = result_names(csv, args.results)
+    others = [file for fmt, file in results.items() if fmt != "csv"]
+    files = OutputFiles(csv, [*others, f"{name}.json", *figures, f"{name}_summary.txt"],
+                        csv_kept="csv" in results)
     with files:  # checked and locked before anything is built or loaded
-        return _run_study(args, settings, files, (started, clock))
+        return _run_study(args, settings, files, (started, clock), results)
 
 
 def _settings(args) -> study.run_config.RunSettings:
@@ -48,14 +52,17 @@ def _settings(args) -> study.run_config.RunSettings:
     return run_config.resolve(given, args.set or [], config)
 
 
-def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles, start) -> int:
+def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles, start,
+               results: dict[str, str]) -> int:
     """`run` of `settings` into `files`.
 
     The CSV and record are moved into place as soon as the last row is
-    written, the figures and summary once made (an interruption or MemoryError
-    in between keeps the CSV and record, see _not_drawn); a run that stopped
-    early moves its rows and record in; one that stopped before its first row
-    leaves the output folder as it was.
+    written, the MAT and Parquet files once written from the table read back,
+    the figures and summary once made (an interruption or MemoryError after
+    the CSV is in place keeps the CSV and record, see _not_drawn); a run that
+    stopped early moves its rows (in every format) and record in; one that
+    stopped before its first row leaves the output folder as it was. Without
+    csv among the formats nothing is moved in before the table is read back.
 
     Parameters
     ----------
@@ -63,19 +70,28 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
     settings : the RunSettings
     files : the OutputFiles, checked and locked
     start : when the run began: (UTC datetime, perf_counter s)
+    results : format -> file name of the chosen result formats
     """
     cosim.validate.check_span(0.0, settings.stop_time, settings.step)  # before building
     study.build_models(args.models, force=False)
     fmus = settings.fmus or study.default_fmus(args.models)
     chosen = study.implementations(fmus, settings.controller, settings.plant)
+    record = None
+    if args.record:
+        loop = study.system(args.models, chosen["controller"], chosen["robot"], fmus)
+        problems = study.runner.record_problems(loop, args.record)
+        if problems:   # before anything is loaded or printed
+            raise CoSimulationError("\n".join(problems))
+        record = study.runner.recorded(args.record)
     title = study.provenance.describe(settings.scenario, settings.used(), settings.step)
     print(f"run: {title}")
     for instance, choice in chosen.items():
         print(f"{instance}: {choice} ({study.FMU_FILES[instance][choice]})")
     json_name = f"{settings.name}.json"
     used = study.provenance.fmus_used(args.models, chosen)
+    data_files = set(results.values())
 
-    def record(error, judged, values, rows):
+    def run_record(error, judged, values, rows):
         """The run record (study.provenance.run_record) of the run so far.
 
         Parameters
@@ -91,9 +107,11 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
 
     kept = []  # the CSV and record of a complete run, once in place
 
-    def keep(rows: int) -> Path:
-        recorded = _recorded(files, json_name, record(None, None, None, rows))
-        _print_written(files.commit([files.csv.name, *recorded]), files.csv, f"({rows} rows)")
+    def keep(rows: int) -> Path | None:
+        if "csv" not in results:
+            return None   # the stream stays staged: the other formats are made from it
+        recorded = _recorded(files, json_name, run_record(None, None, None, rows))
+        _print_written(files.commit([files.csv.name, *recorded]), data_files, f"({rows} rows)")
         kept.extend([files.csv.name, *recorded])
         return files.csv
 
@@ -101,42 +119,49 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
         result = study.run(args.models, settings.scenario, settings.stop_time, settings.step,
                            settings.start_values(), controller=chosen["controller"],
                            progress=step_progress(), output_file=files.staged_csv,
-                           plant=chosen["robot"], fmus=fmus, on_complete=keep)
+                           plant=chosen["robot"], fmus=fmus, on_complete=keep, record=record)
         if result.error and len(result.data) == 0:
             raise CoSimulationError(result.error)
         rows = f"({len(result.data)} rows)"
         if result.error:
             error = files.public(result.error)
-            written = [files.csv.name, *_recorded(files, json_name,
-                                                  record(error, None, None, len(result.data)))]
-            _print_written(files.commit(written), files.csv, rows)
+            written = [files.csv.name, *_staged_results(result.data, files, results),
+                       *_recorded(files, json_name,
+                                  run_record(error, None, None, len(result.data)))]
+            _print_written(files.commit(written), data_files, rows)
             print(f"error: the run stopped early: {error}", file=sys.stderr)
             return exit_code(result.failure)
         judged = study.metrics.run_verdict(result.data)
         if judged.status != study.verdict.CONVERGED:
             print(f"warning: the run's verdict is {judged.status}: {judged.reason}", file=sys.stderr)
         values = study.metrics.summary(result.data, result.wall_time, result.events)
+        written = [files.csv.name]
         try:
+            written += stage_results(result.data, files, results)
+            if kept:   # the CSV is in place: the other formats join it now
+                _print_written(files.commit(written[1:]), data_files, rows)
+                kept.extend(written[1:])
             study.provenance.write_record(files.staged(json_name),
-                                          record(None, judged, values, len(result.data)))
+                                          run_record(None, judged, values, len(result.data)))
             if json_name in kept:    # the verdict in place before the figures are drawn
                 files.commit([json_name])
             table = _figures_and_summary(result, values, judged, files, settings.name, title,
                                          args.format)
         except OSError as exc:
-            late = [name for name in (files.csv.name, json_name)  # no hook: an FMU ended the run
+            late = [name for name in (*written, json_name)  # no hook: an FMU ended the run
                     if name not in kept and files.staged(name).exists()]
-            _print_written(files.commit(late), files.csv, rows)
+            _print_written(files.commit(late), data_files, rows)
             where = (files.final(exc.filename) if exc.filename
                      else f"the figures and summary in {files.folder}")
+            placed = "the CSV is" if "csv" in results else "the results written are"
             print(f"error: cannot write {where}: {exc.strerror or exc} "
-                  f"(the CSV is in place, without figures and summary)", file=sys.stderr)
+                  f"({placed} in place, without figures and summary)", file=sys.stderr)
             return 1
     except (KeyboardInterrupt, MemoryError) as exc:
         if not kept:
             raise
         return _not_drawn(exc, files.folder, kept)
-    _print_written([p for p in files.commit() if p.name not in kept], files.csv, rows)
+    _print_written([p for p in files.commit() if p.name not in kept], data_files, rows)
     print(table)
     return DIVERGED_EXIT if judged.status == study.verdict.DIVERGED else 0
 
@@ -185,17 +210,35 @@ def _recorded(files: OutputFiles, name: str, record: dict) -> list[str]:
     return [name]
 
 
-def _print_written(paths: list[Path], csv: Path, rows: str) -> None:
+def _print_written(paths: list[Path], data_files: set[str], rows: str) -> None:
     """Say which files were moved into place.
 
     Parameters
     ----------
     paths : the files moved into place
-    csv : the CSV, said with its rows
+    data_files : the names of the result files (CSV, MAT, Parquet), said with their rows
     rows : "(N rows)"
     """
     for path in paths:
-        print(f"wrote {path}" + (f" {rows}" if path == csv else ""))
+        print(f"wrote {path}" + (f" {rows}" if path.name in data_files else ""))
+
+
+def _staged_results(data, files: OutputFiles, results: dict[str, str]) -> list[str]:
+    """stage_results of a run that stopped early: the names written, none
+    (with a warning line) if one cannot be written (its CSV is kept all the same).
+
+    Parameters
+    ----------
+    data : the partial table
+    files : the OutputFiles
+    results : format -> file name
+    """
+    try:
+        return stage_results(data, files, results)
+    except OSError as exc:
+        print(f"warning: cannot write {files.final(exc.filename or files.folder)}: "
+              f"{exc.strerror or exc}", file=sys.stderr)
+        return []
 
 
 def _figures_and_summary(result: study.StudyRun, values: dict, judged, files: OutputFiles,
@@ -241,6 +284,12 @@ def register(sub) -> argparse.ArgumentParser:
     r.add_argument("--set", type=assignment, action="append", metavar="INSTANCE.VAR=VALUE",
                    help="set a start value, e.g. controller.k1=40 (instances: robot, controller, "
                         "reference); repeatable (default: the scenario's values)")
+    r.add_argument("--record", nargs="+", type=recorded_name, metavar="INSTANCE.VAR",
+                   help="variables to record, any the FMUs have (inputs, outputs, parameters, "
+                        "locals), beside the columns the figures, summary and verdict read: "
+                        "controller.s, controller.nu, robot.q, reference.qd (default: every "
+                        "input and output)")
+    add_results_option(r, what=" (.mat: MAT v5 with a name map, .parquet: needs pyarrow)")
     r.add_argument("--fmus", choices=IMPLEMENTATIONS, default=None,
                    help="implementation of all three FMUs: native (C) or python (pythonfmu) "
                         "(default: native when the three native FMUs are built, else python)")

@@ -9,38 +9,51 @@ from .. import cosim
 from ..cosim import CoSimulationError
 from ..cosim.options import ALGORITHM_NAMES
 from ..study.outputs import OutputFiles
-from .argtypes import setting_type
-from .common import add_unpacked_size_option, exit_code, stopped_after_run
+from .argtypes import setting_type, system_assignment
+from .common import (add_results_option, add_unpacked_size_option, exit_code, result_names,
+                     stage_results, stopped_after_run)
 from .progress import step_progress
 
 __all__ = ["cmd_simulate", "default_csv", "register"]
 
 
 def cmd_simulate(args) -> int:
-    """`simulate` with parsed `args`: the SSP system's CSV (default:
-    out/<SSP name>.csv); the exit code."""
+    """`simulate` with parsed `args`: the SSP system's results (default:
+    out/<SSP name>.csv, and .mat or .parquet beside it with --results); the
+    exit code."""
     out = Path(args.out) if args.out else default_csv(args.system)
-    with OutputFiles(out) as files:  # checked and locked before any FMU is loaded
-        return _simulate_into(args, files)
+    if out.suffix.lower() in (".mat", ".parquet"):
+        out = out.with_suffix(".csv")   # the CSV stream beside the file named
+    names = result_names(out, args.results)
+    other = [name for fmt, name in names.items() if fmt != "csv"]
+    with OutputFiles(out, other, csv_kept="csv" in names) as files:
+        return _simulate_into(args, files, names)   # checked and locked before any FMU is loaded
 
 
-def _simulate_into(args, files: OutputFiles) -> int:
+def _simulate_into(args, files: OutputFiles, names: dict[str, str]) -> int:
     """`simulate` into `files`.
 
     The CSV is written in the staging folder and moved into place as soon as
     its last row is (before it is read back: an interruption or MemoryError
     then keeps it, exit 130/143 or 1), also after an early stop with rows; a
-    run that stopped before its first row leaves it as it was.
+    run that stopped before its first row leaves it as it was. The MAT and
+    Parquet files are written from the table read back (of an early stop
+    too) and moved in then; without csv among the formats, nothing is moved
+    in before.
 
     Parameters
     ----------
     args : the parsed args
     files : the OutputFiles, checked and locked
+    names : format -> file name of the chosen result formats
     """
     rows = []  # the rows of the complete CSV, once in place
+    csv_kept = "csv" in names
 
-    def keep(count: int) -> Path:
-        files.commit()
+    def keep(count: int) -> Path | None:
+        if not csv_kept:
+            return None   # the stream stays staged: the other formats are made from it
+        files.commit([files.csv.name])
         rows.append(count)
         print(f"wrote {files.csv} ({count} rows)")
         return files.csv
@@ -50,19 +63,21 @@ def _simulate_into(args, files: OutputFiles) -> int:
             data = cosim.simulate_system(system, args.stop_time, args.step,
                                          algorithm=args.algorithm,
                                          parameter_set=args.parameter_set, inputs=args.input,
+                                         start_values=dict(args.set or []),
                                          record=args.record, output_file=files.staged_csv,
                                          progress=step_progress(),
                                          on_complete=keep)
-            if not rows:  # an FMU ended the run before the stop time
+            if not rows and csv_kept:  # an FMU ended the run before the stop time
                 keep(len(data))
     except CoSimulationError as exc:
         if exc.result is None:
             raise
         if len(exc.result) == 0:
-            print(f"left {files.csv} as it was (the run stopped before its first step)")
+            shown = ", ".join(str(files.folder / name) for name in names.values())
+            print(f"left {shown} as it was (the run stopped before its first step)")
         else:
-            files.commit()
-            print(f"wrote {files.csv} ({len(exc.result)} rows; the run stopped early)")
+            _write_others(files, names, exc.result, [files.csv.name],
+                          f"({len(exc.result)} rows; the run stopped early)")
         print(f"error: {files.public(str(exc))}", file=sys.stderr)
         return exit_code(exc)
     except (KeyboardInterrupt, MemoryError) as exc:
@@ -72,6 +87,38 @@ def _simulate_into(args, files: OutputFiles) -> int:
         print(f"error: {why} after the run, reading back {files.csv}, which is complete",
               file=sys.stderr)
         return code
+    return _write_others(files, names, data, [], f"({len(data)} rows)")
+
+
+def _write_others(files: OutputFiles, names: dict[str, str], data, also: list[str],
+                  rows: str) -> int:
+    """Write the MAT and Parquet files of `names` from the table `data` and
+    move them in, with the files `also` (the CSV of a run that stopped early).
+
+    Parameters
+    ----------
+    files : the OutputFiles
+    names : format -> file name of the chosen result formats
+    data : the run's table
+    also : other staged names to move in with them
+    rows : "(N rows ...)", said after each file
+
+    Returns
+    -------
+    the exit code: 0, or 1 if a file could not be written (the CSV is in
+    place all the same)
+    """
+    try:
+        written = stage_results(data, files, names)
+    except OSError as exc:
+        moved = files.commit(also)
+        for path in moved:
+            print(f"wrote {path} {rows}")
+        print(f"error: cannot write {files.final(exc.filename or files.folder)}: "
+              f"{exc.strerror or exc}", file=sys.stderr)
+        return 1
+    for path in files.commit([*also, *written]):
+        print(f"wrote {path} {rows}")
     return 0
 
 
@@ -103,9 +150,16 @@ def register(sub) -> argparse.ArgumentParser:
                    help="table driving unconnected inputs: time,instance.variable,... "
                         "(default: none)")
     s.add_argument("--out", default=None, metavar="CSV",
-                   help="result file (default: out/SYSTEM.csv, SYSTEM the SSP's name without .ssp)")
+                   help="result file; the MAT and Parquet files of --results are beside it "
+                        "with their suffix (default: out/SYSTEM.csv, SYSTEM the SSP's name "
+                        "without .ssp)")
     s.add_argument("--record", nargs="+", metavar="INSTANCE.VAR",
-                   help="variables to record (default: every input and output)")
+                   help="variables to record: any the master can read, inputs, outputs, "
+                        "parameters, locals (default: every input and output)")
+    s.add_argument("--set", type=system_assignment, action="append", metavar="INSTANCE.VAR=VALUE",
+                   help="set a start value (a parameter or an unconnected input), over the "
+                        "variant's; repeatable (default: the variant's values)")
+    add_results_option(s, what=" (.mat: MAT v5 with a name map, .parquet: needs pyarrow)")
     add_unpacked_size_option(s)
     s.set_defaults(func=cmd_simulate)
     return s

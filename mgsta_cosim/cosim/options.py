@@ -1,19 +1,25 @@
 """The engine's defaults and choices a command line offers, and the options
 record of a run, light to import (no fmpy, no NumPy): `MAX_UNPACKED_SIZE`,
-`ALGORITHM_NAMES`, `RunOptions`."""
+`ALGORITHM_NAMES`, `RESULT_FORMATS`, `RunOptions`."""
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-__all__ = ["MAX_UNPACKED_SIZE", "ALGORITHM_NAMES", "RunOptions", "SYSTEM_FIELDS", "run_options"]
+__all__ = ["MAX_UNPACKED_SIZE", "ALGORITHM_NAMES", "RESULT_FORMATS", "RESULT_SUFFIXES",
+           "RunOptions", "SYSTEM_FIELDS", "run_options"]
 
 MAX_UNPACKED_SIZE = 2 * 1024**3
 """Default limit (bytes) on the declared uncompressed size of an archive
 (FMU or SSP) the master unpacks."""
 ALGORITHM_NAMES = ("gauss-seidel", "jacobi")
 """The names of the master algorithms (the keys of algorithms.ALGORITHMS)."""
+RESULT_SUFFIXES = {"csv": ".csv", "mat": ".mat", "parquet": ".parquet"}
+"""The file suffix of each format a run's table is written in (results_files)."""
+RESULT_FORMATS = tuple(RESULT_SUFFIXES)
+"""The formats a run's table is written in: CSV (streamed as the run goes),
+MAT v5, Parquet."""
 
 
 @dataclass(frozen=True)

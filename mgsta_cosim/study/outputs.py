@@ -98,7 +98,7 @@ class OutputFiles:
     manager: entering checks the place and takes the lock (OutputError if
     it cannot), leaving removes the staging folder and the lock."""
 
-    def __init__(self, csv: Path | str, companions: Sequence[str] = ()):
+    def __init__(self, csv: Path | str, companions: Sequence[str] = (), csv_kept: bool = True):
         """The files of a run into `csv`.
 
         Parameters
@@ -106,10 +106,13 @@ class OutputFiles:
         csv : the result file
         companions : names of the other files of the run, written in the same
             folder (e.g. figures)
+        csv_kept : whether the CSV is one of the set; False: it is written in the
+            staging folder only (the stream other formats are made from), never
+            moved into place, and a CSV there is left as it is; default True
         """
         self.csv = Path(csv)
         self.folder = self.csv.parent
-        self.names = [self.csv.name, *companions]
+        self.names = [self.csv.name, *companions] if csv_kept else list(companions)
         self.lock = lock_path(self.csv)
         self.staging = staging_folder(self.csv)
         self.token = f"{os.getpid()}\n"
@@ -137,7 +140,7 @@ class OutputFiles:
         """`text` (e.g. an error message) with the staged paths of the set
         named by their final paths: the staging folder is no business of
         the user's."""
-        for name in self.names:
+        for name in dict.fromkeys([self.csv.name, *self.names]):
             text = text.replace(str(self.staged(name)), str(self.folder / name))
         return text
 

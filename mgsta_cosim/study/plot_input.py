@@ -1,5 +1,7 @@
 """A run CSV read for its figures (`mgsta-cosim plot`): streamed, checked
-and decimated, so a file of any length is drawn in bounded memory.
+and decimated, so a file of any length is drawn in bounded memory. A MAT or
+Parquet file (`cosim.results_files`) is read whole, then its rows go the
+same way, CHUNK at a time.
 
 The file is read CHUNK lines at a time and only the columns a figure
 needs (plots.COLUMNS) are kept. A row whose field count is not the
@@ -25,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cosim.errors import CoSimulationError, shown
+from ..cosim.results_files import read_results
 from .metrics import REACHED
 from .plots import COLUMNS
 
@@ -101,7 +104,7 @@ def read_for_plot(path: Path, window: tuple[float, float] | None = None,
 
     Parameters
     ----------
-    path : the run CSV
+    path : the run CSV (or .mat, .parquet: read_results')
     window : (T0, T1), s: only the rows with window[0] <= time <= window[1];
         None: all rows
     buckets : default BUCKETS
@@ -112,6 +115,8 @@ def read_for_plot(path: Path, window: tuple[float, float] | None = None,
         (one line naming the file) for a file that is no such table or lacks a
         column
     """
+    if Path(path).suffix.lower() in (".mat", ".parquet"):
+        return _read_table(Path(path), window, buckets)
     try:
         with open(path, encoding="utf-8", newline="") as file:
             reader = csv.reader(file, strict=True)  # an unterminated quote is an error
@@ -126,6 +131,28 @@ def read_for_plot(path: Path, window: tuple[float, float] | None = None,
         raise _not_table(path, f"the header: {exc}") from None
     except OSError as exc:
         raise CoSimulationError(f"{path}: cannot read it ({exc.strerror or exc})") from None
+
+
+def _read_table(path: Path, window, buckets: int) -> PlotInput:
+    """A MAT or Parquet run table (read_results) as read_for_plot gives a CSV.
+
+    Parameters
+    ----------
+    path : the file
+    window : see `read_for_plot`
+    buckets : see `read_for_plot`
+
+    Raises
+    ------
+    CoSimulationError
+        (one line naming the file) for a file that is no table or lacks a column
+    """
+    data = read_results(path)
+    missing = [c for c in NEEDED if c not in data.dtype.names]
+    if missing:
+        raise CoSimulationError(f"{path}: lacks the columns the figures need: {', '.join(missing)}")
+    rows = np.column_stack([data[c] for c in NEEDED]) if len(data) else np.empty((0, len(NEEDED)))
+    return _decimated((rows[k:k + CHUNK] for k in range(0, len(rows), CHUNK)), window, buckets)
 
 
 def _not_table(path: Path, reason: str) -> CoSimulationError:
@@ -179,24 +206,44 @@ def _read_rows(path: Path, file, line: int, width: int, fields: list[int], windo
     window : see `read_for_plot`
     buckets : see `read_for_plot`
     """
+    def parsed():
+        """The rows of the file, a 2-D array of the NEEDED columns a chunk."""
+        nonlocal line
+        while chunk := list(itertools.islice(file, CHUNK)):
+            lines = [text for text in chunk if (start := text.lstrip()) and start[0] != "#"]
+            if lines:
+                if any(text.count(",") != width - 1 for text in lines):
+                    _refuse(path, chunk, line, width, fields)
+                try:
+                    rows = np.loadtxt(lines, delimiter=",", usecols=fields, comments=None, ndmin=2)
+                except ValueError:
+                    _refuse(path, chunk, line, width, fields)
+                yield rows
+            line += len(chunk)
+
+    return _decimated(parsed(), window, buckets)
+
+
+def _decimated(chunks, window, buckets: int) -> PlotInput:
+    """The PlotInput of the rows in `chunks`, decimated.
+
+    Parameters
+    ----------
+    chunks : 2-D arrays of the NEEDED columns, the rows in order
+    window : see `read_for_plot`
+    buckets : see `read_for_plot`
+    """
     kept, reaching = _Kept(buckets), _Reaching()
     total, first, last = 0, float("nan"), float("nan")
-    while chunk := list(itertools.islice(file, CHUNK)):
-        lines = [text for text in chunk if (start := text.lstrip()) and start[0] != "#"]
-        if lines:
-            if any(text.count(",") != width - 1 for text in lines):
-                _refuse(path, chunk, line, width, fields)
-            try:
-                rows = np.loadtxt(lines, delimiter=",", usecols=fields, comments=None, ndmin=2)
-            except ValueError:
-                _refuse(path, chunk, line, width, fields)
-            first = float(rows[0, 0]) if total == 0 else first
-            total, last = total + len(rows), float(rows[-1, 0])
-            reaching.add(rows)
-            if window is not None:
-                rows = rows[(rows[:, 0] >= window[0]) & (rows[:, 0] <= window[1])]
-            kept.add(rows)
-        line += len(chunk)
+    for rows in chunks:
+        if not len(rows):
+            continue
+        first = float(rows[0, 0]) if total == 0 else first
+        total, last = total + len(rows), float(rows[-1, 0])
+        reaching.add(rows)
+        if window is not None:
+            rows = rows[(rows[:, 0] >= window[0]) & (rows[:, 0] <= window[1])]
+        kept.add(rows)
     view = np.ascontiguousarray(kept.rows_kept[:, :-1]).view([(c, "f8") for c in NEEDED])
     return PlotInput(view.reshape(-1), kept.rows_kept[:, -1].astype(np.int64), kept.size,
                      kept.count, total, first, last, reaching.time)

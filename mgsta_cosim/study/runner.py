@@ -7,16 +7,73 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cosim import CoSimulationError, simulate_system
+from ..cosim import CoSimulationError, System, simulate_system
+from ..cosim.instance import read_description
+from ..cosim.names import NameProblem, split_name
 from ..cosim.options import RunOptions, run_options
 from .closed_loop import SCENARIOS, system
 from .options import PAPER_STEP
+from .plots import COLUMNS
 from .verdict import plant_events
 
-__all__ = ["PAPER_STEP", "STUDY_OPTIONS", "StudyRun", "run"]
+__all__ = ["PAPER_STEP", "STUDY_OPTIONS", "STUDY_COLUMNS", "StudyRun", "run", "recorded",
+           "record_problems"]
 
 STUDY_OPTIONS = RunOptions(stop_time=10.0, step=PAPER_STEP)
 """The study's run settings where none are given: 10 s at PAPER_STEP."""
+STUDY_COLUMNS = list(dict.fromkeys(c for names in COLUMNS.values() for c in names if c != "time"))
+"""The columns the study's figures, summary and verdict read: controller.s[1..3],
+robot.q[1..3], reference.qd[1..3], controller.nu[1..4]."""
+
+
+def recorded(names) -> list[str]:
+    """What a run records for `names`: each of them once, in order, then
+    the STUDY_COLUMNS not among them.
+
+    Parameters
+    ----------
+    names : "instance.variable" names to record
+
+    Returns
+    -------
+    the recorded names
+    """
+    chosen = list(dict.fromkeys(names))
+    return [*chosen, *(c for c in STUDY_COLUMNS if c not in chosen)]
+
+
+def record_problems(closed_loop: System, names) -> list[str]:
+    """The names of `names` that the closed loop has no variable for (read from
+    its FMUs' modelDescription, nothing loaded), one line each.
+
+    Parameters
+    ----------
+    closed_loop : the System (closed_loop.system's)
+    names : "instance.variable" names
+
+    Returns
+    -------
+    one "record: ..." line per problem, empty if every name is known
+    """
+    fmus = {c.name: c.fmu for c in closed_loop.components}
+    variables = {}
+    problems = []
+    for name in names:
+        try:
+            instance, variable = split_name(name)
+        except NameProblem as exc:
+            problems.append(f"record: {exc}")
+            continue
+        if instance not in fmus:
+            problems.append(f"record: unknown instance '{instance}' (one of {', '.join(fmus)})")
+            continue
+        if instance not in variables:
+            md = read_description(fmus[instance])
+            variables[instance] = ({v.name for v in md.modelVariables}, md.modelName)
+        known, model = variables[instance]
+        if variable not in known:
+            problems.append(f"record: no variable '{variable}' in {instance} ({model})")
+    return problems
 
 
 @dataclass
