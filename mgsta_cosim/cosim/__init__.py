@@ -1,7 +1,8 @@
 """A generic FMI 2.0 co-simulation engine (nothing here knows the robot).
 
 Data model (`model`): Component, Connection, System. Files: SSP 1.0
-(`ssp`), CSV (`csv_files`), input tables (`inputs`). The run: `master`
+(`ssp`), CSV (`csv_files`), MAT v5 and Parquet results (`results_files`),
+input tables (`inputs`). The run: `master`
 (`simulate`) building an `execution` (`Execution`, the run as an object;
 its settings, one `options.RunOptions` record) with its algorithms
 (`algorithms`), the coupling of values (`coupling`, `exchange`,
@@ -25,6 +26,7 @@ __all__, __getattr__ = exports(__name__, {
     "master": ["simulate"],
     "model": ["Component", "Connection", "System"],
     "options": ["RunOptions"],
+    "results_files": ["read_results"],
     "ssp": ["open_ssp", "read_ssp", "write_ssp"],
     "status": ["Status"],
     "system": ["simulate_system"],

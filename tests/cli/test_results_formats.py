@@ -204,3 +204,71 @@ def test_run_record_of_an_unknown_instance_is_a_usage_error(cli, tmp_path):
     assert done.returncode == 2
     assert "argument --record: 'plant.q[1]': instance must be one of robot, controller, reference" in done.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+CAMPAIGN = """scenario = "paper"
+stop_time = 0.2
+step = 1e-3
+fmus = "native"
+runs = 3
+method = "random"
+seed = 5
+[parameters]
+"robot.m1" = {percent = 20}
+"controller.k2" = {uniform = [8.0, 12.0]}
+[criteria]
+steady_s = {max = 1.0}
+"""
+
+
+@pytest.mark.slow
+def test_a_campaign_s_runs_parquet_is_its_runs_csv(cli, models, tmp_path):
+    import csv
+    (tmp_path / "spec.toml").write_text(CAMPAIGN)
+    done = cli("campaign", "spec.toml", "--out", "c", "--models", models, "--workers", "1",
+               "--results", "parquet")
+    assert done.returncode == 0, done.stderr
+    assert "runs.parquet, summary.txt" in done.stdout
+    with (tmp_path / "c" / "runs.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    frame = pandas.read_parquet(tmp_path / "c" / "runs.parquet")
+    assert list(frame.columns) == list(rows[0])
+    assert frame["id"].tolist() == [int(r["id"]) for r in rows] == [0, 1, 2]
+    assert frame["seed"].tolist() == [int(r["seed"]) for r in rows]
+    assert frame["pass"].tolist() == [r["pass"] == "1" for r in rows]
+    for name in ("status", "message"):
+        assert frame[name].tolist() == [r[name] for r in rows]
+    numbers = [c for c in frame.columns if c not in ("id", "seed", "pass", "status", "message")]
+    assert "robot.m1" in numbers and "steady_s" in numbers
+    for name in numbers:
+        assert frame[name].dtype == np.float64
+        assert np.array_equal(bits(frame[name].to_numpy()), bits([float(r[name]) for r in rows]))
+
+
+def test_a_run_that_fails_part_way_keeps_its_rows_in_every_format(cli, tmp_path):
+    fmus = built_fmus()
+    faulty = System("Faulty", [Component("f", fmus["Faulty"])], [],
+                    {"base": {"f.fail_at": 0.45}}, stop_time=1.0)
+    ssp = write_ssp(faulty, tmp_path / "Faulty.ssp", step=H)
+    done = cli("simulate", ssp, "--step", H, "--results", "csv,mat,parquet", "--out", "r.csv")
+    assert done.returncode == 1
+    table = read_csv(tmp_path / "r.csv")
+    assert 1 < len(table) < 11 and np.allclose(table["f.y"], table["time"])   # stopped
+    assert done.stdout.splitlines() == [f"wrote {name} ({len(table)} rows; the run stopped early)"
+                                        for name in ("r.csv", "r.mat", "r.parquet")]
+    mat = scipy.io.loadmat(tmp_path / "r.mat")
+    frame = pandas.read_parquet(tmp_path / "r.parquet")
+    assert np.array_equal(bits(mat["f_y"][:, 0]), bits(table["f.y"]))
+    assert np.array_equal(bits(frame["f.y"].to_numpy()), bits(table["f.y"]))
+
+
+@pytest.mark.slow
+def test_run_without_csv_writes_the_other_formats_and_the_figures(cli, models, tmp_path):
+    done = cli("run", "--models", models, "--stop-time", "0.05", "--results", "parquet")
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "paper.json", "paper.parquet", "paper_configuration.png", "paper_sliding.png",
+        "paper_summary.txt", "paper_voltages.png"]
+    assert "wrote out/paper.parquet (51 rows)" in done.stdout.splitlines()
+    frame = pandas.read_parquet(tmp_path / "out" / "paper.parquet")
+    assert len(frame) == 51 and frame["time"].iloc[-1] == pytest.approx(0.05, abs=1e-15)

@@ -86,3 +86,19 @@ def test_results_that_cannot_be_moved_in_are_kept(tmp_path):
             files.commit()
     assert (staging_folder(csv) / "r.csv").read_text() == "time\n0.0\n"
     assert not lock_path(csv).exists()
+
+
+def test_a_csv_not_kept_is_staged_only_and_an_old_one_stays(tmp_path):
+    """csv_kept=False (--results without csv): the staged CSV is never moved
+    in, a CSV in place is left as it is, the companions are committed."""
+    csv = tmp_path / "r.csv"
+    csv.write_text("old\n")
+    (tmp_path / "r.mat").write_text("old mat\n")
+    with OutputFiles(csv, ["r.mat"], csv_kept=False) as files:
+        files.staged_csv.write_text("new\n")
+        files.staged("r.mat").write_text("new mat\n")
+        assert files.commit() == [tmp_path / "r.mat"]
+        assert files.commit([csv.name]) == []
+        assert files.public(f"cannot write {files.staged_csv}") == f"cannot write {csv}"
+    assert csv.read_text() == "old\n" and (tmp_path / "r.mat").read_text() == "new mat\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv", "r.mat"]
