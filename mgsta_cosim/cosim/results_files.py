@@ -21,11 +21,11 @@ import numpy as np
 import scipy.io
 
 from .csv_files import read_csv
-from .errors import CoSimulationError
+from .errors import CoSimulationError, shown
 
 __all__ = ["NAME_MAP", "MATLAB_LENGTH", "PARQUET_MISSING", "matlab_names",
            "write_mat", "write_parquet", "write_results", "read_results", "parquet_problem",
-           "parquet_modules", "table_of"]
+           "parquet_modules"]
 
 NAME_MAP = "names"
 """The MAT file's variable pairing the MATLAB names with the recorded names."""
@@ -44,8 +44,8 @@ def matlab_names(names: list[str]) -> list[str]:
 
     Each run of characters other than ASCII letters, digits and _ becomes _,
     leading and trailing _ are dropped (robot.q[1] -> robot_q_1); a name not
-    starting with a letter gets an x before it, a MATLAB keyword an _ after
-    it; it is cut to MATLAB_LENGTH characters; a name taken already (or
+    starting with a letter gets x_ before it (an empty one is x), a MATLAB
+    keyword an _ after it; it is cut to MATLAB_LENGTH characters; a name taken already (or
     NAME_MAP) gets _2, _3, ... (within the length).
 
     Parameters
@@ -181,20 +181,25 @@ def read_results(path: Path | str) -> np.ndarray:
     suffix = path.suffix.lower()
     if suffix == ".csv":
         return read_csv(path)
+    if suffix in (".mat", ".parquet") and not path.is_file():
+        raise CoSimulationError(f"{path}: cannot read it (no such file)")
     if suffix == ".mat":
         names, columns = _mat_columns(path)
     elif suffix == ".parquet":
         names, columns = _parquet_columns(path)
     else:
         raise CoSimulationError(f"{path}: not a result file (.csv, .mat or .parquet)")
+    twice = [name for name in names if names.count(name) > 1]
+    if twice:
+        raise CoSimulationError(f"{path}: the column {shown(twice[0])} is named twice")
     lengths = {len(c) for c in columns}
     if len(lengths) > 1:
         raise CoSimulationError(f"{path}: its columns have different lengths")
     rows = np.column_stack(columns) if columns else np.empty((0, 0))
-    return table_of(rows, names)
+    return _table_of(rows, names)
 
 
-def table_of(rows: np.ndarray, names: list[str]) -> np.ndarray:
+def _table_of(rows: np.ndarray, names: list[str]) -> np.ndarray:
     """`rows`, a 2-D float array, as a structured array with fields `names`.
 
     Parameters
@@ -224,8 +229,11 @@ def _mat_columns(path: Path) -> tuple[list[str], list[np.ndarray]]:
     """
     try:
         content = scipy.io.loadmat(path)
-    except (ValueError, TypeError, OSError, NotImplementedError) as exc:
-        raise CoSimulationError(f"{path}: not a MAT v5 file ({exc})") from None
+    except OSError as exc:
+        raise CoSimulationError(f"{path}: cannot read it ({exc.strerror or exc})") from None
+    except (scipy.io.matlab.MatReadError, ValueError, TypeError, NotImplementedError, EOFError,
+            IndexError, KeyError, UnicodeDecodeError) as exc:
+        raise CoSimulationError(f"{path}: not a MAT v5 file ({shown(str(exc))})") from None
     pairs = content.get(NAME_MAP)
     if pairs is None or pairs.ndim != 2 or pairs.shape[1] != 2 or pairs.dtype != object:
         raise CoSimulationError(f"{path}: no '{NAME_MAP}' cell array pairing MATLAB names "
@@ -264,7 +272,7 @@ def _parquet_columns(path: Path) -> tuple[list[str], list[np.ndarray]]:
     try:
         loaded = pq.read_table(path)
     except (pa.ArrowException, OSError) as exc:
-        raise CoSimulationError(f"{path}: not a Parquet file ({exc})") from None
+        raise CoSimulationError(f"{path}: not a Parquet file ({shown(str(exc))})") from None
     columns = []
     for name, column in zip(loaded.column_names, loaded.columns):
         if not (pa.types.is_floating(column.type) or pa.types.is_integer(column.type)):

@@ -123,6 +123,16 @@ def test_other_files_are_one_line(tmp_path):
     scipy.io.savemat(tmp_path / "plain.mat", {"a": np.zeros(3)})
     with pytest.raises(CoSimulationError, match="plain.mat: no 'names' cell array"):
         read_results(tmp_path / "plain.mat")
+    twice = np.empty((2, 2), dtype=object)
+    twice[:, 0], twice[:, 1] = ["a", "b"], ["x.y", "x.y"]
+    scipy.io.savemat(tmp_path / "twice.mat", {"a": np.zeros(2), "b": np.ones(2), NAME_MAP: twice})
+    with pytest.raises(CoSimulationError, match="twice.mat: the column x.y is named twice"):
+        read_results(tmp_path / "twice.mat")
+    (tmp_path / "bad.mat").write_bytes(b"not a MAT file " * 20)
+    with pytest.raises(CoSimulationError, match="bad.mat: not a MAT v5 file"):
+        read_results(tmp_path / "bad.mat")
+    with pytest.raises(CoSimulationError, match=r"gone.mat: cannot read it \(no such file\)"):
+        read_results(tmp_path / "gone.mat")
     (tmp_path / "bad.parquet").write_bytes(b"not parquet")
     with pytest.raises(CoSimulationError, match="bad.parquet: not a Parquet file") as caught:
         read_results(tmp_path / "bad.parquet")
