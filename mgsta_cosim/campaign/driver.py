@@ -1,7 +1,9 @@
-"""`campaign`: a robustness campaign from its spec to its results folder."""
+"""`campaign`: a campaign from its spec to its results folder: the closed
+loop's robustness campaign, or one over any SSP system with its own metrics."""
 from __future__ import annotations
 
 import contextlib
+import math
 import tempfile
 from dataclasses import replace
 from pathlib import Path
@@ -9,15 +11,18 @@ from typing import Callable
 
 import numpy as np
 
-from ..cosim import CoSimulationError, write_csv, write_ssp
+from ..cosim import CoSimulationError, read_ssp, write_csv, write_ssp
+from ..cosim.instance import read_description, value_type
 from ..design.certificate import case_from_values, certify as certify_case, verdict
 from ..study import build_models, default_fmus, plots, run, system
 from ..study.outputs import OutputError, OutputFiles
 from .region import REGION
-from .results import ENVELOPE, FIGURES, RUNS, SUMMARY, Table, passes, summary_text, worst_run, write_figures
-from .runner import Closed, Job, RunResult, dask_runs, default_workers, local_runs
+from .results import (ENVELOPE, FIGURES, RUNS, SUMMARY, SYSTEM_STATUSES, Table, passes, summary_text,
+                      worst_run, write_figures, write_histograms)
+from .runner import COMPLETED, Closed, Job, RunResult, dask_runs, default_workers, local_runs
 from .sampling import grid_size, run_seed, unit_points
-from .spec import MAX_RUNS, METRICS, Spec, SpecError, check_against, distributions, load_spec
+from .spec import (MAX_RUNS, METRICS, Spec, SpecError, check_against, check_columns, distributions,
+                   load_spec)
 from ..study.settings import brief
 from ..study.verdict import CONVERGED, DIVERGED
 
@@ -90,7 +95,8 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     -------
     the table: one dict per run, sorted by id, with the columns of runs.csv
     (id, seed, each sampled value, the metrics of spec.METRICS, pass,
-    status, with `certify` certificate and verdict, message)
+    status, with `certify` certificate and verdict, message; a campaign
+    over a system: its own metrics, status COMPLETED or failed)
 
     Raises
     ------
@@ -102,6 +108,13 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
         that cannot be written
     """
     spec = spec if isinstance(spec, Spec) else load_spec(spec)
+    if spec.system is not None:
+        if certify:
+            raise SpecError(f"{spec.system}: --certify is for the closed loop's campaigns "
+                            f"(Theorem 1), not one over a system")
+        with contextlib.closing(_SystemFiles(read_ssp(spec.system))) as opened:
+            return _system_campaign(spec, opened.system, runs, workers, scheduler, out, resume,
+                                    progress)
     build_models(Path(models), force=False, log=lambda *_: None)
     spec = replace(spec, fmus=spec.fmus or default_fmus(Path(models)))
     loop = system(Path(models), spec.controller, spec.plant, spec.fmus)
@@ -123,6 +136,82 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
                               f"are kept (--resume completes the campaign)") from None
 
 
+class _SystemFiles:
+    """A System read from its SSP, whose unpacked files `close` removes.
+
+    Parameters
+    ----------
+    system : the System
+    """
+
+    def __init__(self, system):
+        self.system = system
+
+    def close(self) -> None:
+        """Remove the System's unpacked files, if any."""
+        if self.system.unpacked is not None:
+            self.system.unpacked.cleanup()
+
+
+def _system_campaign(spec: Spec, system, runs: int | None, workers: int | None,
+                     scheduler: str | None, out, resume: bool, progress) -> list[dict]:
+    """`campaign` over spec.system.
+
+    Parameters
+    ----------
+    spec : the Spec of a campaign over a system
+    system : its System, read
+    runs, workers, scheduler, out, resume, progress : `campaign`'s
+
+    Raises
+    ------
+    SpecError, CoSimulationError, OutputError
+        as `campaign`
+    """
+    if spec.variant is not None and spec.variant not in system.parameter_sets:
+        raise SpecError(f"variant: {spec.system} has no variant '{spec.variant}' (it has: "
+                        f"{', '.join(system.parameter_sets) or 'none'})")
+    if spec.stop_time is None and system.stop_time is None:
+        raise SpecError(f"stop_time: needed, {spec.system} has no DefaultExperiment stop time")
+    stop = system.stop_time if spec.stop_time is None else spec.stop_time
+    if spec.step > stop:
+        raise SpecError(f"step: {spec.step:g} s is longer than stop_time {stop:g} s")
+    spec = replace(spec, stop_time=stop)
+    chosen = spec.variant or next(iter(system.parameter_sets), None)
+    nominal = {**_start_values(system), **system.parameter_sets.get(chosen, {}), **spec.start_values}
+    values = sampled_values(spec, nominal, runs)
+    check_against(spec, system)
+    check_columns(spec, system)
+    names = list(spec.parameters)
+    with contextlib.ExitStack() as stack:
+        table = None
+        if out is not None:
+            stack.enter_context(OutputFiles(Path(out) / RUNS, (ENVELOPE, SUMMARY, *FIGURES, REGION)))
+            table = Table(Path(out), names, metrics=spec.metrics, statuses=SYSTEM_STATUSES)
+            table.check_links(WORST)
+        try:
+            return _run(spec, system, values, names, table, resume, workers, scheduler,
+                        progress, None)
+        except OSError as exc:
+            raise OutputError(f"cannot write in {out}: {exc.strerror or exc}; the finished runs "
+                              f"are kept (--resume completes the campaign)") from None
+
+
+def _start_values(system) -> dict:
+    """"instance.variable" -> the FMU's start value of every Real variable of
+    `system` that has one: the nominal of a `percent` parameter that no
+    variant sets."""
+    found = {}
+    for comp in system.components:
+        for var in read_description(comp.fmu).modelVariables:
+            if value_type(var) == "Real" and var.start is not None:
+                try:
+                    found[f"{comp.name}.{var.name}"] = float(var.start)
+                except ValueError:
+                    continue
+    return found
+
+
 def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | None,
          resume: bool, workers: int | None, scheduler: str | None, progress, models: Path,
          base: dict | None = None):
@@ -140,12 +229,12 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
     base : the scenario's and the spec's fixed values, to certify each plant
         (None: no certificate)
     """
-    done, envelope = _previous(table, values, resume)
+    done, envelope = _previous(table, values, resume, spec.system is None)
     jobs = [_job(spec, i, v) for i, v in enumerate(values) if i not in done]
-    if -1 not in envelope:
+    if spec.system is None and -1 not in envelope:
         jobs.insert(0, _job(spec, -1, {}))
     workers = max(1, min(workers or default_workers(), len(jobs)))  # no idle processes
-    results = _results(_closed(loop), jobs, workers, scheduler)
+    results = _results(_closed(loop, spec.system), jobs, workers, scheduler)
     failed = sum(r["status"] in BAD for r in done.values())
     with contextlib.closing(results):
         for result in results:
@@ -165,7 +254,14 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
             if progress:
                 progress(len(done), failed, len(values))
     rows = [done[i] for i in sorted(done)]
-    if table:
+    if table and spec.system is not None:
+        table.rewrite(rows)
+        (table.out / SUMMARY).write_text(summary_text(
+            rows, names, spec.criteria, list(spec.metrics),
+            spec.condition.text if spec.condition else None))
+        with np.errstate(all="ignore"):
+            write_histograms(table.out, rows, list(spec.metrics))
+    elif table:
         table.check_links(WORST)
         _write_results(table, rows, envelope, spec, models)
     return rows
@@ -186,11 +282,24 @@ def _job(spec: Spec, run_id: int, values: dict) -> Job:
     run_id : the run's id
     values : its sampled values
     """
+    if spec.system is not None:
+        return Job(run_id, {**spec.start_values, **values}, spec.variant, spec.stop_time,
+                   spec.step, tuple((name, e.text) for name, e in spec.metrics.items()),
+                   spec.algorithm)
     return Job(run_id, {**spec.start_values, **values}, spec.scenario, spec.stop_time, spec.step)
 
 
-def _closed(loop) -> Closed:
-    """The System `loop` as SSP bytes to ship to the workers."""
+def _closed(loop, archive: Path | None = None) -> Closed:
+    """The System `loop` as SSP bytes to ship to the workers.
+
+    Parameters
+    ----------
+    loop : the System
+    archive : the SSP file it was read from, shipped as it is (None, or a
+        folder: `loop` written as an archive)
+    """
+    if archive is not None and archive.is_file():
+        return Closed(archive.read_bytes())
     with tempfile.TemporaryDirectory(prefix="mgsta-campaign-") as folder:
         return Closed(write_ssp(loop, Path(folder) / "closed_loop.ssp").read_bytes())
 
@@ -210,17 +319,19 @@ def _results(closed: Closed, jobs: list[Job], workers: int, scheduler: str | Non
     return dask_runs(closed, jobs, scheduler, workers)
 
 
-def _previous(table: Table | None, values: list[dict], resume: bool):
+def _previous(table: Table | None, values: list[dict], resume: bool, sampled: bool = True):
     """The rows (by id) and envelope samples already in `table` if
     `resume`: a run is done only if all its records are there (its row,
-    and its envelope sample unless it failed); the files are rewritten to
-    hold just those.
+    and its envelope sample unless it failed or `sampled` is False); the
+    files are rewritten to hold just those.
 
     Parameters
     ----------
     table : the results folder's Table, None: none
     values : the sampled start values of every run
     resume : whether to complete the runs there
+    sampled : whether a run that ran has an envelope sample (False: a
+        campaign over a system)
 
     Raises
     ------
@@ -243,7 +354,8 @@ def _previous(table: Table | None, values: list[dict], resume: bool):
                 raise CoSimulationError(f"{table.runs}: run {i} has {name} = {row[name]!r}, "
                                         f"this spec samples {value!r} (another spec, seed or "
                                         f"--runs?); use another --out")
-    rows = {i: row for i, row in rows.items() if i in envelope or row["status"] == "failed"}
+    rows = {i: row for i, row in rows.items()
+            if i in envelope or row["status"] == "failed" or not sampled}
     envelope = {i: s for i, s in envelope.items() if i in rows or i == -1}
     table.keep(rows, envelope)
     return rows, envelope
@@ -263,6 +375,11 @@ def _row(spec: Spec, result: RunResult, values: dict, names: list[str],
     """
     row = {"id": result.run_id, "seed": run_seed(spec.seed, result.run_id)}
     row.update({name: values[name] for name in names})
+    if spec.system is not None:
+        found = {name: float(result.metrics.get(name, math.nan)) for name in spec.metrics}
+        ok = result.status == COMPLETED and passes(found, spec.criteria) \
+            and (spec.condition is None or bool(spec.condition.value(found)))
+        return {**row, **found, "pass": ok, "status": result.status, "message": result.message}
     row.update({name: float(result.metrics[name]) for name in METRICS})
     row.update({"pass": result.status == CONVERGED and passes(result.metrics, spec.criteria),
                 "status": result.status, "message": result.message})

@@ -8,6 +8,10 @@
   ENVELOPE_STEP s, appended the same way (the envelope figure's data);
 - `summary.txt`: counts, pass rate, percentiles of each metric, the worst run;
 - figures: `envelope.png`, `histograms.png`, `sensitivity.png`.
+
+A campaign over any SSP system has its own metrics, the statuses
+SYSTEM_STATUSES, no envelope and no worst run: runs.csv, summary.txt and
+histograms.png (`write_histograms`).
 """
 from __future__ import annotations
 
@@ -25,19 +29,23 @@ from ..design.certificate import VERDICTS
 from ..study import verdict
 from ..study.outputs import OutputError
 from .region import REGION, region_axes, region_lines, region_points
-from .runner import ENVELOPE_STEP
+from .runner import COMPLETED, ENVELOPE_STEP
 from .spec import METRICS
 
-__all__ = ["RUNS", "ENVELOPE", "SUMMARY", "FIGURES", "CERTIFICATE_COLUMNS", "columns", "Table", "passes", "worst_run",
-           "summary_text", "write_figures", "best_parameter"]
+__all__ = ["RUNS", "ENVELOPE", "SUMMARY", "FIGURES", "HISTOGRAMS", "STATUSES", "SYSTEM_STATUSES",
+           "CERTIFICATE_COLUMNS", "columns", "Table", "passes", "worst_run", "summary_text",
+           "write_figures", "write_histograms", "best_parameter"]
 
 RUNS, ENVELOPE, SUMMARY = "runs.csv", "envelope.csv", "summary.txt"
 FIGURES = ("envelope.png", "histograms.png", "sensitivity.png")
+HISTOGRAMS = FIGURES[1]
 SENSITIVITY = ("floor_s", "reaching_time")
 """Metrics shown against the parameter that explains each best."""
 PERCENTILES = (5, 50, 95)
 STATUSES = (*verdict.STATUSES, "failed")
 """The statuses of a row of runs.csv: a run's verdict, or failed."""
+SYSTEM_STATUSES = (COMPLETED, "failed")
+"""The statuses of a row of a campaign over a system."""
 REGION_STYLE = {verdict.CONVERGED: ("tab:green", "o", 10), verdict.NOT_CONVERGED: ("tab:orange", "s", 12),
                 verdict.DIVERGED: ("tab:red", "x", 16), "failed": ("0.4", "+", 16)}
 """The colour, marker and size of each status in the region figure."""
@@ -48,16 +56,17 @@ CERTIFICATE_COLUMNS = ("certificate", "verdict")
 and its verdict (design.certificate.VERDICTS)."""
 
 
-def columns(parameters: list[str], certify: bool = False) -> list[str]:
+def columns(parameters: list[str], certify: bool = False, metrics=METRICS) -> list[str]:
     """The header of runs.csv.
 
     Parameters
     ----------
     parameters : the sampled parameters
     certify : with the CERTIFICATE_COLUMNS (before message)
+    metrics : the metrics' names (default METRICS)
     """
     extra = list(CERTIFICATE_COLUMNS) if certify else []
-    return ["id", "seed", *parameters, *METRICS, "pass", "status", *extra, "message"]
+    return ["id", "seed", *parameters, *metrics, "pass", "status", *extra, "message"]
 
 
 class Table:
@@ -71,12 +80,16 @@ class Table:
     out : the folder
     parameters : the sampled parameters
     certify : with the CERTIFICATE_COLUMNS
+    metrics : the metrics' names (default METRICS)
+    statuses : the statuses of a row (default STATUSES)
     """
 
-    def __init__(self, out: Path, parameters: list[str], certify: bool = False):
+    def __init__(self, out: Path, parameters: list[str], certify: bool = False, metrics=METRICS,
+                 statuses=STATUSES):
         self.out = Path(out)
         self.parameters = list(parameters)
-        self.header = columns(parameters, certify)
+        self.header = columns(parameters, certify, metrics)
+        self.statuses = statuses
         self.runs, self.envelope = self.out / RUNS, self.out / ENVELOPE
 
     def check_links(self, worst: str) -> None:
@@ -124,7 +137,7 @@ class Table:
             if len(cells) != len(self.header):
                 raise CoSimulationError(f"{where}: {len(cells)} fields, the header has "
                                         f"{len(self.header)}")
-            row = _typed(dict(zip(self.header, cells)), where)
+            row = _typed(dict(zip(self.header, cells)), where, self.statuses)
             _check_id(row["id"], 0, count, rows, where)
             rows[row["id"]] = row
         for number, text in enumerate(_lines(self.envelope), 1):
@@ -324,13 +337,14 @@ def _text(value) -> str:
     return str(value)
 
 
-def _typed(line: dict, where: str) -> dict:
+def _typed(line: dict, where: str, statuses=STATUSES) -> dict:
     """A runs.csv line with its numbers as numbers (int if whole text).
 
     Parameters
     ----------
     line : the line, column -> text
     where : the file and line, named in the error
+    statuses : the statuses a row may have
 
     Raises
     ------
@@ -342,9 +356,9 @@ def _typed(line: dict, where: str) -> dict:
         if key == "message":
             row[key] = text
         elif key == "status":
-            if text not in STATUSES:
+            if text not in statuses:
                 raise CoSimulationError(f"{where}: status {text[:30]!r} is none of "
-                                        f"{', '.join(STATUSES)}")
+                                        f"{', '.join(statuses)}")
             row[key] = text
         elif key == "verdict":
             if text not in VERDICTS:
@@ -385,7 +399,8 @@ def worst_run(rows: list[dict]) -> dict | None:
     return max(ran, key=lambda r: (r["steady_s"], -r["id"])) if ran else None
 
 
-def summary_text(rows: list[dict], parameters: list[str], criteria: dict) -> str:
+def summary_text(rows: list[dict], parameters: list[str], criteria: dict, metrics=None,
+                 condition: str | None = None) -> str:
     """summary.txt of a campaign.
 
     Parameters
@@ -393,23 +408,31 @@ def summary_text(rows: list[dict], parameters: list[str], criteria: dict) -> str
     rows : the campaign table
     parameters : the sampled parameters
     criteria : the pass criteria
+    metrics : the metrics of a campaign over a system (None: the closed
+        loop's METRICS, with its region of attraction and worst run)
+    condition : the text of a system campaign's `pass` (None: none)
     """
-    status = {s: sum(r["status"] == s for r in rows) for s in STATUSES}
+    statuses = STATUSES if metrics is None else SYSTEM_STATUSES
+    status = {s: sum(r["status"] == s for r in rows) for s in statuses}
     passed = sum(r["pass"] for r in rows)
+    bounds = [f"{m} {op} {b:g}" for m, c in criteria.items()
+              for op, b in (("<=", c.get("max")), (">=", c.get("min"))) if b is not None]
+    bounds += [f"pass = {condition}"] if condition else []
+    width = max([16, *(len(m) + 2 for m in metrics or ())])
     lines = [f"runs: {len(rows)} (" + ", ".join(f"{s} {n}" for s, n in status.items()) + ")",
              f"pass rate: {passed}/{len(rows)} = {100 * passed / max(len(rows), 1):.1f} %",
-             "criteria: " + (", ".join(f"{m} {op} {b:g}" for m, c in criteria.items()
-                                       for op, b in (("<=", c.get("max")), (">=", c.get("min")))
-                                       if b is not None) or "none"),
-             "", f"{'metric':<16}" + "".join(f"{'p' + str(p):>12}" for p in PERCENTILES)
+             "criteria: " + (", ".join(bounds) or "none"),
+             "", f"{'metric':<{width}}" + "".join(f"{'p' + str(p):>12}" for p in PERCENTILES)
              + f"{'max':>12}{'n/a':>6}"]
-    for name in METRICS:
+    for name in metrics or METRICS:
         values = np.array([r[name] for r in rows], float)
         good = values[~np.isnan(values)]
         cells = (np.percentile(good, PERCENTILES).tolist() + [good.max()]) if good.size else \
             [math.nan] * (len(PERCENTILES) + 1)
-        lines.append(f"{name:<16}" + "".join(f"{v:>12.4g}" for v in cells)
+        lines.append(f"{name:<{width}}" + "".join(f"{v:>12.4g}" for v in cells)
                      + f"{values.size - good.size:>6}")
+    if metrics is not None:
+        return "\n".join(lines) + "\n"
     region = region_lines(rows, parameters)
     if region:
         lines += ["", "region of attraction: the verdicts by distance from the origin", *region]
@@ -488,12 +511,7 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
     ax.legend()
     ax.grid(alpha=0.3)
     _save(plt, fig, paths[0])
-    fig, axes = plt.subplots(1, len(METRICS), figsize=(3 * len(METRICS), 3))
-    for ax, name in zip(axes, METRICS):
-        values = np.array([r[name] for r in rows], float)
-        ax.hist(values[np.isfinite(values)], bins=20)
-        ax.set_title(METRICS[name], fontsize=8)
-    _save(plt, fig, paths[1])
+    _histograms(plt, paths[1], rows, METRICS)
     fig, axes = plt.subplots(1, len(SENSITIVITY), figsize=(6 * len(SENSITIVITY), 4))
     ok = np.array([bool(r["pass"]) for r in rows])
     for ax, metric in zip(axes, SENSITIVITY):
@@ -511,6 +529,43 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
     _save(plt, fig, paths[2])
     region = _region_figure(plt, out / REGION, rows, parameters)
     return paths + ([region] if region else [])
+
+
+def write_histograms(out: Path, rows: list[dict], metrics) -> Path:
+    """Write HISTOGRAMS: the histogram of each metric over `rows` (its
+    finite values).
+
+    Parameters
+    ----------
+    out : the folder
+    rows : the campaign table
+    metrics : the metrics' names
+
+    Returns
+    -------
+    the figure's path
+    """
+    path = Path(out) / HISTOGRAMS
+    _histograms(_pyplot(), path, rows, {name: name for name in metrics})
+    return path
+
+
+def _histograms(plt, path: Path, rows: list[dict], metrics: dict) -> None:
+    """Draw the histograms of `metrics` (column -> title) over `rows` into `path`.
+
+    Parameters
+    ----------
+    plt : matplotlib.pyplot
+    path : the figure's file
+    rows : the campaign table
+    metrics : column -> the title of its histogram
+    """
+    fig, axes = plt.subplots(1, len(metrics), figsize=(3 * len(metrics), 3), squeeze=False)
+    for ax, name in zip(axes[0], metrics):
+        values = np.array([r[name] for r in rows], float)
+        ax.hist(values[np.isfinite(values)], bins=20)
+        ax.set_title(metrics[name], fontsize=8)
+    _save(plt, fig, path)
 
 
 def _region_figure(plt, path: Path, rows: list[dict], parameters: list[str]) -> Path | None:

@@ -7,12 +7,16 @@ of each worker once (keyed by its hash) and opened there once, with one
 No shared file system is needed. `execute_run` returns a `RunResult`: the
 metrics, the status (the run's verdict, study.verdict.STATUSES: "converged",
 "not converged", "diverged"; "failed"; or "interrupted": the run was
-stopped by a signal and is no result) and ||s||(t) decimated.
+stopped by a signal and is no result) and ||s||(t) decimated. A Job of a
+campaign over any SSP system carries its metrics (name -> expression): it
+records the columns they read, its status is COMPLETED or "failed", and it
+has no ||s||.
 """
 from __future__ import annotations
 
 import atexit
 import concurrent.futures as futures
+import functools
 import hashlib
 import logging
 import math
@@ -31,9 +35,10 @@ import numpy as np
 from ..cosim import CoSimulationError, FmuLibrary, Interrupted, read_ssp, simulate_system
 from ..study import metrics
 from ..study.verdict import CONVERGED, plant_events
+from .expressions import parse_metric
 from .spec import METRICS
 
-__all__ = ["ENVELOPE_STEP", "CONNECT_TIMEOUT", "RECORD", "Job", "RunResult", "Closed", "execute_run", "local_runs",
+__all__ = ["ENVELOPE_STEP", "CONNECT_TIMEOUT", "RECORD", "COMPLETED", "Job", "RunResult", "Closed", "execute_run", "local_runs",
            "dask_runs", "default_workers"]
 
 ENVELOPE_STEP = 0.01
@@ -43,6 +48,8 @@ CONNECT_TIMEOUT = "10s"
 RECORD = ([f"controller.s[{i}]" for i in range(1, 4)] + [f"controller.nu[{j}]" for j in range(1, 5)]
           + [f"robot.q[{i}]" for i in range(1, 4)] + [f"reference.qd[{i}]" for i in range(1, 4)])
 """The columns a run records: those the metrics need."""
+COMPLETED = "completed"
+"""The status of a run of a campaign over a system that ran to the end."""
 
 
 @dataclass(frozen=True)
@@ -53,15 +60,20 @@ class Job:
     ----------
     run_id : the run's id (-1: the nominal run)
     values : "instance.variable" -> start value
-    scenario : the parameter set
-    stop_time, step : s
+    scenario : the parameter set (a system's variant; None: its first)
+    stop_time, step : s (stop_time None: the system's DefaultExperiment)
+    metrics : ((name, expression), ...), the metrics of a campaign over a
+        system (expressions.parse_metric); None: the closed loop's
+    algorithm : the master algorithm
     """
 
     run_id: int
     values: dict
-    scenario: str
-    stop_time: float
+    scenario: str | None
+    stop_time: float | None
     step: float
+    metrics: tuple | None = None
+    algorithm: str = "gauss-seidel"
 
 
 @dataclass
@@ -154,6 +166,8 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
     """
     try:
         system, library = _system(closed)
+        if job.metrics is not None:
+            return _system_run(system, library, job)
         data = simulate_system(system, job.stop_time, job.step, parameter_set=job.scenario,
                                start_values=job.values, record=RECORD, library=library)
     except Interrupted as exc:
@@ -169,6 +183,37 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
     found = {key: values[name] for key, name in METRICS.items()}
     message = "" if judged.status == CONVERGED else judged.reason
     return RunResult(job.run_id, judged.status, message, found, s_norm)
+
+
+_parsed = functools.lru_cache(maxsize=None)(parse_metric)
+"""parse_metric, once per expression and process."""
+
+
+def _system_run(system, library, job: Job) -> RunResult:
+    """Run a Job of a campaign over a system and evaluate its metrics.
+
+    Parameters
+    ----------
+    system : the System
+    library : its FmuLibrary
+    job : the run, recording the columns its metrics read
+
+    Returns
+    -------
+    a RunResult with status COMPLETED and the metrics
+
+    Raises
+    ------
+    CoSimulationError
+        if the run fails
+    """
+    expressions = {name: _parsed(text) for name, text in job.metrics}
+    record = list(dict.fromkeys(c for e in expressions.values() for c in e.names))
+    data = simulate_system(system, job.stop_time, job.step, parameter_set=job.scenario,
+                           start_values=job.values, record=record or None,
+                           algorithm=job.algorithm, library=library)
+    found = {name: e.value(data) for name, e in expressions.items()}
+    return RunResult(job.run_id, COMPLETED, "", found)
 
 
 def local_runs(closed: Closed, jobs: list[Job], workers: int):

@@ -27,9 +27,30 @@ parameter set (the FMU's start value unless the scenario sets it). Start
 values, from the lowest to the highest: the scenario's, the gains file's,
 [set], the sampled ones; a variable is either fixed or sampled, not both.
 A bad spec is one line naming the file and every problem (SpecError).
+
+A campaign over any SSP system names its file instead of a scenario, and
+its own metrics (campaign.expressions) over the columns it records:
+
+    system = "Plant.ssp"          # relative to the spec; variant, algorithm optional
+    stop_time = 2.0               # default: the system's DefaultExperiment
+    step = 1e-3
+    runs = 50
+    [set]
+    "gain.u" = 1.0
+    [parameters]
+    "integrator.x0" = {uniform = [0, 1]}
+    [metrics]                     # name = "expression"
+    final_x = "final(integrator.x)"
+    settle = "settle_time(integrator.x, 2.0, 0.05)"
+    [criteria]                    # bounds on these metrics, as above
+    final_x = {max = 3.0}
+    # pass = "final_x < 3 and settle < 1"   (a boolean over the metrics)
+
+A run passes if it ran to the end and meets the criteria and `pass`.
 """
 from __future__ import annotations
 
+import keyword
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,13 +59,14 @@ from ..cosim.instance import SETTABLE, read_description, value_type
 from ..cosim.names import split_name
 from ..cosim.values import INT32, is_int32
 from ..study.gains import gain_values
-from ..study.settings import (DEFAULTS, SETTINGS, SettingsError, brief, check_settings,
-                              check_start_values, one_line)
+from ..study.settings import (DEFAULTS, SETTINGS, SYSTEM_SETTINGS, SettingsError, brief,
+                              check_settings, check_start_values, check_system_settings, one_line)
 from ..study.textfiles import read_toml
+from .expressions import ExpressionError, parse_condition, parse_metric
 from .sampling import METHODS, Distribution
 
-__all__ = ["METRICS", "MAX_RUNS", "KEYS", "SpecError", "Spec", "load_spec", "parse_spec",
-           "distributions", "check_against"]
+__all__ = ["METRICS", "MAX_RUNS", "KEYS", "SYSTEM_KEYS", "SpecError", "Spec", "load_spec",
+           "parse_spec", "distributions", "check_against", "check_columns"]
 
 METRICS = {
     "reaching_time": "reaching time (s)",
@@ -60,6 +82,13 @@ MAX_RUNS = 10**7
 KINDS = ("uniform", "percent", "normal", "choices")
 KEYS = (*SETTINGS, "set", "runs", "method", "seed", "parameters", "criteria")
 """The top-level keys of a campaign spec."""
+SYSTEM_KEYS = (*SYSTEM_SETTINGS, "stop_time", "step", "name", "set", "runs", "method", "seed",
+               "parameters", "metrics", "pass", "criteria")
+"""The top-level keys of a campaign spec over any SSP system."""
+ROBOT_KEYS = ("scenario", "fmus", "controller", "plant", "gains")
+"""The settings of the closed loop that a system campaign does not take."""
+COLUMNS = ("id", "seed", "pass", "status", "message")
+"""The columns of runs.csv a metric may not be named after."""
 
 
 class SpecError(SettingsError):
@@ -74,7 +103,11 @@ class Spec:
     spec's file name), `start_values` ("instance.variable" -> number fixed
     in every run: the gains file's, then [set]), `runs`, `method`
     (sampling.METHODS), `seed`, `parameters` ("instance.variable" -> its
-    TOML table, checked), and `criteria` (metric -> {"max": bound, "min": bound})."""
+    TOML table, checked), and `criteria` (metric -> {"max": bound, "min": bound}).
+    A campaign over any SSP system has `system` (its path; None: the closed
+    loop's campaign), `variant` (None: SystemStructure.ssd), `algorithm`,
+    `metrics` (name -> expressions.Expression), `condition` (the `pass`
+    Expression, None: none) and `stop_time` None for the system's own."""
 
     scenario: str = DEFAULTS["scenario"]
     stop_time: float = DEFAULTS["stop_time"]
@@ -89,6 +122,11 @@ class Spec:
     seed: int = 0
     parameters: dict = field(default_factory=dict)
     criteria: dict = field(default_factory=dict)
+    system: Path | None = None
+    variant: str | None = None
+    algorithm: str = "gauss-seidel"
+    metrics: dict = field(default_factory=dict)
+    condition: object = None
 
 
 def load_spec(path: Path | str) -> Spec:
@@ -120,27 +158,15 @@ def parse_spec(data: dict, source: str = "spec") -> Spec:
     SpecError
         one line with every problem
     """
+    if "system" in data:
+        return _system_spec(data, source)
     problems = [f"unknown key '{k}' (allowed: {', '.join(KEYS)})" for k in data if k not in KEYS]
     settings, found = check_settings(data, Path(source).parent)
     fixed, wrong = check_start_values(data.get("set", {}))
     problems += found + wrong
     gains = settings.pop("gains", None)
     spec = Spec(**settings)
-    for key, check in (("runs", _count), ("method", _method), ("seed", _seed)):
-        if key in data:
-            problem = check(data[key])
-            if problem:
-                problems.append(f"{key}: {problem}")
-            else:
-                setattr(spec, key, data[key])
-    for table, check in (("parameters", _parameter), ("criteria", _criterion)):
-        entries = data.get(table, {})
-        if not isinstance(entries, dict):
-            problems.append(f"{table}: must be a table")
-            continue
-        problems += [f"{table}.{name}: {p}" for name, entry in entries.items()
-                     for p in [check(name, entry)] if p]
-        setattr(spec, table, entries)
+    problems += _sampling(data, spec, _criterion)
     if not problems and spec.step > spec.stop_time:
         problems.append(f"step: {spec.step:g} s is longer than stop_time {spec.stop_time:g} s")
     if problems:
@@ -151,6 +177,102 @@ def parse_spec(data: dict, source: str = "spec") -> Spec:
         raise SpecError(one_line(source, [f"parameters.{name}: also fixed (by [set] or gains); "
                                           f"sample it or fix it, not both" for name in both]))
     return spec
+
+
+def _sampling(data: dict, spec: Spec, criterion) -> list[str]:
+    """Check and set on `spec` the sampling of `data`: runs, method, seed,
+    [parameters] and [criteria]; the problems.
+
+    Parameters
+    ----------
+    data : the TOML table
+    spec : the Spec being filled
+    criterion : the check of a criterion, (name, entry) -> problem or None
+    """
+    problems = []
+    for key, check in (("runs", _count), ("method", _method), ("seed", _seed)):
+        if key in data:
+            problem = check(data[key])
+            if problem:
+                problems.append(f"{key}: {problem}")
+            else:
+                setattr(spec, key, data[key])
+    for table, check in (("parameters", _parameter), ("criteria", criterion)):
+        entries = data.get(table, {})
+        if not isinstance(entries, dict):
+            problems.append(f"{table}: must be a table")
+            continue
+        problems += [f"{table}.{name}: {p}" for name, entry in entries.items()
+                     for p in [check(name, entry)] if p]
+        setattr(spec, table, entries)
+    return problems
+
+
+def _system_spec(data: dict, source: str) -> Spec:
+    """The checked Spec of a campaign over any SSP system.
+
+    Parameters
+    ----------
+    data : the TOML table, with `system`
+    source : the file it was read from
+
+    Raises
+    ------
+    SpecError
+        one line with every problem
+    """
+    problems = [f"{k}: is a setting of the closed loop's campaign, not of one over a system"
+                if k in ROBOT_KEYS else f"unknown key '{k}' (allowed: {', '.join(SYSTEM_KEYS)})"
+                for k in data if k not in SYSTEM_KEYS]
+    folder = Path(source).parent
+    settings, found = check_settings({k: data[k] for k in ("stop_time", "step", "name")
+                                      if k in data}, folder)
+    chosen, wrong = check_system_settings(data, folder)
+    fixed, bad = check_start_values(data.get("set", {}), any_instance=True)
+    problems += found + wrong + bad
+    spec = Spec(**{"stop_time": None, **settings, **chosen}, start_values=fixed)
+    metrics, found = _metrics(data.get("metrics"), list(data.get("parameters", {}) or {}))
+    problems += found
+    spec.metrics = metrics
+    problems += _sampling(data, spec, lambda name, entry: _criterion(name, entry, metrics))
+    if "pass" in data:
+        try:
+            spec.condition = parse_condition(data["pass"], metrics)
+        except ExpressionError as exc:
+            problems.append(f"pass: {exc}")
+    if not problems and spec.stop_time is not None and spec.step > spec.stop_time:
+        problems.append(f"step: {spec.step:g} s is longer than stop_time {spec.stop_time:g} s")
+    both = [f"parameters.{name}: also fixed by [set]; sample it or fix it, not both"
+            for name in spec.parameters if name in spec.start_values] if not problems else []
+    if problems or both:
+        raise SpecError(one_line(source, problems or both))
+    return spec
+
+
+def _metrics(table, parameters: list[str]) -> tuple[dict, list[str]]:
+    """The [metrics] table of a system campaign, each parsed: (name ->
+    Expression, problems).
+
+    Parameters
+    ----------
+    table : the table (None: missing)
+    parameters : the sampled parameters (no metric takes their names)
+    """
+    if not isinstance(table, dict) or not table:
+        return {}, ['metrics: a campaign over a system needs a [metrics] table of '
+                    'name = "expression" (e.g. final_x = "final(integrator.x)")']
+    metrics, problems = {}, []
+    for name, text in table.items():
+        if not name.isidentifier() or keyword.iskeyword(name) or name in COLUMNS \
+                or name in parameters:
+            problems.append(f"metrics.{name}: a metric is named like a Python variable "
+                            f"(letters, digits, _), not {', '.join(COLUMNS)} or a parameter")
+            continue
+        try:
+            metrics[name] = parse_metric(text)
+        except ExpressionError as exc:
+            problems.append(f"metrics.{name}: {exc}")
+    return metrics, problems
 
 
 def distributions(spec: Spec, nominal: dict) -> list[Distribution]:
@@ -176,8 +298,9 @@ def distributions(spec: Spec, nominal: dict) -> list[Distribution]:
         elif "percent" in entry:
             centre = nominal.get(name)
             if not isinstance(centre, (int, float)) or isinstance(centre, bool):
-                problems.append(f"parameters.{name}: no numeric nominal value in scenario "
-                                f"'{spec.scenario}' (is the name right?)")
+                where = f"scenario '{spec.scenario}'" if spec.system is None else "the system"
+                problems.append(f"parameters.{name}: no numeric nominal value in {where} "
+                                f"(is the name right?)")
                 continue
             half = abs(centre) * entry["percent"] / 100
             found.append(Distribution(name, "uniform", centre - half, centre + half, levels=levels))
@@ -265,16 +388,17 @@ def _distribution_problem(kind: str, value) -> str | None:
     return None
 
 
-def _criterion(name: str, entry) -> str | None:
+def _criterion(name: str, entry, metrics=METRICS) -> str | None:
     """The problem of a criterion's table, or None.
 
     Parameters
     ----------
     name : the criterion
     entry : its table
+    metrics : the metrics a criterion may bound (default METRICS)
     """
-    if name not in METRICS:
-        return f"unknown metric (choose from {', '.join(METRICS)})"
+    if name not in metrics:
+        return f"unknown metric (choose from {', '.join(metrics)})"
     if not isinstance(entry, dict) or not entry or set(entry) - {"max", "min"} \
             or not all(map(_number, entry.values())):
         return f"must be a table such as {{max = 0.05}} (max, min: finite numbers), not {brief(entry)}"
@@ -290,32 +414,71 @@ def check_against(spec: Spec, loop) -> None:
     Parameters
     ----------
     spec : the Spec
-    loop : the System, the closed loop (its FMUs' model descriptions)
+    loop : the System, the closed loop or spec.system's (its FMUs' model descriptions)
 
     Raises
     ------
     SpecError
         one line with every problem
     """
-    variables = {comp.name: {v.name: v for v in read_description(comp.fmu).modelVariables}
-                 for comp in loop.components}
+    variables = _variables(loop)
     fed = {c.target: c.source for c in loop.connections}
     problems = []
+    where = "the closed loop" if spec.system is None else "the system"
     for name, entry in spec.parameters.items():
         instance, variable = split_name(name)
-        problem = _settable(name, entry, variables.get(instance), variable, fed)
+        problem = _settable(name, entry, variables.get(instance), variable, fed, where)
         if problem:
             problems.append(f"parameters.{name}: {problem}")
     for name, value in spec.start_values.items():
         instance, variable = split_name(name)
-        problem = _settable(name, {"choices": [value]}, variables.get(instance), variable, fed)
+        problem = _settable(name, {"choices": [value]}, variables.get(instance), variable, fed,
+                            where)
         if problem:
             problems.append(f"set.{name}: {problem.replace('choice ', 'value ')}")
     if problems:
         raise SpecError("; ".join(problems))
 
 
-def _settable(name: str, entry: dict, variables: dict | None, variable: str, fed: dict):
+def _variables(system) -> dict:
+    """Instance -> its variables by name, of the System `system`."""
+    return {comp.name: {v.name: v for v in read_description(comp.fmu).modelVariables}
+            for comp in system.components}
+
+
+def check_columns(spec: Spec, system) -> None:
+    """Check, before any run, that every column the metrics of `spec` read
+    is a Real, Integer or Boolean variable of an instance of `system`.
+
+    Parameters
+    ----------
+    spec : the Spec of a campaign over a system
+    system : its System
+
+    Raises
+    ------
+    SpecError
+        one line with every problem
+    """
+    variables, problems = _variables(system), []
+    for metric, expression in spec.metrics.items():
+        for column in expression.names:
+            instance, dot, variable = column.partition(".")
+            var = variables.get(instance, {}).get(variable) if dot else None
+            if var is None:
+                problem = f"no column '{column}' in the system (instance.variable of " \
+                          f"{', '.join(variables)})"
+            elif value_type(var) not in ("Real", "Integer", "Boolean"):
+                problem = f"column '{column}' is {value_type(var)}: only numbers are recorded"
+            else:
+                continue
+            problems.append(f"metrics.{metric}: '{expression.text}': {problem}")
+    if problems:
+        raise SpecError("; ".join(problems))
+
+
+def _settable(name: str, entry: dict, variables: dict | None, variable: str, fed: dict,
+              where: str = "the closed loop"):
     """The problem of sampling a parameter of an instance, or None.
 
     Parameters
@@ -325,9 +488,10 @@ def _settable(name: str, entry: dict, variables: dict | None, variable: str, fed
     variables : the instance's variables by name; None: no such instance
     variable : the variable's name
     fed : input name -> the output connected to it
+    where : the system, as the message names it
     """
     if variables is None:
-        return "no such instance in the closed loop"
+        return f"no such instance in {where}"
     var = variables.get(variable)
     if var is None:
         return f"no variable '{variable}' in {name.partition('.')[0]}"

@@ -1,4 +1,5 @@
-"""`mgsta-cosim campaign`: robustness over sampled plants."""
+"""`mgsta-cosim campaign`: robustness over sampled plants, or any SSP
+system over sampled start values with its own metrics."""
 from __future__ import annotations
 
 import argparse
@@ -25,8 +26,12 @@ def cmd_campaign(args) -> int:
         close()
     passed = sum(row["pass"] for row in rows)
     failed = sum(row["status"] in campaigns.BAD for row in rows)
-    print(f"wrote {out / 'runs.csv'} ({len(rows)} runs, {passed} passed, "
-          f"{failed} failed or diverged), summary.txt, figures and {campaigns.WORST}/")
+    if spec.system is not None:
+        print(f"wrote {out / 'runs.csv'} ({len(rows)} runs, {passed} passed, {failed} failed), "
+              f"summary.txt and histograms.png")
+    else:
+        print(f"wrote {out / 'runs.csv'} ({len(rows)} runs, {passed} passed, "
+              f"{failed} failed or diverged), summary.txt, figures and {campaigns.WORST}/")
     print((out / "summary.txt").read_text(), end="")
     if args.certify:
         counts = {v: sum(row["verdict"] == v for row in rows)
@@ -56,10 +61,12 @@ def _scheduler(text: str) -> str:
 
 def register(sub) -> argparse.ArgumentParser:
     """Add the `campaign` subcommand to subparsers `sub`; returns its parser."""
-    about = "robustness campaign: the closed loop over sampled plants"
+    about = ("campaign: the closed loop over sampled plants, or any SSP system (a spec's "
+             "system) over sampled start values with its own metrics")
     c = sub.add_parser("campaign", help=about, description=about)
     c.add_argument("spec", metavar="SPEC",
-                   help="campaign spec (TOML), e.g. campaigns/robustness.toml")
+                   help="campaign spec (TOML), e.g. campaigns/robustness.toml, "
+                        "campaigns/closed_loop_metrics.toml")
     c.add_argument("--runs", type=_runs, default=None,
                    help="number of runs (default: the spec's; at most 1e7)")
     c.add_argument("--workers", type=whole, default=None,

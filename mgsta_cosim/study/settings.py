@@ -15,6 +15,14 @@ A run file (`run --config`) and a campaign spec share these keys:
     [set]                       # start values, as --set: "instance.variable" = number
     "controller.k1" = 40
 
+A campaign over any SSP system (`system` instead of `scenario`) gives
+SYSTEM_SETTINGS instead of the closed loop's scenario, fmus, controller,
+plant and gains:
+
+    system = "Plant.ssp"        # the SSP archive or folder, relative to the file
+    variant = "heavy"           # its variant (NAME.ssd; default: SystemStructure.ssd)
+    algorithm = "jacobi"        # the master algorithm (default: gauss-seidel)
+
 A problem is a short text (`problem`, `start_value_problem`); a file
 joins its problems into one line, "FILE: problem; problem" (`one_line`).
 Light to import (no NumPy, no fmpy): the command line's option types use it.
@@ -26,11 +34,12 @@ from pathlib import Path
 
 from ..cosim import names
 from ..cosim.errors import CoSimulationError, shown
+from ..cosim.options import ALGORITHM_NAMES
 from .outputs import OutputError, check_base_name
 from .options import IMPLEMENTATIONS, INSTANCES, PAPER_STEP, SCENARIO_NAMES
 
-__all__ = ["SETTINGS", "DEFAULTS", "SettingsError", "problem", "check_settings",
-           "split_name", "start_value_problem", "check_start_values", "one_line",
+__all__ = ["SETTINGS", "DEFAULTS", "SYSTEM_SETTINGS", "SettingsError", "problem", "check_settings",
+           "check_system_settings", "split_name", "start_value_problem", "check_start_values", "one_line",
            "brief"]
 
 SETTINGS = ("scenario", "stop_time", "step", "fmus", "controller", "plant", "name", "gains")
@@ -42,6 +51,9 @@ DEFAULTS = {"scenario": "paper", "stop_time": 10.0, "step": PAPER_STEP, "fmus": 
 built, else python (closed_loop.default_fmus); controller, plant None: as fmus;
 name None: the scenario (a run) or the spec's file name (a campaign);
 gains None: the scenario's gains."""
+SYSTEM_SETTINGS = ("system", "variant", "algorithm")
+"""The settings of a campaign over any SSP system, instead of the closed
+loop's scenario, fmus, controller, plant and gains."""
 
 
 class SettingsError(CoSimulationError):
@@ -89,6 +101,32 @@ def check_settings(data: dict, folder: Path) -> tuple[dict, list[str]]:
     return settings, problems
 
 
+def check_system_settings(data: dict, folder: Path) -> tuple[dict, list[str]]:
+    """The settings of SYSTEM_SETTINGS that the table `data` gives, checked.
+
+    Parameters
+    ----------
+    data : a campaign spec's TOML table (other keys are ignored here)
+    folder : the spec's folder, which a relative system path is taken from
+
+    Returns
+    -------
+    (settings, problems): setting -> value (system as a Path) of the good
+    ones, and "key: problem" for the others
+    """
+    settings, problems = {}, []
+    for key in SYSTEM_SETTINGS:
+        if key in data:
+            found = _SYSTEM_CHECKS[key](data[key])
+            if found:
+                problems.append(f"{key}: {found}")
+            else:
+                settings[key] = data[key]
+    if "system" in settings:
+        settings["system"] = Path(folder) / settings["system"]
+    return settings, problems
+
+
 def split_name(name: str) -> tuple[str, str]:
     """`name` "instance.variable" (e.g. "robot.q0[1]") as (instance, variable),
     by the engine's rule (cosim.names), the instance one of the closed loop's
@@ -105,7 +143,7 @@ def split_name(name: str) -> tuple[str, str]:
     return instance, variable
 
 
-def start_value_problem(name: str, value) -> str | None:
+def start_value_problem(name: str, value, any_instance: bool = False) -> str | None:
     """The problem of a start value, None if it is fine: a known instance, and
     a number (whether it fits the variable, a range, an Integer, a finite
     Real, is the engine's and the FMU's check, which know the variable).
@@ -114,9 +152,11 @@ def start_value_problem(name: str, value) -> str | None:
     ----------
     name : "instance.variable"
     value : the start value
+    any_instance : True: any instance name (a system campaign's, checked
+        against its system later); False: one of the closed loop's
     """
     try:
-        split_name(name)
+        (names.split_name if any_instance else split_name)(name)
     except ValueError as exc:
         return str(exc)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -124,14 +164,20 @@ def start_value_problem(name: str, value) -> str | None:
     return None
 
 
-def check_start_values(table) -> tuple[dict, list[str]]:
+def check_start_values(table, any_instance: bool = False) -> tuple[dict, list[str]]:
     """The [set] table `table` checked: ("instance.variable" -> number of
-    the good entries, "set: problem" for the others)."""
+    the good entries, "set: problem" for the others).
+
+    Parameters
+    ----------
+    table : the [set] table
+    any_instance : as in start_value_problem
+    """
     if not isinstance(table, dict):
         return {}, ['set: must be a table of "instance.variable" = number']
     good, problems = {}, []
     for name, value in table.items():
-        found = start_value_problem(name, value)
+        found = start_value_problem(name, value, any_instance)
         if found:
             problems.append(f"set: {found}")
         else:
@@ -209,6 +255,26 @@ def _file(value) -> str | None:
     return f"must be the path of a design JSON file, not {brief(value)}"
 
 
+def _system(value) -> str | None:
+    if isinstance(value, str) and value:
+        return None
+    return f"must be the path of an SSP archive or folder, not {brief(value)}"
+
+
+def _variant(value) -> str | None:
+    if isinstance(value, str) and value:
+        return None
+    return f"must be the name of a variant of the system, not {brief(value)}"
+
+
+def _algorithm(value) -> str | None:
+    if isinstance(value, str) and value in ALGORITHM_NAMES:
+        return None
+    return f"unknown algorithm {brief(value)} (choose from {', '.join(ALGORITHM_NAMES)})"
+
+
+_SYSTEM_CHECKS = {"system": _system, "variant": _variant, "algorithm": _algorithm}
+"""Setting of SYSTEM_SETTINGS -> its check."""
 _CHECKS = {"scenario": _scenario, "stop_time": _seconds, "step": _seconds,
            "fmus": _implementation, "controller": _implementation, "plant": _implementation,
            "name": _name, "gains": _file}
