@@ -286,7 +286,19 @@ class _Checker:
         return _NUMBER
 
     def _expect(self, kind: str, wanted, where: str) -> None:
-        """Refuse `kind` unless it is (one of) `wanted`; returns None."""
+        """Refuse `kind` unless it is (one of) `wanted`; returns None.
+
+        Parameters
+        ----------
+        kind : the kind found
+        wanted : the kind, or a tuple of the kinds, allowed
+        where : the place, named in the error
+
+        Raises
+        ------
+        ExpressionError
+            if `kind` is not allowed
+        """
         wanted = (wanted,) if isinstance(wanted, str) else wanted
         if kind not in wanted:
             self._refuse(f"{where} takes {' or '.join(wanted)}, not {kind}")

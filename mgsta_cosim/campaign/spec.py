@@ -231,21 +231,26 @@ def _system_spec(data: dict, source: str) -> Spec:
     fixed, bad = check_start_values(data.get("set", {}), any_instance=True)
     problems += found + wrong + bad
     spec = Spec(**{"stop_time": None, **settings, **chosen}, start_values=fixed)
-    metrics, found = _metrics(data.get("metrics"), list(data.get("parameters", {}) or {}))
+    sampled = data["parameters"] if isinstance(data.get("parameters"), dict) else {}
+    metrics, found = _metrics(data.get("metrics"), list(sampled))
     problems += found
     spec.metrics = metrics
-    problems += _sampling(data, spec, lambda name, entry: _criterion(name, entry, metrics))
+    named = list(data["metrics"]) if isinstance(data.get("metrics"), dict) else []
+    # a metric refused is its own problem, not also of the criteria and pass that name it
+    problems += _sampling(data, spec, lambda name, entry: _criterion(name, entry, named))
     if "pass" in data:
         try:
-            spec.condition = parse_condition(data["pass"], metrics)
+            spec.condition = parse_condition(data["pass"], named)
         except ExpressionError as exc:
             problems.append(f"pass: {exc}")
     if not problems and spec.stop_time is not None and spec.step > spec.stop_time:
         problems.append(f"step: {spec.step:g} s is longer than stop_time {spec.stop_time:g} s")
+    if problems:
+        raise SpecError(one_line(source, problems))
     both = [f"parameters.{name}: also fixed by [set]; sample it or fix it, not both"
-            for name in spec.parameters if name in spec.start_values] if not problems else []
-    if problems or both:
-        raise SpecError(one_line(source, problems or both))
+            for name in spec.parameters if name in spec.start_values]
+    if both:
+        raise SpecError(one_line(source, both))
     return spec
 
 
