@@ -1,6 +1,8 @@
-"""Robustness campaigns: the closed loop over many sampled plants.
+"""Robustness campaigns: the closed loop over many sampled plants; and
+campaigns over any SSP system with metrics of their own.
 
-`spec`: the TOML campaign spec and its checks; `sampling`: distributions
+`spec`: the TOML campaign spec and its checks; `expressions`: a system
+campaign's metrics and pass condition; `sampling`: distributions
 and the sampling methods (Latin hypercube, random, grid); `runner`: the
 runs on local processes or Dask; `results`: runs.csv, summary.txt, the
 figures; `region`: the region of attraction over sampled initial states;

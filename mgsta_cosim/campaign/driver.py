@@ -86,7 +86,8 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
         same sampled values)
     progress : progress(done, failed, total), called after every run
         (failed: runs that failed or diverged)
-    models : the FMU folder (built there if missing or stale)
+    models : the FMU folder (built there if missing or stale; for a
+        campaign over a system, if the system's file is in it)
     certify : add each plant's Theorem-1 certificate (the (eq:FeasibCond)
         margin) and verdict (certified / not certified / falsified) as the
         columns `certificate` and `verdict` (design.certificate)
@@ -112,6 +113,8 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
         if certify:
             raise SpecError(f"{spec.system}: --certify is for the closed loop's campaigns "
                             f"(Theorem 1), not one over a system")
+        if Path(spec.system).resolve().parent == Path(models).resolve():
+            build_models(Path(models), force=False, log=lambda *_: None)  # e.g. ClosedLoop.ssp
         with contextlib.closing(_SystemFiles(read_ssp(spec.system))) as opened:
             return _system_campaign(spec, opened.system, runs, workers, scheduler, out, resume,
                                     progress)

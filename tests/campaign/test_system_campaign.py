@@ -5,6 +5,7 @@ of its sampled values; a variant; a failing run; resume; the spec's
 problems, one line before any run."""
 import csv
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ import pytest
 from mgsta_cosim.campaign import SpecError, campaign, parse_spec
 from system_specs import plant_ssp
 
+ROOT = Path(__file__).resolve().parents[2]
 STOP, STEP = 2.0, 0.01
 N = round(STOP / STEP)
 
@@ -211,3 +213,42 @@ def test_the_stop_time_defaults_to_the_systems_or_is_asked_for(plant):
 def test_certify_is_refused_for_a_system(plant):
     with pytest.raises(SpecError, match="--certify is for the closed loop's campaigns"):
         campaign(parse_spec(spec_table(), str(plant / "spec.toml")), certify=True)
+
+
+def test_the_shipped_example_is_the_study_s_closed_loop_read_as_any_ssp(models, tmp_path):
+    """campaigns/closed_loop_metrics.toml on the session's FMUs: each row's
+    metrics are those computed here by NumPy from the study's own run of the
+    same plant (study.run, scenario disturbed)."""
+    from mgsta_cosim.study import run
+    from mgsta_cosim.study.textfiles import read_toml
+
+    table = read_toml(ROOT / "campaigns" / "closed_loop_metrics.toml", "spec", SpecError)
+    table["system"] = str(models / "ClosedLoopNative.ssp")
+    spec = parse_spec(table, str(tmp_path / "spec.toml"))
+    rows = campaign(spec, runs=2, workers=1)
+    for row in rows:
+        values = {name: row[name] for name in spec.parameters}
+        data = run(models, "disturbed", 10.0, 1e-3, values, fmus="native").data
+        t, s1 = data["time"], data["controller.s[1]"]
+        error = np.abs(data["robot.q[1]"] - data["reference.qd[1]"])
+        last_out = max(k for k in range(len(t)) if abs(s1[k]) > 0.01)
+        nu = data["controller.nu[1]"]
+        want = {"settle_s1": t[last_out + 1], "max_x_error": error.max(),
+                "final_x_error": error[-1], "rms_nu1": math.sqrt(np.mean(nu ** 2)),
+                "effort": float(np.sum((nu[1:] ** 2 + nu[:-1] ** 2) / 2 * np.diff(t)))}
+        for name, value in want.items():
+            assert row[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+        assert row["pass"] == (want["settle_s1"] < 5 and want["max_x_error"] < 0.5
+                               and want["rms_nu1"] <= 12)
+
+
+def test_the_docs_show_the_shipped_example():
+    """The spec of docs/campaigns.md's section is the shipped file's (with
+    the default algorithm spelled out)."""
+    import tomllib
+
+    text = (ROOT / "docs" / "campaigns.md").read_text()
+    section = text[text.index("## Campaigns over any SSP system"):]
+    block = section[section.index("```toml\n") + 8:section.index("```\n", section.index("```toml"))]
+    shipped = tomllib.loads((ROOT / "campaigns" / "closed_loop_metrics.toml").read_text())
+    assert tomllib.loads(block) == {**shipped, "algorithm": "gauss-seidel"}

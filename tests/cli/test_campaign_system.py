@@ -4,6 +4,7 @@ results folder checked against the closed form of each row; a bad spec
 or a refused column is one line, exit 2, before any run."""
 import csv
 import math
+from pathlib import Path
 
 import pytest
 
@@ -108,3 +109,20 @@ def test_a_failing_run_is_a_failed_row_of_the_cli_table(cli, spec, tmp_path):
             assert float(row["final_x"]) == pytest.approx(float(row["ramp.x0"]) + 1.0, rel=1e-12)
     failed = sum(row["status"] == "failed" for row in rows)
     assert 0 < failed < 6 and f"{failed} failed)" in done.stdout
+
+
+@pytest.mark.slow
+def test_the_shipped_example_builds_the_models_it_needs(cli, tmp_path):
+    """campaigns/closed_loop_metrics.toml from a folder without models/: the
+    system is in --models, which the campaign builds first (a fresh clone)."""
+    (tmp_path / "campaigns").mkdir()
+    shipped = Path(__file__).resolve().parents[2] / "campaigns" / "closed_loop_metrics.toml"
+    (tmp_path / "campaigns" / "closed_loop_metrics.toml").write_text(shipped.read_text())
+    done = cli("campaign", "campaigns/closed_loop_metrics.toml", "--runs", 2, "--workers", 1)
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "models" / "ClosedLoopNative.ssp").is_file()
+    with open(tmp_path / "closed_loop_metrics" / "runs.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [row["status"] for row in rows] == ["completed", "completed"]
+    for row in rows:   # the error starts at the sampled offset (the reference starts at 0)
+        assert float(row["max_x_error"]) >= abs(float(row["robot.q0[1]"]))
