@@ -358,6 +358,8 @@ def _series(name: str, x: np.ndarray, t: np.ndarray, *numbers) -> float:
     t : the recorded times, s
     numbers : its further arguments
     """
+    if not len(t):
+        return math.nan
     if name in ("max", "min", "mean", "initial", "final"):
         return float({"max": np.max, "min": np.min, "mean": np.mean,
                       "initial": lambda v: v[0], "final": lambda v: v[-1]}[name](x))

@@ -27,6 +27,7 @@ import signal
 import tempfile
 import threading
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -200,7 +201,9 @@ def _system_run(system, library, job: Job) -> RunResult:
 
     Returns
     -------
-    a RunResult with status COMPLETED and the metrics
+    a RunResult with status COMPLETED, the metrics, and as its message the
+    warnings of the run (e.g. an FMU that asked to stop: the metrics are
+    those of the rows up to there), "" if none
 
     Raises
     ------
@@ -209,11 +212,14 @@ def _system_run(system, library, job: Job) -> RunResult:
     """
     expressions = {name: _parsed(text) for name, text in job.metrics}
     record = list(dict.fromkeys(c for e in expressions.values() for c in e.names))
-    data = simulate_system(system, job.stop_time, job.step, parameter_set=job.scenario,
-                           start_values=job.values, record=record or None,
-                           algorithm=job.algorithm, library=library)
+    with warnings.catch_warnings(record=True) as caught:  # e.g. an FMU that asked to stop
+        warnings.simplefilter("always")
+        data = simulate_system(system, job.stop_time, job.step, parameter_set=job.scenario,
+                               start_values=job.values, record=record or None,
+                               algorithm=job.algorithm, library=library)
     found = {name: e.value(data) for name, e in expressions.items()}
-    return RunResult(job.run_id, COMPLETED, "", found)
+    message = "; ".join(dict.fromkeys(" ".join(str(w.message).split()) for w in caught))
+    return RunResult(job.run_id, COMPLETED, message, found)
 
 
 def local_runs(closed: Closed, jobs: list[Job], workers: int):

@@ -108,6 +108,12 @@ def test_the_workers_do_not_change_the_table(plant):
     assert same(campaign(spec, workers=1), campaign(spec, workers=2))
 
 
+@pytest.mark.slow
+def test_a_dask_cluster_gives_the_same_table(plant):
+    spec = parse_spec(spec_table(runs=4), str(plant / "spec.toml"))
+    assert same(campaign(spec, workers=1), campaign(spec, workers=2, scheduler="local-dask"))
+
+
 def test_a_failing_run_is_a_failed_row_and_the_campaign_goes_on(tmp_path):
     """Faulty returns fmi2Error from its doStep at fail_at (sampled: 0.5 s or never)."""
     plant_ssp(tmp_path, faulty=True)
@@ -129,6 +135,22 @@ def test_a_failing_run_is_a_failed_row_and_the_campaign_goes_on(tmp_path):
             assert close(row["final_ramp"], row["ramp.x0"] + STOP)
             assert close(row["last"], STOP)          # Faulty's y = t
     assert (tmp_path / "out" / "summary.txt").read_text().startswith("runs: 4 (completed 2, failed 2)")
+
+
+def test_an_fmu_that_asks_to_stop_ends_the_run_there_and_says_so(tmp_path):
+    """Stopper (y = t) asks to stop at end_at (sampled): the metrics are those
+    of the rows up to there, the message the engine's warning."""
+    plant_ssp(tmp_path, stopper=True)
+    table = spec_table(runs=2, method="grid", parameters={"stopper.end_at": {"choices": [0.5, 1.25]}},
+                       metrics={"last": "final(stopper.y)", "ramp_end": "final(ramp.x)"})
+    table.pop("criteria"), table.pop("pass")
+    rows = campaign(parse_spec(table, str(tmp_path / "spec.toml")), workers=1)
+    for row in rows:
+        end = row["stopper.end_at"]
+        assert row["status"] == "completed" and row["pass"] is True
+        assert row["last"] == pytest.approx(end, abs=1e-12)
+        assert row["ramp_end"] == pytest.approx(end, abs=1e-12)   # x0 = 0, k u = 1
+        assert row["message"].startswith(f"stopper asked to stop at t = {end:g} s (fmi2Terminated)")
 
 
 def test_resume_runs_only_the_missing_ids(plant):
