@@ -11,7 +11,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..cosim import CoSimulationError, read_ssp, write_csv, write_ssp
+from ..cosim import CoSimulationError, open_ssp, write_csv, write_ssp
 from ..cosim.instance import read_description, value_type
 from ..design.certificate import case_from_values, certify as certify_case, verdict
 from ..study import build_models, default_fmus, plots, run, system
@@ -115,9 +115,8 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
                             f"(Theorem 1), not one over a system")
         if Path(spec.system).resolve().parent == Path(models).resolve():
             build_models(Path(models), force=False, log=lambda *_: None)  # e.g. ClosedLoop.ssp
-        with contextlib.closing(_SystemFiles(read_ssp(spec.system))) as opened:
-            return _system_campaign(spec, opened.system, runs, workers, scheduler, out, resume,
-                                    progress)
+        with open_ssp(spec.system) as read:
+            return _system_campaign(spec, read, runs, workers, scheduler, out, resume, progress)
     build_models(Path(models), force=False, log=lambda *_: None)
     spec = replace(spec, fmus=spec.fmus or default_fmus(Path(models)))
     loop = system(Path(models), spec.controller, spec.plant, spec.fmus)
@@ -137,23 +136,6 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
         except OSError as exc:
             raise OutputError(f"cannot write in {out}: {exc.strerror or exc}; the finished runs "
                               f"are kept (--resume completes the campaign)") from None
-
-
-class _SystemFiles:
-    """A System read from its SSP, whose unpacked files `close` removes.
-
-    Parameters
-    ----------
-    system : the System
-    """
-
-    def __init__(self, system):
-        self.system = system
-
-    def close(self) -> None:
-        """Remove the System's unpacked files, if any."""
-        if self.system.unpacked is not None:
-            self.system.unpacked.cleanup()
 
 
 def _system_campaign(spec: Spec, system, runs: int | None, workers: int | None,

@@ -103,6 +103,19 @@ def test_a_variant_and_the_algorithm_are_the_runs(plant):
         assert close(row["cross"], expected(row, u=2.0)["cross"])
 
 
+def test_a_percent_parameter_is_around_the_variant_s_value_else_the_fmu_s(plant):
+    """fb.k is -1 in the variants; decay.x0 is 1 there; ramp.x0 only has the
+    FMU's start value, 0."""
+    table = spec_table(runs=20, method="lhs", parameters={"fb.k": {"percent": 10},
+                                                          "decay.x0": {"percent": 50},
+                                                          "ramp.x0": {"percent": 50}})
+    rows = campaign(parse_spec(table, str(plant / "spec.toml")), workers=1)
+    fb, x0, ramp = (np.array([r[n] for r in rows]) for n in ("fb.k", "decay.x0", "ramp.x0"))
+    assert fb.min() >= -1.1 and fb.max() <= -0.9 and np.ptp(fb) > 0.15   # LHS: 20 strata
+    assert x0.min() >= 0.5 and x0.max() <= 1.5 and np.ptp(x0) > 0.8
+    assert np.all(ramp == 0.0)
+
+
 def test_the_workers_do_not_change_the_table(plant):
     spec = parse_spec(spec_table(runs=6), str(plant / "spec.toml"))
     assert same(campaign(spec, workers=1), campaign(spec, workers=2))
