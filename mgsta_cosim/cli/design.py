@@ -329,6 +329,9 @@ def cmd_certify(args) -> int:
     the exit code
     """
     spec = campaign.load_spec(args.spec)
+    if spec.system is not None:
+        raise campaign.SpecError(f"{args.spec}: design certify takes a campaign of the closed "
+                                 f"loop (a scenario), not one over a system")
     base = {**design.certificate.default_values(),
             **study.closed_loop.SCENARIOS[spec.scenario], **spec.start_values}
     ranges = _spec_ranges(spec, base)

@@ -92,6 +92,13 @@ def test_certify_is_exit_2_for_a_system(cli, spec):
     assert done.returncode == 2 and "--certify is for the closed loop's campaigns" in done.stderr
 
 
+def test_design_certify_refuses_a_campaign_over_a_system(cli, spec):
+    done = cli("design", "certify", spec)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert "design certify takes a campaign of the closed loop (a scenario), not one over a " \
+        "system" in done.stderr
+
+
 def test_a_failing_run_is_a_failed_row_of_the_cli_table(cli, spec, tmp_path):
     plant_ssp(tmp_path / "models", faulty=True)
     spec.write_text(spec.read_text().replace('"drive.k" = {uniform = [1, 2]}',
