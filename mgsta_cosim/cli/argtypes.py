@@ -13,7 +13,7 @@ from ..cosim.values import parse_number
 from ..study import settings
 
 __all__ = ["positive", "whole", "byte_count", "at_least_two", "assignment", "system_assignment",
-           "setting_type",
+           "rate_assignment", "setting_type",
            "figure_formats", "result_formats", "recorded_name", "time_window", "theta_bound", "coupling_bound", "mgsta_power",
            "non_negative", "wheel_factors", "fraction"]
 
@@ -90,6 +90,14 @@ def system_assignment(text: str) -> tuple[str, int | float]:
     except NameProblem as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
     return name.strip(), number
+
+
+def rate_assignment(text: str) -> tuple[str, int]:
+    """`text` "instance=n" (--rate) as (instance, n), n a positive whole number."""
+    instance, sep, count = text.partition("=")
+    if not sep or not instance.strip() or "." in instance:
+        raise argparse.ArgumentTypeError(f"'{text}' is not INSTANCE=N (e.g. controller=10)")
+    return instance.strip(), whole(count.strip(), f" (the rate of {instance.strip()})")
 
 
 def setting_type(key: str):

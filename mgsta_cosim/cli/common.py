@@ -1,5 +1,6 @@
 """What the commands share: exit codes, the --format, --results and
---max-unpacked-size options, the result files of a run's table."""
+--max-unpacked-size options, the engine's --events, --rate, --record-every
+and --real-time, the result files of a run's table."""
 from __future__ import annotations
 
 import argparse
@@ -9,10 +10,11 @@ from pathlib import Path
 from .. import cosim
 from ..cosim import CoSimulationError, Interrupted
 from ..cosim.options import MAX_UNPACKED_SIZE, RESULT_FORMATS, RESULT_SUFFIXES
-from .argtypes import byte_count, figure_formats, result_formats
+from .argtypes import byte_count, figure_formats, positive, rate_assignment, result_formats, whole
 
 __all__ = ["exit_code", "stopped_after_run", "add_format_option", "add_results_option",
-           "add_unpacked_size_option", "result_names", "stage_results"]
+           "add_unpacked_size_option", "add_engine_options", "engine_settings", "pacing_text",
+           "result_names", "stage_results"]
 
 
 def exit_code(failure: CoSimulationError) -> int:
@@ -79,6 +81,63 @@ def add_unpacked_size_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-unpacked-size", type=byte_count, default=MAX_UNPACKED_SIZE,
                    metavar="BYTES", help="refuse an SSP or FMU archive whose files would unpack "
                                          f"to more (default: {MAX_UNPACKED_SIZE}, 2 GiB)")
+
+
+def add_engine_options(p: argparse.ArgumentParser) -> None:
+    """Add the engine's --events, --rate, --record-every and --real-time to parser `p`."""
+    p.add_argument("--events", type=Path, default=None, metavar="FILE.toml",
+                   help="timed events: [[event]] tables of time (s), set (a table "
+                        "\"instance.variable\" = value) and an optional ramp (s), applied at the "
+                        "first communication point at or after their time (docs/master.md) "
+                        "(default: none)")
+    p.add_argument("--rate", type=rate_assignment, action="append", metavar="INSTANCE=N",
+                   help="the instance steps every N-th communication point (over N steps), its "
+                        "outputs held in between; repeatable (default: every point, or the SSP's "
+                        "rate annotation)")
+    p.add_argument("--record-every", type=whole, default=1, metavar="N",
+                   help="record every N-th communication point and the last (default: 1)")
+    p.add_argument("--real-time", type=positive, nargs="?", const=1.0, default=None,
+                   metavar="FACTOR",
+                   help="pace the run to the wall clock, FACTOR simulated seconds per second "
+                        "(1 if not given), and report how it kept up (default: as fast as it goes)")
+
+
+def engine_settings(args, on_pacing) -> dict:
+    """The RunOptions fields of the engine's options in parsed `args`.
+
+    The events file is read here, so that a bad one is refused before
+    anything is built or loaded.
+
+    Parameters
+    ----------
+    args : the parsed args (add_engine_options')
+    on_pacing : on_pacing(report), called with a paced run's report
+
+    Raises
+    ------
+    CoSimulationError
+        for a bad events file or an instance given two rates (one line)
+    """
+    rates = {}
+    for instance, n in args.rate or []:
+        if rates.setdefault(instance, n) != n:
+            raise CoSimulationError(f"--rate: {instance} is given two rates, "
+                                    f"{rates[instance]} and {n}")
+    return {"events": cosim.read_events(args.events) if args.events is not None else None,
+            "rates": rates or None, "record_every": args.record_every,
+            "real_time": args.real_time, "on_pacing": on_pacing}
+
+
+def pacing_text(report: dict) -> str:
+    """A paced run's report (cosim.pacing.Pacer.report) in two lines."""
+    ms = {k: 1e3 * report[k] for k in ("lateness_p50_s", "lateness_p90_s", "lateness_p99_s",
+                                         "lateness_max_s", "min_slack_s")}
+    return (f"real time x{report['factor']:g}: {report['points']} points in "
+            f"{report['wall_time_s']:.3f} s wall, {report['late_points']} late "
+            f"(smallest slack {ms['min_slack_s']:.3f} ms)\n"
+            f"lateness at release: p50 {ms['lateness_p50_s']:.3f} ms, p90 "
+            f"{ms['lateness_p90_s']:.3f} ms, p99 {ms['lateness_p99_s']:.3f} ms, max "
+            f"{ms['lateness_max_s']:.3f} ms")
 
 
 def result_names(csv: Path, formats) -> dict[str, str]:

@@ -13,8 +13,8 @@ from ..study.options import IMPLEMENTATIONS, SCENARIO_NAMES
 from ..study.outputs import OutputFiles
 from ..study.settings import DEFAULTS, SETTINGS
 from .argtypes import assignment, recorded_name, setting_type
-from .common import (add_format_option, add_results_option, exit_code, result_names,
-                     stage_results, stopped_after_run)
+from .common import (add_engine_options, add_format_option, add_results_option, engine_settings,
+                     exit_code, pacing_text, result_names, stage_results, stopped_after_run)
 from .progress import step_progress
 
 __all__ = ["cmd_run", "register", "CONFIGURABLE", "DIVERGED_EXIT"]
@@ -37,10 +37,12 @@ def cmd_run(args) -> int:
     csv = Path(args.out) / f"{name}.csv"
     results = result_names(csv, args.results)
     others = [file for fmt, file in results.items() if fmt != "csv"]
+    pacing: list[dict] = []
+    engine = engine_settings(args, pacing.append)   # a bad events file: one line, nothing written
     files = OutputFiles(csv, [*others, f"{name}.json", *figures, f"{name}_summary.txt"],
                         csv_kept="csv" in results)
     with files:  # checked and locked before anything is built or loaded
-        return _run_study(args, settings, files, (started, clock), results)
+        return _run_study(args, settings, files, (started, clock), results, (engine, pacing))
 
 
 def _settings(args) -> study.run_config.RunSettings:
@@ -53,7 +55,7 @@ def _settings(args) -> study.run_config.RunSettings:
 
 
 def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles, start,
-               results: dict[str, str]) -> int:
+               results: dict[str, str], engine: tuple[dict, list]) -> int:
     """`run` of `settings` into `files`.
 
     The CSV and record are moved into place as soon as the last row is
@@ -71,6 +73,8 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
     files : the OutputFiles, checked and locked
     start : when the run began: (UTC datetime, perf_counter s)
     results : format -> file name of the chosen result formats
+    engine : (the RunOptions fields of the engine's options, the list the
+        pacing report is appended to)
     """
     cosim.validate.check_span(0.0, settings.stop_time, settings.step)  # before building
     study.build_models(args.models, force=False)
@@ -103,7 +107,8 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
         """
         return study.provenance.run_record(
             settings, args.argv, used, *study.provenance.run_status(error, judged), values,
-            rows, start[0], time.perf_counter() - start[1])
+            rows, start[0], time.perf_counter() - start[1], engine=_engine_record(
+                engine, settings))
 
     kept = []  # the CSV and record of a complete run, once in place
 
@@ -119,7 +124,8 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
         result = study.run(args.models, settings.scenario, settings.stop_time, settings.step,
                            settings.start_values(), controller=chosen["controller"],
                            progress=step_progress(), output_file=files.staged_csv,
-                           plant=chosen["robot"], fmus=fmus, on_complete=keep, record=record)
+                           plant=chosen["robot"], fmus=fmus, on_complete=keep, record=record,
+                           **engine[0])
         if result.error and len(result.data) == 0:
             raise CoSimulationError(result.error)
         rows = f"({len(result.data)} rows)"
@@ -146,7 +152,7 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
             if json_name in kept:    # the verdict in place before the figures are drawn
                 files.commit([json_name])
             table = _figures_and_summary(result, values, judged, files, settings.name, title,
-                                         args.format)
+                                         args.format, engine[1])
         except OSError as exc:
             late = [name for name in (*written, json_name)  # no hook: an FMU ended the run
                     if name not in kept and files.staged(name).exists()]
@@ -241,8 +247,32 @@ def _staged_results(data, files: OutputFiles, results: dict[str, str]) -> list[s
         return []
 
 
+def _engine_record(engine: tuple[dict, list], settings) -> dict:
+    """The run record's entries of the engine's options that were used: the
+    events (each with the point it applied at), the rates, record_every, the
+    real-time report.
+
+    Parameters
+    ----------
+    engine : `_run_study`'s
+    settings : the RunSettings (the step and stop time)
+    """
+    chosen, pacing = engine
+    entries = {}
+    if chosen["events"] is not None:
+        n_steps = round(settings.stop_time / settings.step)
+        entries["events"] = chosen["events"].record(0.0, settings.step, n_steps)
+    if chosen["rates"]:
+        entries["rates"] = dict(chosen["rates"])
+    if chosen["record_every"] != 1:
+        entries["record_every"] = chosen["record_every"]
+    if pacing:
+        entries["real_time"] = pacing[0]
+    return entries
+
+
 def _figures_and_summary(result: study.StudyRun, values: dict, judged, files: OutputFiles,
-                         name: str, title: str, formats) -> str:
+                         name: str, title: str, formats, pacing: list) -> str:
     """Write a finished run's figures and summary into the staging folder.
 
     Parameters
@@ -254,6 +284,7 @@ def _figures_and_summary(result: study.StudyRun, values: dict, judged, files: Ou
     name : the base name of the <name>_... files and the figures' label
     title : the figures' and the summary's title
     formats : the figures' file formats
+    pacing : the real-time report, if the run was paced ([] if not)
 
     Returns
     -------
@@ -261,6 +292,8 @@ def _figures_and_summary(result: study.StudyRun, values: dict, judged, files: Ou
     """
     study.plots.figures({name: result.data}, files.staging, name, formats, title=title)
     table = study.metrics.format_summary(values, f"Summary: {title}", judged)
+    if pacing:
+        table += "\n" + pacing_text(pacing[0])
     files.staged(f"{name}_summary.txt").write_text(table + "\n")
     return table
 
@@ -290,6 +323,7 @@ def register(sub) -> argparse.ArgumentParser:
                         "controller.s, controller.nu, robot.q, reference.qd (default: every "
                         "input and output)")
     add_results_option(r, what=" (.mat: MAT v5 with a name map, .parquet: needs pyarrow)")
+    add_engine_options(r)
     r.add_argument("--fmus", choices=IMPLEMENTATIONS, default=None,
                    help="implementation of all three FMUs: native (C) or python (pythonfmu) "
                         "(default: native when the three native FMUs are built, else python)")

@@ -10,8 +10,9 @@ from ..cosim import CoSimulationError
 from ..cosim.options import ALGORITHM_NAMES
 from ..study.outputs import OutputFiles
 from .argtypes import setting_type, system_assignment
-from .common import (add_results_option, add_unpacked_size_option, exit_code, result_names,
-                     stage_results, stopped_after_run)
+from .common import (add_engine_options, add_results_option, add_unpacked_size_option,
+                     engine_settings, exit_code, pacing_text, result_names, stage_results,
+                     stopped_after_run)
 from .progress import step_progress
 
 __all__ = ["cmd_simulate", "default_csv", "register"]
@@ -26,11 +27,16 @@ def cmd_simulate(args) -> int:
         out = out.with_suffix(".csv")   # the CSV stream beside the file named
     names = result_names(out, args.results)
     other = [name for fmt, name in names.items() if fmt != "csv"]
+    pacing: list[dict] = []
+    engine = engine_settings(args, pacing.append)   # a bad events file: one line, nothing written
     with OutputFiles(out, other, csv_kept="csv" in names) as files:
-        return _simulate_into(args, files, names)   # checked and locked before any FMU is loaded
+        code = _simulate_into(args, files, names, engine)   # checked, locked before loading
+    for report in pacing:
+        print(pacing_text(report))
+    return code
 
 
-def _simulate_into(args, files: OutputFiles, names: dict[str, str]) -> int:
+def _simulate_into(args, files: OutputFiles, names: dict[str, str], engine: dict) -> int:
     """`simulate` into `files`.
 
     The CSV is written in the staging folder and moved into place as soon as
@@ -46,6 +52,7 @@ def _simulate_into(args, files: OutputFiles, names: dict[str, str]) -> int:
     args : the parsed args
     files : the OutputFiles, checked and locked
     names : format -> file name of the chosen result formats
+    engine : the RunOptions fields of the engine's options (engine_settings')
     """
     rows = []  # the rows of the complete CSV, once in place
     csv_kept = "csv" in names
@@ -66,7 +73,7 @@ def _simulate_into(args, files: OutputFiles, names: dict[str, str]) -> int:
                                          start_values=dict(args.set or []),
                                          record=args.record, output_file=files.staged_csv,
                                          progress=step_progress(),
-                                         on_complete=keep)
+                                         on_complete=keep, **engine)
             if not rows and csv_kept:  # an FMU ended the run before the stop time
                 keep(len(data))
     except CoSimulationError as exc:
@@ -160,6 +167,7 @@ def register(sub) -> argparse.ArgumentParser:
                    help="set a start value (a parameter or an unconnected input), over the "
                         "variant's; repeatable (default: the variant's values)")
     add_results_option(s, what=" (.mat: MAT v5 with a name map, .parquet: needs pyarrow)")
+    add_engine_options(s)
     add_unpacked_size_option(s)
     s.set_defaults(func=cmd_simulate)
     return s

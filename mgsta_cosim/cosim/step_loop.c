@@ -17,6 +17,9 @@
 #include <stddef.h>
 #include <string.h>
 #include <time.h>
+#ifdef __linux__
+#include <sys/prctl.h>  /* the timer slack: how late the kernel may wake a sleep */
+#endif
 
 typedef int (*do_step_fn)(void *component, double t, double h, int no_set_prior);
 typedef int (*transfer_fn)(void *component, const unsigned int *vr, size_t n, void *values);
@@ -171,11 +174,30 @@ static int exchange(const plan_t *p, long j, long k, failure_t *f) {
     return RUN_DONE;
 }
 
+static int run_steps(const plan_t *p, long first, long last, const double *times, double h,
+                     double deadline, failure_t *f);
+
 /* Steps first ... last; times[j] = t_(first - 1 + j), h the step (s);
  * budget: return after the step that ends later than this (s). */
 int mgsta_run(const plan_t *p, long first, long last, const double *times, double h,
               double budget, failure_t *f) {
     double deadline = now() + budget;
+#ifdef PR_SET_TIMERSLACK
+    if (p->rt_factor > 0) {  /* paced: wake within 1 ns of a deadline, not 50 us */
+        int slack = prctl(PR_GET_TIMERSLACK, 0, 0, 0, 0);
+        prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
+        int code = run_steps(p, first, last, times, h, deadline, f);
+        if (slack > 0) prctl(PR_SET_TIMERSLACK, (unsigned long)slack, 0, 0, 0);
+        return code;
+    }
+#endif
+    return run_steps(p, first, last, times, h, deadline, f);
+}
+
+/* The steps of mgsta_run, returning after the step that ends past `deadline`
+ * (wall clock, s). */
+static int run_steps(const plan_t *p, long first, long last, const double *times, double h,
+                     double deadline, failure_t *f) {
     for (long k = first; k <= last; k++) {
         long j = k - first;
         for (int i = 0; i < p->n_fmus; i++) {

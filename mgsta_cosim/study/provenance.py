@@ -115,7 +115,7 @@ def json_metrics(values: dict[str, float] | None) -> dict[str, float | None] | N
 
 def run_record(settings: RunSettings, argv: list[str], fmus: dict[str, dict], status: str,
                reason: str | None, metrics: dict | None, rows: int, started: datetime,
-               wall_time: float, algorithm: str = "gauss-seidel") -> dict:
+               wall_time: float, algorithm: str = "gauss-seidel", engine: dict | None = None) -> dict:
     """The record of a run as a JSON-ready dict.
 
     Parameters
@@ -129,6 +129,8 @@ def run_record(settings: RunSettings, argv: list[str], fmus: dict[str, dict], st
     started : its start (an aware datetime in UTC)
     wall_time : s from the start to the end of the run
     algorithm : the master's ("gauss-seidel" or "jacobi")
+    engine : entries of the engine's options used (events, rates,
+        record_every, real_time), added as they are (None: none)
     """
     used = {id(o) for o in settings.used()}
     return {
@@ -151,6 +153,7 @@ def run_record(settings: RunSettings, argv: list[str], fmus: dict[str, dict], st
         "metrics": json_metrics(metrics),
         "started": started.isoformat(),
         "wall_time": wall_time,
+        **(engine or {}),
     }
 
 
