@@ -7,7 +7,8 @@ capabilities of each interface it has, the platforms it has binaries for,
 its DefaultExperiment, its units and each variable with causality,
 variability, type, unit, start and description. An SSP: its components and
 their FMU files, its connections, each parameter set with its values, its
-DefaultExperiment, the problems the master would report, and optionally
+DefaultExperiment, the problems the master would report, each
+component's rate (1 unless its SSP annotation gives one), and optionally
 each component's FMU described as above.
 
 The files are read with the engine's checks (instance.read_archive,
@@ -159,8 +160,9 @@ def describe_fmu(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE) -> dict:
 def _component(component, folder: Path | None, details: bool, limit: int) -> dict:
     """A Component of an open SSP as a dict.
 
-    Name, its FMU's path inside the SSP, model name and GUID, and with
-    `details` the FMU's describe_fmu dict ("fmu").
+    Name, rate (it steps every rate-th communication point), its FMU's path
+    inside the SSP, model name and GUID, and with `details` the FMU's
+    describe_fmu dict ("fmu").
 
     Parameters
     ----------
@@ -170,11 +172,12 @@ def _component(component, folder: Path | None, details: bool, limit: int) -> dic
     limit : the largest declared uncompressed size of the FMU, bytes
     """
     if component.fmu is None:
-        return {"name": component.name, "source": None, "modelName": None, "guid": None}
+        return {"name": component.name, "rate": component.rate, "source": None,
+                "modelName": None, "guid": None}
     fmu = Path(component.fmu)
     described = describe_fmu(fmu, limit)
     source = fmu.resolve().relative_to(folder.resolve()).as_posix() if folder else fmu.name
-    entry = {"name": component.name, "source": source, "modelName": described["modelName"],
+    entry = {"name": component.name, "rate": component.rate, "source": source, "modelName": described["modelName"],
              "guid": described["guid"]}
     if details:
         described["file"] = source
@@ -194,7 +197,7 @@ def describe_ssp(ssp: Path | str, limit: int = MAX_UNPACKED_SIZE,
 
     Returns
     -------
-    a JSON-able dict with "file", "name", "components" (name, source,
+    a JSON-able dict with "file", "name", "components" (name, rate, source,
     modelName, guid; "fmu" with `components`), "connections" (from, to),
     "parameterSets" (set -> "instance.variable" -> value), "defaultExperiment"
     (startTime, stopTime in s; stopTime None if absent), "problems" (what the

@@ -6,7 +6,8 @@ per variable: name, causality, variability, type, unit, start,
 description ("-" for an empty cell, so each row splits on whitespace into
 seven fields, the description last). An SSP: its components, connections,
 parameter sets with their values, the DefaultExperiment, problems and
-notes, then each component's FMU if it was described in full.
+notes, then each component's FMU if it was described in full. The
+components' table has a rate column when a component's rate is not 1.
 """
 from __future__ import annotations
 
@@ -119,8 +120,10 @@ def format_ssp(info: dict) -> str:
     lines = [f"SSP: {info['file']}", f"system: {info['name']}",
              _experiment(info["defaultExperiment"]),
              f"components ({len(info['components'])}):"]
-    lines += _table([("name", "source", "model", "GUID"),
-                     *[(c["name"], _cell(c["source"]), _cell(c["modelName"]), _cell(c["guid"]))
+    rated = any(c.get("rate", 1) != 1 for c in info["components"])
+    lines += _table([("name",) + ("rate",) * rated + ("source", "model", "GUID"),
+                     *[(c["name"],) + (str(c.get("rate", 1)),) * rated
+                       + (_cell(c["source"]), _cell(c["modelName"]), _cell(c["guid"]))
                        for c in info["components"]]])
     lines.append(f"connections ({len(info['connections'])}):")
     lines += [f"  {c['from']} -> {c['to']}" for c in info["connections"]]

@@ -35,6 +35,22 @@ ParameterBinding per component), the FMUs under resources/ and one
 `.ssv` per set and component under resources/<set>/<component>.ssv; with
 a `step`, each .ssd carries the OSP fixed-step annotation (libcosim then
 runs it without a step argument).
+
+A component's rate (`Component.rate`: it steps every n-th communication
+point) is an annotation of ours on its ssd:Component, which other tools
+ignore (SSP 1.0 section 2.2.5: an ssc:Annotation's content is any XML of
+its own namespace, processed lax)::
+
+    <ssd:Annotations>
+      <ssc:Annotation type="org.mgsta-cosim.rate">
+        <mc:Rate every="10"/>
+      </ssc:Annotation>
+    </ssd:Annotations>
+
+(mc: RATE_NAMESPACE). `write_ssp` writes it for a rate other than 1;
+`read_ssp` reads it into Component.rate, a bad one (not an xs:int >= 1, no
+mc:Rate, twice) being one line in System.problems. A variant .ssd whose
+rates differ from the default's is left out, with a warning.
 """
 from __future__ import annotations
 
@@ -64,13 +80,18 @@ __all__ = ["read_ssp", "open_ssp", "read_ssd", "write_ssp"]
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
-      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+      "mc": "urn:mgsta-cosim:ssp:annotations"}
 for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 TYPES = ("Real", "Integer", "Boolean", "String")
 SSD = "SystemStructure.ssd"
 OSP_ANNOTATION = "com.opensimulationplatform"
+RATE_ANNOTATION = "org.mgsta-cosim.rate"
+"""The ssc:Annotation type of a component's rate (see the module's docstring)."""
+RATE_NAMESPACE = NS["mc"]
+"""The namespace of its mc:Rate element."""
 _SCHEME = re.compile(r"[A-Za-z][A-Za-z0-9+.-]*:")
 
 
@@ -521,6 +542,10 @@ def read_ssd(folder: Path, label: str | None = None) -> System:
             warnings.warn(f"{label}: variant {file} has other components or connections than "
                           f"{SSD} (not supported): left out", stacklevel=2)
             continue
+        if [c.rate for c in other[1]] != [c.rate for c in components]:
+            warnings.warn(f"{label}: variant {file} has other component rates than {SSD} "
+                          f"(not supported): left out", stacklevel=2)
+            continue
         values: dict = {}
         for comp, sets in other[6]:
             for _, bound in sets:  # all bindings apply, later ones winning (SSP 1.0 section 5)
@@ -598,11 +623,44 @@ def _read_structure(folder: Path, file: str, label: str, check_fmus: bool = True
             fmu = _inside(folder, element.get("source", ""))
         bindings.append((name, _bindings(element, folder, f"{label}: {shown(name)}")))
         sources.append((name, element.get("source", "")))
-        components.append(Component(name, fmu))
+        components.append(Component(name, fmu, rate=_rate(element, f"{label}: {shown(name)}",
+                                                          problems)))
     connections = _connections(system, label, problems)
     start_time, stop_time = _experiment(root, label)
     return (system.get("name", label), components, connections, start_time, stop_time,
             problems, bindings, sources)
+
+
+def _rate(component: ET.Element, context: str, problems: list) -> int:
+    """The rate of an ssd:Component: its RATE_ANNOTATION's mc:Rate `every`,
+    1 without one; a bad one is noted in `problems` (and read as 1).
+
+    Parameters
+    ----------
+    component : the ssd:Component element
+    context : starts the line noted
+    problems : where a bad annotation is noted
+    """
+    found = [a for a in component.findall("ssd:Annotations/ssc:Annotation", NS)
+             if a.get("type") == RATE_ANNOTATION]
+    if not found:
+        return 1
+    rates = found[0].findall("mc:Rate", NS)
+    if len(found) > 1 or len(rates) != 1:
+        problems.append(f"{context}: {'several' if len(found) > 1 else 'an'} annotation(s) of "
+                        f"type {RATE_ANNOTATION} need(s) to be one holding one mc:Rate "
+                        f"(xmlns:mc=\"{RATE_NAMESPACE}\")")
+        return 1
+    text = rates[0].get("every")
+    try:
+        rate = parse_int(text)
+    except ValueError:
+        rate = 0
+    if rate < 1:
+        problems.append(f"{context}: rate every='{shown(text)}' is not a whole number >= 1 "
+                        f"(it steps every n-th communication point)")
+        return 1
+    return rate
 
 
 def _typed(parent: ET.Element, ns: str, type_: str, value=None) -> ET.Element:
@@ -716,6 +774,10 @@ def _ssd(system: System, descriptions: dict, set_name: str | None, values: dict,
             files[ssv] = _ssv(set_name, mine, types)
             bindings = ET.SubElement(node, _q("ssd:ParameterBindings"))
             ET.SubElement(bindings, _q("ssd:ParameterBinding"), source=ssv)
+        if comp.rate != 1:  # after the bindings: ssd:TComponent's sequence
+            annotation = ET.SubElement(ET.SubElement(node, _q("ssd:Annotations")),
+                                       _q("ssc:Annotation"), type=RATE_ANNOTATION)
+            ET.SubElement(annotation, _q("mc:Rate"), every=str(comp.rate))
     connections = ET.SubElement(sys_node, _q("ssd:Connections"))
     for c in system.connections:
         (a, y), (b, u) = split_name(c.source), split_name(c.target)
