@@ -38,8 +38,9 @@ runs it without a step argument).
 
 A component's rate (`Component.rate`: it steps every n-th communication
 point) is an annotation of ours on its ssd:Component, which other tools
-ignore (SSP 1.0 section 2.2.5: an ssc:Annotation's content is any XML of
-its own namespace, processed lax)::
+ignore (SSP 1.0 ssc:TAnnotations: an ssc:Annotation names its type and
+holds one element of any namespace, validated lax; a tool skips the types
+it does not know)::
 
     <ssd:Annotations>
       <ssc:Annotation type="org.mgsta-cosim.rate">
