@@ -4,7 +4,8 @@ with ElementTree, and valid against the SSP 1.0 schema), read_ssp reads it
 into Component.rate and the run steps the component every n-th point (the
 rows against the loop written out by hand); a bad annotation is one line
 in System.problems, refused before anything runs; a variant of other rates
-is left out; `info` shows the rates; libcosim runs the file, ignoring it.
+is left out; `info` shows the rates; libcosim and ecos run the file,
+ignoring it (ecos: our Jacobi run at rate 1 bit for bit).
 
 The system: int (Integrator) and g (Gain) in a loop, x' = k x, x(0) = 1."""
 import os
@@ -18,6 +19,7 @@ import numpy as np
 import pytest
 
 from c_fmus import built_fmus
+from ecos_env import load_ecospy, variant_folder
 from mgsta_cosim.cli import main
 from mgsta_cosim.cosim import (Component, Connection, CoSimulationError, System, read_ssp,
                                simulate_system, write_ssp)
@@ -191,6 +193,7 @@ def test_info_shows_the_rates(ssp, tmp_path, capsys):
                                                                 "GUID"]
 
 
+@pytest.mark.slow
 def test_libcosim_runs_it_ignoring_the_rate(ssp, tmp_path):
     pytest.importorskip("libcosimpy")
     from libcosimpy.CosimExecution import CosimExecution
@@ -204,3 +207,26 @@ def test_libcosim_runs_it_ignoring_the_rate(ssp, tmp_path):
     for _ in range(N):
         assert execution.step()
     assert execution.status().current_time == round(N * H * 1e9)
+
+
+@pytest.mark.slow
+def test_ecos_runs_it_ignoring_the_rate(ssp, tmp_path):
+    try:
+        ecospy = load_ecospy()
+    except (ImportError, OSError) as exc:
+        pytest.skip(f"the ecos engine cannot load: {exc}")
+    ours = simulate_system(write_ssp(loop(g_rate=1), tmp_path / "Plain.ssp", step=H), step=H,
+                           algorithm="jacobi", clock="summed", parameter_set="base")
+    ecospy.EcosLib.set_log_level("warn")
+    sim = ecospy.EcosSimulation(ssp_path=str(variant_folder(ssp, "paper", tmp_path / "v")),
+                                step_size=H)
+    try:
+        assert sim.init(parameter_set="base")
+        rows = [[sim.get_real("int::x"), sim.get_real("g::y")]]
+        for _ in range(N):
+            sim.step()
+            rows.append([sim.get_real("int::x"), sim.get_real("g::y")])
+        sim.terminate()
+    finally:
+        sim.free()
+    assert np.array_equal(np.array(rows), np.column_stack([ours["int.x"], ours["g.y"]]))

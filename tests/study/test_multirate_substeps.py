@@ -12,7 +12,7 @@ at the same 1 ms points over 10 x 1e-4 == 1e-3 s, and ignores the time. What
 differs is the time itself: t_10m = 10m x 1e-4 and t_m = m x 1e-3 round
 apart by up to an ulp, and the reference is q_d(t) = [0.5t, 0.5t, pi/4].
 Hence: a reference that does not move (a set point) gives the same rows
-bit for bit (both step loops); the paper's ramp differs by what the
+bit for bit (both step loops, and from an SSP file holding the rates); the paper's ramp differs by what the
 sliding-mode control makes of 1e-16 in q_d (measured over 10 s: q 1.5e-14,
 u 3.5e-9 absolute, every variable within 4e-11 of its peak).
 
@@ -20,10 +20,12 @@ Jacobi is not compared: held outputs are those of Jacobi's second read, so
 from the second substep on the robot gets the controller's nu of the new q
 (Gauss-Seidel's), while the robot with substeps keeps the first read's nu
 over the whole 1 ms (measured: q 1e-3 apart over 2 s)."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from mgsta_cosim.cosim import simulate_system
+from mgsta_cosim.cosim import simulate_system, write_ssp
 from mgsta_cosim.study import closed_loop
 
 H, N = 1e-3, 10
@@ -37,11 +39,14 @@ def system(models):
     return closed_loop.system(models, fmus="native")
 
 
-def runs(system, stop_time, start_values, loop):
-    """(multi-rate run, every N-th of its rows; substeps run)."""
-    fast = simulate_system(system, stop_time, H / N, parameter_set="paper",
-                           start_values=start_values, loop=loop,
-                           rates={"controller": N, "reference": N})
+def runs(system, stop_time, start_values, loop, rated=None):
+    """(multi-rate run, every N-th of its rows; substeps run of `system`);
+    the multi-rate run of `rated` as it is if given, else of `system` with
+    the controller and the reference at rate N."""
+    fast = simulate_system(system if rated is None else rated, stop_time, H / N,
+                           parameter_set="paper", start_values=start_values, loop=loop,
+                           rates=None if rated is not None else {"controller": N,
+                                                                 "reference": N})
     sub = simulate_system(system, stop_time, H, parameter_set="paper", loop=loop,
                           start_values={**start_values, "robot.substeps": N})
     return fast, fast[::N], sub
@@ -53,7 +58,7 @@ def check_times(points, sub):
     assert np.all(np.abs(points["time"] - sub["time"]) <= np.spacing(sub["time"]))
 
 
-@pytest.mark.parametrize("loop", ["compiled", "python"])
+@pytest.mark.parametrize("loop", ["compiled", pytest.param("python", marks=pytest.mark.slow)])
 def test_a_set_point_gives_the_substeps_rows_bit_for_bit(system, loop):
     fast, points, sub = runs(system, 2.0, SET_POINT, loop)
     check_times(points, sub)
@@ -63,6 +68,16 @@ def test_a_set_point_gives_the_substeps_rows_bit_for_bit(system, loop):
     nu = fast["controller.nu[1]"][:-1].reshape(-1, N)
     assert np.all(nu == nu[:, :1])  # held between its points
     assert len(np.unique(nu[:, 0])) > 100
+
+
+def test_an_ssp_file_holding_the_rates_runs_as_the_substeps(system, tmp_path):
+    rated = replace(system, components=[replace(c, rate=N if c.name != "robot" else 1)
+                                        for c in system.components])
+    path = write_ssp(rated, tmp_path / "ClosedLoopMultiRate.ssp", step=H / N)
+    _, points, sub = runs(system, 1.0, SET_POINT, "compiled", rated=path)
+    check_times(points, sub)
+    for name in sub.dtype.names[1:]:
+        assert np.array_equal(points[name], sub[name]), name
 
 
 @pytest.mark.slow
