@@ -55,6 +55,7 @@ rates differ from the default's is left out, with a warning.
 """
 from __future__ import annotations
 
+import numbers
 import posixpath
 import re
 import shutil
@@ -717,8 +718,18 @@ def write_ssp(system: System, path: Path | str, step: float | None = None) -> Pa
     Returns
     -------
     the path written
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) for a parameter set that cannot name a variant or a
+        component rate that is not a whole number >= 1
     """
     path = Path(path)
+    for comp in system.components:
+        if isinstance(comp.rate, bool) or not isinstance(comp.rate, numbers.Integral) or comp.rate < 1:
+            raise CoSimulationError(f"{system.name}: the rate of {shown(comp.name)} must be a "
+                                    f"whole number >= 1, got {comp.rate!r}")
     files: dict[str, bytes] = {}
     types: dict[str, dict] = {}
     for comp in system.components:
@@ -778,7 +789,7 @@ def _ssd(system: System, descriptions: dict, set_name: str | None, values: dict,
         if comp.rate != 1:  # after the bindings: ssd:TComponent's sequence
             annotation = ET.SubElement(ET.SubElement(node, _q("ssd:Annotations")),
                                        _q("ssc:Annotation"), type=RATE_ANNOTATION)
-            ET.SubElement(annotation, _q("mc:Rate"), every=str(comp.rate))
+            ET.SubElement(annotation, _q("mc:Rate"), every=str(int(comp.rate)))
     connections = ET.SubElement(sys_node, _q("ssd:Connections"))
     for c in system.connections:
         (a, y), (b, u) = split_name(c.source), split_name(c.target)

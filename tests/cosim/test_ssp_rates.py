@@ -92,6 +92,14 @@ def test_a_rate_of_1_writes_no_annotation(tmp_path):
     assert b"mgsta-cosim" not in text
 
 
+@pytest.mark.parametrize("rate", [0, -1, 2.5, True, "3"])
+def test_a_bad_rate_is_not_written(tmp_path, rate):
+    with pytest.raises(CoSimulationError, match=re.escape(
+            f"Loop: the rate of g must be a whole number >= 1, got {rate!r}")):
+        write_ssp(loop(g_rate=rate), tmp_path / "Loop.ssp", step=H)
+    assert not (tmp_path / "Loop.ssp").exists()
+
+
 def test_the_file_is_valid_ssp_1_0(ssp, tmp_path):
     import fmpy.ssp
     from lxml import etree  # a test dependency (pyproject.toml)
@@ -104,7 +112,7 @@ def test_the_file_is_valid_ssp_1_0(ssp, tmp_path):
             assert document.find(".//{urn:mgsta-cosim:ssp:annotations}Rate") is not None
 
 
-@pytest.mark.parametrize("rate", [3, 5, N, 100])
+@pytest.mark.parametrize("rate", [3, 5, N, 100, np.int64(4)])
 def test_the_run_steps_it_at_its_points(tmp_path, rate):
     path = write_ssp(loop(g_rate=rate), tmp_path / "Loop.ssp", step=H)
     for loop_kind in ("python", "compiled"):
