@@ -94,6 +94,10 @@ class Jacobi:
         """After the step to t_k: read every output, set every input from them, drive
         the table inputs, read every output again (the values recorded at t_k).
 
+        A component of a rate other than 1 is not read again: its outputs stay
+        those read after its step, which are held until its next point (what the
+        others are given in between, and what its row shows).
+
         Parameters
         ----------
         coupling : a Coupling
@@ -107,14 +111,17 @@ class Jacobi:
             op.send()
         coupling.drive(k)
         for op in coupling.gets:
-            op()
+            if op.inst.name not in coupling.rates:
+                op()
 
     def program(self, coupling) -> list:
         """`exchange` as (opcode, transfer index) pairs (coupling: a Coupling)."""
         gets = [(GET, i) for i, op in enumerate(coupling.all_ops) if isinstance(op, Get)]
         sets = [i for i, op in enumerate(coupling.all_ops) if isinstance(op, Set)]
+        again = [(GET, i) for i, op in enumerate(coupling.all_ops)
+                 if isinstance(op, Get) and op.inst.name not in coupling.rates]
         return (gets + [(TRANSFER, i) for i in sets] + [(SEND, i) for i in sets]
-                + [(DRIVE, None)] + gets)
+                + [(DRIVE, None)] + again)
 
 
 ALGORITHMS = {a.name: a for a in (GaussSeidel, Jacobi)}

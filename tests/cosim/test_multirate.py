@@ -41,8 +41,9 @@ def by_hand_gauss_seidel(n_steps, gain_rate):
 
 def by_hand_jacobi(n_steps, gain_rate):
     """Jacobi (ecos's) written out: read every output, set every connected
-    input from what was read, read every output again (the row); the gain
-    is read and set only at its points, its y held in between."""
+    input from what was read, read every output again (the row); a gain of
+    rate n is read and set only at its points, and not read again: its y is
+    the one read after its step, held in between."""
     x, u_gain = 1.0, 1.0
     y = K * u_gain
     xs, ys = [x], [y]
@@ -55,7 +56,8 @@ def by_hand_jacobi(n_steps, gain_rate):
         u_int = y            # the sets, from what was read
         if point:
             u_gain = x
-            y = K * u_gain   # the second read
+            if gain_rate == 1:
+                y = K * u_gain   # the second read (every point's component only)
         xs.append(x)
         ys.append(y)
     return np.array(xs), np.array(ys)

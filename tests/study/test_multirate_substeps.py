@@ -1,7 +1,7 @@
 """The plant's substeps as a system option (issue 23, item 4): the paper's
 closed loop of native FMUs at h = 0.1 ms with the controller and the
 reference at rate 10 (every 1 ms, their outputs held) against the same loop
-at h = 1 ms with the robot's `substeps` = 10, Gauss-Seidel.
+at h = 1 ms with the robot's `substeps` = 10, Gauss-Seidel and Jacobi.
 
 Why they agree: the robot's Euler substeps are hs = h / n = 0.1 ms either
 way (1e-3 / 10 == 1e-4 in binary), from the same state, with nu held over
@@ -16,10 +16,14 @@ bit for bit (both step loops, and from an SSP file holding the rates); the paper
 sliding-mode control makes of 1e-16 in q_d (measured over 10 s: q 1.5e-14,
 u 3.5e-9 absolute, every variable within 4e-11 of its peak).
 
-Jacobi is not compared: held outputs are those of Jacobi's second read, so
-from the second substep on the robot gets the controller's nu of the new q
-(Gauss-Seidel's), while the robot with substeps keeps the first read's nu
-over the whole 1 ms (measured: q 1e-3 apart over 2 s)."""
+Jacobi too, for the robot and the reference: a component of rate n is not
+read a second time, so its held outputs are those read after its step
+(before it saw the point's inputs), the nu the robot with substeps keeps
+over the whole 1 ms, and the robot's rows are equal bit for bit. (Held
+from the second read instead, the robot got the nu of the new q from its
+second substep on: q 1e-3 apart over 2 s.) The controller's own columns
+differ by design: its row shows what it gave the robot (the first read),
+where the substeps run's row shows Jacobi's second read."""
 from dataclasses import replace
 
 import numpy as np
@@ -39,16 +43,17 @@ def system(models):
     return closed_loop.system(models, fmus="native")
 
 
-def runs(system, stop_time, start_values, loop, rated=None):
+def runs(system, stop_time, start_values, loop, rated=None, algorithm="gauss-seidel"):
     """(multi-rate run, every N-th of its rows; substeps run of `system`);
     the multi-rate run of `rated` as it is if given, else of `system` with
     the controller and the reference at rate N."""
     fast = simulate_system(system if rated is None else rated, stop_time, H / N,
                            parameter_set="paper", start_values=start_values, loop=loop,
+                           algorithm=algorithm,
                            rates=None if rated is not None else {"controller": N,
                                                                  "reference": N})
     sub = simulate_system(system, stop_time, H, parameter_set="paper", loop=loop,
-                          start_values={**start_values, "robot.substeps": N})
+                          algorithm=algorithm, start_values={**start_values, "robot.substeps": N})
     return fast, fast[::N], sub
 
 
@@ -58,12 +63,15 @@ def check_times(points, sub):
     assert np.all(np.abs(points["time"] - sub["time"]) <= np.spacing(sub["time"]))
 
 
+@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
 @pytest.mark.parametrize("loop", ["compiled", pytest.param("python", marks=pytest.mark.slow)])
-def test_a_set_point_gives_the_substeps_rows_bit_for_bit(system, loop):
-    fast, points, sub = runs(system, 2.0, SET_POINT, loop)
+def test_a_set_point_gives_the_substeps_rows_bit_for_bit(system, loop, algorithm):
+    fast, points, sub = runs(system, 2.0, SET_POINT, loop, algorithm=algorithm)
     check_times(points, sub)
     assert np.abs(sub["robot.q[1]"] - 0.3).min() < 0.01 < np.abs(sub["robot.q[1]"]).max()
     for name in sub.dtype.names[1:]:
+        if algorithm == "jacobi" and name.startswith("controller."):
+            continue   # recorded at another read: the first (held) against the second
         assert np.array_equal(points[name], sub[name]), name
     nu = fast["controller.nu[1]"][:-1].reshape(-1, N)
     assert np.all(nu == nu[:, :1])  # held between its points
