@@ -134,7 +134,7 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
             extra = (RUNS_PARQUET,) if parquet else ()
             stack.enter_context(OutputFiles(Path(out) / RUNS,
                                             (ENVELOPE, SUMMARY, *FIGURES, REGION, *extra)))
-            table = Table(Path(out), names, certify, parquet)
+            table = Table(Path(out), names, certify, parquet=parquet)
             table.check_links(WORST)
         base = {**loop.parameter_sets[spec.scenario], **spec.start_values} if certify else None
         try:
