@@ -2,7 +2,8 @@
 campaigns over any SSP system with metrics of their own.
 
 `spec`: the TOML campaign spec and its checks; `expressions`: a system
-campaign's metrics and pass condition; `sampling`: distributions
+campaign's metrics and pass condition; `events`: timed events whose
+times and values are sampled; `sampling`: distributions
 and the sampling methods (Latin hypercube, random, grid); `runner`: the
 runs on local processes or Dask; `results`: runs.csv, summary.txt, the
 figures; `region`: the region of attraction over sampled initial states;

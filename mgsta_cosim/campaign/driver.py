@@ -16,6 +16,7 @@ from ..cosim.instance import read_description, value_type
 from ..design.certificate import case_from_values, certify as certify_case, verdict
 from ..study import build_models, default_fmus, plots, run, system
 from ..study.outputs import OutputError, OutputFiles
+from .events import run_events
 from .region import REGION
 from .results import (ENVELOPE, FIGURES, RUNS, RUNS_PARQUET, SUMMARY, SYSTEM_STATUSES, Table,
                       passes, summary_text, worst_run, write_figures, write_histograms,
@@ -122,12 +123,15 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
         with open_ssp(spec.system) as read:
             return _system_campaign(spec, read, runs, workers, scheduler, out, resume, progress,
                                     parquet)
+    if certify and (spec.events is not None or spec.event_tables):
+        raise SpecError("--certify: the certificate (Theorem 1) is of the plant's fixed "
+                        "values, it does not cover timed events (run it without events)")
     build_models(Path(models), force=False, log=lambda *_: None)
     spec = replace(spec, fmus=spec.fmus or default_fmus(Path(models)))
     loop = system(Path(models), spec.controller, spec.plant, spec.fmus)
     values = sampled_values(spec, {**loop.parameter_sets[spec.scenario], **spec.start_values}, runs)
     check_against(spec, loop)
-    names = list(spec.parameters)
+    names = list(spec.sampled)
     with contextlib.ExitStack() as stack:
         table = None
         if out is not None:
@@ -175,7 +179,7 @@ def _system_campaign(spec: Spec, system, runs: int | None, workers: int | None,
     values = sampled_values(spec, nominal, runs)
     check_against(spec, system)
     check_columns(spec, system)
-    names = list(spec.parameters)
+    names = list(spec.sampled)
     with contextlib.ExitStack() as stack:
         table = None
         if out is not None:
@@ -218,7 +222,7 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
     spec : the Spec
     loop : its System, the closed loop
     values : the sampled start values of every run (run id = list index)
-    names : the sampled parameters
+    names : the sampled columns (parameters, then the events' fields)
     table : the results folder's Table, None: write nothing
     resume, workers, scheduler, progress : `campaign`'s
     models : the FMU folder
@@ -271,20 +275,33 @@ def _plain(value):
 
 
 def _job(spec: Spec, run_id: int, values: dict) -> Job:
-    """The Job of a run: its sampled values on top of the spec's fixed
-    start values.
+    """The Job of a run: its sampled parameters on top of the spec's fixed
+    start values, its events with their sampled fields.
 
     Parameters
     ----------
     spec : the Spec
     run_id : the run's id
-    values : its sampled values
+    values : its sampled values (column -> value)
     """
+    start = {**spec.start_values, **{k: v for k, v in values.items() if k in spec.parameters}}
+    events = _events(spec, values)
     if spec.system is not None:
-        return Job(run_id, {**spec.start_values, **values}, spec.variant, spec.stop_time,
-                   spec.step, tuple((name, e.text) for name, e in spec.metrics.items()),
-                   spec.algorithm)
-    return Job(run_id, {**spec.start_values, **values}, spec.scenario, spec.stop_time, spec.step)
+        return Job(run_id, start, spec.variant, spec.stop_time, spec.step,
+                   tuple((name, e.text) for name, e in spec.metrics.items()), spec.algorithm,
+                   events)
+    return Job(run_id, start, spec.scenario, spec.stop_time, spec.step, events=events)
+
+
+def _events(spec: Spec, values: dict):
+    """The Events of a run of `spec` with the sampled values `values` (None: none).
+
+    Parameters
+    ----------
+    spec : the Spec
+    values : the run's sampled values (column -> value; {}: the nominal run's)
+    """
+    return run_events(spec.events, spec.event_tables, values, spec.source)
 
 
 def _closed(loop, archive: Path | None = None) -> Closed:
@@ -368,7 +385,7 @@ def _row(spec: Spec, result: RunResult, values: dict, names: list[str],
     spec : the Spec
     result : the run's RunResult
     values : its sampled values
-    names : the sampled parameters
+    names : the sampled columns (parameters, then the events' fields)
     base : the fixed values under `values`, to certify the plant (None: no certificate)
     """
     row = {"id": result.run_id, "seed": run_seed(spec.seed, result.run_id)}
@@ -410,7 +427,7 @@ def _write_all(table: Table, rows: list[dict], envelope: dict, spec: Spec, model
     ----------
     table, rows, envelope, spec, models : _write_results'
     """
-    names = list(spec.parameters)
+    names = list(spec.sampled)
     table.rewrite(rows)
     if table.parquet:
         write_runs_parquet(table.out / RUNS_PARQUET, table.header, rows)
@@ -421,9 +438,9 @@ def _write_all(table: Table, rows: list[dict], envelope: dict, spec: Spec, model
         folder = table.out / WORST
         folder.mkdir(exist_ok=True)
         again = run(models, spec.scenario, spec.stop_time, spec.step,
-                    {**spec.start_values, **{name: worst[name] for name in names}},
-                    controller=spec.controller,
-                    plant=spec.plant, fmus=spec.fmus)
+                    {**spec.start_values, **{name: worst[name] for name in spec.parameters}},
+                    controller=spec.controller, plant=spec.plant, fmus=spec.fmus,
+                    events=_events(spec, {name: worst[name] for name in names}))
         write_csv(again.data, folder / f"{WORST}.csv")
         if len(again.data) > 1:
             plots.figures({WORST: again.data}, folder, WORST,

@@ -66,6 +66,7 @@ class Job:
     metrics : ((name, expression), ...), the metrics of a campaign over a
         system (expressions.parse_metric); None: the closed loop's
     algorithm : the master algorithm
+    events : the run's timed events, a cosim.events.Events (None: none)
     """
 
     run_id: int
@@ -75,6 +76,7 @@ class Job:
     step: float
     metrics: tuple | None = None
     algorithm: str = "gauss-seidel"
+    events: object = None
 
 
 @dataclass
@@ -160,7 +162,8 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
     Returns
     -------
     a RunResult: its verdict (study.metrics.run_verdict) and message, the
-    metrics (study.metrics.summary, the floor after the plant's events)
+    metrics (study.metrics.summary, the floor after the plant's events and
+    the timed events)
     and ||s|| every ENVELOPE_STEP s; a run that fails (an FMU error, a
     bad value) is one with status "failed" and a one-line message, never
     an exception
@@ -170,12 +173,14 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
         if job.metrics is not None:
             return _system_run(system, library, job)
         data = simulate_system(system, job.stop_time, job.step, parameter_set=job.scenario,
-                               start_values=job.values, record=RECORD, library=library)
+                               start_values=job.values, record=RECORD, library=library,
+                               events=job.events)
     except Interrupted as exc:
         return RunResult(job.run_id, "interrupted", str(exc))
     except (CoSimulationError, ValueError, TypeError, OverflowError) as exc:
         return RunResult(job.run_id, "failed", " ".join(str(exc).split()) or type(exc).__name__)
-    events = plant_events({**system.parameter_sets.get(job.scenario, {}), **job.values})
+    events = plant_events({**system.parameter_sets.get(job.scenario, {}), **job.values}) \
+        + _event_ends(job.events)
     with np.errstate(all="ignore"):  # a diverged run overflows: its row says so
         values = metrics.summary(data, 0.0, events)
         every = max(1, round(ENVELOPE_STEP / job.step))
@@ -184,6 +189,13 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
     found = {key: values[name] for key, name in METRICS.items()}
     message = "" if judged.status == CONVERGED else judged.reason
     return RunResult(job.run_id, judged.status, message, found, s_norm)
+
+
+def _event_ends(events) -> list[float]:
+    """When each timed event of `events` (None: none) has done its change, s
+    (its time plus its ramp; those > 0): for the floor, as a plant event."""
+    ends = [e.time + e.ramp for e in events.events] if events is not None else []
+    return [t for t in ends if t > 0]
 
 
 _parsed = functools.lru_cache(maxsize=None)(parse_metric)
@@ -216,7 +228,7 @@ def _system_run(system, library, job: Job) -> RunResult:
         warnings.simplefilter("always")
         data = simulate_system(system, job.stop_time, job.step, parameter_set=job.scenario,
                                start_values=job.values, record=record or None,
-                               algorithm=job.algorithm, library=library)
+                               algorithm=job.algorithm, library=library, events=job.events)
     found = {name: e.value(data) for name, e in expressions.items()}
     message = "; ".join(dict.fromkeys(" ".join(str(w.message).split()) for w in caught))
     return RunResult(job.run_id, COMPLETED, message, found)

@@ -47,6 +47,9 @@ its own metrics (campaign.expressions) over the columns it records:
     # pass = "final_x < 3 and settle < 1"   (a boolean over the metrics)
 
 A run passes if it ran to the end and meets the criteria and `pass`.
+
+Either kind may give timed events (campaign.events): `events = "FILE"`
+and [[event]] tables whose time, ramp and values are fixed or sampled.
 """
 from __future__ import annotations
 
@@ -62,6 +65,7 @@ from ..study.gains import gain_values
 from ..study.settings import (DEFAULTS, SETTINGS, SYSTEM_SETTINGS, SettingsError, brief,
                               check_settings, check_start_values, check_system_settings, one_line)
 from ..study.textfiles import read_toml
+from .events import event_columns, event_problems_in, parse_events
 from .expressions import ExpressionError, parse_condition, parse_metric
 from .sampling import METHODS, Distribution
 
@@ -80,10 +84,10 @@ METRICS = {
 MAX_RUNS = 10**7
 """The most runs of a campaign (a spec's runs, --runs, a grid's points)."""
 KINDS = ("uniform", "percent", "normal", "choices")
-KEYS = (*SETTINGS, "set", "runs", "method", "seed", "parameters", "criteria")
+KEYS = (*SETTINGS, "set", "runs", "method", "seed", "parameters", "criteria", "events", "event")
 """The top-level keys of a campaign spec."""
 SYSTEM_KEYS = (*SYSTEM_SETTINGS, "stop_time", "step", "name", "set", "runs", "method", "seed",
-               "parameters", "metrics", "pass", "criteria")
+               "parameters", "metrics", "pass", "criteria", "events", "event")
 """The top-level keys of a campaign spec over any SSP system."""
 ROBOT_KEYS = ("scenario", "fmus", "controller", "plant", "gains")
 """The settings of the closed loop that a system campaign does not take."""
@@ -107,7 +111,10 @@ class Spec:
     A campaign over any SSP system has `system` (its path; None: the closed
     loop's campaign), `variant` (None: SystemStructure.ssd), `algorithm`,
     `metrics` (name -> expressions.Expression), `condition` (the `pass`
-    Expression, None: none) and `stop_time` None for the system's own."""
+    Expression, None: none) and `stop_time` None for the system's own.
+    Either has `events` (the events file's Events, None: none) and
+    `event_tables` (its [[event]] tables, campaign.events.EventTable), and
+    `source` (its file's name, for messages)."""
 
     scenario: str = DEFAULTS["scenario"]
     stop_time: float = DEFAULTS["stop_time"]
@@ -127,6 +134,15 @@ class Spec:
     algorithm: str = "gauss-seidel"
     metrics: dict = field(default_factory=dict)
     condition: object = None
+    events: object = None
+    event_tables: list = field(default_factory=list)
+    source: str = "spec"
+
+    @property
+    def sampled(self) -> dict:
+        """Every sampled column of runs.csv -> its distribution table: the
+        parameters, then the events' sampled fields (campaign.events)."""
+        return {**self.parameters, **event_columns(self.event_tables)}
 
 
 def load_spec(path: Path | str) -> Spec:
@@ -165,8 +181,8 @@ def parse_spec(data: dict, source: str = "spec") -> Spec:
     fixed, wrong = check_start_values(data.get("set", {}))
     problems += found + wrong
     gains = settings.pop("gains", None)
-    spec = Spec(**settings)
-    problems += _sampling(data, spec, _criterion)
+    spec = Spec(**settings, source=source)
+    problems += _sampling(data, spec, _criterion, Path(source).parent)
     if not problems and spec.step > spec.stop_time:
         problems.append(f"step: {spec.step:g} s is longer than stop_time {spec.stop_time:g} s")
     if problems:
@@ -179,15 +195,16 @@ def parse_spec(data: dict, source: str = "spec") -> Spec:
     return spec
 
 
-def _sampling(data: dict, spec: Spec, criterion) -> list[str]:
+def _sampling(data: dict, spec: Spec, criterion, folder: Path) -> list[str]:
     """Check and set on `spec` the sampling of `data`: runs, method, seed,
-    [parameters] and [criteria]; the problems.
+    [parameters], [criteria] and the events (events, [[event]]); the problems.
 
     Parameters
     ----------
     data : the TOML table
     spec : the Spec being filled
     criterion : the check of a criterion, (name, entry) -> problem or None
+    folder : the spec's folder (of a relative events file)
     """
     problems = []
     for key, check in (("runs", _count), ("method", _method), ("seed", _seed)):
@@ -205,6 +222,11 @@ def _sampling(data: dict, spec: Spec, criterion) -> list[str]:
         problems += [f"{table}.{name}: {p}" for name, entry in entries.items()
                      for p in [check(name, entry)] if p]
         setattr(spec, table, entries)
+    spec.events, spec.event_tables, found = parse_events(data, folder, _entry)
+    problems += found
+    clash = [name for name in event_columns(spec.event_tables) if name in spec.parameters]
+    problems += [f"parameters.{name}: named like a column of an event's sampled field"
+                 for name in clash]
     return problems
 
 
@@ -230,14 +252,14 @@ def _system_spec(data: dict, source: str) -> Spec:
     chosen, wrong = check_system_settings(data, folder)
     fixed, bad = check_start_values(data.get("set", {}), any_instance=True)
     problems += found + wrong + bad
-    spec = Spec(**{"stop_time": None, **settings, **chosen}, start_values=fixed)
+    spec = Spec(**{"stop_time": None, **settings, **chosen}, start_values=fixed, source=source)
     sampled = data["parameters"] if isinstance(data.get("parameters"), dict) else {}
     metrics, found = _metrics(data.get("metrics"), list(sampled))
     problems += found
     spec.metrics = metrics
     named = list(data["metrics"]) if isinstance(data.get("metrics"), dict) else []
     # a metric refused is its own problem, not also of the criteria and pass that name it
-    problems += _sampling(data, spec, lambda name, entry: _criterion(name, entry, named))
+    problems += _sampling(data, spec, lambda name, entry: _criterion(name, entry, named), folder)
     if "pass" in data:
         try:
             spec.condition = parse_condition(data["pass"], named)
@@ -281,7 +303,7 @@ def _metrics(table, parameters: list[str]) -> tuple[dict, list[str]]:
 
 
 def distributions(spec: Spec, nominal: dict) -> list[Distribution]:
-    """The Distribution of every parameter of `spec`, in spec order.
+    """The Distribution of every sampled column of `spec` (Spec.sampled), in order.
 
     Parameters
     ----------
@@ -295,7 +317,7 @@ def distributions(spec: Spec, nominal: dict) -> list[Distribution]:
         (one line per problem) for a `percent` parameter without a numeric nominal
     """
     found, problems = [], []
-    for name, entry in spec.parameters.items():
+    for name, entry in spec.sampled.items():
         levels = entry.get("levels", 3)
         if "uniform" in entry:
             low, high = entry["uniform"]
@@ -357,6 +379,17 @@ def _parameter(name: str, entry) -> str | None:
         split_name(name)
     except ValueError:
         return "must be named instance.variable (e.g. robot.m1, robot.fv[1])"
+    return _entry(entry)
+
+
+def _entry(entry) -> str | None:
+    """The problem of a distribution table (of a parameter or an event's
+    field), or None.
+
+    Parameters
+    ----------
+    entry : the table
+    """
     if not isinstance(entry, dict):
         return f"must be a table such as {{uniform = [low, high]}}, not {brief(entry)}"
     kinds = [k for k in KINDS if k in entry]
@@ -414,7 +447,7 @@ def check_against(spec: Spec, loop) -> None:
     """Check the sampled parameters and the fixed start values of `spec` before
     any run: each must be a parameter (or an unconnected input) of an
     instance, an Integer or Boolean sampled by choices, or fixed to a value,
-    that fits it.
+    that fits it; and its events (campaign.events.event_problems_in).
 
     Parameters
     ----------
@@ -424,7 +457,7 @@ def check_against(spec: Spec, loop) -> None:
     Raises
     ------
     SpecError
-        one line with every problem
+        one line naming the spec's file, with every problem
     """
     variables = _variables(loop)
     fed = {c.target: c.source for c in loop.connections}
@@ -441,8 +474,9 @@ def check_against(spec: Spec, loop) -> None:
                             where)
         if problem:
             problems.append(f"set.{name}: {problem.replace('choice ', 'value ')}")
+    problems += event_problems_in(spec.events, spec.event_tables, variables, fed, where)
     if problems:
-        raise SpecError("; ".join(problems))
+        raise SpecError(one_line(spec.source, problems))
 
 
 def _variables(system) -> dict:

@@ -332,6 +332,9 @@ def cmd_certify(args) -> int:
     if spec.system is not None:
         raise campaign.SpecError(f"{args.spec}: design certify takes a campaign of the closed "
                                  f"loop (a scenario), not one over a system")
+    if spec.events is not None or spec.event_tables:
+        raise campaign.SpecError(f"{args.spec}: design certify: the certificate (Theorem 1) is of "
+                                 f"the plant's fixed values, it does not cover timed events")
     base = {**design.certificate.default_values(),
             **study.closed_loop.SCENARIOS[spec.scenario], **spec.start_values}
     ranges = _spec_ranges(spec, base)

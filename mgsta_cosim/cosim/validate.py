@@ -19,7 +19,7 @@ from .instance import SETTABLE, TYPES, FmuInstance, value_type
 from .names import NameProblem, split_name
 from .values import INT32, is_int32
 
-__all__ = ["check_system", "check_span", "step_count", "MAX_STEPS"]
+__all__ = ["check_system", "event_problems", "check_span", "step_count", "MAX_STEPS"]
 
 MAX_STEPS = 2**53
 """Most communication steps of a run (k h is exact for integers k up to 2**53)."""
@@ -235,7 +235,7 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
         for name, value in event.values.items():
             var = check.variable(name, context)
             if var is not None:
-                problems += _event_problems(var, name, value, event.ramp, sources, driven, context)
+                problems += event_problems(var, name, value, event.ramp, sources, driven, context)
 
     if record is not None:
         if len(set(record)) != len(record):
@@ -275,7 +275,7 @@ def _check_start_values(comp, inst, sources: dict, problems: list) -> None:
             problems.append(f"{where} is {value_type(var)}, cannot be set to {value!r}{need}")
 
 
-def _event_problems(var, name: str, value, ramp: float, sources: dict, driven: set,
+def event_problems(var, name: str, value, ramp: float, sources: dict, driven: set,
                     context: str) -> list[str]:
     """What keeps an event from setting `name` to `value`: a variable that is
     neither an input nor a tunable parameter, a connected or table-driven
