@@ -92,6 +92,14 @@ def test_an_events_file_is_every_run_s_relative_to_the_spec(folder):
     assert list(rows[0])[2:4] == ["int.x0", "final_x"]   # a fixed event has no column
 
 
+@pytest.mark.slow
+def test_a_dask_cluster_gives_the_same_table(folder):
+    spec = parse_spec(spec_table(runs=4), str(folder / "spec.toml"))
+    local = campaign(spec, workers=1)
+    dask = campaign(spec, workers=2, scheduler="local-dask")
+    assert list(map(repr, dask)) == list(map(repr, local))
+
+
 def test_resume_checks_the_sampled_event_values(folder):
     spec = parse_spec(spec_table(runs=5), str(folder / "spec.toml"))
     full = campaign(spec, workers=1, out=folder / "a")
@@ -221,6 +229,10 @@ def test_a_robot_row_is_the_run_of_its_sampled_disturbance_step(models):
         summary = metrics.summary(again.data, 1.0)
         assert row["steady_s"] == summary["steady sup ||s||"]
         assert row["max_nu"] == summary["max |nu| (V)"]
+        # the floor is measured from SETTLE after the step, as after a plant event: past the end
+        after = metrics.summary(again.data, 1.0, [row["event1.time"]])["floor sup ||s||"]
+        assert math.isnan(row["floor_s"]) and math.isnan(after)
+        assert not math.isnan(summary["floor sup ||s||"])
         k = round(row["event1.time"] / 1e-3 + 0.5 - 1e-9)     # the first point at or after
         w = again.data["robot.w[1]"]
         assert w[k - 1] == 0.0 and w[k] == row["event1.robot.w[1]"]
