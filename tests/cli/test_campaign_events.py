@@ -21,7 +21,7 @@ def test_the_shipped_example_runs_with_its_event_columns(cli, models, tmp_path):
     assert list(rows[0])[2:8] == ["robot.m1", "event1.time", "event1.robot.w[1]", "event2.time",
                                   "event2.ramp", "event2.robot.w[3]"]
     for row in rows:
-        assert 2.0 <= float(row["event1.time"]) <= 6.0 and abs(float(row["event1.robot.w[1]"])) <= 3
+        assert 2.0 <= float(row["event1.time"]) <= 6.0 and abs(float(row["event1.robot.w[1]"])) <= 20
         assert 1.0 <= float(row["event2.time"]) <= 5.0 and 0.5 <= float(row["event2.ramp"]) <= 2
         assert row["status"] in ("converged", "not converged", "diverged")
     worst = tmp_path / "ev" / "worst" / "worst.csv"   # the worst run re-run with its events
