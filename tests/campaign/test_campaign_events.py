@@ -5,6 +5,7 @@ of its sampled values; resume; the spec's and the system's refusals, one
 line naming the spec before any run."""
 import csv
 import math
+from pathlib import Path
 
 import pytest
 
@@ -251,3 +252,17 @@ def test_the_robot_refuses_an_event_on_a_connected_input(models):
     with pytest.raises(SpecError, match=r"^spec: event 1: robot\.nu\[1\] is connected to "
                                         r"controller\.nu\[1\]"):
         campaign(parse_spec(table), workers=1, models=models)
+
+
+def test_the_docs_show_the_shipped_example():
+    """The spec of docs/campaigns.md's section is campaigns/events.toml, and it loads."""
+    tomllib = pytest.importorskip("tomllib")    # Python 3.11+
+    root = Path(__file__).resolve().parents[2]
+    text = (root / "docs" / "campaigns.md").read_text()
+    section = text[text.index("## Timed events"):]
+    block = section[section.index("```toml\n") + 8:section.index("```\n", section.index("```toml"))]
+    shipped = root / "campaigns" / "events.toml"
+    assert tomllib.loads(block) == tomllib.loads(shipped.read_text())
+    spec = parse_spec(tomllib.loads(shipped.read_text()), str(shipped))
+    assert list(spec.sampled) == ["robot.m1", "event1.time", "event1.robot.w[1]", "event2.time",
+                                  "event2.ramp", "event2.robot.w[3]"]
