@@ -35,7 +35,7 @@ import numpy as np
 
 from ..cosim import CoSimulationError, FmuLibrary, Interrupted, read_ssp, simulate_system
 from ..study import metrics
-from ..study.verdict import CONVERGED, plant_events
+from ..study.verdict import CONVERGED, event_ends, plant_events
 from .expressions import parse_metric
 from .spec import METRICS
 
@@ -180,7 +180,7 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
     except (CoSimulationError, ValueError, TypeError, OverflowError) as exc:
         return RunResult(job.run_id, "failed", " ".join(str(exc).split()) or type(exc).__name__)
     events = plant_events({**system.parameter_sets.get(job.scenario, {}), **job.values}) \
-        + _event_ends(job.events)
+        + event_ends(job.events)
     with np.errstate(all="ignore"):  # a diverged run overflows: its row says so
         values = metrics.summary(data, 0.0, events)
         every = max(1, round(ENVELOPE_STEP / job.step))
@@ -189,13 +189,6 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
     found = {key: values[name] for key, name in METRICS.items()}
     message = "" if judged.status == CONVERGED else judged.reason
     return RunResult(job.run_id, judged.status, message, found, s_norm)
-
-
-def _event_ends(events) -> list[float]:
-    """When each timed event of `events` (None: none) has done its change, s
-    (its time plus its ramp; those > 0): for the floor, as a plant event."""
-    ends = [e.time + e.ramp for e in events.events] if events is not None else []
-    return [t for t in ends if t > 0]
 
 
 _parsed = functools.lru_cache(maxsize=None)(parse_metric)

@@ -7,14 +7,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cosim import CoSimulationError, System, simulate_system
+from ..cosim import CoSimulationError, System, read_events, simulate_system
 from ..cosim.instance import read_description
 from ..cosim.names import NameProblem, split_name
 from ..cosim.options import RunOptions, run_options
 from .closed_loop import SCENARIOS, system
 from .options import PAPER_STEP
 from .plots import COLUMNS
-from .verdict import plant_events
+from .verdict import event_ends, plant_events
 
 __all__ = ["PAPER_STEP", "STUDY_OPTIONS", "STUDY_COLUMNS", "StudyRun", "run", "recorded",
            "record_problems"]
@@ -85,7 +85,8 @@ class StudyRun:
     scenario : its scenario
     data : the recorded table
     wall_time : s
-    events : the plant's event times, s (verdict.plant_events of its start values)
+    events : the plant's event times, s (verdict.plant_events of its start
+        values, and verdict.event_ends of its timed events)
     error : why it stopped early (None if it did not)
     failure : the exception that stopped it (None if none did)
     """
@@ -130,6 +131,8 @@ def run(models: Path, scenario: str = "paper", stop_time: float | None = None,
                          {**settings, "parameter_set": scenario})
     closed_loop = system(models, controller, plant, fmus)
     events = plant_events({**closed_loop.parameter_sets[scenario], **(start_values or {})})
+    timed = chosen.events
+    events += event_ends(read_events(timed) if isinstance(timed, (str, Path)) else timed)
     start = time.perf_counter()
     try:
         data = simulate_system(closed_loop, options=chosen)

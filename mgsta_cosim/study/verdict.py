@@ -22,7 +22,7 @@ import numpy as np
 from ..equations.robot import PlantEffects
 
 __all__ = ["REACHED", "DWELL", "GROWTH", "LARGE", "SETTLE", "CONVERGED", "NOT_CONVERGED",
-           "DIVERGED", "STATUSES", "Verdict", "reaching_time", "verdict", "plant_events",
+           "DIVERGED", "STATUSES", "Verdict", "reaching_time", "verdict", "plant_events", "event_ends",
            "floor_start"]
 
 REACHED = 1e-2
@@ -100,6 +100,19 @@ def verdict(t: np.ndarray, s_norm: np.ndarray) -> Verdict:
              else f"||s|| = {s_norm[-1]:.3g} at the end")
     return Verdict(NOT_CONVERGED, f"||s|| did not settle below {REACHED:g}: {where} "
                                   f"(peak {second:.3g} in the second half, {first:.3g} in the first)")
+
+
+def event_ends(events) -> list[float]:
+    """When each timed event of a run (cosim.events.Events; None: none) has
+    done its change, s: its time plus its ramp, those > 0; for the floor,
+    as a plant event.
+
+    Parameters
+    ----------
+    events : the run's Events, or None
+    """
+    ends = [e.time + e.ramp for e in events.events] if events is not None else []
+    return [t for t in ends if t > 0]
 
 
 def plant_events(values: dict) -> list[float]:

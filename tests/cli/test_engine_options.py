@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from c_fmus import built_fmus
-from mgsta_cosim.cosim import Component, Connection, System, read_csv, write_ssp
+from mgsta_cosim import study
+from mgsta_cosim.cosim import Component, Connection, Event, Events, System, read_csv, write_ssp
 
 H = 0.1
 
@@ -138,3 +139,12 @@ def test_run_refuses_a_bad_events_file_before_anything_is_written(cli, models, t
     done = cli("run", "--models", models, "--events", path)
     assert done.returncode == 2 and "set must be a table" in done.stderr
     assert done.stdout == "" and not (tmp_path / "out").exists()
+
+
+@pytest.mark.slow
+def test_a_timed_event_is_a_plant_event_for_the_floor(models, tmp_path):
+    path = events_file(tmp_path, '[[event]]\ntime = 0.5\nramp = 0.25\nset = { "robot.w[1]" = 1 }\n')
+    by_file = study.run(models, stop_time=1.0, fmus="native", events=path)
+    given = Events([Event(0.5, {"robot.w[1]": 1.0}, 0.25)])
+    assert by_file.events == study.run(models, stop_time=1.0, fmus="native", events=given).events
+    assert by_file.events == [0.75]          # the floor is measured from 2 s after it ends
