@@ -338,8 +338,10 @@ def _quiet_distributed() -> None:
     """Silence distributed's loggers in this process below CRITICAL: a
     campaign stopped part-way closes its client and cluster mid-operation
     (a scatter, a gather), which the scheduler (in this process for
-    "local-dask") would log as a traceback on stderr."""
-    for name in ("distributed", "tornado"):
+    "local-dask") would log as a traceback on stderr; so would asyncio, for
+    a comm task of the scheduler's that the close left failed ("Task
+    exception was never retrieved", seen on a loaded machine)."""
+    for name in ("distributed", "tornado", "asyncio"):
         logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
