@@ -8,10 +8,15 @@ the returned status itself) and the FMU's own log messages.
 loaded (a zip, not truncated, within MAX_UNPACKED_SIZE, one valid FMI 2.0
 co-simulation modelDescription.xml, a modelIdentifier that is a plain C
 identifier, a binary for this platform) and says in one line what is wrong.
+What it read is kept by the file's SHA-256 (a file of the same content is
+not checked and parsed again); `RunFmus` unpacks and loads each FMU file of
+a run once, its instances sharing the loaded binary where FMI allows.
 """
 from __future__ import annotations
 
+import copy
 import ctypes
+import hashlib
 import os
 import re
 import shutil
@@ -32,7 +37,7 @@ from .errors import CoSimulationError
 from .options import MAX_UNPACKED_SIZE
 from .status import Status, failed, status_name
 
-__all__ = ["FmuInstance", "FmuLibrary", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES",
+__all__ = ["FmuInstance", "FmuLibrary", "RunFmus", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES",
            "SETTABLE", "MAX_UNPACKED_SIZE", "value_type", "shared_callbacks", "release",
            "read_description", "read_archive", "one_line"]
 
@@ -142,12 +147,29 @@ def read_description(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
     return md
 
 
+READ_CACHE_SIZE = 64
+"""How many files' model descriptions read_archive keeps (by content)."""
+_READ: dict[tuple[str, int], tuple] = {}
+"""(SHA-256 of an FMU file, limit) -> (ModelDescription, entry names) it read."""
+
+
+def _digest(path: Path) -> str:
+    """The SHA-256 of the file at `path` (hex)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
 def read_archive(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
     """The model description of the FMU file `fmu` and its archive's entry names.
 
     Checked as an archive (a zip, not truncated or damaged, no entry twice,
     within `limit` bytes declared uncompressed, one valid modelDescription.xml)
-    but not whether the master can run it here.
+    but not whether the master can run it here. A file of the same content
+    (SHA-256) as one read before under the same `limit` gets what was read
+    then (the same objects: not to be changed), without checking it again.
 
     Parameters
     ----------
@@ -164,6 +186,36 @@ def read_archive(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
         with one line (without the file's name)
     """
     path = Path(fmu)
+    try:
+        key = (_digest(path), limit)
+    except OSError:  # not a file that can be read: said as before, nothing kept
+        return _check_and_parse(path, limit)
+    if key in _READ:
+        return _READ[key]
+    read = _check_and_parse(path, limit)
+    while len(_READ) >= READ_CACHE_SIZE:
+        del _READ[next(iter(_READ))]
+    _READ[key] = read
+    return read
+
+
+def _check_and_parse(path: Path, limit: int):
+    """read_archive's checks and parse of the file at `path` (`limit` in bytes).
+
+    Parameters
+    ----------
+    path : the FMU file
+    limit : in bytes
+
+    Returns
+    -------
+    (fmpy's ModelDescription, the entry names)
+
+    Raises
+    ------
+    CoSimulationError
+        with one line (without the file's name)
+    """
     if not zipfile.is_zipfile(path):
         raise CoSimulationError("not a zip archive (or a truncated one)")
     try:
@@ -276,6 +328,10 @@ class LoadedFmu:
     unzipdir : the folder it is unpacked into
     fmu : the fmpy wrapper (its `dll`)
     stamp : the file's (size, mtime) when it was read
+    users : the instances of a run that use it (RunFmus), which unloads it
+        when the last one is freed
+    corrupted : one of its instances ended in fmi2Fatal: no function of its
+        binary is called again (it stays loaded)
 
     Raises
     ------
@@ -290,6 +346,7 @@ class LoadedFmu:
         self.md = read_description(self.path)
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.in_use = False
+        self.users, self.corrupted = 0, False
         self.unzipdir = tempfile.mkdtemp(prefix="mgsta_fmu_")
         step, cwd = "it cannot be unpacked", os.getcwd()
         try:
@@ -310,6 +367,16 @@ class LoadedFmu:
             self.fmu.freeLibrary()
         finally:
             shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+    def leave(self) -> None:
+        """One instance of a run no longer uses it: after the last, unload
+        the binary (unless corrupted) and remove the unpacked folder."""
+        self.users -= 1
+        if self.users == 0:
+            if self.corrupted:
+                shutil.rmtree(self.unzipdir, ignore_errors=True)
+            else:
+                self.close()
 
 
 def file_stamp(path: Path) -> tuple[int, int]:
@@ -383,17 +450,54 @@ class FmuLibrary:
         return False
 
 
+class RunFmus:
+    """The FMUs of one run without a library: each FMU file unpacked and
+    loaded once, its instances sharing the loaded binary (several
+    fmi2Instantiate on one library, as FMI 2.0 allows unless the FMU says
+    canBeInstantiatedOnlyOncePerProcess; such an FMU gets a copy for each
+    instance). The last instance of a copy freed unloads it.
+    """
+
+    def __init__(self):
+        self.loads: dict[Path, LoadedFmu] = {}
+
+    def instance(self, name: str, fmu: Path | str) -> "FmuInstance":
+        """A new FmuInstance of the FMU file `fmu`, from the copy its other
+        instances of this run use (loaded now for the first).
+
+        Parameters
+        ----------
+        name : the instance's name
+        fmu : the FMU file
+
+        Raises
+        ------
+        CoSimulationError
+            for a file the master cannot load
+        """
+        key = Path(fmu).resolve()
+        loaded = self.loads.get(key)
+        if loaded is None:
+            loaded = LoadedFmu(key)
+            if not loaded.md.coSimulation.canBeInstantiatedOnlyOncePerProcess:
+                self.loads[key] = loaded
+        return FmuInstance(name, fmu, loaded)
+
+
 class FmuInstance:
     """A loaded (not yet instantiated) FMU.
 
-    Loaded for this instance alone, or the copy `loaded` of an FmuLibrary.
+    Loaded for this instance alone, a copy `loaded` shared by the instances
+    of a run (RunFmus), or the copy `loaded` of an FmuLibrary.
 
     Parameters
     ----------
     name : its name in the system
     fmu : the FMU file
-    loaded : a copy of an FmuLibrary, or None: loaded for this instance alone
-    library : that library, to hand the copy back (with `loaded`)
+    loaded : a copy of a RunFmus or of an FmuLibrary, or None: loaded for
+        this instance alone
+    library : the library of `loaded`, to hand the copy back (None: not a
+        library's)
 
     Raises
     ------
@@ -406,14 +510,32 @@ class FmuInstance:
                  library: FmuLibrary | None = None):
         self.name = name
         self.path = Path(fmu)
-        self.own = loaded is None
+        self.own = library is None
         self.loaded = LoadedFmu(self.path) if loaded is None else loaded
         self.library = library
+        self.left = not self.own  # whether it no longer counts as a user of its copy
+        if self.own:
+            self.loaded.users += 1
         self.md, self.variables = self.loaded.md, self.loaded.variables
-        self.unzipdir, self.fmu = self.loaded.unzipdir, self.loaded.fmu
+        self.unzipdir = self.loaded.unzipdir
+        self.fmu = copy.copy(self.loaded.fmu)  # the binary shared, its component its own
         self.log: list[tuple[str, str]] = []
-        self.instantiated = False
+        self._instantiated = False
         self.used = False
+
+    @property
+    def instantiated(self) -> bool:
+        """Whether it is instantiated and may be called: no instance of its
+        binary ended in fmi2Fatal. Set False without `free` (as the master
+        does after fmi2Fatal), the binary is corrupted for every instance
+        of it: none is called or freed again, and it stays loaded."""
+        return self._instantiated and not self.loaded.corrupted
+
+    @instantiated.setter
+    def instantiated(self, value: bool) -> None:
+        if self._instantiated and not value:
+            self.loaded.corrupted = True
+        self._instantiated = value
 
     def messages(self) -> str:
         """The FMU's last log messages, for error reports."""
@@ -453,7 +575,7 @@ class FmuInstance:
             ctypes.byref(callbacks), 0, 0)
         if not fmu.component:
             raise FmuFailure(self, "fmi2Instantiate", Status.ERROR)
-        self.instantiated = self.used = True
+        self._instantiated = self.used = True
 
     def set_start(self, name: str, value) -> None:
         """Set the start value of variable `name`, converted to its type
@@ -476,19 +598,18 @@ class FmuInstance:
             raise FmuFailure(self, f"set {name}", status)
 
     def free(self) -> None:
-        """fmi2FreeInstance (if instantiated); then, loaded for this instance
-        alone, unload it and remove the unpacked folder, else hand the copy
-        back to its library (which forgets a copy left after fmi2Fatal)."""
+        """fmi2FreeInstance (if instantiated); then, loaded for this run,
+        leave the copy (the last instance of it unloads it and removes the
+        unpacked folder), else hand the copy back to its library (which
+        forgets a copy left after fmi2Fatal)."""
         try:
             if self.instantiated:
-                self.instantiated = False
-                if self.own:
-                    self.fmu.freeInstance()
-                else:
-                    self.raw("fmi2FreeInstance")(self.fmu.component)
+                self._instantiated = False
+                self.raw("fmi2FreeInstance")(self.fmu.component)
             elif self.used and not self.own:
                 self.library.discard(self.loaded)
         finally:
-            if self.own:
-                shutil.rmtree(self.unzipdir, ignore_errors=True)
+            if not self.left:
+                self.left = True
+                self.loaded.leave()
             self.loaded.in_use = False

@@ -15,7 +15,7 @@ import warnings
 from pathlib import Path
 
 from .errors import CoSimulationError, shown
-from .instance import SETTABLE, TYPES, FmuInstance, value_type
+from .instance import SETTABLE, TYPES, RunFmus, value_type
 from .names import NameProblem, split_name
 from .values import INT32, is_int32
 
@@ -171,6 +171,7 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
     problems = check.problems
     problems += known
     seen = set()
+    loader = RunFmus() if library is None else library
     for comp in components:
         if comp.name in seen or "." in comp.name or not comp.name:
             problems.append(f"instance name '{comp.name}' is empty, holds a '.' or is used twice")
@@ -185,8 +186,7 @@ def check_system(components, connections, instances: dict, inputs=None, record=N
             check.missing.add(comp.name)
             continue
         try:
-            instances[comp.name] = (FmuInstance(comp.name, path) if library is None
-                                    else library.instance(comp.name, path))
+            instances[comp.name] = loader.instance(comp.name, path)
         except CoSimulationError as exc:
             problems.append(f"{comp.name}: cannot load {path.name}: {exc}")
             check.missing.add(comp.name)
