@@ -8,9 +8,11 @@ the strongest peers, side by side in one run.
    our master (Gauss-Seidel, Jacobi) against ecos's Python API on the same
    SSP; and ours with the SSP opened once and the FMUs loaded once
    (FmuLibrary), the steady state of a campaign.
-2. A generic SSP of the tests' small native C FMUs: a chain of six
-   (integrator -> five gains with direct feedthrough, the last fed back),
-   10 s at 1 ms, ours against ecos, end to end.
+2. A generic SSP of the tests' small native C FMUs: a chain of sixteen
+   (integrator -> fifteen gains with direct feedthrough, the last fed
+   back; two FMU files), ours against ecos from the file: the fixed cost
+   (a run of one step: unpack, load, instantiate, initialize) and 1 s and
+   10 s at 1 ms end to end.
 3. One native FMU (the native controller, constant inputs), per step: our
    master against FMPy's `simulate_fmu` (the difference of a 10 s and a
    1 s run, so that loading cancels out).
@@ -47,23 +49,23 @@ N = round(STOP / STEP)
 INPUTS = {"q[1]": 0.1, "q[3]": 0.3, "qd[1]": 1.0, "qd[2]": 1.0, "dqd[1]": 0.5}
 
 
-def ecos_run(ssp: Path, parameter_set: str | None) -> None:
-    """ecos: load the SSP, initialize, N steps natively in one call."""
+def ecos_run(ssp: Path, parameter_set: str | None, stop: float = STOP) -> None:
+    """ecos: load the SSP, initialize, the steps to `stop` natively in one call."""
     ecospy = load_ecospy()
     ecospy.EcosLib.set_log_level("warn")
     sim = ecospy.EcosSimulation(ssp_path=str(ssp), step_size=STEP)
     try:
         sim.init(parameter_set=parameter_set)
-        sim.step(N)
+        sim.step(round(stop / STEP))
         sim.terminate()
     finally:
         sim.free()
 
 
 def chain_ssp(folder: Path) -> Path:
-    """integrator -> g1 -> ... -> g5 -> integrator (gains of direct feedthrough)."""
+    """integrator -> g1 -> ... -> g15 -> integrator (gains of direct feedthrough)."""
     fmus = built_fmus()
-    gains = [f"g{i}" for i in range(1, 6)]
+    gains = [f"g{i}" for i in range(1, 16)]
     comps = [Component("int", fmus["Integrator"])] + [Component(g, fmus["Gain"]) for g in gains]
     names = ["int.x"] + [f"{g}.y" for g in gains]
     links = [Connection(src, f"{g}.u") for src, g in zip(names, gains)]
@@ -94,6 +96,24 @@ def end_to_end(title: str, ssp: Path, parameter_set: str, repeat: int) -> None:
     for name in ("master GS, from the file", "master Jacobi, from the file",
                  "master GS, opened + FmuLibrary"):
         print(f"   {name} / ecos = {min(times[name]) / ecos:.2f} (goal <= 1.0, then <= 0.5)")
+
+
+def chain_cost(ssp: Path, repeat: int) -> None:
+    """Case 2: the chain from the file, ours (Gauss-Seidel) and ecos, one
+    step (the fixed cost), 1 s and 10 s."""
+    stops = {"one step": STEP, "1 s": 1.0, f"{STOP:g} s": STOP}
+    cases = {}
+    for label, stop in stops.items():
+        cases[f"master, {label}"] = (lambda stop=stop: simulate_system(
+            ssp, stop, STEP, parameter_set="base"))
+        cases[f"ecos, {label}"] = lambda stop=stop: ecos_run(ssp, "base", stop)
+    times = alternate(cases, repeat)
+    print("2. chain of sixteen native test FMUs (Chain.ssp, two FMU files), from the file")
+    for name, samples in times.items():
+        print(f"   {name:34s} {best_median(samples)}")
+    for label in stops:
+        ratio = min(times[f"master, {label}"]) / min(times[f"ecos, {label}"])
+        print(f"   {label:8s} master / ecos = {ratio:.2f} (goal <= 1.0)")
 
 
 def single_fmu(fmu: Path, repeat: int) -> None:
@@ -180,8 +200,7 @@ def main() -> None:
     print(f"{STOP:g} s at {STEP:g} s ({N} steps), {args.repeat} runs each")
     end_to_end("1. all-native closed loop (ClosedLoopNative.ssp)", native_ssp, "paper", args.repeat)
     with tempfile.TemporaryDirectory() as tmp:
-        end_to_end("2. chain of six native test FMUs (Chain.ssp)", chain_ssp(Path(tmp)), "base",
-                   args.repeat)
+        chain_cost(chain_ssp(Path(tmp)), args.repeat)
     single_fmu(args.models / "MGSTAControllerNative.fmu", args.repeat)
     paper_end_to_end(native_ssp, args.repeat)
     pythonfmu_loop(args.models / "ClosedLoop.ssp", max(1, args.repeat // 2))
