@@ -21,6 +21,7 @@ import os
 import re
 import shutil
 import tempfile
+import threading
 import zipfile
 import zlib
 from collections import Counter
@@ -151,6 +152,8 @@ READ_CACHE_SIZE = 64
 """How many files' model descriptions read_archive keeps (by content)."""
 _READ: dict[tuple[str, int], tuple] = {}
 """(SHA-256 of an FMU file, limit) -> (ModelDescription, entry names) it read."""
+_READ_LOCK = threading.Lock()
+"""Guards _READ (a campaign's worker threads read FMUs at once)."""
 
 
 def _digest(path: Path) -> str:
@@ -190,12 +193,14 @@ def read_archive(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE):
         key = (_digest(path), limit)
     except OSError:  # not a file that can be read: said as before, nothing kept
         return _check_and_parse(path, limit)
-    if key in _READ:
-        return _READ[key]
-    read = _check_and_parse(path, limit)
-    while len(_READ) >= READ_CACHE_SIZE:
-        del _READ[next(iter(_READ))]
-    _READ[key] = read
+    with _READ_LOCK:
+        read = _READ.get(key)
+    if read is None:
+        read = _check_and_parse(path, limit)
+        with _READ_LOCK:
+            while len(_READ) >= READ_CACHE_SIZE:
+                del _READ[next(iter(_READ))]
+            _READ[key] = read
     return read
 
 

@@ -162,3 +162,15 @@ def test_a_file_of_the_same_content_is_not_parsed_again_a_changed_one_is(fmus, c
     second.write_bytes(b"not a zip")
     with pytest.raises(CoSimulationError, match="not a zip archive"):
         instance_module.read_description(second)
+
+
+def test_the_kept_descriptions_are_bounded_and_by_limit(fmus, counted, monkeypatch):
+    monkeypatch.setattr(instance_module, "READ_CACHE_SIZE", 1)
+    instance_module.read_description(fmus["Gain"])
+    instance_module.read_description(fmus["Integrator"])  # Gain's forgotten
+    instance_module.read_description(fmus["Gain"])
+    assert counted["parsed"] == 3
+    size = fmus["Gain"].stat().st_size  # stored uncompressed: about its declared size
+    with pytest.raises(CoSimulationError, match="more than the limit of 10 bytes"):
+        instance_module.read_description(fmus["Gain"], limit=10)
+    assert instance_module.read_description(fmus["Gain"], limit=100 * size) is not None
