@@ -1,4 +1,4 @@
-"""Compiling the engine's own C (the step loop) with the system compiler.
+"""Compiling the engine's own C and C++ (step loop, CSV float text) with the system compiler.
 
 The compiler is $CC if set, else the one Python was built with, else
 `cc`; a compile taking longer than $MGSTA_COSIM_CC_TIMEOUT seconds
@@ -111,11 +111,13 @@ def cache_dir() -> Path:
 
 
 def _compile(source: Path, output: Path, cc: str) -> None:
-    """Compile the C file `source` into the shared library `output` (C99, -O2, linked with libm).
+    """Compile `source` into the shared library `output` (-O2, linked with libm).
+
+    A .cpp file is compiled as C++17 and linked with libstdc++, any other as C99.
 
     Parameters
     ----------
-    source : the C file
+    source : the C or C++ file
     output : the shared library written
     cc : the compiler command
 
@@ -127,8 +129,12 @@ def _compile(source: Path, output: Path, cc: str) -> None:
         words = shlex.split(cc)
     except ValueError:
         raise CompileError(f"the compiler command {cc!r} is not a valid command line") from None
-    cmd = [*words, "-shared", "-fPIC", "-O2", "-std=c99", "-D_POSIX_C_SOURCE=199309L",
-           "-o", str(output), str(source), "-lm"]
+    if source.suffix == ".cpp":  # C++17, linked with its library
+        language, libraries = ["-std=c++17"], ["-lstdc++", "-lm"]
+    else:
+        language, libraries = ["-std=c99", "-D_POSIX_C_SOURCE=199309L"], ["-lm"]
+    cmd = [*words, "-shared", "-fPIC", "-O2", *language, "-o", str(output), str(source),
+           *libraries]
     timeout = compile_timeout()
     try:
         status, err = run_compiler(cmd, timeout)
@@ -215,7 +221,7 @@ def _write_atomically(folder: Path, target: Path, prefix: str, write) -> None:
 
 
 def cached_library(source: Path) -> Path:
-    """The shared library compiled from the C file `source`, from the private cache folder.
+    """The shared library compiled from the C or C++ file `source`, from the private cache folder.
 
     Its digest is checked; it is compiled there first if it is not yet or fails
     the check (written under a temporary name and renamed, so parallel runs
@@ -223,7 +229,7 @@ def cached_library(source: Path) -> Path:
 
     Parameters
     ----------
-    source : the C file
+    source : the C or C++ file
 
     Returns
     -------

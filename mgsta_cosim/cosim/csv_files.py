@@ -3,13 +3,17 @@
 Names are quoted per RFC 4180 when they need it (FMI allows `m[1,2]`: a
 name holding a comma, a double quote, a line break or `#` is written in
 double quotes, an inner quote doubled), and `read_csv` reads them back.
-Rows are written as whole lines with plain `os.write` calls: a write that
+Values are written as Python's shortest round-trip repr writes them and
+read back exactly, both in compiled C++ where it can be (float_text.py),
+else by Python's repr and NumPy's loadtxt. Rows are written as whole
+lines with plain `os.write` calls: a write that
 fails part-way (a full or read-only file system, a file size limit) is cut
 back to the last complete row, so the file never ends in half a line.
 """
 from __future__ import annotations
 
 import csv
+import io
 import os
 import warnings
 from pathlib import Path
@@ -17,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CoSimulationError
+from .float_text import format_rows, parse_rows
 
 __all__ = ["CsvWriter", "CsvWriteError", "write_csv", "read_csv", "table", "quote"]
 
@@ -128,8 +133,10 @@ class CsvWriter:
             if the file cannot take them
         """
         if len(rows) and not self.failed:
-            self._append("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist())
-                         .encode("utf-8"))
+            text = format_rows(rows) if rows.dtype == np.float64 else None
+            if text is None:  # no compiled float text: Python's repr, the same bytes
+                text = "".join(",".join(map(repr, r)) + "\n" for r in rows.tolist()).encode()
+            self._append(text)
 
     def note(self, text: str) -> None:
         """Append `text` as a comment line `# ...` (skipped by read_csv), only
@@ -192,9 +199,13 @@ def read_csv(path: Path) -> np.ndarray:
             raise CoSimulationError(f"{path}: not a CSV header of column names ({exc})") from None
         if not names:
             raise CoSimulationError(f"{path}: no header of column names")
+        rest = file.read()
+    rows = parse_rows(rest.encode("utf-8"), len(names))
+    if rows is None:  # not plain rows (or no compiled float text): NumPy reads and judges them
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # a header without rows
-            rows = np.loadtxt((line for line in file), delimiter=",", comments="#", ndmin=2)
+            rows = np.loadtxt(io.StringIO(rest, newline=""), delimiter=",", comments="#",
+                              ndmin=2)
     if rows.size and rows.shape[1] != len(names):
         raise CoSimulationError(f"{path}: {rows.shape[1]} fields a row, the header has "
                                 f"{len(names)}")
