@@ -33,8 +33,8 @@ from pathlib import Path
 
 from timing import alternate, benchmark_args, best_median, timed
 
-from mgsta_cosim.cosim import (Component, Connection, FmuLibrary, System, open_ssp, simulate,
-                               simulate_system, write_ssp)
+from mgsta_cosim.cosim import (Component, Connection, FmuLibrary, System, csv_files, open_ssp,
+                               simulate, simulate_system, write_ssp)
 from mgsta_cosim.fmus.toolchain import source_dir
 
 TESTS = Path(__file__).resolve().parents[1] / "tests"
@@ -134,18 +134,37 @@ def plain_c_loop() -> float:
     return float(out[0])
 
 
+def python_text(run):
+    """`run` with the CSV written by Python's repr and read back by loadtxt (before #24)."""
+    def before():
+        fast = csv_files.format_rows, csv_files.parse_rows
+        csv_files.format_rows = csv_files.parse_rows = lambda *args: None
+        try:
+            return run()
+        finally:
+            csv_files.format_rows, csv_files.parse_rows = fast
+    return before
+
+
 def paper_end_to_end(ssp: Path, repeat: int) -> None:
     """Case 4: the all-native paper scenario, in memory and with the CSV."""
     library = FmuLibrary()
     with tempfile.TemporaryDirectory() as tmp, open_ssp(ssp) as system:
         csv = Path(tmp) / "paper.csv"
+
+        def from_file(**options):
+            return lambda: simulate_system(ssp, STOP, STEP, parameter_set="paper", **options)
+
+        def loaded(**options):
+            return lambda: simulate_system(system, STOP, STEP, parameter_set="paper",
+                                           library=library, **options)
         cases = {
-            "in memory, from the file": lambda: simulate_system(ssp, STOP, STEP,
-                                                                parameter_set="paper"),
-            "with the CSV, from the file": lambda: simulate_system(
-                ssp, STOP, STEP, parameter_set="paper", output_file=csv),
-            "in memory, opened + FmuLibrary": lambda: simulate_system(
-                system, STOP, STEP, parameter_set="paper", library=library),
+            "in memory, from the file": from_file(),
+            "with the CSV, from the file": from_file(output_file=csv),
+            "the CSV by repr, from the file": python_text(from_file(output_file=csv)),
+            "in memory, opened + FmuLibrary": loaded(),
+            "with the CSV, opened + FmuLibrary": loaded(output_file=csv),
+            "the CSV by repr, opened + library": python_text(loaded(output_file=csv)),
         }
         times = alternate(cases, repeat)
 
@@ -156,10 +175,17 @@ def paper_end_to_end(ssp: Path, repeat: int) -> None:
     print(f"4. all-native paper scenario ({ssp.name}, {STOP:g} s), simulate_system")
     for name, samples in times.items():
         print(f"   {name:34s} {best_median(samples)}   RTF {STOP / min(samples):8.0f}")
+    for where, memory, text, before in (
+            ("from the file", "in memory, from the file", "with the CSV, from the file",
+             "the CSV by repr, from the file"),
+            ("opened + FmuLibrary", "in memory, opened + FmuLibrary",
+             "with the CSV, opened + FmuLibrary", "the CSV by repr, opened + library")):
+        print(f"   RTF with the CSV / in memory, {where}: {min(times[memory]) / min(times[text]):.2f}"
+              f" (goal >= 0.5; by repr {min(times[memory]) / min(times[before]):.2f})")
     plain = plain_c_loop()
     print(f"   master per step (opened + loaded) {min(steps) * 1e9:8.0f} ns; plain C loop "
-          f"{plain:6.0f} ns; ratio {min(steps) * 1e9 / plain:.1f}")
-    print("   goals: RTF >= 1000 in memory, >= 200 with the CSV")
+          f"{plain:6.0f} ns; ratio {min(steps) * 1e9 / plain:.1f} (goal <= 2.5)")
+    print("   goals: RTF >= 1000 in memory, >= 0.5 x that with the CSV")
 
 
 def pythonfmu_loop(ssp: Path, repeat: int) -> None:
