@@ -7,7 +7,8 @@
  * fmi2Error with a logged reason and changes nothing: a set call checks
  * its whole batch before it sets anything, a state to restore passes
  * the setters' checks (state_refused) before it replaces the instance's,
- * and a step is computed into a copy kept only when it is finite.
+ * and a step is computed into a copy kept only when it is finite (or, for
+ * a model with MODEL_STEP_EXTRA, in place with what it writes restored).
  */
 #include <limits.h>
 #include <math.h>
@@ -450,15 +451,23 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
 
 /* --- FMI 2.0: co-simulation ---------------------------------------------- */
 
-/* 1 if every values[vr] and extra[i] of `st` is finite, else 0 with the
- * first that is not, as "<name> = <value>", in what[]. */
-static int finite_state(const ModelState *st, char what[REASON_SIZE]) {
+/* 1 if every values[vr] of `st` is finite, else 0 with the first that is
+ * not, as "<name> = <value>", in what[]. */
+static int finite_values(const ModelState *st, char what[REASON_SIZE]) {
     for (int vr = 0; vr < N_VARIABLES; vr++)
         if (!isfinite(st->values[vr])) {
             snprintf(what, REASON_SIZE, "%s = %g", VARIABLES[vr].name,
                      unsigned_nan(st->values[vr]));
             return 0;
         }
+    return 1;
+}
+
+#ifndef MODEL_STEP_EXTRA
+/* 1 if every values[vr] and extra[i] of `st` is finite, else 0 with the
+ * first that is not, as "<name> = <value>", in what[]. */
+static int finite_state(const ModelState *st, char what[REASON_SIZE]) {
+    if (!finite_values(st, what)) return 0;
     for (int i = 0; i < N_EXTRA; i++)
         if (!isfinite(st->extra[i])) {
             snprintf(what, REASON_SIZE, "extra[%d] = %g", i, unsigned_nan(st->extra[i]));
@@ -466,6 +475,56 @@ static int finite_state(const ModelState *st, char what[REASON_SIZE]) {
         }
     return 1;
 }
+#endif
+
+#ifdef MODEL_STEP_EXTRA
+/* The step of fmi2DoStep (outputs at t up to date) with a model's
+ * model_step_extra: in place, what it may change kept to be restored when
+ * it is refused, as if it had been computed into a copy. */
+static fmi2Status commit_step(Instance *inst, double t, double h, char what[REASON_SIZE]) {
+    ModelState *st = &inst->st;
+    int ranges[MODEL_STEP_EXTRA][2], n = model_step_extra(st, ranges), saved = 0;
+    double values[N_VARIABLES], extra[N_EXTRA], time = st->time;
+    int outputs_valid = st->outputs_valid;
+    const char *reason;
+    memcpy(values, st->values, sizeof values);
+    for (int r = 0; r < n; r++) {
+        memcpy(extra + saved, st->extra + ranges[r][0], (size_t)ranges[r][1] * sizeof(double));
+        saved += ranges[r][1];
+    }
+    reason = model_step(st, t, h);
+    if (!reason) {
+        st->time = t + h;
+        st->outputs_valid = 0;
+        update_outputs(st);
+    }
+    int finite = !reason && finite_values(st, what);
+    for (int r = 0; r < n && finite; r++)
+        for (int i = ranges[r][0]; i < ranges[r][0] + ranges[r][1]; i++)
+            if (!isfinite(st->extra[i])) {
+                snprintf(what, REASON_SIZE, "extra[%d] = %g", i, unsigned_nan(st->extra[i]));
+                finite = 0;
+                break;
+            }
+    if (!finite) {  /* refused: the state at t again */
+        memcpy(st->values, values, sizeof values);
+        for (int r = 0, at = 0; r < n; at += ranges[r][1], r++)
+            memcpy(st->extra + ranges[r][0], extra + at, (size_t)ranges[r][1] * sizeof(double));
+        st->time = time;
+        st->outputs_valid = outputs_valid;
+        if (reason) return fail(inst, "fmi2DoStep: %s", reason);
+        return fail(inst, "fmi2DoStep: the step from t = %g over h = %g gives %s, not finite: "
+                    "refused, the state at t = %g is kept", t, h, what, t);
+    }
+#ifdef MODEL_STEP_WARNING
+    if (!inst->warned && model_step_warning(st, h, what, REASON_SIZE)) {
+        inst->warned = 1;
+        return log_status(inst, fmi2Warning, "fmi2DoStep: %s", what);
+    }
+#endif
+    return fmi2OK;
+}
+#endif
 
 /* The step is computed into a copy of the state, its outputs at t + h
  * with it: committed only when all of it is finite, else refused with the
@@ -474,8 +533,6 @@ static int finite_state(const ModelState *st, char what[REASON_SIZE]) {
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    ModelState next;
-    const char *reason;
     char what[REASON_SIZE];
     INSTANCE("fmi2DoStep", MODE_STEP);
     (void)noSetFMUStatePriorToCurrentPoint;
@@ -484,8 +541,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     if (!(communicationStepSize > 0.0 && isfinite(communicationStepSize)))
         return fail(inst, "fmi2DoStep: step size %g must be > 0 and finite", communicationStepSize);
     update_outputs(&inst->st);
-    next = inst->st;
-    reason = model_step(&next, currentCommunicationPoint, communicationStepSize);
+#ifdef MODEL_STEP_EXTRA
+    return commit_step(inst, currentCommunicationPoint, communicationStepSize, what);
+#else
+    ModelState next = inst->st;
+    const char *reason = model_step(&next, currentCommunicationPoint, communicationStepSize);
     if (reason) return fail(inst, "fmi2DoStep: %s", reason);
     next.time = currentCommunicationPoint + communicationStepSize;
     next.outputs_valid = 0;
@@ -502,6 +562,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     }
 #endif
     return fmi2OK;
+#endif
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {

@@ -92,12 +92,25 @@ void model_outputs(ModelState *st);
 
 /* Advance the state over the communication step [t, t + h] (s); the
  * outputs at t are up to date on entry. `st` is a copy of the instance's
- * state. NULL on success (the core then sets st->time = t + h, computes
+ * state (the state itself with MODEL_STEP_EXTRA, below). NULL on success (the core then sets st->time = t + h, computes
  * the outputs at t + h and keeps the copy only if every value and extra[]
  * is finite, else fmi2DoStep is fmi2Error naming the first that is not),
  * else the reason: fmi2DoStep logs it and returns fmi2Error; either way a
  * refused step leaves the instance as it was. */
 const char *model_step(ModelState *st, double t, double h);
+
+#ifdef MODEL_STEP_EXTRA
+/* Optional, for a model whose model_config.h defines MODEL_STEP_EXTRA (the
+ * most ranges it returns) and whose extra[] is large (e.g. a history): the
+ * ranges of extra[] that model_step(st, ...) may write, as (first, count)
+ * pairs in ranges[], in increasing order and not overlapping; returns their
+ * number. The core then steps the instance's state in place, keeping a
+ * copy of the rest of it (times, values[], those ranges) to restore on a
+ * refusal, and checks only those ranges of extra[] for finiteness (the
+ * rest is unchanged, and finite: every state the core keeps is), so a step
+ * gives the same state, status and message as on a whole copy. */
+int model_step_extra(const ModelState *st, int ranges[][2]);
+#endif
 
 #ifdef MODEL_STEP_WARNING
 #include <stddef.h>

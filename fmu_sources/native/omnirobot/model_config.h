@@ -22,5 +22,7 @@
 #define EXTRA_APPLIED (EXTRA_STEPS + 1)
 #define EXTRA_HISTORY (EXTRA_APPLIED + 4)
 #define N_EXTRA (EXTRA_HISTORY + (SENSOR_MAX_DELAY_STEPS + 1) * SENSOR_CHANNELS)
+#define MODEL_STEP_EXTRA 3  /* a step writes extra[0 .. EXTRA_HISTORY) and one or two
+                               history slots (model_step_extra): stepped in place */
 
 #endif

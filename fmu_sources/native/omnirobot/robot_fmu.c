@@ -175,6 +175,24 @@ void model_outputs(ModelState *st) {
     memcpy(&x[VR_dqm], reported + N_AXES, N_AXES * sizeof(double));
 }
 
+/* What model_step(st) writes in extra[]: the constants, the count and the
+ * voltages before the history, the slot of m_(k+1) and, at k = 0, that of
+ * m_0 (the same slot without a delay). */
+int model_step_extra(const ModelState *st, int ranges[][2]) {
+    uint64_t k = (uint64_t)st->extra[EXTRA_STEPS];
+    int delay = (int)st->values[VR_delay_steps], n = 0;
+    int next = EXTRA_HISTORY + (int)((k + 1) % (uint64_t)(delay + 1)) * SENSOR_CHANNELS;
+    ranges[n][0] = 0;
+    ranges[n++][1] = EXTRA_HISTORY;
+    if (k == 0 && next != EXTRA_HISTORY) {
+        ranges[n][0] = EXTRA_HISTORY;
+        ranges[n++][1] = SENSOR_CHANNELS;
+    }
+    ranges[n][0] = next;
+    ranges[n++][1] = SENSOR_CHANNELS;
+    return n;
+}
+
 /* Advance q, dq over [t, t + h] with nu and w held (the constants
  * computed at the first step, then taken from the cache); count the step,
  * keep its measurement and the voltages applied over its last substep. */
