@@ -192,22 +192,48 @@ def read_csv(path: Path) -> np.ndarray:
         (one line) for rows of another width than the header, or a header the
         csv module refuses
     """
-    with open(path, encoding="utf-8", newline="") as file:
-        try:
-            names = next(csv.reader(file, strict=True), None)
-        except csv.Error as exc:
-            raise CoSimulationError(f"{path}: not a CSV header of column names ({exc})") from None
-        if not names:
-            raise CoSimulationError(f"{path}: no header of column names")
-        rest = file.read()
-    rows = parse_rows(rest.encode("utf-8"), len(names))
+    with open(path, "rb") as file:
+        data = file.read()
+    line, _, rest = data.partition(b"\n")
+    if b'"' in line or b"\r" in line:  # quoted names: the csv module reads the header
+        names, rest = _quoted_header(path, data)
+    else:
+        names = next(csv.reader([line.decode("utf-8")]), None)
+    if not names:
+        raise CoSimulationError(f"{path}: no header of column names")
+    rows = parse_rows(rest, len(names))
+    if rows is None or not rest.isascii():
+        text = rest.decode("utf-8")  # text that is not UTF-8 is refused, as it was
     if rows is None:  # not plain rows (or no compiled float text): NumPy reads and judges them
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # a header without rows
-            rows = np.loadtxt(io.StringIO(rest, newline=""), delimiter=",", comments="#",
+            rows = np.loadtxt(io.StringIO(text, newline=""), delimiter=",", comments="#",
                               ndmin=2)
     if rows.size and rows.shape[1] != len(names):
         raise CoSimulationError(f"{path}: {rows.shape[1]} fields a row, the header has "
                                 f"{len(names)}")
     dtype = np.dtype([(name, "f8") for name in names])
     return np.ascontiguousarray(rows.reshape(-1, len(names))).view(dtype).reshape(-1)
+
+
+def _quoted_header(path: Path, data: bytes) -> tuple[list[str] | None, bytes]:
+    """The header of the CSV `data` read by the csv module (quoted names,
+    line breaks in them), and the bytes after it.
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) for a header the csv module refuses
+    """
+    lines = data.splitlines(keepends=True)
+    taken = [0]
+
+    def feed():
+        for line in lines:
+            taken[0] += len(line)
+            yield line.decode("utf-8")
+    try:
+        names = next(csv.reader(feed(), strict=True), None)
+    except csv.Error as exc:
+        raise CoSimulationError(f"{path}: not a CSV header of column names ({exc})") from None
+    return names, data[taken[0]:]

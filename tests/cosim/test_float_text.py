@@ -4,6 +4,8 @@ bit patterns of every exponent, normals, integers up to 2**53, decimals and
 the edge cases), read back bit for bit, and text that is not plain rows is
 left to NumPy's loadtxt, so read_csv reads it as before; a CsvWriter without
 the compiled library writes the same bytes."""
+import csv
+import io
 import math
 import struct
 
@@ -115,3 +117,21 @@ def test_the_writer_writes_the_same_bytes_without_the_compiled_library(tmp_path,
     written = (tmp_path / "fast.csv").read_bytes()
     assert written == (tmp_path / "slow.csv").read_bytes()
     assert written == b"c0,c1,c2,c3,c4,c5,c6,c7\n" + reprs(rows)
+
+
+@pytest.mark.parametrize("header", ['time,"a,b"\n', 'time,"two\nlines"\n', "time,x\r\n",
+                                    "time,x\r", 'time,"say ""hi"""\n'])
+def test_quoted_headers_are_read_by_the_csv_module(tmp_path, header):
+    path = tmp_path / "q.csv"
+    path.write_bytes(header.encode() + b"1.5,-2.0\n# note\n3.0,4.0\n")
+    names = next(csv.reader(io.StringIO(header, newline="")))
+    got = read_csv(path)
+    assert list(got.dtype.names) == names
+    assert got[names[1]].tolist() == [-2.0, 4.0]
+
+
+def test_a_file_that_is_not_utf8_is_refused_as_before(tmp_path):
+    path = tmp_path / "latin.csv"
+    path.write_bytes(b"time,x\n0,1\n# caf\xe9\n")
+    with pytest.raises(UnicodeDecodeError):
+        read_csv(path)
