@@ -15,14 +15,16 @@ the strongest peers, side by side in one run.
    master against FMPy's `simulate_fmu` (the difference of a 10 s and a
    1 s run, so that loading cancels out).
 4. The all-native paper scenario through `simulate_system`: result in
-   memory, and with the CSV written; per step against the plain C loop of
-   the same equations (benchmarks/plain_loop.c, the physical limit).
+   memory, and with the CSV written (the compiled float text, and Python's
+   repr and loadtxt as before), from the file and opened + loaded; per step
+   against the plain C loop of the same equations (benchmarks/plain_loop.c,
+   the physical limit).
 5. The pythonfmu closed loop (ClosedLoop.ssp, 10 s): the Python step loop
    (before) against the compiled one (after).
 
 Runs alternate between the contenders; best and median of N are printed.
 Goals: ours/ecos <= 1.0, then <= 0.5; one FMU <= 0.2 x FMPy; RTF >= 1000 in
-memory, >= 200 with the CSV.
+memory, >= 0.5 x that with the CSV; a step <= 2.5 x the plain C loop.
 """
 from __future__ import annotations
 

@@ -220,6 +220,15 @@ def _quoted_header(path: Path, data: bytes) -> tuple[list[str] | None, bytes]:
     """The header of the CSV `data` read by the csv module (quoted names,
     line breaks in them), and the bytes after it.
 
+    Parameters
+    ----------
+    path : the file, named in the error
+    data : its bytes
+
+    Returns
+    -------
+    (the names, None for no header; the bytes after the header)
+
     Raises
     ------
     CoSimulationError
