@@ -7,6 +7,7 @@ the compiled library writes the same bytes."""
 import csv
 import io
 import math
+import shutil
 import struct
 
 import numpy as np
@@ -16,7 +17,7 @@ from mgsta_cosim.cosim import CoSimulationError, float_text, read_csv
 from mgsta_cosim.cosim import csv_files
 from mgsta_cosim.cosim.csv_files import CsvWriter
 
-pytestmark = pytest.mark.skipif(float_text.library() is None,
+pytestmark = pytest.mark.skipif(not (shutil.which("g++") or shutil.which("c++")),
                                 reason="no C++ compiler for the float text")
 
 EDGES = [0.0, -0.0, 5e-324, -5e-324, 1e-320, 2.2250738585072014e-308, 2.225073858507201e-308,
@@ -24,6 +25,10 @@ EDGES = [0.0, -0.0, 5e-324, -5e-324, 1e-320, 2.2250738585072014e-308, 2.22507385
          1e-4, 1e-5, 0.00011, 9.999999999999999e-05, 0.1 + 0.2, 0.1, 1 / 3, 2.0**53,
          2.0**53 + 2, -(2.0**53), 1.0, -1.0, 100.0, 123456789012345678.0, 1e22, 1e23, 5e-5,
          1.5e300, 1e-300, math.inf, -math.inf, math.nan, -math.nan]
+
+
+def test_the_float_text_is_compiled_where_there_is_a_cpp_compiler():
+    assert float_text.library() is not None
 
 
 def corpus() -> np.ndarray:
