@@ -3,13 +3,17 @@
 Names are quoted per RFC 4180 when they need it (FMI allows `m[1,2]`: a
 name holding a comma, a double quote, a line break or `#` is written in
 double quotes, an inner quote doubled), and `read_csv` reads them back.
-Rows are written as whole lines with plain `os.write` calls: a write that
+Values are written as Python's shortest round-trip repr writes them and
+read back exactly, both in compiled C++ where it can be (float_text.py),
+else by Python's repr and NumPy's loadtxt. Rows are written as whole
+lines with plain `os.write` calls: a write that
 fails part-way (a full or read-only file system, a file size limit) is cut
 back to the last complete row, so the file never ends in half a line.
 """
 from __future__ import annotations
 
 import csv
+import io
 import os
 import warnings
 from pathlib import Path
@@ -17,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CoSimulationError
+from .float_text import format_rows, parse_rows
 
 __all__ = ["CsvWriter", "CsvWriteError", "write_csv", "read_csv", "table", "quote"]
 
@@ -128,8 +133,10 @@ class CsvWriter:
             if the file cannot take them
         """
         if len(rows) and not self.failed:
-            self._append("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist())
-                         .encode("utf-8"))
+            text = format_rows(rows) if rows.dtype == np.float64 else None
+            if text is None:  # no compiled float text: Python's repr, the same bytes
+                text = "".join(",".join(map(repr, r)) + "\n" for r in rows.tolist()).encode()
+            self._append(text)
 
     def note(self, text: str) -> None:
         """Append `text` as a comment line `# ...` (skipped by read_csv), only
@@ -185,18 +192,57 @@ def read_csv(path: Path) -> np.ndarray:
         (one line) for rows of another width than the header, or a header the
         csv module refuses
     """
-    with open(path, encoding="utf-8", newline="") as file:
-        try:
-            names = next(csv.reader(file, strict=True), None)
-        except csv.Error as exc:
-            raise CoSimulationError(f"{path}: not a CSV header of column names ({exc})") from None
-        if not names:
-            raise CoSimulationError(f"{path}: no header of column names")
+    with open(path, "rb") as file:
+        data = file.read()
+    line, _, rest = data.partition(b"\n")
+    if b'"' in line or b"\r" in line:  # quoted names: the csv module reads the header
+        names, rest = _quoted_header(path, data)
+    else:
+        names = next(csv.reader([line.decode("utf-8")]), None)
+    if not names:
+        raise CoSimulationError(f"{path}: no header of column names")
+    rows = parse_rows(rest, len(names))
+    if rows is None or not rest.isascii():
+        text = rest.decode("utf-8")  # text that is not UTF-8 is refused, as it was
+    if rows is None:  # not plain rows (or no compiled float text): NumPy reads and judges them
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # a header without rows
-            rows = np.loadtxt((line for line in file), delimiter=",", comments="#", ndmin=2)
+            rows = np.loadtxt(io.StringIO(text, newline=""), delimiter=",", comments="#",
+                              ndmin=2)
     if rows.size and rows.shape[1] != len(names):
         raise CoSimulationError(f"{path}: {rows.shape[1]} fields a row, the header has "
                                 f"{len(names)}")
     dtype = np.dtype([(name, "f8") for name in names])
     return np.ascontiguousarray(rows.reshape(-1, len(names))).view(dtype).reshape(-1)
+
+
+def _quoted_header(path: Path, data: bytes) -> tuple[list[str] | None, bytes]:
+    """The header of the CSV `data` read by the csv module (quoted names,
+    line breaks in them), and the bytes after it.
+
+    Parameters
+    ----------
+    path : the file, named in the error
+    data : its bytes
+
+    Returns
+    -------
+    (the names, None for no header; the bytes after the header)
+
+    Raises
+    ------
+    CoSimulationError
+        (one line) for a header the csv module refuses
+    """
+    lines = data.splitlines(keepends=True)
+    taken = [0]
+
+    def feed():
+        for line in lines:
+            taken[0] += len(line)
+            yield line.decode("utf-8")
+    try:
+        names = next(csv.reader(feed(), strict=True), None)
+    except csv.Error as exc:
+        raise CoSimulationError(f"{path}: not a CSV header of column names ({exc})") from None
+    return names, data[taken[0]:]
