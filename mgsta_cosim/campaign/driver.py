@@ -21,7 +21,8 @@ from .region import REGION
 from .results import (ENVELOPE, FIGURES, RUNS, RUNS_PARQUET, SUMMARY, SYSTEM_STATUSES, Table,
                       passes, summary_text, worst_run, write_figures, write_histograms,
                       write_runs_parquet)
-from .runner import COMPLETED, Closed, Job, RunResult, dask_runs, default_workers, local_runs
+from .runner import (COMPLETED, Closed, Job, RunResult, dask_runs, default_workers, helper_pool,
+                     local_runs)
 from .sampling import grid_size, run_seed, unit_points
 from .spec import (MAX_RUNS, METRICS, Spec, SpecError, check_against, check_columns, distributions,
                    load_spec)
@@ -236,7 +237,7 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
     workers = max(1, min(workers or default_workers(), len(jobs)))  # no idle processes
     results = _results(_closed(loop, spec.system), jobs, workers, scheduler)
     failed = sum(r["status"] in BAD for r in done.values())
-    with contextlib.closing(results):
+    with contextlib.closing(results), _synced(table):
         for result in results:
             if result.status == "interrupted":
                 continue
@@ -267,6 +268,22 @@ def _run(spec: Spec, loop, values: list[dict], names: list[str], table: Table | 
         table.check_links(WORST)
         _write_results(table, rows, envelope, spec, models)
     return rows
+
+
+@contextlib.contextmanager
+def _synced(table: Table | None):
+    """The rows appended to `table` in this block on the disk when it ends,
+    however it ends (Table.sync; nothing for None).
+
+    Parameters
+    ----------
+    table : the results folder's Table, None: none
+    """
+    try:
+        yield
+    finally:
+        if table:
+            table.sync()
 
 
 def _plain(value):
@@ -421,7 +438,9 @@ def _write_results(table: Table, rows: list[dict], envelope: dict, spec: Spec, m
 
 
 def _write_all(table: Table, rows: list[dict], envelope: dict, spec: Spec, models: Path) -> None:
-    """The body of _write_results.
+    """The body of _write_results: the worst run is re-run and drawn in a
+    process of its own (runner.helper_pool) while this one draws the
+    campaign's figures.
 
     Parameters
     ----------
@@ -432,15 +451,35 @@ def _write_all(table: Table, rows: list[dict], envelope: dict, spec: Spec, model
     if table.parquet:
         write_runs_parquet(table.out / RUNS_PARQUET, table.header, rows)
     (table.out / SUMMARY).write_text(summary_text(rows, names, spec.criteria))
-    write_figures(table.out, rows, envelope, names)
     worst = worst_run(rows)
-    if worst is not None:
-        folder = table.out / WORST
-        folder.mkdir(exist_ok=True)
+    with contextlib.ExitStack() as stack:
+        pending = None
+        if worst is not None:
+            folder = table.out / WORST
+            folder.mkdir(exist_ok=True)
+            pool = stack.enter_context(helper_pool())
+            pending = pool.submit(_write_worst, models, spec,
+                                  {name: worst[name] for name in names}, folder)
+        write_figures(table.out, rows, envelope, names)
+        if pending is not None:
+            pending.result()
+
+
+def _write_worst(models: Path, spec: Spec, values: dict, folder: Path) -> None:
+    """Re-run the worst run in full: its CSV and figures into `folder`.
+
+    Parameters
+    ----------
+    models : the FMU folder
+    spec : the Spec
+    values : the worst run's sampled values (column -> value)
+    folder : the WORST folder
+    """
+    with np.errstate(all="ignore"):
         again = run(models, spec.scenario, spec.stop_time, spec.step,
-                    {**spec.start_values, **{name: worst[name] for name in spec.parameters}},
+                    {**spec.start_values, **{name: values[name] for name in spec.parameters}},
                     controller=spec.controller, plant=spec.plant, fmus=spec.fmus,
-                    events=_events(spec, {name: worst[name] for name in names}))
+                    events=_events(spec, values))
         write_csv(again.data, folder / f"{WORST}.csv")
         if len(again.data) > 1:
             plots.figures({WORST: again.data}, folder, WORST,

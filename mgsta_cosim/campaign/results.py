@@ -23,6 +23,7 @@ import csv
 import math
 import os
 import re
+import time
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +44,10 @@ __all__ = ["RUNS", "RUNS_PARQUET", "write_runs_parquet", "ENVELOPE", "SUMMARY", 
            "best_parameter"]
 
 RUNS, ENVELOPE, SUMMARY = "runs.csv", "envelope.csv", "summary.txt"
+SYNC_PERIOD = 1.0
+"""At most how long (s) the rows appended to runs.csv and envelope.csv
+wait before they are on the disk (one fsync a row would cost more than a
+run)."""
 RUNS_PARQUET = "runs.parquet"
 """runs.csv's table as Parquet (campaign --results parquet)."""
 _TEXT_COLUMNS = ("status", "verdict", "message")
@@ -102,6 +107,8 @@ class Table:
         self.statuses = statuses
         self.runs, self.envelope = self.out / RUNS, self.out / ENVELOPE
         self.parquet = parquet
+        self._synced: dict[Path, float] = {}  # file -> when it was last fsynced (the first row: now)
+        self._unsynced: set[Path] = set()
 
     def check_links(self, worst: str) -> None:
         """Check that no file of the campaign (nor the folder `worst`, nor a
@@ -176,8 +183,10 @@ class Table:
 
     def append(self, row: dict, s_norm: np.ndarray) -> None:
         """Append `s_norm` to envelope.csv, then `row` to runs.csv, each
-        flushed to the disk: a run is in runs.csv only once its envelope
-        sample is on the disk.
+        written out at once (a killed campaign keeps it) and on the disk
+        within SYNC_PERIOD (fsync; `sync` at the end): a run is in runs.csv
+        only once its envelope sample is written (resume redoes a row whose
+        sample a crash of the machine lost).
 
         Parameters
         ----------
@@ -191,12 +200,11 @@ class Table:
             if new:
                 writer.writerow(self.header)
             writer.writerow([_text(row[c]) for c in self.header])
-            f.flush()
-            os.fsync(f.fileno())
+            self._write_out(f, self.runs)
 
     def append_envelope(self, run_id: int, s_norm: np.ndarray) -> None:
-        """Append a run's ||s|| samples to envelope.csv, flushed to the disk
-        (nothing if empty).
+        """Append a run's ||s|| samples to envelope.csv, written out at once
+        and on the disk within SYNC_PERIOD, as `append` (nothing if empty).
 
         Parameters
         ----------
@@ -206,8 +214,34 @@ class Table:
         if len(s_norm):
             with _open(self.envelope, "a") as f:
                 f.write(_envelope_line(run_id, s_norm))
-                f.flush()
-                os.fsync(f.fileno())
+                self._write_out(f, self.envelope)
+
+    def sync(self) -> None:
+        """Put on the disk what `append` wrote and has not put there yet
+        (fsync envelope.csv, then runs.csv)."""
+        for path in (self.envelope, self.runs):
+            if path in self._unsynced and path.is_file():
+                with _open(path, "a") as f:
+                    os.fsync(f.fileno())
+                self._synced[path] = time.monotonic()
+        self._unsynced.clear()
+
+    def _write_out(self, f, path: Path) -> None:
+        """Flush the file `f` just appended to, and fsync it if `path` was
+        last put on the disk SYNC_PERIOD ago or more (else `sync` does).
+
+        Parameters
+        ----------
+        f : the file
+        path : its path (envelope.csv or runs.csv)
+        """
+        f.flush()
+        if time.monotonic() - self._synced.get(path, -math.inf) >= SYNC_PERIOD:
+            os.fsync(f.fileno())
+            self._synced[path] = time.monotonic()
+            self._unsynced.discard(path)
+        else:
+            self._unsynced.add(path)
 
     def rewrite(self, rows: list[dict]) -> None:
         """Replace runs.csv by `rows` (sorted by id by the caller), atomically."""

@@ -182,10 +182,11 @@ def execute_run(closed: Closed, job: Job) -> RunResult:
     events = plant_events({**system.parameter_sets.get(job.scenario, {}), **job.values}) \
         + event_ends(job.events)
     with np.errstate(all="ignore"):  # a diverged run overflows: its row says so
-        values = metrics.summary(data, 0.0, events)
+        s = metrics.sliding_norm(data)  # once: the summary, the envelope and the verdict read it
+        values = metrics.summary(data, 0.0, events, s)
         every = max(1, round(ENVELOPE_STEP / job.step))
-        s_norm = metrics.sliding_norm(data)[::every]
-        judged = metrics.run_verdict(data)
+        s_norm = s[::every]
+        judged = metrics.run_verdict(data, s)
     found = {key: values[name] for key, name in METRICS.items()}
     message = "" if judged.status == CONVERGED else judged.reason
     return RunResult(job.run_id, judged.status, message, found, s_norm)
@@ -242,9 +243,9 @@ def local_runs(closed: Closed, jobs: list[Job], workers: int):
     each RunResult as it finishes (in no set order)
     """
     pool = futures.ProcessPoolExecutor(max_workers=workers, initializer=_worker_start,
-                                       initargs=(os.getpid(),))
+                                       initargs=(os.getpid(), closed))
     try:
-        pending = [pool.submit(execute_run, closed, job) for job in jobs]
+        pending = [pool.submit(_execute_shipped, job) for job in jobs]
         for done in futures.as_completed(pending):
             yield done.result()
     finally:
@@ -266,12 +267,44 @@ WATCH_PERIOD = 0.2
 """How often (s) a worker process checks that the campaign still runs."""
 
 
-def _worker_start(parent: int) -> None:
+_SHIPPED: list = []
+"""The Closed a local worker process runs (given once, at its start)."""
+
+
+def _execute_shipped(job: Job) -> RunResult:
+    """execute_run of `job` on the closed loop this worker was started with
+    (the SSP's bytes travel once per worker, not with every run).
+
+    Parameters
+    ----------
+    job : the run
+    """
+    return execute_run(_SHIPPED[0], job)
+
+
+def helper_pool() -> futures.ProcessPoolExecutor:
+    """One local process started as a campaign's workers are (Ctrl-C left
+    to this process, ended when this process is gone): for work beside
+    this process' own, e.g. the worst run's re-run while the figures are
+    drawn."""
+    return futures.ProcessPoolExecutor(max_workers=1, initializer=_worker_start,
+                                       initargs=(os.getpid(),))
+
+
+def _worker_start(parent: int, closed: Closed | None = None) -> None:
     """In a worker process of the campaign process `parent`: Ctrl-C on the
     terminal reaches the whole group, the parent handles it (a run in
     progress stops as Interrupted); and a watchdog thread ends the worker
-    once the campaign is gone (even killed with SIGKILL)."""
+    once the campaign is gone (even killed with SIGKILL).
+
+    Parameters
+    ----------
+    parent : the campaign's process id
+    closed : the closed loop its runs run on (None: none, `helper_pool`)
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if closed is not None:
+        _SHIPPED[:] = [closed]
     threading.Thread(target=_watch, args=(parent,), daemon=True, name="campaign-watchdog").start()
 
 

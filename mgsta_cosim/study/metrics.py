@@ -20,7 +20,8 @@ def sliding_norm(data: np.ndarray) -> np.ndarray:
     return np.linalg.norm(vectors(data, "controller.s", 3), axis=1)
 
 
-def summary(data: np.ndarray, wall_time: float, events: list[float] = ()) -> dict[str, float]:
+def summary(data: np.ndarray, wall_time: float, events: list[float] = (),
+            s: np.ndarray | None = None) -> dict[str, float]:
     """The summary of a run.
 
     Parameters
@@ -28,6 +29,7 @@ def summary(data: np.ndarray, wall_time: float, events: list[float] = ()) -> dic
     data : the run's table (time, controller.s, controller.nu, robot.q, reference.qd, ...)
     wall_time : the run's wall-clock time, s
     events : the plant's event times, s (verdict.plant_events), for the floor
+    s : sliding_norm(data) if already computed (None: computed here)
 
     Returns
     -------
@@ -40,7 +42,7 @@ def summary(data: np.ndarray, wall_time: float, events: list[float] = ()) -> dic
     simulated and wall times (s) and the real-time factor
     """
     t = data["time"]
-    s = sliding_norm(data)
+    s = sliding_norm(data) if s is None else s
     nu = vectors(data, "controller.nu", 4)
     err = vectors(data, "robot.q", 3) - vectors(data, "reference.qd", 3)
     half = t >= t[0] + (t[-1] - t[0]) / 2
@@ -62,9 +64,15 @@ def summary(data: np.ndarray, wall_time: float, events: list[float] = ()) -> dic
     }
 
 
-def run_verdict(data: np.ndarray) -> Verdict:
-    """The Verdict (study.verdict) of the run table `data`, from its ||s||."""
-    return verdict(data["time"], sliding_norm(data))
+def run_verdict(data: np.ndarray, s: np.ndarray | None = None) -> Verdict:
+    """The Verdict (study.verdict) of the run table `data`, from its ||s||.
+
+    Parameters
+    ----------
+    data : the run table
+    s : sliding_norm(data) if already computed (None: computed here)
+    """
+    return verdict(data["time"], sliding_norm(data) if s is None else s)
 
 
 def format_summary(values: dict[str, float], title: str, judged: Verdict | None = None) -> str:
