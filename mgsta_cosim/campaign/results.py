@@ -589,7 +589,8 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
     if -1 in envelope:
         nominal = envelope[-1]
         ax.plot(np.arange(len(nominal)) * ENVELOPE_STEP, nominal, "k", lw=0.9, label="nominal")
-    ax.set(yscale="log", xlabel="time (s)", ylabel="$\\|s\\|$", title="Envelope of $\\|s\\|(t)$")
+    ax.set(yscale="log", xlabel="time (s)", ylabel="‖s‖",  # plain text: no mathtext parser
+           title="Envelope of ‖s‖(t)")
     ax.legend()
     ax.grid(alpha=0.3)
     _save(plt, fig, paths[0])
