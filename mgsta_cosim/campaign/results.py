@@ -315,7 +315,7 @@ def _envelope_line(run_id: int, s_norm: np.ndarray) -> str:
     run_id : the run's id
     s_norm : its ||s|| samples
     """
-    return ",".join([str(run_id), *map(repr, map(float, s_norm))]) + "\n"
+    return ",".join([str(run_id), *map(repr, np.asarray(s_norm, float).tolist())]) + "\n"
 
 
 def _lines(path: Path) -> list[str]:
