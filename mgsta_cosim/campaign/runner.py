@@ -315,8 +315,39 @@ def _watch(parent: int) -> None:
     os._exit(1)
 
 
+DASK_CHUNK = 16
+"""The most runs of one Dask task: a task costs the scheduler a few ms,
+a run about 10 ms (benchmarks/bench_campaign.py)."""
+
+
+def chunked(jobs: list[Job], workers: int) -> list[list[Job]]:
+    """`jobs` in order, in chunks of at most DASK_CHUNK, at least four
+    chunks a worker where there are runs enough (so that the workers end
+    together).
+
+    Parameters
+    ----------
+    jobs : the runs
+    workers : the workers that share them
+    """
+    size = max(1, min(DASK_CHUNK, len(jobs) // (4 * max(1, workers))))
+    return [jobs[i:i + size] for i in range(0, len(jobs), size)]
+
+
+def execute_runs(closed: Closed, jobs: list[Job]) -> list[RunResult]:
+    """execute_run of each of `jobs`, in order (a Dask task).
+
+    Parameters
+    ----------
+    closed : the closed loop
+    jobs : the runs
+    """
+    return [execute_run(closed, job) for job in jobs]
+
+
 def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
-    """Run jobs on Dask. The SSP's bytes are scattered to every worker once.
+    """Run jobs on Dask, in tasks of a few runs each (`chunked`). The SSP's
+    bytes are scattered to every worker once.
 
     Parameters
     ----------
@@ -325,7 +356,8 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
     scheduler : "local-dask" starts a LocalCluster of `workers`
         single-threaded worker processes, else it is the address of an
         existing scheduler (tcp://host:port)
-    workers : the worker processes of a "local-dask" cluster
+    workers : the worker processes of a "local-dask" cluster (elsewhere:
+        the workers the runs are chunked for)
 
     Yields
     ------
@@ -355,9 +387,10 @@ def dask_runs(closed: Closed, jobs: list[Job], scheduler: str, workers: int):
                                     f"{' '.join(str(exc).split())}") from None
         try:
             shipped = client.scatter(closed, broadcast=True)
-            pending = [client.submit(execute_run, shipped, job, pure=False) for job in jobs]
+            pending = [client.submit(execute_runs, shipped, chunk, pure=False)
+                       for chunk in chunked(jobs, workers)]
             for done in as_completed(pending):
-                yield done.result()
+                yield from done.result()
         except BaseException:   # Ctrl-C, SIGTERM, a closed generator: the cluster goes quietly
             _quiet_distributed()
             raise
