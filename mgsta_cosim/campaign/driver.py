@@ -133,21 +133,10 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
     values = sampled_values(spec, {**loop.parameter_sets[spec.scenario], **spec.start_values}, runs)
     check_against(spec, loop)
     names = list(spec.sampled)
-    with contextlib.ExitStack() as stack:
-        table = None
-        if out is not None:
-            extra = (RUNS_PARQUET,) if parquet else ()
-            stack.enter_context(OutputFiles(Path(out) / RUNS,
-                                            (ENVELOPE, SUMMARY, *FIGURES, REGION, *extra)))
-            table = Table(Path(out), names, certify, parquet=parquet)
-            table.check_links(WORST)
+    with _results_folder(out, names, parquet, certify=certify) as table:
         base = {**loop.parameter_sets[spec.scenario], **spec.start_values} if certify else None
-        try:
-            return _run(spec, loop, values, names, table, resume, workers, scheduler,
-                        progress, Path(models), base)
-        except OSError as exc:
-            raise OutputError(f"cannot write in {out}: {exc.strerror or exc}; the finished runs "
-                              f"are kept (--resume completes the campaign)") from None
+        return _run(spec, loop, values, names, table, resume, workers, scheduler,
+                    progress, Path(models), base)
 
 
 def _system_campaign(spec: Spec, system, runs: int | None, workers: int | None,
@@ -181,18 +170,34 @@ def _system_campaign(spec: Spec, system, runs: int | None, workers: int | None,
     check_against(spec, system)
     check_columns(spec, system)
     names = list(spec.sampled)
-    with contextlib.ExitStack() as stack:
-        table = None
-        if out is not None:
-            extra = (RUNS_PARQUET,) if parquet else ()
-            stack.enter_context(OutputFiles(Path(out) / RUNS,
-                                            (ENVELOPE, SUMMARY, *FIGURES, REGION, *extra)))
-            table = Table(Path(out), names, metrics=spec.metrics, statuses=SYSTEM_STATUSES,
-                          parquet=parquet)
-            table.check_links(WORST)
+    with _results_folder(out, names, parquet, metrics=spec.metrics,
+                         statuses=SYSTEM_STATUSES) as table:
+        return _run(spec, system, values, names, table, resume, workers, scheduler,
+                    progress, None)
+
+
+@contextlib.contextmanager
+def _results_folder(out, names: list[str], parquet: bool, **kinds):
+    """The results folder of a campaign, checked and locked, and its Table
+    (None, and nothing written, if `out` is None); a write that fails is an
+    OutputError saying the finished runs are kept.
+
+    Parameters
+    ----------
+    out : the results folder, or None
+    names : the sampled columns
+    parquet : also runs.parquet
+    kinds : Table's keywords (certify, or a system's metrics and statuses)
+    """
+    if out is None:
+        yield None
+        return
+    extra = (RUNS_PARQUET,) if parquet else ()
+    with OutputFiles(Path(out) / RUNS, (ENVELOPE, SUMMARY, *FIGURES, REGION, *extra)):
+        table = Table(Path(out), names, parquet=parquet, **kinds)
+        table.check_links(WORST)
         try:
-            return _run(spec, system, values, names, table, resume, workers, scheduler,
-                        progress, None)
+            yield table
         except OSError as exc:
             raise OutputError(f"cannot write in {out}: {exc.strerror or exc}; the finished runs "
                               f"are kept (--resume completes the campaign)") from None
