@@ -163,12 +163,16 @@ class Coupling:
         self.all_extra = [transfer(b) for b in self.extra_batches]
         self.driven += [(transfer(b), b) for b in self.event_batches]
         self._views: dict = {}
-        self.at(0)
+        self.ops, self.gets, self.sets = ops, [op for op in ops if isinstance(op, Get)], [
+            op for op in ops if isinstance(op, Set)]
+        self.extra = self.all_extra   # every instance is at t_0 (k = 0 is a multiple of any rate)
 
     def at(self, k: int) -> None:
         """Make `ops`, `gets`, `sets` and `extra` the transfers of the
         instances at a point of theirs at t_k (all, unless a component steps
         every n-th point: `rates`, see `due`) (k: step index)."""
+        if not self.rates:
+            return  # every instance at every point: the views stay all of them
         due = frozenset(name for name, n in self.rates.items() if not self.due(name, k))
         if due not in self._views:
             ops = [op for op in self.all_ops if op.inst.name not in due]

@@ -238,11 +238,13 @@ class Execution:
         that asked to stop ([(instance, time reached)], see `_stepped`)
         if one did, else []."""
         do_step, n_steps, pacer = self._do_steps(), self.clock.n_steps, self.pacer
+        # one rate: every FMU steps at every point, over h
+        every_step = None if self.coupling.rates else self._due_steps(do_step, 1)
         for first in range(1, n_steps + 1, CHUNK):
             window = self.clock.times(first - 1, first + CHUNK).tolist()
             for k in range(first, first + len(window) - 1):
                 self.k, self.t = k, window[k - first]
-                ended = _step(self._due_steps(do_step, k), self.t)
+                ended = _step(every_step or self._due_steps(do_step, k), self.t)
                 self.t = window[k - first + 1]
                 if ended:
                     return ended
