@@ -14,6 +14,10 @@ even on a machine shared with other work.
    memory. Efficiency = N t1 / 2 / wall (goal >= 0.85), and its CPU
    counterpart N t1_cpu / (CPU of the campaign, workers included). The
    cases alternate, best of --repeat (default 3; t1 best of 5 a round).
+   And what the machine's two cores give: execute_run repeated in one
+   worker process alone, then in two at once (alternated): capacity C =
+   2 x (runs a second of the pair) / (runs a second alone), at most 2; the
+   campaign's efficiency against the ideal the machine allows, N t1 / C.
 2. The CLI: `mgsta-cosim campaign ... --runs N --workers 2 --out DIR` in a
    fresh interpreter, alternated with the in-memory campaign; its fixed
    cost (imports, spec checks, runs.csv and envelope.csv, figures, the
@@ -27,6 +31,8 @@ even on a machine shared with other work.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures as futures
+import os
 import resource
 import subprocess
 import sys
@@ -39,6 +45,7 @@ from timing import timed
 
 from mgsta_cosim import study
 from mgsta_cosim.campaign import campaign, load_spec, sampled_values
+from mgsta_cosim.campaign import runner
 from mgsta_cosim.campaign.runner import Closed, RECORD, Job, default_workers, execute_run
 from mgsta_cosim.cosim import FmuLibrary, simulate_system, write_ssp
 
@@ -71,8 +78,9 @@ def rounds(cases: dict, repeat: int) -> dict:
 
 
 def one_run(spec, models: Path, folder: Path):
-    """(run, run with metrics): calls doing run 0 of `spec` in this process,
-    as a worker does it (the closed loop opened once, an FmuLibrary)."""
+    """(run, run with metrics, closed loop, job): calls doing run 0 of `spec`
+    in this process, as a worker does it (the closed loop opened once, an
+    FmuLibrary), and the Closed and Job of that run."""
     spec = replace(spec, fmus=spec.fmus or study.default_fmus(models))
     loop = study.system(models, spec.controller, spec.plant, spec.fmus)
     nominal = {**loop.parameter_sets[spec.scenario], **spec.start_values}
@@ -90,7 +98,31 @@ def one_run(spec, models: Path, folder: Path):
         assert execute_run(closed, job).status != "failed"
 
     run(), with_metrics()  # warm: FMUs loaded, the compiled loop built
-    return run, with_metrics
+    return run, with_metrics, closed, job
+
+
+def _repeated(job: Job, count: int) -> float:
+    """In a worker process: the wall time (s) of `count` execute_run of `job`
+    on the closed loop the worker was started with."""
+    start = time.perf_counter()
+    for _ in range(count):
+        execute_run(runner._SHIPPED[0], job)
+    return time.perf_counter() - start
+
+
+def capacity(closed: Closed, job: Job, repeat: int, count: int = 40) -> float:
+    """The runs a second two worker processes at once give over one alone's
+    (at most 2): `count` runs each, alternated, the best of `repeat` rounds."""
+    with futures.ProcessPoolExecutor(2, initializer=runner._worker_start,
+                                     initargs=(os.getpid(), closed)) as pool:
+        list(pool.map(_repeated, [job, job], [2, 2]))  # warm both
+        alone, pair = [], []
+        for _ in range(repeat):
+            alone.append(pool.submit(_repeated, job, count).result())
+            start = time.perf_counter()
+            list(pool.map(_repeated, [job, job], [count, count]))
+            pair.append(time.perf_counter() - start)
+    return 2 * min(alone) / min(pair)
 
 
 def best_of(fn, count: int) -> tuple[float, float]:
@@ -100,7 +132,7 @@ def best_of(fn, count: int) -> tuple[float, float]:
 
 def ideal(spec, models: Path, n: int, repeat: int, tmp: Path) -> float:
     """Case 1; returns the in-memory campaign's wall time (s)."""
-    run, with_metrics = one_run(spec, models, tmp)
+    run, with_metrics, closed, job = one_run(spec, models, tmp)
     singles = {"run": [], "metrics": []}
 
     def single():
@@ -118,6 +150,10 @@ def ideal(spec, models: Path, n: int, repeat: int, tmp: Path) -> float:
     print(f"   efficiency N t1 / W / wall = {n * t1 / WORKERS / wall:.2f} (goal >= 0.85); "
           f"CPU efficiency N t1_cpu / CPU = {n * c1 / used:.2f}; "
           f"per run {1e3 * (used - n * c1) / n:+.2f} ms CPU over t1")
+    c = capacity(closed, job, repeat)
+    print(f"   the machine: two workers at once give {c:.2f} x the runs a second of one "
+          f"(execute_run; 2 at best); efficiency against the ideal it allows, "
+          f"N t1 / C / wall = {n * t1 / c / wall:.2f}")
     return wall
 
 
