@@ -14,7 +14,7 @@ import numpy as np
 from ..cosim import CoSimulationError, open_ssp, write_csv, write_ssp
 from ..cosim.instance import read_description, value_type
 from ..design.certificate import case_from_values, certify as certify_case, verdict
-from ..study import build_models, default_fmus, plots, run, system
+from ..study import build_models, default_fmus, implementations, plots, run, system
 from ..study.outputs import OutputError, OutputFiles
 from .events import run_events
 from .region import REGION
@@ -128,8 +128,10 @@ def campaign(spec: Spec | Path | str, runs: int | None = None, workers: int | No
         raise SpecError("--certify: the certificate (Theorem 1) is of the plant's fixed "
                         "values, it does not cover timed events (run it without events)")
     build_models(Path(models), force=False, log=lambda *_: None)
-    spec = replace(spec, fmus=spec.fmus or default_fmus(Path(models)))
-    loop = system(Path(models), spec.controller, spec.plant, spec.fmus)
+    spec = replace(spec, fmus=spec.fmus or ("native" if spec.fmi == 3
+                                            else default_fmus(Path(models))))
+    chosen = implementations(spec.fmus, spec.controller, spec.plant, spec.fmi)
+    loop = system(Path(models), chosen["controller"], chosen["robot"], chosen["reference"])
     values = sampled_values(spec, {**loop.parameter_sets[spec.scenario], **spec.start_values}, runs)
     check_against(spec, loop)
     names = list(spec.sampled)
@@ -480,11 +482,12 @@ def _write_worst(models: Path, spec: Spec, values: dict, folder: Path) -> None:
     values : the worst run's sampled values (column -> value)
     folder : the WORST folder
     """
+    chosen = implementations(spec.fmus, spec.controller, spec.plant, spec.fmi)
     with np.errstate(all="ignore"):
         again = run(models, spec.scenario, spec.stop_time, spec.step,
                     {**spec.start_values, **{name: values[name] for name in spec.parameters}},
-                    controller=spec.controller, plant=spec.plant, fmus=spec.fmus,
-                    events=_events(spec, values))
+                    controller=chosen["controller"], plant=chosen["robot"],
+                    fmus=chosen["reference"], events=_events(spec, values))
         write_csv(again.data, folder / f"{WORST}.csv")
         if len(again.data) > 1:
             plots.figures({WORST: again.data}, folder, WORST,

@@ -89,7 +89,7 @@ KEYS = (*SETTINGS, "set", "runs", "method", "seed", "parameters", "criteria", "e
 SYSTEM_KEYS = (*SYSTEM_SETTINGS, "stop_time", "step", "name", "set", "runs", "method", "seed",
                "parameters", "metrics", "pass", "criteria", "events", "event")
 """The top-level keys of a campaign spec over any SSP system."""
-ROBOT_KEYS = ("scenario", "fmus", "controller", "plant", "gains")
+ROBOT_KEYS = ("scenario", "fmus", "controller", "plant", "fmi", "gains")
 """The settings of the closed loop that a system campaign does not take."""
 COLUMNS = ("id", "seed", "pass", "status", "message")
 """The columns of runs.csv a metric may not be named after."""
@@ -103,7 +103,8 @@ class SpecError(SettingsError):
 class Spec:
     """A checked campaign spec: the run settings of study.settings
     (`scenario`, `stop_time` and `step` in s, the implementations `fmus`,
-    `controller`, `plant`, None: as a run chooses them; `name`, None: the
+    `controller`, `plant`, None: as a run chooses them; the FMI version
+    `fmi`, 2 or 3; `name`, None: the
     spec's file name), `start_values` ("instance.variable" -> number fixed
     in every run: the gains file's, then [set]), `runs`, `method`
     (sampling.METHODS), `seed`, `parameters` ("instance.variable" -> its
@@ -122,6 +123,7 @@ class Spec:
     fmus: str | None = DEFAULTS["fmus"]
     controller: str | None = DEFAULTS["controller"]
     plant: str | None = DEFAULTS["plant"]
+    fmi: int = DEFAULTS["fmi"]
     name: str | None = DEFAULTS["name"]
     start_values: dict = field(default_factory=dict)
     runs: int = 100

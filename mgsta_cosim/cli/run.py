@@ -9,7 +9,7 @@ from pathlib import Path
 
 from .. import cosim, study
 from ..cosim import CoSimulationError
-from ..study.options import IMPLEMENTATIONS, SCENARIO_NAMES
+from ..study.options import FMI_VERSIONS, IMPLEMENTATIONS, SCENARIO_NAMES
 from ..study.outputs import OutputFiles
 from ..study.settings import DEFAULTS, SETTINGS
 from .argtypes import assignment, recorded_name, setting_type
@@ -77,12 +77,15 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
         pacing report is appended to)
     """
     cosim.validate.check_span(0.0, settings.stop_time, settings.step)  # before building
+    if settings.fmi == 3:   # a pythonfmu FMU chosen with it: refused before building
+        study.implementations(settings.fmus or "native", settings.controller, settings.plant, 3)
     study.build_models(args.models, force=False)
-    fmus = settings.fmus or study.default_fmus(args.models)
-    chosen = study.implementations(fmus, settings.controller, settings.plant)
+    fmus = settings.fmus or ("native" if settings.fmi == 3 else study.default_fmus(args.models))
+    chosen = study.implementations(fmus, settings.controller, settings.plant, settings.fmi)
     record = None
     if args.record:
-        loop = study.system(args.models, chosen["controller"], chosen["robot"], fmus)
+        loop = study.system(args.models, chosen["controller"], chosen["robot"],
+                            chosen["reference"])
         problems = study.runner.record_problems(loop, args.record)
         if problems:   # before anything is loaded or printed
             raise CoSimulationError("\n".join(problems))
@@ -124,7 +127,8 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
         result = study.run(args.models, settings.scenario, settings.stop_time, settings.step,
                            settings.start_values(), controller=chosen["controller"],
                            progress=step_progress(), output_file=files.staged_csv,
-                           plant=chosen["robot"], fmus=fmus, on_complete=keep, record=record,
+                           plant=chosen["robot"], fmus=chosen["reference"], on_complete=keep,
+                           record=record,
                            **engine[0])
         if result.error and len(result.data) == 0:
             raise CoSimulationError(result.error)
@@ -331,6 +335,9 @@ def register(sub) -> argparse.ArgumentParser:
                    help="MGSTA controller FMU: native or python (default: as --fmus)")
     r.add_argument("--plant", choices=IMPLEMENTATIONS, default=None,
                    help="robot plant FMU: native or python (default: as --fmus)")
+    r.add_argument("--fmi", type=int, choices=FMI_VERSIONS, default=None,
+                   help="FMI version of the FMUs: 2, or 3 for the native twins' FMI 3.0 builds "
+                        "(models/*FMI3.fmu; not with python FMUs) (default: 2)")
     r.add_argument("--name", type=setting_type("name"), default=None,
                    help="base name of the output files NAME.csv, NAME.json (the run's record), "
                         "NAME_summary.txt and the figures NAME_*.png (default: the scenario)")

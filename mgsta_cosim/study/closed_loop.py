@@ -26,24 +26,30 @@ from ..cosim import Component, Connection, CoSimulationError, System, write_ssp
 from ..cosim.instance import read_description
 from ..equations import mgsta
 from ..equations.robot import RobotParameters
-from ..fmus import (CONTROLLER, CONTROLLER_NATIVE, REFERENCE, REFERENCE_NATIVE, ROBOT,
-                    ROBOT_NATIVE, build_all)
-from .options import IMPLEMENTATIONS, INSTANCES, PAPER_STEP
+from ..fmus import (CONTROLLER, CONTROLLER_FMI3, CONTROLLER_NATIVE, REFERENCE, REFERENCE_FMI3,
+                    REFERENCE_NATIVE, ROBOT, ROBOT_FMI3, ROBOT_NATIVE, build_all)
+from .options import FMI3, FMI_VERSIONS, IMPLEMENTATIONS, INSTANCES, PAPER_STEP
 
 __all__ = ["SCENARIOS", "DISTURBANCE", "matched_nominal", "INSTANCES", "IMPLEMENTATIONS", "FMU_FILES", "CONTROLLER_FMUS",
            "SSP_FILES", "connections", "default_fmus", "implementations", "system", "write_closed_loop",
            "build_models", "vectors"]
 
 FMU_FILES = {
-    "robot": {"python": f"{ROBOT}.fmu", "native": f"{ROBOT_NATIVE}.fmu"},
-    "controller": {"python": f"{CONTROLLER}.fmu", "native": f"{CONTROLLER_NATIVE}.fmu"},
-    "reference": {"python": f"{REFERENCE}.fmu", "native": f"{REFERENCE_NATIVE}.fmu"},
+    "robot": {"python": f"{ROBOT}.fmu", "native": f"{ROBOT_NATIVE}.fmu",
+              FMI3: f"{ROBOT_FMI3}.fmu"},
+    "controller": {"python": f"{CONTROLLER}.fmu", "native": f"{CONTROLLER_NATIVE}.fmu",
+                   FMI3: f"{CONTROLLER_FMI3}.fmu"},
+    "reference": {"python": f"{REFERENCE}.fmu", "native": f"{REFERENCE_NATIVE}.fmu",
+                  FMI3: f"{REFERENCE_FMI3}.fmu"},
 }
-"""instance -> implementation -> FMU file, in the models folder."""
+"""instance -> implementation -> FMU file, in the models folder (FMI3: the
+native twin's FMI 3.0 build)."""
 CONTROLLER_FMUS = FMU_FILES["controller"]
 """FMU file of each controller implementation, in the models folder."""
-SSP_FILES = {"python": "ClosedLoop.ssp", "native": "ClosedLoopNative.ssp"}
-"""The closed loop of all-pythonfmu and of all-native FMUs, in the models folder."""
+SSP_FILES = {"python": "ClosedLoop.ssp", "native": "ClosedLoopNative.ssp",
+             FMI3: "ClosedLoopFMI3.ssp"}
+"""The closed loop of all-pythonfmu, all-native and all-native FMI 3.0
+FMUs, in the models folder."""
 
 DISTURBANCE = {
     "robot.w_amp[1]": 0.5, "robot.w_freq[1]": 1.0,
@@ -101,8 +107,8 @@ def default_fmus(models: Path) -> str:
 
 
 def implementations(fmus: str = "python", controller: str | None = None,
-                    plant: str | None = None) -> dict[str, str]:
-    """The implementation ("native" or "python") of each instance; the
+                    plant: str | None = None, fmi: int = 2) -> dict[str, str]:
+    """The implementation ("native", "python" or FMI3) of each instance; the
     reference follows `fmus`.
 
     Parameters
@@ -110,18 +116,31 @@ def implementations(fmus: str = "python", controller: str | None = None,
     fmus : the implementation of all three, default "python"
     controller : overrides `fmus` for the controller when given
     plant : overrides `fmus` for the plant (the robot) when given
+    fmi : the FMI version, 2 (default) or 3: every instance's native twin
+        built for FMI 3.0 (FMI3; only the native twins have one)
 
     Raises
     ------
     CoSimulationError
-        (one line) for an unknown implementation
+        (one line) for an unknown implementation or FMI version, or a
+        pythonfmu FMU chosen with fmi 3
     """
     chosen = {"robot": plant or fmus, "controller": controller or fmus, "reference": fmus}
     for what, choice in (("fmus", fmus), ("controller", controller or fmus),
                          ("plant", plant or fmus)):
-        if choice not in IMPLEMENTATIONS:
+        if choice not in (*IMPLEMENTATIONS, FMI3):
             raise CoSimulationError(f"unknown {what} implementation '{choice}' "
                                     f"(choose from {', '.join(IMPLEMENTATIONS)})")
+    if fmi not in FMI_VERSIONS:
+        raise CoSimulationError(f"unknown FMI version {fmi!r} "
+                                f"(choose from {', '.join(map(str, FMI_VERSIONS))})")
+    if fmi == 3:
+        python = [name for name, choice in chosen.items() if choice == "python"]
+        if python:
+            raise CoSimulationError(f"--fmi 3 runs the native FMUs' FMI 3.0 builds; the "
+                                    f"{' and '.join(python)} would be a pythonfmu FMU, which "
+                                    f"is FMI 2.0 only (choose native for it, or --fmi 2)")
+        chosen = dict.fromkeys(chosen, FMI3)
     return chosen
 
 
@@ -129,7 +148,7 @@ def system(models: Path, controller: str | None = None, plant: str | None = None
            fmus: str = "python") -> System:
     """The closed loop of the FMUs in folder `models` as a System (the
     content of ClosedLoop.ssp, or of ClosedLoopNative.ssp when all three
-    are native).
+    are native, ClosedLoopFMI3.ssp when all three are FMI3).
 
     Parameter set `paper` holds every parameter's start value in the FMUs (the
     paper's values, the same in both implementations), each other scenario's
@@ -138,8 +157,8 @@ def system(models: Path, controller: str | None = None, plant: str | None = None
     Parameters
     ----------
     models : the folder of the FMUs
-    controller, plant : "python" or "native", overriding `fmus` for one (see
-        `implementations`)
+    controller, plant : "python", "native" or FMI3, overriding `fmus` for
+        one (see `implementations`)
     fmus : the implementation of all three, default "python"
 
     Raises
@@ -157,7 +176,8 @@ def system(models: Path, controller: str | None = None, plant: str | None = None
                           for v in _description(comp).modelVariables
                           if v.causality == "parameter" and v.start is not None})
     sets = {name: {**paper, **values} for name, values in SCENARIOS.items()}
-    name = Path(SSP_FILES["native" if set(chosen.values()) == {"native"} else "python"]).stem
+    kinds = set(chosen.values())
+    name = Path(SSP_FILES[kinds.pop() if len(kinds) == 1 else "python"]).stem
     return System(name, comps, connections(), sets, 0.0, 10.0)
 
 
@@ -183,7 +203,8 @@ def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "
     force : write it even if up to date, default True
     log : `log(text)` says so, default print
     fmus : "python": ClosedLoop.ssp, the pythonfmu FMUs; "native":
-        ClosedLoopNative.ssp, the native ones
+        ClosedLoopNative.ssp, the native ones; FMI3: ClosedLoopFMI3.ssp,
+        their FMI 3.0 builds
 
     Returns
     -------
@@ -200,7 +221,8 @@ def write_closed_loop(models: Path, force: bool = True, log=print, fmus: str = "
 
 def build_models(models: Path | str | None = None, force: bool = True, log=print,
                  platforms=None) -> dict:
-    """Build every FMU (fmus.build_all), ClosedLoop.ssp and ClosedLoopNative.ssp.
+    """Build every FMU (fmus.build_all), ClosedLoop.ssp, ClosedLoopNative.ssp
+    and ClosedLoopFMI3.ssp.
 
     Parameters
     ----------

@@ -144,6 +144,7 @@ def run_record(settings: RunSettings, argv: list[str], fmus: dict[str, dict], st
                        "used": id(o) in used} for o in settings.overrides],
         "stop_time": settings.stop_time,
         "step": settings.step,
+        "fmi": settings.fmi,
         "algorithm": algorithm,
         "fmus": fmus,
         "versions": package_versions(),

@@ -3,7 +3,7 @@ settings of the command line, the file and the defaults combine.
 
 The file (TOML; every key optional; see examples/k1_40.toml) holds the
 settings of study.settings (scenario, stop_time, step, fmus, controller,
-plant, name, gains) and a [set] table of start values, checked there.
+plant, fmi, name, gains) and a [set] table of start values, checked there.
 
 Precedence: an option given on the command line wins over the file, the
 file over the defaults (settings.DEFAULTS). Start values, from the lowest
@@ -57,8 +57,8 @@ class RunConfig:
 class RunSettings:
     """What a run does: `scenario`, `stop_time` and `step` (s), the
     implementations `fmus`, `controller`, `plant` (None: not chosen), the
-    base `name` of its files and its `overrides` (Override, lowest
-    precedence first)."""
+    base `name` of its files, its `overrides` (Override, lowest precedence
+    first) and the FMI version `fmi` of its FMUs (2 or 3)."""
 
     scenario: str
     stop_time: float
@@ -68,6 +68,7 @@ class RunSettings:
     plant: str | None
     name: str
     overrides: tuple = ()
+    fmi: int = 2
 
     def used(self) -> list[Override]:
         """The overrides that take effect (the last of each variable), in
@@ -145,7 +146,7 @@ def resolve(command_line: dict, sets, config: RunConfig | None) -> RunSettings:
     overrides += [Override(name, value, "--set") for name, value in sets]
     return RunSettings(chosen["scenario"], chosen["stop_time"], chosen["step"], chosen["fmus"],
                        chosen["controller"], chosen["plant"], chosen["name"] or chosen["scenario"],
-                       tuple(overrides))
+                       tuple(overrides), chosen["fmi"])
 
 
 def _gains(path: Path, source: str, scenario: str) -> list[Override]:

@@ -9,6 +9,7 @@ A run file (`run --config`) and a campaign spec share these keys:
     fmus = "native"             # all three FMUs: "native" or "python"
     controller = "python"       # overrides fmus for the controller
     plant = "python"            #   and for the robot
+    fmi = 3                     # the FMI version of the FMUs: 2 (default) or 3 (native only)
     name = "paper_k1_40"        # base name of the output files (run) or folder (campaign)
     gains = "design.json"       # `design robot --json` output, relative to the file
 
@@ -36,19 +37,20 @@ from ..cosim import names
 from ..cosim.errors import CoSimulationError, shown
 from ..cosim.options import ALGORITHM_NAMES
 from .outputs import OutputError, check_base_name
-from .options import IMPLEMENTATIONS, INSTANCES, PAPER_STEP, SCENARIO_NAMES
+from .options import FMI_VERSIONS, IMPLEMENTATIONS, INSTANCES, PAPER_STEP, SCENARIO_NAMES
 
 __all__ = ["SETTINGS", "DEFAULTS", "SYSTEM_SETTINGS", "SettingsError", "problem", "check_settings",
            "check_system_settings", "split_name", "start_value_problem", "check_start_values", "one_line",
            "brief"]
 
-SETTINGS = ("scenario", "stop_time", "step", "fmus", "controller", "plant", "name", "gains")
+SETTINGS = ("scenario", "stop_time", "step", "fmus", "controller", "plant", "fmi", "name", "gains")
 """The settings a run file, a campaign spec and the command line all give
 (the option --stop-time is stop_time)."""
 DEFAULTS = {"scenario": "paper", "stop_time": 10.0, "step": PAPER_STEP, "fmus": None,
-            "controller": None, "plant": None, "name": None, "gains": None}
+            "controller": None, "plant": None, "fmi": 2, "name": None, "gains": None}
 """Setting -> its default. fmus None: native when the three native FMUs are
 built, else python (closed_loop.default_fmus); controller, plant None: as fmus;
+fmi 2: the FMI 2.0 FMUs (3: the native twins' FMI 3.0 builds);
 name None: the scenario (a run) or the spec's file name (a campaign);
 gains None: the scenario's gains."""
 SYSTEM_SETTINGS = ("system", "variant", "algorithm")
@@ -93,6 +95,10 @@ def check_settings(data: dict, folder: Path) -> tuple[dict, list[str]]:
                 problems.append(f"{key}: {found}")
             else:
                 settings[key] = data[key]
+    python = [key for key in ("fmus", "controller", "plant") if settings.get(key) == "python"]
+    if settings.get("fmi") == 3 and python:
+        problems.append(f"fmi: 3 is for the native FMUs' FMI 3.0 builds, not with "
+                        f"{' and '.join(f'{key} = python' for key in python)} (FMI 2.0 only)")
     for key in ("stop_time", "step"):
         if key in settings:
             settings[key] = float(settings[key])   # as the command line's
@@ -239,6 +245,12 @@ def _implementation(value) -> str | None:
     return f"unknown implementation {brief(value)} (choose from {', '.join(IMPLEMENTATIONS)})"
 
 
+def _fmi(value) -> str | None:
+    if isinstance(value, int) and not isinstance(value, bool) and value in FMI_VERSIONS:
+        return None
+    return f"unknown FMI version {brief(value)} (choose from {', '.join(map(str, FMI_VERSIONS))})"
+
+
 def _name(value) -> str | None:
     if not isinstance(value, str):
         return f"must be a string, not {brief(value)}"
@@ -277,5 +289,5 @@ _SYSTEM_CHECKS = {"system": _system, "variant": _variant, "algorithm": _algorith
 """Setting of SYSTEM_SETTINGS -> its check."""
 _CHECKS = {"scenario": _scenario, "stop_time": _seconds, "step": _seconds,
            "fmus": _implementation, "controller": _implementation, "plant": _implementation,
-           "name": _name, "gains": _file}
+           "fmi": _fmi, "name": _name, "gains": _file}
 """Setting -> its check: the problem of a value as text, None if it is fine."""
