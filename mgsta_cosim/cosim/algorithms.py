@@ -37,7 +37,7 @@ class GaussSeidel:
     def initialize(self, coupling) -> None:
         """Resolve in initialization mode, leave it, resolve again (coupling: a Coupling)."""
         coupling.resolve()
-        coupling.each("fmi2ExitInitializationMode")
+        coupling.each("exit_initialization")
         coupling.resolve()
 
     def exchange(self, coupling, k: int) -> None:
@@ -85,7 +85,7 @@ class Jacobi:
                 op()
             for op in coupling.sets:
                 op.transfer()
-        coupling.each("fmi2ExitInitializationMode")
+        coupling.each("exit_initialization")
         coupling.sweep()
         for op in coupling.gets:
             op()

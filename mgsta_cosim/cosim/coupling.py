@@ -143,9 +143,9 @@ class Coupling:
 
         def transfer(b, **kw):
             inst = self.instances[b.instance]
-            vrs = [inst.variables[v].valueReference for v in b.variables]
+            variables = [inst.variables[v] for v in b.variables]
             cls = Get if b.kind == "get" else Set
-            return cls(inst, b.kind, b.type, vrs, self.row, next(starts), **kw)
+            return cls(inst, b.kind, b.type, variables, self.row, next(starts), **kw)
 
         ops = []
         for b in self.batches:
@@ -269,7 +269,8 @@ class Coupling:
         for op in self.extra:
             op()
 
-    def each(self, function: str, *args) -> None:
-        """Call fmi2 `function` with `args` on every instance, in component order."""
+    def each(self, method: str, *args) -> None:
+        """Call the FmuInstance method `method` (e.g. "exit_initialization") with
+        `args` on every instance, in component order."""
         for comp in self.components:
-            self.instances[comp.name].call(function, *args)
+            getattr(self.instances[comp.name], method)(*args)

@@ -5,6 +5,12 @@ every batch owns a contiguous slice: a Real get writes straight into the
 row and a Real set reads straight from it (ctypes arrays alias the NumPy
 memory, nothing is allocated per step). Integer and Boolean values go
 through a small buffer of their own C type.
+
+An FMI 3.0 transfer makes one fmi3Get/Set<Type> call per array variable
+(FMI 3 gets and sets whole arrays): a get reads every array it touches into
+a buffer of its own and takes the elements; a set writes its elements into
+the instance's held values (instance3.Held) and sets each whole array from
+there, the other elements as held.
 """
 from __future__ import annotations
 
@@ -12,8 +18,10 @@ import ctypes
 
 import numpy as np
 from fmpy.fmi2 import fmi2ValueReference
+from fmpy.fmi3 import fmi3ValueReference
 
 from .instance import CTYPES, FmuFailure
+from .instance3 import C_TYPES, FMI3_NAMES
 from .status import failed
 
 __all__ = ["Transfer", "Get", "Set", "NonFiniteValue"]
@@ -33,44 +41,97 @@ class NonFiniteValue(Exception):
         super().__init__(f"non-finite value {value!r} on connection {source} -> {target}")
 
 
+def _pointer(array, index: int):
+    """A ctypes pointer to element `index` of the ctypes `array` (kept alive by the caller)."""
+    return ctypes.cast(ctypes.addressof(array) + index * ctypes.sizeof(array._type_),
+                       ctypes.POINTER(array._type_))
+
+
 class Transfer:
-    """One batched fmi2Get<Type> or fmi2Set<Type> on the row slice [start, start + n).
+    """One batched fmi2Get<Type> or fmi2Set<Type> (FMI 3.0: fmi3Get/Set<Type>
+    per array) on the row slice [start, start + n).
 
     Parameters
     ----------
     inst : the FmuInstance
     kind : "get" or "set"
     type_ : "Real", "Integer" or "Boolean"
-    vrs : the n value references
+    variables : the n variables (FMI 3.0: instance3.Element)
     row : the master's row of values
     start : the slice's first slot
     """
 
-    def __init__(self, inst, kind: str, type_: str, vrs, row: np.ndarray, start: int):
-        n = len(vrs)
-        self.inst, self.n, self.row = inst, n, row
-        self.function = f"fmi2{kind.capitalize()}{type_}"
-        self.func = inst.raw(self.function)
+    def __init__(self, inst, kind: str, type_: str, variables, row: np.ndarray, start: int):
+        n = len(variables)
+        self.inst, self.n, self.row, self.type = inst, n, row, type_
         self.component = inst.fmu.component
-        self.vr = (fmi2ValueReference * n)(*vrs)
         self.region = row[start:start + n]
-        if type_ == "Real":
-            self.buffer = (ctypes.c_double * n).from_address(self.region.ctypes.data)
-            self.typed = None
+        self.calls = None
+        if inst.prefix == "fmi3":
+            self._arrays(kind, type_, variables)
         else:
-            self.buffer = (CTYPES[type_] * n)()
-            self.typed = np.ctypeslib.as_array(self.buffer)
+            self.function = f"fmi2{kind.capitalize()}{type_}"
+            self.vr = (fmi2ValueReference * n)(*[v.valueReference for v in variables])
+            if type_ == "Real":
+                self.buffer = (ctypes.c_double * n).from_address(self.region.ctypes.data)
+                self.typed = None
+            else:
+                self.buffer = (CTYPES[type_] * n)()
+                self.typed = np.ctypeslib.as_array(self.buffer)
+        self.func = inst.raw(self.function)
+
+    def _arrays(self, kind: str, type_: str, variables) -> None:
+        """Lay out an FMI 3.0 transfer: one call per array of `variables`.
+
+        `buffer` holds the arrays' values (a set's: the instance's held values),
+        `typed` is it as NumPy, `place` the position of each element in it,
+        `vr`, `at` and `size` each call's value reference, first position and
+        number of values, `calls` the same as ctypes arguments.
+
+        Parameters
+        ----------
+        kind : "get" or "set"
+        type_ : the master's type
+        variables : the instance3.Element list
+        """
+        self.function = f"fmi3{kind.capitalize()}{FMI3_NAMES[type_]}"
+        arrays = list(dict.fromkeys(v.valueReference for v in variables))
+        sizes = {v.valueReference: v.size for v in variables}
+        if kind == "set":
+            held = self.inst.held(type_)
+            self.buffer, offset = held.buffer, held.offset
+        else:
+            offset, at = {}, 0
+            for vr in arrays:
+                offset[vr], at = at, at + sizes[vr]
+            self.buffer = (C_TYPES[type_] * at)()
+        self.typed = np.ctypeslib.as_array(self.buffer)
+        self.place = np.array([offset[v.valueReference] + v.index for v in variables],
+                              dtype=np.intp)
+        self.vr = (fmi3ValueReference * len(arrays))(*arrays)
+        self.at = np.array([offset[vr] for vr in arrays], dtype=np.uintp)
+        self.size = np.array([sizes[vr] for vr in arrays], dtype=np.uintp)
+        self.calls = [(_pointer(self.vr, i), _pointer(self.buffer, int(at)), int(size))
+                      for i, (at, size) in enumerate(zip(self.at, self.size))]
 
     def _call(self):
-        status = self.func(self.component, self.vr, self.n, self.buffer)
-        if failed(status):
-            raise FmuFailure(self.inst, self.function, status)
+        if self.calls is None:
+            status = self.func(self.component, self.vr, self.n, self.buffer)
+            if failed(status):
+                raise FmuFailure(self.inst, self.function, status)
+            return
+        for vr, values, size in self.calls:
+            status = self.func(self.component, vr, 1, values, size)
+            if failed(status):
+                raise FmuFailure(self.inst, self.function, status)
 
 
 class Get(Transfer):
     def __call__(self):
         self._call()
-        if self.typed is not None:
+        if self.calls is not None:
+            self.region[:] = self.typed[self.place]
+        elif self.typed is not None:
             self.region[:] = self.typed
 
 
@@ -89,7 +150,7 @@ class Set(Transfer):
         super().__init__(*args)
         self.sources = None if sources is None else np.asarray(sources, dtype=np.intp)
         self.labels = list(labels)  # (source, target) names, for reports
-        self.check = check and self.typed is None and self.sources is not None
+        self.check = check and self.type == "Real" and self.sources is not None
 
     def transfer(self):
         """Copy the connected outputs' values into this set's slice."""
@@ -108,7 +169,10 @@ class Set(Transfer):
         self.send()
 
     def send(self):
-        """Call fmi2Set<Type> with the slice's values."""
-        if self.typed is not None:
+        """Call fmi2Set<Type> with the slice's values (FMI 3.0: into the held
+        values, then fmi3Set<Type> of each whole array)."""
+        if self.calls is not None:
+            self.typed[self.place] = self.region
+        elif self.typed is not None:
             self.typed[:] = self.region
         self._call()

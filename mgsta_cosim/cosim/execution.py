@@ -10,8 +10,6 @@ freed, every FMU released). `master.simulate` is the one call building it.
 """
 from __future__ import annotations
 
-import ctypes
-import math
 import numbers
 import signal
 import threading
@@ -21,7 +19,6 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-from fmpy.fmi2 import fmi2Boolean, fmi2LastSuccessfulTime, fmi2Real, fmi2Terminated
 
 from .algorithms import ALGORITHMS, algorithm_named
 from .clock import CLOCKS, Clock
@@ -35,7 +32,7 @@ from .model import Component, Connection
 from .options import RunOptions
 from .pacing import Pacer, check_factor
 from .recorder import CHUNK, Recorder
-from .status import Status, status_name
+from .status import Status
 from .step_loop import CALL, DO_STEP, LOOPS, NON_FINITE, StepPlan, choose_loop
 from .validate import check_system, step_count
 
@@ -176,8 +173,8 @@ class Execution:
                 self.stop()
         except FmuFailure as exc:
             inst = exc.instance
-            message = (f"{inst.name}: {exc.function} at t = {self.t:.6g} s returned "
-                       f"{status_name(exc.status)}. FMU log: {inst.messages()}")
+            message = (f"{inst.name}: {exc.function} at t = {self.t:.6g} s {exc.outcome}. "
+                       f"FMU log: {inst.messages()}")
             if exc.status == Status.DISCARD:
                 self._terminate_quietly()
                 raise StoppedEarly(f"stopped early: {message}",
@@ -220,11 +217,11 @@ class Execution:
         values, initialization mode with the inputs at t_0 and the
         algorithm's initial exchange; records row 0 and reports progress 0."""
         coupling, o = self.coupling, self.options
-        coupling.each("fmi2SetupExperiment", 0, 0.0, self.clock.start, 1, o.stop_time)
+        coupling.each("setup_experiment", self.clock.start, o.stop_time)
         for comp in self.components:
             for name, value in comp.start_values.items():
                 self.instances[comp.name].set_start(name, value)
-        coupling.each("fmi2EnterInitializationMode")
+        coupling.each("enter_initialization")
         coupling.drive(0)
         self.algorithm.initialize(coupling)
         for op in coupling.fixed:
@@ -293,7 +290,7 @@ class Execution:
 
     def stop(self) -> None:
         """fmi2Terminate every instance (a run that reached its stop time)."""
-        self.coupling.each("fmi2Terminate")
+        self.coupling.each("terminate")
 
     def cleanup(self) -> None:
         """Free every instance and release the FMUs (each FMU unpacked for
@@ -329,7 +326,7 @@ class Execution:
     def _do_steps(self) -> list:
         """(instance, its raw fmi2DoStep, its fmi2Component, its rate) of
         each component, in the order they step."""
-        return [(inst, inst.raw("fmi2DoStep"), inst.fmu.component, c.rate)
+        return [(inst, inst.stepper(), inst.fmu.component, c.rate)
                 for c, inst in ((c, self.instances[c.name]) for c in self.components)]
 
     def _due_steps(self, do_step: list, k: int) -> list:
@@ -362,7 +359,10 @@ class Execution:
         if code == DO_STEP:
             do_step, t = self._do_steps(), float(times[0])
             ended: list = []
-            _stepped(do_step[out.index][0], out.status, t, ended)
+            inst = do_step[out.index][0]
+            status = (inst.step_result(out.status, out.terminate, out.early, out.reached)
+                      if inst.prefix == "fmi3" else out.status)
+            _stepped(inst, status, t, ended)
             ended += _step(self._due_steps(do_step[out.index + 1:], self.k), t)
             self.t = float(times[1])
             return ended
@@ -389,7 +389,8 @@ class Execution:
         recorder.flush()
         self._terminate_quietly()
         who = ", ".join(inst.name for inst, _ in ended)
-        text = (f"{who} asked to stop at t = {reached:.9g} s (fmi2Terminated): the run ended "
+        flags = " or ".join(sorted({_ASKED[inst.prefix] for inst, _ in ended}))
+        text = (f"{who} asked to stop at t = {reached:.9g} s ({flags}): the run ended "
                 f"there, last row at t = {recorder.last_time(self.clock.start):.9g} s")
         warnings.warn(text, stacklevel=5)  # the caller of master.simulate
         return recorder.finish(f"ended: {text}", self.clock.start, stopped=False)
@@ -398,7 +399,11 @@ class Execution:
         """fmi2Terminate every instance after a discard, whatever it returns."""
         for inst in self.instances.values():
             if inst.instantiated:
-                inst.raw("fmi2Terminate")(inst.fmu.component)
+                inst.raw(f"{inst.prefix}Terminate")(inst.fmu.component)
+
+
+_ASKED = {"fmi2": "fmi2Terminated", "fmi3": "terminateSimulation"}
+"""How an FMU of each FMI version asks to stop."""
 
 
 def _step(do_step: list, t: float) -> list:
@@ -443,33 +448,10 @@ def _stepped(inst: FmuInstance, status: int, t: float, ended: list) -> None:
         for any other status worse than fmi2Warning
     """
     if status > Status.WARNING:
-        reached = _asked_to_stop(inst, t) if status == Status.DISCARD else None
+        reached = inst.asked_to_stop(t) if status == Status.DISCARD else None
         if reached is None:
-            raise FmuFailure(inst, "fmi2DoStep", status)
+            raise FmuFailure(inst, f"{inst.prefix}DoStep", status)
         ended.append((inst, reached))
-
-
-def _asked_to_stop(inst: FmuInstance, t: float) -> float | None:
-    """After a discarded doStep: the time the FMU reached if it asked to stop, else None.
-
-    Asked to stop: fmi2GetBooleanStatus(fmi2Terminated) true; None if it did not
-    or cannot say (the status query not implemented: not terminated). The time
-    is fmi2LastSuccessfulTime, or t if the FMU cannot say.
-
-    Parameters
-    ----------
-    inst : the FmuInstance
-    t : the discarded step's start, s
-    """
-    flag = fmi2Boolean(0)
-    status = inst.raw("fmi2GetBooleanStatus")(inst.fmu.component, fmi2Terminated,
-                                              ctypes.byref(flag))
-    if status > Status.WARNING or not flag.value:
-        return None
-    reached = fmi2Real(t)
-    status = inst.raw("fmi2GetRealStatus")(inst.fmu.component, fmi2LastSuccessfulTime,
-                                           ctypes.byref(reached))
-    return reached.value if status <= Status.WARNING and math.isfinite(reached.value) else t
 
 
 def _whole(value, name: str) -> int:

@@ -1,13 +1,16 @@
-"""One FMI 2.0 co-simulation FMU instance as the master uses it.
+"""One FMI 2.0 or FMI 3.0 co-simulation FMU instance as the master uses it.
 
-It holds the model description, the fmpy wrapper, the FMU's raw fmi2
+It holds the model description, the fmpy wrapper, the FMU's raw FMI
 functions (called without fmpy's per-call Python wrapper; the master checks
-the returned status itself) and the FMU's own log messages.
+the returned status itself) and the FMU's own log messages. What differs
+for FMI 3.0 (its element variables, calls and doStep) is `instance3`'s.
 
 `read_description` checks an FMU file before anything of it is unpacked or
-loaded (a zip, not truncated, within MAX_UNPACKED_SIZE, one valid FMI 2.0
-co-simulation modelDescription.xml, a modelIdentifier that is a plain C
-identifier, a binary for this platform) and says in one line what is wrong.
+loaded (a zip, not truncated, within MAX_UNPACKED_SIZE, no entry twice, every
+entry intact, one valid FMI 2.0 or 3.0 co-simulation modelDescription.xml, a
+modelIdentifier that is a plain C identifier, a binary for this platform:
+binaries/linux64 for FMI 2.0, binaries/x86_64-linux for FMI 3.0) and says
+in one line what is wrong.
 What it read is kept by the file's SHA-256 (a file of the same content is
 not checked and parsed again); `RunFmus` unpacks and loads each FMU file of
 a run once, its instances sharing the loaded binary where FMI allows.
@@ -17,6 +20,7 @@ from __future__ import annotations
 import copy
 import ctypes
 import hashlib
+import math
 import os
 import re
 import shutil
@@ -27,20 +31,23 @@ import zlib
 from collections import Counter
 from pathlib import Path
 
-from fmpy import extract, platform, read_model_description, sharedLibraryExtension
+from fmpy import extract, platform, platform_tuple, read_model_description, sharedLibraryExtension
 from fmpy.model_description import ValidationError
 from fmpy.fmi1 import calloc, free
+from fmpy.fmi3 import FMU3Slave
 from fmpy.fmi2 import (FMU2Slave, printLogMessage, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
-                       fmi2Integer, fmi2Real, fmi2String, fmi2ValueReference)
+                       fmi2Integer, fmi2LastSuccessfulTime, fmi2Real, fmi2String,
+                       fmi2Terminated, fmi2ValueReference)
 
 from .errors import CoSimulationError
 from .options import MAX_UNPACKED_SIZE
-from .status import Status, failed, status_name
+from .instance3 import Fmi3Methods, flat_variables
+from .status import FmuFailure, Status, failed, status_name
 
-__all__ = ["FmuInstance", "FmuLibrary", "RunFmus", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES",
+__all__ = ["FmuInstance", "Fmu3Instance", "FmuLibrary", "RunFmus", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES",
            "SETTABLE", "MAX_UNPACKED_SIZE", "value_type", "shared_callbacks", "release",
-           "read_description", "read_archive", "one_line"]
+           "read_description", "read_archive", "one_line", "flat_variables", "VERSIONS"]
 
 _C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -48,6 +55,8 @@ TYPES = ("Real", "Integer", "Boolean")
 """Variable types the master connects and records."""
 SETTABLE = ("parameter", "input")
 """Causalities whose value may be set before the run (start values)."""
+VERSIONS = ("2.0", "3.0")
+"""The FMI versions the master runs."""
 
 
 def value_type(var) -> str:
@@ -55,11 +64,11 @@ def value_type(var) -> str:
 
     Parameters
     ----------
-    var : an fmpy ScalarVariable
+    var : an fmpy ScalarVariable or an FMI 3.0 instance3.Element
 
     Returns
     -------
-    "Real", "Integer", "Boolean" or "String"
+    "Real", "Integer", "Boolean", "String" (or an FMI 3 type the master does not handle)
     """
     return "Integer" if var.type == "Enumeration" else var.type
 
@@ -105,18 +114,20 @@ def _description_problem(md, names: list[str]) -> str | None:
     md : fmpy's ModelDescription
     names : the entry names of the FMU's archive
     """
-    if md.fmiVersion != "2.0":
-        return f"it is an FMI {md.fmiVersion} FMU, only FMI 2.0 is supported"
+    if md.fmiVersion not in VERSIONS:
+        return (f"it is an FMI {md.fmiVersion} FMU, only FMI {' and '.join(VERSIONS)} "
+                f"are supported")
     if md.coSimulation is None:
         return "it is a Model Exchange FMU, the master needs co-simulation"
     identifier = md.coSimulation.modelIdentifier or ""
     if not _C_IDENTIFIER.fullmatch(identifier):
         return f"modelIdentifier {identifier!r} is not a plain C identifier"
-    binary = f"binaries/{platform}/{identifier}{sharedLibraryExtension}"
+    here = platform if md.fmiVersion == "2.0" else platform_tuple
+    binary = f"binaries/{here}/{identifier}{sharedLibraryExtension}"
     if binary not in names:
         others = sorted({n.split("/")[1] for n in names
                          if n.startswith("binaries/") and n.count("/") >= 2 and n.split("/")[1]})
-        return (f"no binary for {platform} ({binary}); it has binaries for: "
+        return (f"no binary for {here} ({binary}); it has binaries for: "
                 f"{', '.join(others) or 'none'}")
     return None
 
@@ -244,21 +255,6 @@ def _check_and_parse(path: Path, limit: int):
     return md, names
 
 
-class FmuFailure(Exception):
-    """An fmi2 call of an instance returned a status worse than fmi2Warning.
-
-    Parameters
-    ----------
-    instance : the FmuInstance
-    function : the fmi2 call
-    status : what it returned
-    """
-
-    def __init__(self, instance: "FmuInstance", function: str, status: int):
-        super().__init__(f"{function} returned {status_name(status)}")
-        self.instance, self.function, self.status = instance, function, status
-
-
 _LOGGING: dict[str, "FmuInstance"] = {}
 """Instances whose log messages the master collects, by instance name."""
 
@@ -329,7 +325,8 @@ class LoadedFmu:
     Attributes
     ----------
     md : the model description
-    variables : the model variables by name
+    variables : the model variables by name (FMI 3.0: the element variables,
+        instance3.flat_variables)
     unzipdir : the folder it is unpacked into
     fmu : the fmpy wrapper (its `dll`)
     stamp : the file's (size, mtime) when it was read
@@ -349,7 +346,7 @@ class LoadedFmu:
         self.path = Path(fmu)
         self.stamp = file_stamp(self.path)
         self.md = read_description(self.path)
-        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.variables = {v.name: v for v in flat_variables(self.md)}
         self.in_use = False
         self.users, self.corrupted = 0, False
         self.unzipdir = tempfile.mkdtemp(prefix="mgsta_fmu_")
@@ -357,7 +354,8 @@ class LoadedFmu:
         try:
             extract(str(self.path), self.unzipdir)
             step = "its binary cannot be loaded"
-            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+            slave = FMU2Slave if self.md.fmiVersion == "2.0" else FMU3Slave
+            self.fmu = slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
                                  modelIdentifier=self.md.coSimulation.modelIdentifier,
                                  instanceName=self.md.coSimulation.modelIdentifier)
         except Exception as exc:  # fmpy, zipfile and ctypes raise bare exceptions
@@ -430,7 +428,7 @@ class FmuLibrary:
             loaded = LoadedFmu(key)
             copies.append(loaded)
         loaded.in_use = True
-        return FmuInstance(name, fmu, loaded, self)
+        return instance_of(loaded)(name, fmu, loaded, self)
 
     def discard(self, loaded: LoadedFmu) -> None:
         """Forget the copy `loaded` (its instance ended in fmi2Fatal: it may
@@ -486,11 +484,16 @@ class RunFmus:
             loaded = LoadedFmu(key)
             if not loaded.md.coSimulation.canBeInstantiatedOnlyOncePerProcess:
                 self.loads[key] = loaded
-        return FmuInstance(name, fmu, loaded)
+        return instance_of(loaded)(name, fmu, loaded)
+
+
+def instance_of(loaded: LoadedFmu) -> type:
+    """The instance class of the loaded FMU `loaded`: FmuInstance (FMI 2.0) or Fmu3Instance."""
+    return FmuInstance if loaded.md.fmiVersion == "2.0" else Fmu3Instance
 
 
 class FmuInstance:
-    """A loaded (not yet instantiated) FMU.
+    """A loaded (not yet instantiated) FMI 2.0 FMU.
 
     Loaded for this instance alone, a copy `loaded` shared by the instances
     of a run (RunFmus), or the copy `loaded` of an FmuLibrary.
@@ -510,6 +513,9 @@ class FmuInstance:
         (one line, see read_description) for a file the master cannot load;
         then nothing of it is left unpacked
     """
+
+    prefix = "fmi2"
+    """The FMI functions' prefix."""
 
     def __init__(self, name: str, fmu: Path | str, loaded: LoadedFmu | None = None,
                  library: FmuLibrary | None = None):
@@ -551,7 +557,7 @@ class FmuInstance:
         return getattr(self.fmu.dll, function)
 
     def call(self, function: str, *args) -> None:
-        """Call fmi2 `function` on this instance with `args` after the
+        """Call FMI `function` on this instance with `args` after the
         component; raise FmuFailure on a bad status."""
         status = self.raw(function)(self.fmu.component, *args)
         if failed(status):
@@ -559,16 +565,63 @@ class FmuInstance:
 
     def of(self, *causalities: str) -> list:
         """The model variables whose causality is one of `causalities`."""
-        return [v for v in self.md.modelVariables if v.causality in causalities]
+        return [v for v in self.variables.values() if v.causality in causalities]
 
     def feedthrough(self, output) -> list:
-        """Inputs the output depends on directly (all inputs if undeclared)."""
+        """Inputs the output depends on directly (all inputs if undeclared); of
+        an FMI 3.0 array element, every element of the arrays its array depends on."""
+        array = getattr(output, "array", output)
         for unknown in self.md.outputs:
-            if unknown.variable is output:
+            if unknown.variable is array:
                 if unknown.dependencies is not None:
-                    return [d for d in unknown.dependencies if d.causality == "input"]
+                    return [v for v in self.of("input")
+                            if any(getattr(v, "array", v) is d for d in unknown.dependencies)]
                 break
         return self.of("input")
+
+    def setup_experiment(self, start: float, stop: float) -> None:
+        """fmi2SetupExperiment: no tolerance, from `start` to `stop` (s).
+
+        Parameters
+        ----------
+        start : t_0, s
+        stop : the stop time, s
+        """
+        self.call("fmi2SetupExperiment", 0, 0.0, start, 1, stop)
+
+    def enter_initialization(self) -> None:
+        """fmi2EnterInitializationMode."""
+        self.call("fmi2EnterInitializationMode")
+
+    def exit_initialization(self) -> None:
+        """Leave initialization mode (fmi2/fmi3ExitInitializationMode)."""
+        self.call(f"{self.prefix}ExitInitializationMode")
+
+    def terminate(self) -> None:
+        """fmi2/fmi3Terminate."""
+        self.call(f"{self.prefix}Terminate")
+
+    def stepper(self):
+        """Its raw fmi2DoStep(component, t, h, noSetFMUStatePriorToCurrentPoint)."""
+        return self.raw("fmi2DoStep")
+
+    def asked_to_stop(self, t: float) -> float | None:
+        """After a discarded doStep from t (s): the time the FMU reached if it asked
+        to stop, else None.
+
+        Asked to stop: fmi2GetBooleanStatus(fmi2Terminated) true; None if it did not
+        or cannot say (the status query not implemented: not terminated). The time
+        is fmi2LastSuccessfulTime, or t if the FMU cannot say.
+        """
+        flag = fmi2Boolean(0)
+        status = self.raw("fmi2GetBooleanStatus")(self.fmu.component, fmi2Terminated,
+                                                  ctypes.byref(flag))
+        if status > Status.WARNING or not flag.value:
+            return None
+        reached = fmi2Real(t)
+        status = self.raw("fmi2GetRealStatus")(self.fmu.component, fmi2LastSuccessfulTime,
+                                               ctypes.byref(reached))
+        return reached.value if status <= Status.WARNING and math.isfinite(reached.value) else t
 
     def instantiate(self, callbacks) -> None:
         """fmi2Instantiate as co-simulation with `callbacks` (shared_callbacks)."""
@@ -603,14 +656,14 @@ class FmuInstance:
             raise FmuFailure(self, f"set {name}", status)
 
     def free(self) -> None:
-        """fmi2FreeInstance (if instantiated); then, loaded for this run,
+        """fmi2/fmi3FreeInstance (if instantiated); then, loaded for this run,
         leave the copy (the last instance of it unloads it and removes the
         unpacked folder), else hand the copy back to its library (which
         forgets a copy left after fmi2Fatal)."""
         try:
             if self.instantiated:
                 self._instantiated = False
-                self.raw("fmi2FreeInstance")(self.fmu.component)
+                self.raw(f"{self.prefix}FreeInstance")(self.fmu.component)
             elif self.used and not self.own:
                 self.library.discard(self.loaded)
         finally:
@@ -618,3 +671,16 @@ class FmuInstance:
                 self.left = True
                 self.loaded.leave()
             self.loaded.in_use = False
+
+
+class Fmu3Instance(Fmi3Methods, FmuInstance):
+    """A loaded (not yet instantiated) FMI 3.0 co-simulation FMU: an
+    FmuInstance whose calls are FMI 3.0's (instance3.Fmi3Methods).
+
+    Parameters
+    ----------
+    name : its name in the system
+    fmu : the FMU file
+    loaded : as FmuInstance's
+    library : as FmuInstance's
+    """

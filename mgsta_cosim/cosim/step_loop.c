@@ -12,9 +12,17 @@
  * failing status (worse than fmi2Warning) or non-finite connected value,
  * saying where in `failure`. It knows nothing of FMI headers: every
  * fmi2Get/Set<Type> has the signature of transfer_fn, fmi2Integer and
- * fmi2Boolean are C ints. */
+ * fmi2Boolean are C ints. An FMI 3.0 FMU (fmi3[i]) steps with fmi3DoStep
+ * (do_step3_fn; its terminateSimulation or earlyReturn ends the loop as a
+ * failing doStep, the master decides) and its transfers call
+ * fmi3Get/Set<Type> (transfer3_fn) once per array, on a buffer of
+ * fmi3Float64, fmi3Int32 or fmi3Boolean (a 1-byte C bool) values: a get
+ * takes its elements from the arrays read, a set writes them into the
+ * held arrays and sets those whole. */
 #include <math.h>
+#include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 #include <time.h>
 #ifdef __linux__
@@ -23,6 +31,13 @@
 
 typedef int (*do_step_fn)(void *component, double t, double h, int no_set_prior);
 typedef int (*transfer_fn)(void *component, const unsigned int *vr, size_t n, void *values);
+typedef int (*do_step3_fn)(void *instance, double t, double h, bool no_set_prior,
+                           bool *event_handling_needed, bool *terminate, bool *early_return,
+                           double *last_successful_time);
+typedef int (*transfer3_fn)(void *instance, const unsigned int *vr, size_t n_vr, void *values,
+                            size_t n_values);
+
+enum { ELEM_FLOAT64 = 0, ELEM_INT32 = 1, ELEM_BOOLEAN = 2 };
 
 enum { OP_GET = 0, OP_TRANSFER = 1, OP_SEND = 2, OP_SET = 3, OP_DRIVE = 4 };
 enum { RUN_DONE = 0, RUN_DO_STEP = 1, RUN_CALL = 2, RUN_NON_FINITE = 3, RUN_BUDGET = 4 };
@@ -37,6 +52,13 @@ typedef struct {
     const ptrdiff_t *sources;  /* row slots copied in by TRANSFER; NULL: none */
     int check;                 /* TRANSFER checks the values are finite */
     int owner;                 /* the FMU whose rate gates it; -1: none */
+    int fmi3;                  /* an FMI 3.0 transfer: the fields below */
+    int elem;                  /* ELEM_*: the type of `values` */
+    void *values;              /* the arrays' values (a set's: the held ones) */
+    const ptrdiff_t *place;    /* per row element, its position in values */
+    size_t n_calls;            /* call i: vr[i], values from at[i], size[i] of them */
+    const size_t *at;
+    const size_t *size;
 } transfer_t;
 
 typedef struct {
@@ -66,6 +88,7 @@ typedef struct {
     double t0;                 /* the run's start time, s */
     double *slack;             /* per window row: deadline - time the step ended, s */
     double *wake;              /* per window row: time released - deadline, s */
+    const int *fmi3;           /* per FMU: 1 for FMI 3.0 (fmi3DoStep) */
 } plan_t;
 
 typedef struct {
@@ -73,6 +96,9 @@ typedef struct {
     int index;   /* FMU (RUN_DO_STEP) or transfer (RUN_CALL, RUN_NON_FINITE) */
     int status;  /* the fmi2Status returned */
     long element;/* RUN_NON_FINITE: position of the value in the transfer */
+    int terminate;  /* RUN_DO_STEP of FMI 3.0: terminateSimulation */
+    int early;      /* RUN_DO_STEP of FMI 3.0: earlyReturn */
+    double reached; /* RUN_DO_STEP of FMI 3.0: lastSuccessfulTime, s */
 } failure_t;
 
 static double now(void) {
@@ -100,7 +126,44 @@ static int due(const plan_t *p, int i, long k) {
     return i < 0 || k % p->rates[i] == 0 || k == p->n_steps;
 }
 
+/* The FMI 3.0 calls of transfer `tr`, one per array; the first failing status, else the worst. */
+static int calls3(const transfer_t *tr) {
+    size_t width = tr->elem == ELEM_FLOAT64 ? sizeof(double)
+                   : tr->elem == ELEM_INT32 ? sizeof(int32_t) : sizeof(bool);
+    int worst = 0;
+    for (size_t i = 0; i < tr->n_calls; i++) {
+        int status = ((transfer3_fn)tr->func)(tr->component, tr->vr + i, 1,
+                                              (char *)tr->values + tr->at[i] * width, tr->size[i]);
+        if (status > 1) return status;
+        if (status > worst) worst = status;
+    }
+    return worst;
+}
+
+/* Element c of an FMI 3.0 transfer's values as a double. */
+static double value3(const transfer_t *tr, size_t c) {
+    ptrdiff_t at = tr->place[c];
+    if (tr->elem == ELEM_FLOAT64) return ((const double *)tr->values)[at];
+    if (tr->elem == ELEM_INT32) return (double)((const int32_t *)tr->values)[at];
+    return ((const bool *)tr->values)[at] ? 1.0 : 0.0;
+}
+
+/* Write element c of an FMI 3.0 transfer into its values from the row slice. */
+static void store3(const transfer_t *tr, size_t c) {
+    ptrdiff_t at = tr->place[c];
+    double x = tr->region[c];
+    if (tr->elem == ELEM_FLOAT64) ((double *)tr->values)[at] = x;
+    else if (tr->elem == ELEM_INT32) ((int32_t *)tr->values)[at] = (int32_t)x;
+    else ((bool *)tr->values)[at] = x != 0.0;
+}
+
 static int get(const transfer_t *tr) {
+    if (tr->fmi3) {
+        int status = calls3(tr);
+        if (status <= 1)
+            for (size_t c = 0; c < tr->n; c++) tr->region[c] = value3(tr, c);
+        return status;
+    }
     int status = tr->func(tr->component, tr->vr, tr->n, tr->typed ? (void *)tr->typed
                                                                    : (void *)tr->region);
     if (status <= 1 && tr->typed)
@@ -109,6 +172,10 @@ static int get(const transfer_t *tr) {
 }
 
 static int send(const transfer_t *tr) {
+    if (tr->fmi3) {
+        for (size_t c = 0; c < tr->n; c++) store3(tr, c);
+        return calls3(tr);
+    }
     if (tr->typed)
         for (size_t c = 0; c < tr->n; c++) tr->typed[c] = (int)tr->region[c];
     return tr->func(tr->component, tr->vr, tr->n, tr->typed ? (void *)tr->typed
@@ -204,6 +271,19 @@ static int run_steps(const plan_t *p, long first, long last, const double *times
             long n = p->rates[i];
             if ((k - 1) % n) continue;
             if (n > p->n_steps - (k - 1)) n = p->n_steps - (k - 1);
+            if (p->fmi3[i]) {
+                bool event = false, terminate = false, early = false;
+                double reached = times[j] + (double)n * h;
+                int status = ((do_step3_fn)p->do_step[i])(p->components[i], times[j],
+                                                          (double)n * h, true, &event,
+                                                          &terminate, &early, &reached);
+                if (status > 1 || terminate || early) {
+                    f->k = k; f->index = i; f->status = status;
+                    f->terminate = terminate; f->early = early; f->reached = reached;
+                    return RUN_DO_STEP;
+                }
+                continue;
+            }
             int status = p->do_step[i](p->components[i], times[j], (double)n * h, 1);
             if (status > 1) {
                 f->k = k; f->index = i; f->status = status;

@@ -55,7 +55,9 @@ class _Transfer(ctypes.Structure):
     _fields_ = [("func", ctypes.c_void_p), ("component", ctypes.c_void_p),
                 ("vr", ctypes.c_void_p), ("n", ctypes.c_size_t), ("region", ctypes.c_void_p),
                 ("typed", ctypes.c_void_p), ("sources", ctypes.c_void_p), ("check", ctypes.c_int),
-                ("owner", ctypes.c_int)]
+                ("owner", ctypes.c_int), ("fmi3", ctypes.c_int), ("elem", ctypes.c_int),
+                ("values", ctypes.c_void_p), ("place", ctypes.c_void_p),
+                ("n_calls", ctypes.c_size_t), ("at", ctypes.c_void_p), ("size", ctypes.c_void_p)]
 
 
 class _Plan(ctypes.Structure):
@@ -69,17 +71,24 @@ class _Plan(ctypes.Structure):
                 ("rates", ctypes.c_void_p), ("n_steps", ctypes.c_long),
                 ("record_every", ctypes.c_long), ("drive_masks", ctypes.c_void_p),
                 ("rt_factor", ctypes.c_double), ("rt_origin", ctypes.c_double),
-                ("t0", ctypes.c_double), ("slack", ctypes.c_void_p), ("wake", ctypes.c_void_p)]
+                ("t0", ctypes.c_double), ("slack", ctypes.c_void_p), ("wake", ctypes.c_void_p),
+                ("fmi3", ctypes.c_void_p)]
 
 
 class Outcome(ctypes.Structure):
     """Where `StepPlan.run` stopped: k, the failing or next step; index,
     the FMU (a doStep) or transfer (a get or set) that failed; status, the
-    fmi2Status it returned; element, the position of a non-finite value."""
+    fmi2Status it returned; element, the position of a non-finite value;
+    of an FMI 3.0 doStep, its terminateSimulation, earlyReturn and
+    lastSuccessfulTime (s)."""
 
     _fields_ = [("k", ctypes.c_long), ("index", ctypes.c_int), ("status", ctypes.c_int),
-                ("element", ctypes.c_long)]
+                ("element", ctypes.c_long), ("terminate", ctypes.c_int), ("early", ctypes.c_int),
+                ("reached", ctypes.c_double)]
 
+
+_ELEMENTS = {"Real": 0, "Integer": 1, "Boolean": 2}
+"""A transfer's type -> the element code of its FMI 3.0 values (step_loop.c's ELEM_*)."""
 
 _LOADED: dict = {}  # (compiler, cache folder) -> (CDLL or None, why not)
 
@@ -196,7 +205,9 @@ class StepPlan:
         self._structs = (_Transfer * max(len(self.transfers), 1))(*self._keep)
         code = [x for op, index in program for x in (_OPCODES[op], -1 if index is None else index)]
         self._arrays = dict(
-            do_step=_ints([_address(i.raw("fmi2DoStep")) for i in insts], ctypes.c_void_p),
+            do_step=_ints([_address(i.raw(f"{i.prefix}DoStep")) for i in insts],
+                          ctypes.c_void_p),
+            fmi3=_ints([int(i.prefix == "fmi3") for i in insts]),
             components=_ints([i.fmu.component for i in insts], ctypes.c_void_p),
             program=_ints(code), driven=_ints(list(driven)), extra=_ints(list(extra)),
             slots=_ints(list(recorder.slots), ctypes.c_ssize_t),
@@ -213,7 +224,7 @@ class StepPlan:
                           ctypes.addressof(a["rates"]), coupling.clock.n_steps, record_every,
                           ctypes.addressof(a["masks"]),
                           0.0 if pacer is None else pacer.factor, 0.0,
-                          float(coupling.clock.start), None, None)
+                          float(coupling.clock.start), None, None, ctypes.addressof(a["fmi3"]))
         self.outcome = Outcome()
 
     @staticmethod
@@ -226,11 +237,15 @@ class StepPlan:
         owner : the index of the FMU whose rate gates it, -1 for none
         """
         sources = getattr(t, "sources", None)
+        fmi3 = t.calls is not None
         return _Transfer(_address(t.func), t.component, ctypes.addressof(t.vr), t.n,
                          t.region.ctypes.data,
-                         None if t.typed is None else ctypes.addressof(t.buffer),
+                         None if t.typed is None or fmi3 else ctypes.addressof(t.buffer),
                          None if sources is None else sources.ctypes.data,
-                         int(bool(getattr(t, "check", False))), owner)
+                         int(bool(getattr(t, "check", False))), owner, int(fmi3),
+                         _ELEMENTS.get(t.type, 0), ctypes.addressof(t.buffer) if fmi3 else None,
+                         t.place.ctypes.data if fmi3 else None, len(t.calls) if fmi3 else 0,
+                         t.at.ctypes.data if fmi3 else None, t.size.ctypes.data if fmi3 else None)
 
     def run(self, first: int, last: int, times: np.ndarray, step: float) -> int:
         """Steps first ... last in the C loop; `outcome` says where it returned.
