@@ -12,7 +12,7 @@ from typing import Callable
 import numpy as np
 
 from ..cosim import CoSimulationError, open_ssp, write_csv, write_ssp
-from ..cosim.instance import read_description, value_type
+from ..cosim.instance import flat_variables, read_description, value_type
 from ..design.certificate import case_from_values, certify as certify_case, verdict
 from ..study import build_models, default_fmus, plots, run, system
 from ..study.outputs import OutputError, OutputFiles
@@ -209,7 +209,7 @@ def _start_values(system) -> dict:
     variant sets."""
     found = {}
     for comp in system.components:
-        for var in read_description(comp.fmu).modelVariables:
+        for var in flat_variables(read_description(comp.fmu)):
             if value_type(var) == "Real" and var.start is not None:
                 try:
                     found[f"{comp.name}.{var.name}"] = float(var.start)

@@ -58,7 +58,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..cosim.instance import SETTABLE, read_description, value_type
+from ..cosim.instance import SETTABLE, flat_variables, read_description, value_type
 from ..cosim.names import split_name
 from ..cosim.values import INT32, is_int32
 from ..study.gains import gain_values
@@ -481,7 +481,7 @@ def check_against(spec: Spec, loop) -> None:
 
 def _variables(system) -> dict:
     """Instance -> its variables by name, of the System `system`."""
-    return {comp.name: {v.name: v for v in read_description(comp.fmu).modelVariables}
+    return {comp.name: {v.name: v for v in flat_variables(read_description(comp.fmu))}
             for comp in system.components}
 
 

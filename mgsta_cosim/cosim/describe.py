@@ -1,11 +1,14 @@
-"""What an FMI 2.0 FMU or an SSP 1.0 system holds, as plain data
+"""What an FMI 2.0 or 3.0 FMU or an SSP 1.0 system holds, as plain data
 (`mgsta-cosim info`; `describe_text` turns it into text).
 
-Any FMI 2.0 FMU, co-simulation or Model Exchange, for any platform: its
-identity (model name, GUID, generation tool, description), the
-capabilities of each interface it has, the platforms it has binaries for,
-its DefaultExperiment, its units and each variable with causality,
-variability, type, unit, start and description. An SSP: its components and
+Any FMI 2.0 or 3.0 FMU, co-simulation or Model Exchange, for any platform:
+its identity (FMI version, model name, GUID or instantiationToken,
+generation tool, description), the capabilities of each interface it has
+(FMI 3.0's own flags for a 3.0 FMU), the platforms it has binaries for, its
+DefaultExperiment, its units and each variable with causality,
+variability, type (FMI 3.0: its FMI 3 type, Float64 ...), shape ([] for a
+scalar; an FMI 3.0 array's element q[i] is what the master connects),
+unit, start (of an array: one text per element) and description. An SSP: its components and
 their FMU files, its connections, each parameter set with its values, its
 DefaultExperiment, the problems the master would report, each
 component's rate (1 unless its SSP annotation gives one), and optionally
@@ -22,7 +25,7 @@ import warnings
 from pathlib import Path
 
 from .errors import CoSimulationError
-from .instance import read_archive, value_type
+from .instance import VERSIONS, read_archive, value_type
 from .options import MAX_UNPACKED_SIZE
 from .ssp import open_ssp
 
@@ -37,13 +40,24 @@ CO_SIMULATION = ("canHandleVariableCommunicationStepSize", "canInterpolateInputs
 """The FMI 2.0 capability flags of a CoSimulation element."""
 MODEL_EXCHANGE = ("completedIntegratorStepNotNeeded",) + COMMON
 """The FMI 2.0 capability flags of a ModelExchange element."""
+COMMON3 = ("needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess", "canGetAndSetFMUstate",
+           "canSerializeFMUstate", "providesDirectionalDerivative", "providesAdjointDerivatives",
+           "providesPerElementDependencies")
+CO_SIMULATION3 = ("canHandleVariableCommunicationStepSize", "fixedInternalStepSize",
+                  "maxOutputDerivativeOrder", "recommendedIntermediateInputSmoothness",
+                  "providesIntermediateUpdate", "mightReturnEarlyFromDoStep",
+                  "canReturnEarlyAfterIntermediateUpdate", "hasEventMode",
+                  "providesEvaluateDiscreteStates") + COMMON3
+"""The FMI 3.0 capability flags of a CoSimulation element."""
+MODEL_EXCHANGE3 = COMMON3
+"""The FMI 3.0 capability flags of a ModelExchange element (as fmpy reads them)."""
 IDENTITY = ("fmiVersion", "modelName", "guid", "description", "generationTool",
             "generationDateAndTime", "author", "version", "copyright", "license",
             "variableNamingConvention")
 EXPERIMENT = ("startTime", "stopTime", "stepSize", "tolerance")
 BASE_UNITS = ("rad", "kg", "m", "s", "A", "K", "mol", "cd")
 VARIABLE_FIELDS = ("name", "valueReference", "causality", "variability", "initial", "type",
-                   "unit", "start", "description")
+                   "shape", "unit", "start", "description")
 """The keys of each variable of describe_fmu's "variables"."""
 
 
@@ -107,17 +121,27 @@ def _unit(unit) -> dict:
     return powers
 
 
-def _variable(v) -> dict:
-    """One fmpy ScalarVariable as a dict of VARIABLE_FIELDS (start as
-    written in the modelDescription; unit from its declared type if unset)."""
+def _variable(v, fmi3: bool) -> dict:
+    """One fmpy variable as a dict of VARIABLE_FIELDS (start as written in
+    the modelDescription, of an FMI 3.0 array one text per element; unit
+    from its declared type if unset).
+
+    Parameters
+    ----------
+    v : the fmpy ScalarVariable or ModelVariable
+    fmi3 : whether it is an FMI 3.0 variable (its type: the FMI 3 type)
+    """
     unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+    shape = list(v.shape or ()) if fmi3 else []
+    start = str(v.start).split() if shape and v.start is not None else v.start
     return {"name": v.name, "valueReference": v.valueReference, "causality": v.causality,
-            "variability": v.variability, "initial": v.initial, "type": value_type(v),
-            "unit": unit, "start": v.start, "description": v.description}
+            "variability": v.variability, "initial": v.initial,
+            "type": v.type if fmi3 else value_type(v), "shape": shape, "unit": unit,
+            "start": start, "description": v.description}
 
 
 def describe_fmu(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE) -> dict:
-    """What the FMI 2.0 FMU file `fmu` declares (see the module's docstring).
+    """What the FMI 2.0 or 3.0 FMU file `fmu` declares (see the module's docstring).
 
     Parameters
     ----------
@@ -135,7 +159,7 @@ def describe_fmu(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE) -> dict:
     Raises
     ------
     CoSimulationError
-        (one line naming the file) for a file that is no readable FMI 2.0 FMU
+        (one line naming the file) for a file that is no readable FMI 2.0 or 3.0 FMU
     """
     path = Path(fmu)
     if not path.is_file():
@@ -144,17 +168,19 @@ def describe_fmu(fmu: Path | str, limit: int = MAX_UNPACKED_SIZE) -> dict:
         md, names = read_archive(path, limit)
     except CoSimulationError as exc:
         raise CoSimulationError(f"{path}: {exc}") from None
-    if md.fmiVersion != "2.0":
-        raise CoSimulationError(f"{path}: it is an FMI {md.fmiVersion} FMU, only FMI 2.0 is "
-                                f"described")
+    if md.fmiVersion not in VERSIONS:
+        raise CoSimulationError(f"{path}: it is an FMI {md.fmiVersion} FMU, only FMI "
+                                f"{' and '.join(VERSIONS)} are described")
+    fmi3 = md.fmiVersion != "2.0"
     return {"file": str(path), **{key: getattr(md, key) for key in IDENTITY},
-            "coSimulation": _interface(md.coSimulation, CO_SIMULATION),
-            "modelExchange": _interface(md.modelExchange, MODEL_EXCHANGE),
+            "coSimulation": _interface(md.coSimulation, CO_SIMULATION3 if fmi3 else CO_SIMULATION),
+            "modelExchange": _interface(md.modelExchange,
+                                        MODEL_EXCHANGE3 if fmi3 else MODEL_EXCHANGE),
             "platforms": _platforms(names),
             "sources": any(n.startswith("sources/") and not n.endswith("/") for n in names),
             "defaultExperiment": _experiment(md),
             "units": {unit.name: _unit(unit) for unit in md.unitDefinitions},
-            "variables": [_variable(v) for v in md.modelVariables]}
+            "variables": [_variable(v, fmi3) for v in md.modelVariables]}
 
 
 def _component(component, folder: Path | None, details: bool, limit: int) -> dict:

@@ -2,9 +2,10 @@
 
 An FMU: its identity, its interfaces' capabilities, platforms, the
 DefaultExperiment, its units with their base-unit exponents, then one row
-per variable: name, causality, variability, type, unit, start,
-description ("-" for an empty cell, so each row splits on whitespace into
-seven fields, the description last). An SSP: its components, connections,
+per variable: name, causality, variability, type (of an FMI 3.0 array
+with its shape, Float64[3] or Float64[2,3]), unit, start (of an array its
+elements' joined by ","), description ("-" for an empty cell, so each row
+splits on whitespace into seven fields, the description last). An SSP: its components, connections,
 parameter sets with their values, the DefaultExperiment, problems and
 notes, then each component's FMU if it was described in full. The
 components' table has a rate column when a component's rate is not 1.
@@ -26,7 +27,15 @@ def _cell(value) -> str:
         return "-"
     if isinstance(value, bool):
         return "true" if value else "false"
+    if isinstance(value, list):
+        return ",".join(map(str, value))
     return str(value)
+
+
+def _type(variable: dict) -> str:
+    """The type cell of a variable: its type, with its shape if it is an array."""
+    shape = variable.get("shape")
+    return f"{variable['type']}[{','.join(map(str, shape))}]" if shape else variable["type"]
 
 
 def _table(rows: list[tuple], indent: str = "  ") -> list[str]:
@@ -90,7 +99,8 @@ def format_fmu(info: dict) -> str:
     lines = [f"FMU: {info['file']}"]
     for key in IDENTITY:
         if info.get(key):
-            lines.append(f"{key}: {info[key]}")
+            fmi3_token = key == "guid" and info["fmiVersion"] != "2.0"
+            lines.append(f"{'instantiationToken' if fmi3_token else key}: {info[key]}")
     lines += _interface("co-simulation", info["coSimulation"])
     lines += _interface("model exchange", info["modelExchange"])
     platforms = ", ".join(info["platforms"]) or "none"
@@ -103,7 +113,8 @@ def format_fmu(info: dict) -> str:
     else:
         lines.append("units: none")
     lines.append(f"variables ({len(info['variables'])}):")
-    rows = [tuple(_cell(v[c]) for c in COLUMNS) for v in info["variables"]]
+    rows = [tuple(_type(v) if c == "type" else _cell(v[c]) for c in COLUMNS)
+            for v in info["variables"]]
     lines += _table([COLUMNS, *rows])
     return "\n".join(lines)
 

@@ -71,7 +71,7 @@ from xml.etree import ElementTree as ET
 from fmpy import read_model_description
 
 from .errors import CoSimulationError, shown
-from .instance import one_line, read_description, value_type
+from .instance import flat_variables, one_line, read_description, value_type
 from .model import Component, Connection, System
 from .names import instance_of, split_name
 from .options import MAX_UNPACKED_SIZE
@@ -430,7 +430,7 @@ def _check_connectors(name: str, md, fmu: Path, connectors: dict, problems: list
     connectors : connector name -> (kind, type)
     problems : where a mismatch is noted
     """
-    variables = {v.name: v for v in md.modelVariables}
+    variables = {v.name: v for v in flat_variables(md)}
     for cname, (kind, type_) in connectors.items():
         var = variables.get(cname)
         if var is None:
@@ -771,11 +771,11 @@ def _ssd(system: System, descriptions: dict, set_name: str | None, values: dict,
     elements = ET.SubElement(sys_node, _q("ssd:Elements"))
     for comp in system.components:
         md = descriptions[comp.name]
-        types = {v.name: value_type(v) for v in md.modelVariables}
+        types = {v.name: value_type(v) for v in flat_variables(md)}
         node = ET.SubElement(elements, _q("ssd:Component"), name=comp.name, type=FMU_TYPE,
                              source=f"resources/{Path(comp.fmu).name}")
         connectors = ET.SubElement(node, _q("ssd:Connectors"))
-        for v in md.modelVariables:
+        for v in flat_variables(md):
             if v.causality in ("input", "output") and types[v.name] in TYPES:
                 _typed(ET.SubElement(connectors, _q("ssd:Connector"), name=v.name,
                                      kind=v.causality), "ssc", types[v.name])

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cosim import Component, Connection, CoSimulationError, System, write_ssp
-from ..cosim.instance import read_description
+from ..cosim.instance import flat_variables, read_description
 from ..equations import mgsta
 from ..equations.robot import RobotParameters
 from ..fmus import (CONTROLLER, CONTROLLER_NATIVE, REFERENCE, REFERENCE_NATIVE, ROBOT,
@@ -154,7 +154,7 @@ def system(models: Path, controller: str | None = None, plant: str | None = None
     for comp in comps:
         if Path(comp.fmu).is_file():  # a missing FMU is reported by the run
             paper.update({f"{comp.name}.{v.name}": _start_value(v)
-                          for v in _description(comp).modelVariables
+                          for v in flat_variables(_description(comp))
                           if v.causality == "parameter" and v.start is not None})
     sets = {name: {**paper, **values} for name, values in SCENARIOS.items()}
     name = Path(SSP_FILES["native" if set(chosen.values()) == {"native"} else "python"]).stem

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cosim import CoSimulationError, System, read_events, simulate_system
-from ..cosim.instance import read_description
+from ..cosim.instance import flat_variables, read_description
 from ..cosim.names import NameProblem, split_name
 from ..cosim.options import RunOptions, run_options
 from .closed_loop import SCENARIOS, system
@@ -69,7 +69,7 @@ def record_problems(closed_loop: System, names) -> list[str]:
             continue
         if instance not in variables:
             md = read_description(fmus[instance])
-            variables[instance] = ({v.name for v in md.modelVariables}, md.modelName)
+            variables[instance] = ({v.name for v in flat_variables(md)}, md.modelName)
         known, model = variables[instance]
         if variable not in known:
             problems.append(f"record: no variable '{variable}' in {instance} ({model})")

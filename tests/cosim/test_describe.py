@@ -54,11 +54,10 @@ FOREIGN = """<?xml version="1.0" encoding="UTF-8"?>
     <InitialUnknowns><Unknown index="1"/><Unknown index="4"/></InitialUnknowns></ModelStructure>
 </fmiModelDescription>
 """
-FMI3 = ('<?xml version="1.0"?><fmiModelDescription fmiVersion="3.0" modelName="Gain" '
-        'instantiationToken="{x}"><CoSimulation modelIdentifier="Gain"/><ModelVariables>'
-        '<Float64 name="time" valueReference="0" causality="independent"/>'
-        '<Float64 name="y" valueReference="1" causality="output"/></ModelVariables>'
-        '<ModelStructure><Output valueReference="1"/></ModelStructure></fmiModelDescription>')
+FMI1 = ('<?xml version="1.0"?><fmiModelDescription fmiVersion="1.0" modelName="Gain" '
+        'modelIdentifier="Gain" guid="{x}" numberOfContinuousStates="0" '
+        'numberOfEventIndicators="0"><ModelVariables/><Implementation><CoSimulation_StandAlone>'
+        '<Capabilities/></CoSimulation_StandAlone></Implementation></fmiModelDescription>')
 
 
 def write_zip(path, entries):
@@ -209,8 +208,8 @@ def test_bad_fmus_are_one_line(tmp_path, models, private_tmp):
                     "invalid modelDescription.xml"),
         "twice.fmu": ([("modelDescription.xml", good), ("modelDescription.xml", good)],
                       "the archive holds modelDescription.xml more than once"),
-        "fmi3.fmu": ([("modelDescription.xml", FMI3)],
-                     "it is an FMI 3.0 FMU, only FMI 2.0 is described"),
+        "fmi1.fmu": ([("modelDescription.xml", FMI1)],
+                     "it is an FMI 1.0 FMU, only FMI 2.0 and 3.0 are described"),
     }
     for name, (content, reason) in cases.items():
         path = tmp_path / name

@@ -86,8 +86,9 @@ def hostile_fmus(folder):
     add("twice", with_description(md) + [("modelDescription.xml", md.encode())],
         "the archive holds modelDescription.xml more than once")
     add("no description", [(SO, so)], "no modelDescription.xml in the archive")
-    add("fmi1", with_description(FMI1), "it is an FMI 1.0 FMU, only FMI 2.0 is supported")
-    add("fmi3", with_description(FMI3), "it is an FMI 3.0 FMU, only FMI 2.0 is supported")
+    add("fmi1", with_description(FMI1), "it is an FMI 1.0 FMU, only FMI 2.0 and 3.0 are supported")
+    add("fmi3 in linux64", with_description(FMI3),
+        "no binary for x86_64-linux (binaries/x86_64-linux/Gain.so); it has binaries for: linux64")
     me = md.replace("<CoSimulation ", "<ModelExchange ").replace(
         ' canHandleVariableCommunicationStepSize="true"', "")
     add("model exchange", with_description(me),
@@ -112,7 +113,7 @@ def hostile(tmp_path_factory):
 
 
 CASES = ["not a zip", "truncated", "damaged", "not xml", "schema", "twice", "no description",
-         "fmi1", "fmi3", "model exchange", "no binary", "foreign binary", "stopTime abc",
+         "fmi1", "fmi3 in linux64", "model exchange", "no binary", "foreign binary", "stopTime abc",
          "modelIdentifier '/tmp/evil'", "modelIdentifier '../../evil'",
          "modelIdentifier 'Gain;rm'", "modelIdentifier ''"]
 
@@ -142,7 +143,7 @@ def ssp_with(tmp_path, fmu, name="Bad.ssp"):
     return archive(tmp_path / name, entries + [("resources/Gain.fmu", fmu.read_bytes())])
 
 
-@pytest.mark.parametrize("case", ["not a zip", "truncated", "fmi3", "no binary", "foreign binary",
+@pytest.mark.parametrize("case", ["not a zip", "truncated", "fmi3 in linux64", "no binary", "foreign binary",
                                   "modelIdentifier '/tmp/evil'"])
 @pytest.mark.slow
 def test_simulate_gives_one_line_and_exit_2_for_a_bad_fmu_in_the_ssp(hostile, tmp_path, case):
