@@ -42,7 +42,13 @@ class NonFiniteValue(Exception):
 
 
 def _pointer(array, index: int):
-    """A ctypes pointer to element `index` of the ctypes `array` (kept alive by the caller)."""
+    """A ctypes pointer to an element of a ctypes array.
+
+    Parameters
+    ----------
+    array : the ctypes array (kept alive by the caller)
+    index : the element's position
+    """
     return ctypes.cast(ctypes.addressof(array) + index * ctypes.sizeof(array._type_),
                        ctypes.POINTER(array._type_))
 

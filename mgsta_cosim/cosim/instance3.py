@@ -227,6 +227,15 @@ class Fmi3Methods:
         self._held, self.stop_at = {}, None
 
         def logged(env, status, category, message):
+            """The FMI 3 logger: keep the message in `log`.
+
+            Parameters
+            ----------
+            env : the instance environment (unused)
+            status : the message's fmi3Status
+            category : its category (unused)
+            message : its text, bytes
+            """
             text = message.decode("utf-8", "replace") if message else ""
             self.log.append((status_name(status), text))
 
@@ -283,6 +292,15 @@ class Fmi3Methods:
         refs = [ctypes.byref(x) for x in (event, terminate, early, last)]
 
         def do_step(component, t, h, no_prior):
+            """fmi3DoStep from t over h (s); returns `step_result`'s status.
+
+            Parameters
+            ----------
+            component : the fmi3Instance
+            t : the current communication point, s
+            h : the step, s
+            no_prior : noSetFMUStatePriorToCurrentPoint
+            """
             last.value = t + h
             status = func(component, t, h, bool(no_prior), *refs)
             return self.step_result(status, terminate.value, early.value, last.value)
