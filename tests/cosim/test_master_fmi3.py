@@ -5,13 +5,13 @@ one system (bit for bit the all-2.0 system of the same C maths), both step
 loops and both algorithms; `info` of an FMI 3.0 FMU; untrusted FMI 3.0
 archives; an SSP that references FMI 3.0 FMUs."""
 import shutil
-import warnings
 import zipfile
 
 import numpy as np
 import pytest
 
 from c_fmus import built_fmus
+from test_untrusted_files import archive
 from mgsta_cosim.cosim import (Component, Connection, CoSimulationError, StoppedEarly, System,
                                read_ssp, simulate, simulate_system, write_ssp)
 from mgsta_cosim.cosim.describe import describe
@@ -240,13 +240,8 @@ def gain3_entries():
 
 
 def rewritten(tmp_path, name, entries):
-    path = tmp_path / name
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # zipfile warns about a duplicate name
-        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
-            for entry, data in entries:
-                z.writestr(entry, data)
-    return path
+    """The zip tmp_path/name of the (name, bytes) pairs `entries` (duplicates allowed)."""
+    return archive(tmp_path / name, entries)
 
 
 def refusal(fmu) -> str:

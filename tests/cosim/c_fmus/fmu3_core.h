@@ -93,11 +93,7 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance c) { return fmi3OK; }
 fmi3Status fmi3Terminate(fmi3Instance c) { return fmi3OK; }
 fmi3Status fmi3Reset(fmi3Instance c) { model_start((Model *)c); return fmi3OK; }
 
-#define ACCESS(m, name)                              \
-    do {                                             \
-        fmi3Status s_ = model_access(m, name);       \
-        if (s_ != fmi3OK) return s_;                 \
-    } while (0)
+#include "access.h"
 
 /* fmi3Get<Type> and fmi3Set<Type> on the values `field` of variables of
  * type `letter`; a get computes the outputs first (time: vr 0). */

@@ -70,11 +70,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) { return fmi2OK; }
 fmi2Status fmi2Terminate(fmi2Component c) { return fmi2OK; }
 fmi2Status fmi2Reset(fmi2Component c) { model_start((Model *)c); return fmi2OK; }
 
-#define ACCESS(m, name)                              \
-    do {                                             \
-        fmi2Status s_ = model_access(m, name);       \
-        if (s_ != fmi2OK) return s_;                 \
-    } while (0)
+#include "access.h"
 
 /* fmi2Get<Type> and fmi2Set<Type> on the array `field` of N values; a
  * get computes the outputs first, a set converts with `convert`. */
