@@ -1,4 +1,4 @@
-"""`mgsta-cosim info`: what any FMI 2.0 FMU or SSP holds, without running it."""
+"""`mgsta-cosim info`: what any FMI 2.0 or 3.0 FMU or SSP holds, without running it."""
 from __future__ import annotations
 
 import argparse
@@ -29,7 +29,7 @@ def cmd_info(args) -> int:
 
 def register(sub) -> argparse.ArgumentParser:
     """Add the `info` subcommand to subparsers `sub`; returns its parser."""
-    i = sub.add_parser("info", help="describe an FMI 2.0 FMU or an SSP: variables with causality, "
+    i = sub.add_parser("info", help="describe an FMI 2.0 or 3.0 FMU or an SSP: variables with causality, "
                                     "type, unit, start; capabilities; parameter sets")
     i.add_argument("file", metavar="FMU|SSP",
                    help="an FMU file, or an SSP (a *.ssp file or an unpacked folder)")

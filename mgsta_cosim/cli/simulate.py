@@ -1,4 +1,4 @@
-"""`mgsta-cosim simulate`: any SSP system of FMI 2.0 co-simulation FMUs."""
+"""`mgsta-cosim simulate`: any SSP system of FMI 2.0 and 3.0 co-simulation FMUs."""
 from __future__ import annotations
 
 import argparse
@@ -137,7 +137,7 @@ def default_csv(system: Path | str) -> Path:
 
 def register(sub) -> argparse.ArgumentParser:
     """Add the `simulate` subcommand to subparsers `sub`; returns its parser."""
-    about = "co-simulate an SSP system of FMI 2.0 co-simulation FMUs"
+    about = "co-simulate an SSP system of FMI 2.0 and 3.0 co-simulation FMUs"
     s = sub.add_parser("simulate", help=about, description=about)
     s.add_argument("system", metavar="SYSTEM",
                    help="SSP file or folder (e.g. models/ClosedLoop.ssp)")

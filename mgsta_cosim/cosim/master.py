@@ -1,4 +1,4 @@
-"""A fixed-step co-simulation master for FMI 2.0 co-simulation FMUs.
+"""A fixed-step co-simulation master for FMI 2.0 and 3.0 co-simulation FMUs.
 
 Give it components (FMU files with instance names and start values) and
 connections `"a.y" -> "b.u"` (Real, Integer or Boolean); `simulate` then

@@ -3,7 +3,7 @@
     result = simulate_system("ClosedLoop.ssp", stop_time=10, step=1e-3)
     result["robot.q[1]"]
 
-runs any SSP 1.0 whose components are FMI 2.0 co-simulation FMUs coupled by
+runs any SSP 1.0 whose components are FMI 2.0 or 3.0 co-simulation FMUs coupled by
 Real, Integer and Boolean connections, with the master (`master.simulate`).
 """
 from __future__ import annotations

@@ -23,7 +23,7 @@ class DelayedFeedback:
         return group(gets, instances) + group(sets, instances)
 
     def initialize(self, coupling):
-        coupling.each("fmi2ExitInitializationMode")
+        coupling.each("exit_initialization")
         for op in coupling.gets:
             op()
 
