@@ -516,6 +516,8 @@ class FmuInstance:
 
     prefix = "fmi2"
     """The FMI functions' prefix."""
+    set_types = (*TYPES, "String")
+    """The types of the variables whose start values `set_start` sets."""
 
     def __init__(self, name: str, fmu: Path | str, loaded: LoadedFmu | None = None,
                  library: FmuLibrary | None = None):

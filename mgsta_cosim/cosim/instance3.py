@@ -208,6 +208,8 @@ class Fmi3Methods:
 
     prefix = "fmi3"
     """The FMI functions' prefix."""
+    set_types = ("Real", "Integer", "Boolean")
+    """The types of the variables whose start values `set_start` sets (Float64, Int32, Boolean)."""
 
     def held(self, type_: str) -> Held:
         """The held values of the settable variables of the master's type `type_`."""

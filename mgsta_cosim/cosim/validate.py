@@ -270,6 +270,9 @@ def _check_start_values(comp, inst, sources: dict, problems: list) -> None:
         elif where in sources:
             problems.append(f"{where} is connected to {sources[where]}: its value comes from "
                             f"there and cannot be set")
+        elif value_type(var) not in inst.set_types:
+            problems.append(f"{where} is {value_type(var)}: only {', '.join(inst.set_types)} "
+                            f"values can be set")
         elif not _value_fits(var, value):
             need = f" (it must be {INTEGER_RANGE})" if value_type(var) == "Integer" else ""
             problems.append(f"{where} is {value_type(var)}, cannot be set to {value!r}{need}")
