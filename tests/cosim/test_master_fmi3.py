@@ -12,8 +12,10 @@ import pytest
 
 from c_fmus import built_fmus
 from test_untrusted_files import archive
-from mgsta_cosim.cosim import (Component, Connection, CoSimulationError, StoppedEarly, System,
-                               read_ssp, simulate, simulate_system, write_ssp)
+from mgsta_cosim.cosim import (Component, Connection, CoSimulationError, FmuLibrary, InputTable,
+                               StoppedEarly, System, read_ssp, simulate, simulate_system,
+                               write_ssp)
+from mgsta_cosim.cosim.events import Event, Events
 from mgsta_cosim.cosim.describe import describe
 from mgsta_cosim.cosim.describe_text import format_description
 from mgsta_cosim.cosim.instance import read_description
@@ -90,6 +92,41 @@ def test_a_mixed_system_is_bit_for_bit_the_all_fmi2_system(loop, algorithm):
     for mine, twin in pairs.items():
         assert np.array_equal(three[mine], two[twin]), mine
     assert three["j1.x"][-1] > 0  # the run did carry values through
+
+
+@pytest.mark.parametrize("loop", LOOPS)
+def test_three_kinds_of_set_of_one_array_hold_each_others_elements(loop):
+    """u[1] connected, u[2] from an input table, u[3] by an event: three
+    transfers of one array, each setting the whole array from the held values."""
+    f = fmus()
+    comps = [Component("i1", f["Integrator"], {"u": U[1]}), Component("g", f["Gain3"], {"k": K})]
+    table = InputTable(np.array([(0.0, 0.0), (1.0, 4.0)], dtype=[("time", float),
+                                                                  ("g.u[2]", float)]))
+    events = Events([Event(0.5, {"g.u[3]": 9.0})])
+    r = simulate(comps, [Connection("i1.x", "g.u[1]")], STOP, H, loop=loop, inputs=table,
+                 events=events)
+    t = r["time"]
+    assert np.allclose(r["g.y[1]"], K * U[1] * t, rtol=0, atol=1e-12)
+    assert np.allclose(r["g.y[2]"], K * 4 * t, rtol=0, atol=1e-12)
+    assert np.array_equal(r["g.y[3]"], np.where(t >= 0.5, K * 9.0, 0.0))
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_rates_and_a_library_with_fmi3_components(algorithm):
+    """g and j1 step every 2nd point: the mixed system equals its all-2.0 twin
+    (g1..g3 at rate 2) in both loops; a library's second run is its first."""
+    rates3 = {"g": 2, "j1": 2}
+    rates2 = {"g1": 2, "g2": 2, "g3": 2, "j1": 2}
+    with FmuLibrary() as library:
+        runs = [simulate(*mixed(), STOP, H, loop=loop, algorithm=algorithm, rates=rates3,
+                         library=library) for loop in LOOPS + LOOPS]
+    twin = simulate(*all_fmi2(), STOP, H, algorithm=algorithm, rates=rates2)
+    for r in runs[1:]:
+        for name in runs[0].dtype.names:
+            assert np.array_equal(r[name], runs[0][name]), name
+    for e in (1, 2, 3):
+        assert np.array_equal(runs[0][f"g.y[{e}]"], twin[f"g{e}.y"])
+    assert np.array_equal(runs[0]["j1.x"], twin["j1.x"]) and runs[0]["j1.x"][-1] > 0
 
 
 def logic_system():
