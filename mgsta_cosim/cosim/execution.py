@@ -205,7 +205,7 @@ class Execution:
         return recorder.finish(None, start)
 
     def instantiate(self) -> None:
-        """fmi2Instantiate every component (one set of callbacks), then the
+        """Instantiate every component (FMI 2.0: one set of callbacks), then the
         coupling's batched transfers."""
         callbacks = shared_callbacks(self.instances)
         for comp in self.components:
@@ -213,8 +213,8 @@ class Execution:
         self.coupling.make_transfers()
 
     def initialize(self) -> None:
-        """fmi2SetupExperiment from the start to the stop time, the start
-        values, initialization mode with the inputs at t_0 and the
+        """The experiment from the start to the stop time (fmi2SetupExperiment;
+        FMI 3.0 gives it on entering initialization mode), the start values, initialization mode with the inputs at t_0 and the
         algorithm's initial exchange; records row 0 and reports progress 0."""
         coupling, o = self.coupling, self.options
         coupling.each("setup_experiment", self.clock.start, o.stop_time)
@@ -289,7 +289,7 @@ class Execution:
         return []
 
     def stop(self) -> None:
-        """fmi2Terminate every instance (a run that reached its stop time)."""
+        """fmi2/fmi3Terminate every instance (a run that reached its stop time)."""
         self.coupling.each("terminate")
 
     def cleanup(self) -> None:
@@ -360,9 +360,8 @@ class Execution:
             do_step, t = self._do_steps(), float(times[0])
             ended: list = []
             inst = do_step[out.index][0]
-            status = (inst.step_result(out.status, out.terminate, out.early, out.reached)
-                      if inst.prefix == "fmi3" else out.status)
-            _stepped(inst, status, t, ended)
+            _stepped(inst, inst.step_result(out.status, out.terminate, out.early, out.reached),
+                     t, ended)
             ended += _step(self._due_steps(do_step[out.index + 1:], self.k), t)
             self.t = float(times[1])
             return ended
@@ -396,7 +395,7 @@ class Execution:
         return recorder.finish(f"ended: {text}", self.clock.start, stopped=False)
 
     def _terminate_quietly(self) -> None:
-        """fmi2Terminate every instance after a discard, whatever it returns."""
+        """fmi2/fmi3Terminate every instance after a discard, whatever it returns."""
         for inst in self.instances.values():
             if inst.instantiated:
                 inst.raw(f"{inst.prefix}Terminate")(inst.fmu.component)

@@ -45,8 +45,8 @@ from .options import MAX_UNPACKED_SIZE
 from .instance3 import Fmi3Methods, flat_variables
 from .status import FmuFailure, Status, failed, status_name
 
-__all__ = ["FmuInstance", "Fmu3Instance", "FmuLibrary", "RunFmus", "LoadedFmu", "file_stamp", "FmuFailure", "TYPES",
-           "SETTABLE", "MAX_UNPACKED_SIZE", "value_type", "shared_callbacks", "release",
+__all__ = ["FmuInstance", "Fmu3Instance", "FmuLibrary", "RunFmus", "LoadedFmu", "file_stamp",
+           "FmuFailure", "TYPES", "SETTABLE", "MAX_UNPACKED_SIZE", "value_type", "shared_callbacks", "release",
            "read_description", "read_archive", "one_line", "flat_variables", "VERSIONS"]
 
 _C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -356,8 +356,8 @@ class LoadedFmu:
             step = "its binary cannot be loaded"
             slave = FMU2Slave if self.md.fmiVersion == "2.0" else FMU3Slave
             self.fmu = slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
-                                 instanceName=self.md.coSimulation.modelIdentifier)
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName=self.md.coSimulation.modelIdentifier)
         except Exception as exc:  # fmpy, zipfile and ctypes raise bare exceptions
             os.chdir(cwd)  # fmpy leaves the process in the binary's folder when loading fails
             shutil.rmtree(self.unzipdir, ignore_errors=True)
@@ -607,6 +607,20 @@ class FmuInstance:
         """Its raw fmi2DoStep(component, t, h, noSetFMUStatePriorToCurrentPoint)."""
         return self.raw("fmi2DoStep")
 
+    def step_result(self, status: int, terminate: bool, early: bool, reached: float) -> int:
+        """What the compiled loop's doStep returned, as the master reads it: the
+        status itself (an fmi2DoStep has no terminateSimulation, earlyReturn or
+        lastSuccessfulTime; instance3.Fmi3Methods reads them).
+
+        Parameters
+        ----------
+        status : the fmi2Status
+        terminate : unused
+        early : unused
+        reached : unused, s
+        """
+        return status
+
     def asked_to_stop(self, t: float) -> float | None:
         """After a discarded doStep from t (s): the time the FMU reached if it asked
         to stop, else None.
@@ -614,6 +628,10 @@ class FmuInstance:
         Asked to stop: fmi2GetBooleanStatus(fmi2Terminated) true; None if it did not
         or cannot say (the status query not implemented: not terminated). The time
         is fmi2LastSuccessfulTime, or t if the FMU cannot say.
+
+        Parameters
+        ----------
+        t : the discarded step's start, s
         """
         flag = fmi2Boolean(0)
         status = self.raw("fmi2GetBooleanStatus")(self.fmu.component, fmi2Terminated,

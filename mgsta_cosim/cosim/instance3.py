@@ -339,6 +339,11 @@ class Fmi3Methods:
         return Status.DISCARD if self.stop_at is not None else status
 
     def asked_to_stop(self, t: float) -> float | None:
-        """After a discarded doStep from t (s): the time it reached if it asked to stop
-        (terminateSimulation), else None."""
+        """After a discarded doStep: the time it reached if it asked to stop
+        (terminateSimulation, its lastSuccessfulTime), else None.
+
+        Parameters
+        ----------
+        t : the discarded step's start, s (unused: the doStep said where it is)
+        """
         return self.stop_at

@@ -1,9 +1,11 @@
 """The compiled step loop: the per-step work of a run in a small C loop.
 
 The master builds a `StepPlan` once per run (after initialization): the
-FMUs' fmi2DoStep pointers and component handles, every transfer of the
-coupling (its fmi2Get/Set<Type> pointer, value references, row slice,
-Integer/Boolean buffer, connected row slots), the algorithm's exchange as
+FMUs' fmi2DoStep (FMI 3.0: fmi3DoStep) pointers and component handles,
+every transfer of the coupling (its fmi2Get/Set<Type> pointer, value
+references, row slice, Integer/Boolean buffer, connected row slots; of an
+FMI 3.0 FMU its fmi3Get/Set<Type>, arrays and element places, see
+`exchange`), the algorithm's exchange as
 a program of opcodes, the table-driven sets, the extra gets and the
 recorded slots. `StepPlan.run` then does steps first ... last in C
 (step_loop.c), writing the rows straight into the recorder's table, and
