@@ -9,6 +9,7 @@ import zipfile
 
 import numpy as np
 import pytest
+from fmpy import read_model_description
 
 from c_fmus import built_fmus
 from test_untrusted_files import archive
@@ -19,6 +20,7 @@ from mgsta_cosim.cosim.events import Event, Events
 from mgsta_cosim.cosim.describe import describe
 from mgsta_cosim.cosim.describe_text import format_description
 from mgsta_cosim.cosim.instance import read_description
+from mgsta_cosim.cosim.instance3 import flatten
 
 LOOPS = ["python", "compiled"]
 ALGORITHMS = ["gauss-seidel", "jacobi"]
@@ -334,3 +336,25 @@ def test_an_fmi3_entry_that_climbs_out_is_never_written(tmp_path, private_tmp):
     r = simulate([Component("g", climbing, {"k": 2.0, "u[1]": 1.0})], [], 1.0, 0.5)
     assert np.all(r["g.y[1]"] == 2.0)
     assert not list(tmp_path.parent.rglob("escaped.txt")) and list(private_tmp.iterdir()) == []
+
+
+def test_a_2d_array_is_flattened_row_major_with_1_based_names(tmp_path):
+    md = ('<?xml version="1.0"?><fmiModelDescription fmiVersion="3.0" modelName="M" '
+          'instantiationToken="{m}"><CoSimulation modelIdentifier="M"/><ModelVariables>'
+          '<Float64 name="time" valueReference="0" causality="independent" '
+          'variability="continuous"/>'
+          '<Float64 name="A" valueReference="1" causality="parameter" variability="tunable" '
+          'start="11 12 13 21 22 23"><Dimension start="2"/><Dimension start="3"/></Float64>'
+          '<Int32 name="n" valueReference="2" causality="output" variability="discrete"/>'
+          '</ModelVariables><ModelStructure><Output valueReference="2"/></ModelStructure>'
+          '</fmiModelDescription>')
+    fmu = archive(tmp_path / "M.fmu", [("modelDescription.xml", md.encode())])
+    elements = flatten(read_model_description(str(fmu)))
+    names = [e.name for e in elements]
+    assert names == ["time", "A[1,1]", "A[1,2]", "A[1,3]", "A[2,1]", "A[2,2]", "A[2,3]", "n"]
+    a = [e for e in elements if e.name.startswith("A")]
+    assert [e.index for e in a] == list(range(6)) and {e.size for e in a} == {6}
+    # row-major: element [i,j] is the (3 (i - 1) + j)-th start value, written "ij"
+    assert all(e.start == e.name[2] + e.name[4] for e in a)
+    assert {e.valueReference for e in a} == {1} and {e.type for e in a} == {"Real"}
+    assert elements[-1].type == "Integer" and elements[-1].causality == "output"
