@@ -13,6 +13,7 @@ from fmpy import read_model_description
 
 from c_fmus import built_fmus
 from test_untrusted_files import archive
+from mgsta_cosim.cli import main
 from mgsta_cosim.cosim import (Component, Connection, CoSimulationError, FmuLibrary, InputTable,
                                StoppedEarly, System, read_ssp, simulate, simulate_system,
                                write_ssp)
@@ -358,3 +359,24 @@ def test_a_2d_array_is_flattened_row_major_with_1_based_names(tmp_path):
     assert all(e.start == e.name[2] + e.name[4] for e in a)
     assert {e.valueReference for e in a} == {1} and {e.type for e in a} == {"Real"}
     assert elements[-1].type == "Integer" and elements[-1].causality == "output"
+
+
+def test_the_command_line_describes_and_simulates_fmi3_fmus(tmp_path, capsys):
+    """`info` of an FMI 3.0 FMU; `simulate` of an SSP with FMI 3.0 components,
+    an array element set with --set, its CSV columns the element names."""
+    assert main(["info", str(fmus()["Gain3"])]) == 0
+    text = capsys.readouterr().out
+    assert "fmiVersion: 3.0" in text and "Float64[3]" in text
+    comps, conns = mixed()
+    ssp = write_ssp(System("Mixed", comps, conns), tmp_path / "Mixed.ssp")
+    out = tmp_path / "out.csv"
+    sets = [f"--set={c.name}.{v}={value}" for c in comps for v, value in c.start_values.items()]
+    assert main(["simulate", str(ssp), "--stop-time", str(STOP), "--step", str(H), *sets,
+                 "--out", str(out)]) == 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[:9] == ["time", "i1.u", "i1.x", "i3.u", "i3.x", "g.u[1]", "g.u[2]", "g.u[3]",
+                          "g.y[1]"]
+    table = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
+    direct = simulate(comps, conns, STOP, H)
+    for name in ("g.y[1]", "g.y[2]", "j1.x", "j3.x"):
+        assert np.array_equal(table[name], direct[name]), name
