@@ -7,7 +7,8 @@ from ..cosim.lazy import exports
 
 __all__, __getattr__ = exports(__name__, {
     "build": ["build_all"],
-    "catalog": ["CONTROLLER", "CONTROLLER_NATIVE", "NATIVE_FMUS", "PYTHON_FMUS", "REFERENCE",
-                "REFERENCE_NATIVE", "ROBOT", "ROBOT_NATIVE"],
+    "catalog": ["CONTROLLER", "CONTROLLER_FMI3", "CONTROLLER_NATIVE", "FMI3_FMUS", "NATIVE_FMUS",
+                "PYTHON_FMUS", "REFERENCE", "REFERENCE_FMI3",
+                "REFERENCE_NATIVE", "ROBOT", "ROBOT_FMI3", "ROBOT_NATIVE"],
     "toolchain": ["BuildError"],
 })

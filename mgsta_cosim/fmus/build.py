@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .catalog import NATIVE_FMUS, PYTHON_FMUS, NativeSpec
+from .catalog import FMI3_FMUS, NATIVE_FMUS, PYTHON_FMUS, NativeSpec
 from .native_build import build_native
 from .pythonfmu_build import build_fmu
 from .stamp import stale, write_stamp
@@ -13,7 +13,7 @@ __all__ = ["build_all", "fmu_files"]
 
 def build_all(dest: Path | str | None = None, force: bool = True, log=print,
               platforms=None) -> dict[str, Path]:
-    """Build the pythonfmu FMUs, then their native twins, into `dest`.
+    """Build the pythonfmu FMUs, then their native twins (FMI 2.0, then FMI 3.0), into `dest`.
 
     Existing ones are skipped unless `force`, or unless they were built from
     other sources (stamp.stale: then all are rebuilt).
@@ -36,7 +36,7 @@ def build_all(dest: Path | str | None = None, force: bool = True, log=print,
         log(f"rebuilding the FMUs in {dest}: {reason}")
     force = force or reason is not None
     built, changed = {}, False
-    for spec in (*PYTHON_FMUS, *NATIVE_FMUS):   # a native twin after its Python twin
+    for spec in (*PYTHON_FMUS, *NATIVE_FMUS, *FMI3_FMUS):   # a native twin after its Python twin
         target = dest / f"{spec.name}.fmu"
         if force or not target.is_file():
             log(f"building {target}")
@@ -53,4 +53,4 @@ def build_all(dest: Path | str | None = None, force: bool = True, log=print,
 
 def fmu_files() -> list[str]:
     """The file names of every FMU build_all builds."""
-    return [f"{spec.name}.fmu" for spec in (*PYTHON_FMUS, *NATIVE_FMUS)]
+    return [f"{spec.name}.fmu" for spec in (*PYTHON_FMUS, *NATIVE_FMUS, *FMI3_FMUS)]

@@ -13,6 +13,14 @@ equations and its hooks) and the generic FMI 2.0 layer
 the system compiler, others by zig: platforms.py), and ships every C source
 plus the FMI 2.0 headers flat in sources/ (listed in SourceFiles), so that
 another tool or platform can compile the FMU itself.
+
+An FMI 3.0 twin (catalog.FMI3_FMUS, NativeSpec.fmi "3.0") is the same C
+model on the core's FMI 3.0 glue (core/fmi3_core.c), with the variable
+table of the same twin XML, and an FMI 3.0 modelDescription made from it
+(fmi3_model_description): every vector `q[1]..q[n]` one array variable `q`
+with <Dimension start="n"/> at its first element's value reference; its
+binaries in the FMI 3.0 platform folders (FMI3_FOLDERS) and its sources
+listed in sources/buildDescription.xml.
 """
 from __future__ import annotations
 
@@ -30,11 +38,21 @@ from .platforms import PLATFORMS, cross_compile, host_platform
 from .toolchain import BuildError, compile_shared, fmi_headers, source_dir
 
 __all__ = ["build_native", "binary_path", "model_description", "variables_header", "description_root",
-           "native_sources", "CORE"]
+           "native_sources", "fmi3_model_description", "build_description", "fmi3_binary_paths",
+           "CORE", "GLUES", "FMI3_FOLDERS"]
 
 CORE = "core"
-"""Folder of the generic FMI 2.0 layer in fmu_sources/native/."""
-FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+"""Folder of the generic core in fmu_sources/native/: the shared part and
+one glue per FMI version."""
+GLUES = {"2.0": "fmi2_core", "3.0": "fmi3_core"}
+"""FMI version -> the stem of the core's glue for it (its .c and .h)."""
+FMI_HEADERS = {"2.0": ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
+               "3.0": ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
+FMI3_FOLDERS = {"linux64": ("x86_64-linux",), "aarch64-linux": ("aarch64-linux",),
+                "win64": ("x86_64-windows",), "darwin64": ("x86_64-darwin", "aarch64-darwin")}
+"""platforms.PLATFORMS folder -> its FMI 3.0 binaries/ folders (darwin64's
+universal dylib: one thin dylib per CPU, in the order of its targets)."""
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 GENERATED_HEADER = "model_variables.h"
 EXPORT_FLAGS = ("-fvisibility=hidden",)
 """Only the fmi2* functions are exported (the FMI headers' FMI2_Export marks
@@ -48,11 +66,14 @@ TYPES = {"Real": "TYPE_REAL", "Integer": "TYPE_INTEGER"}
 
 def native_sources(spec: NativeSpec) -> list[Path]:
     """The hand-written C files of the native FMU `spec`: its model folder's
-    and the core's (*.c and *.h), sorted by name within each folder."""
+    and the core's (*.c and *.h) but the glues of the other FMI versions,
+    sorted by name within each folder."""
     native = source_dir() / "native"
+    other_glues = {stem for fmi, stem in GLUES.items() if fmi != spec.fmi}
     files = []
     for folder in (native / spec.folder, native / CORE):
-        found = sorted([*folder.glob("*.c"), *folder.glob("*.h")])
+        found = sorted(p for p in [*folder.glob("*.c"), *folder.glob("*.h")]
+                       if p.stem not in other_glues)
         if not found:
             raise BuildError(f"{spec.name}: no C sources in {folder}")
         files += found
@@ -164,24 +185,189 @@ def variables_header(root: ET.Element) -> str:
         "#endif", ""])
 
 
-def _stage(spec: NativeSpec, root: ET.Element, folder: Path) -> list[Path]:
+def _arrays(root: ET.Element) -> list[list[ET.Element]]:
+    """The twin's variables grouped as FMI 3.0 variables: each vector's
+    elements `v[1]..v[n]` (consecutive, in order) one group, a scalar alone.
+
+    Parameters
+    ----------
+    root : the twin's (FMI 2.0) modelDescription root
+
+    Raises
+    ------
+    BuildError
+        when a vector's elements are not v[1]..v[n] in value-reference order
+    """
+    groups, index = [], {}
+    for var in _variables(root):
+        name = var.get("name")
+        vector = name.split("[", 1)[0]
+        if vector in index and index[vector] != len(groups) - 1:
+            raise BuildError(f"{root.get('modelName')}: the elements of {vector} are not "
+                             "consecutive; an FMI 3.0 array needs them in order")
+        if vector not in index:
+            index[vector] = len(groups)
+            groups.append([])
+        groups[-1].append(var)
+    for group in groups:
+        names = [v.get("name") for v in group]
+        vector = names[0].split("[", 1)[0]
+        if names != [vector] and names != [f"{vector}[{k}]" for k in range(1, len(names) + 1)]:
+            raise BuildError(f"{root.get('modelName')}: {', '.join(names)} is not one scalar or "
+                             f"{vector}[1]..{vector}[{len(names)}]")
+    return groups
+
+
+def _fmi3_variable(group: list[ET.Element]) -> ET.Element:
+    """The FMI 3.0 variable of one group of _arrays: its first element's
+    value reference, causality, variability and description; its start
+    values; a <Dimension> for a vector; the unit if every element has it
+    (a vector of mixed units, e.g. q in m, m, rad, has none: its
+    description names them).
+
+    Parameters
+    ----------
+    group : the twin's ScalarVariables of one FMI 3.0 variable
+    """
+    first, typed = group[0], [_type(v) for v in group]
+    name = first.get("name").split("[", 1)[0]
+    var = ET.Element(FMI3_TYPES[typed[0].tag], name=name, valueReference=first.get("valueReference"))
+    for key in ("description", "causality", "variability", "initial"):
+        if first.get(key) is not None:
+            var.set(key, first.get(key))
+    units = {t.get("unit") for t in typed}
+    if len(units) == 1 and None not in units:
+        var.set("unit", units.pop())
+    if typed[0].get("start") is not None:
+        var.set("start", " ".join(t.get("start") for t in typed))
+    if first.get("name") != name:
+        ET.SubElement(var, "Dimension", start=str(len(group)))
+    return var
+
+
+def _fmi3_unknowns(python_root: ET.Element, kind: str, tag: str, array_vr: dict) -> list[ET.Element]:
+    """The FMI 3.0 ModelStructure elements `tag` (Output, InitialUnknown) of
+    the twin's ModelStructure/`kind` (Outputs, InitialUnknowns): one per
+    array, its dependencies the union of its elements' as FMI 3.0 value
+    references (no dependencies attribute if an element has none: all).
+
+    Parameters
+    ----------
+    python_root : the twin's root element
+    kind : the FMI 2.0 ModelStructure child
+    tag : the FMI 3.0 element
+    array_vr : FMI 2.0 value reference -> the FMI 3.0 variable's value reference
+    """
+    variables = _variables(python_root)
+    listed = python_root.find("ModelStructure").find(kind)
+    found = {}
+    for unknown in [] if listed is None else list(listed):
+        vr = array_vr[int(variables[int(unknown.get("index")) - 1].get("valueReference"))]
+        deps = unknown.get("dependencies")
+        known = None if deps is None else {array_vr[int(variables[int(k) - 1].get("valueReference"))]
+                                           for k in deps.split()}
+        if vr in found and (found[vr] is None or known is None):
+            found[vr] = None
+        else:
+            found[vr] = known if vr not in found else found[vr] | known
+    elements = []
+    for vr, deps in found.items():
+        element = ET.Element(tag, valueReference=str(vr))
+        if deps is not None:
+            element.set("dependencies", " ".join(map(str, sorted(deps))))
+        elements.append(element)
+    return elements
+
+
+def fmi3_model_description(python_root: ET.Element, guid: str, name: str) -> ET.Element:
+    """The FMI 3.0 twin's modelDescription, made from the twin's FMI 2.0 one.
+
+    The same variables (every vector one array, _arrays and _fmi3_variable)
+    after the independent variable `time` (value reference n, after the
+    twin's 0..n-1; core/fmi3_core.c, TIME_VR), UnitDefinitions, LogCategories, DefaultExperiment and ModelStructure
+    (Output and InitialUnknown per array), the instantiation token `guid`
+    and the core's co-simulation capabilities.
+
+    Parameters
+    ----------
+    python_root : the twin's root element
+    guid : the instantiation token
+    name : the model identifier
+    """
+    groups = _arrays(python_root)
+    array_vr = {int(v.get("valueReference")): int(group[0].get("valueReference"))
+                for group in groups for v in group}
+    root = ET.Element("fmiModelDescription", {
+        "fmiVersion": "3.0", "modelName": name, "instantiationToken": guid,
+        "description": f"{python_root.get('description', '')} (native C, FMI 3.0)".strip(),
+        "generationTool": "mgsta-cosim native C build",
+        "generationDateAndTime":
+            datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "variableNamingConvention": "structured"})
+    for key in ("author", "version", "copyright", "license"):
+        if python_root.get(key) is not None:
+            root.set(key, python_root.get(key))
+    ET.SubElement(root, "CoSimulation", {
+        "modelIdentifier": name, "needsExecutionTool": "false",
+        "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true",
+        "canSerializeFMUState": "true", "canHandleVariableCommunicationStepSize": "true",
+        "hasEventMode": "false", "providesIntermediateUpdate": "false",
+        "mightReturnEarlyFromDoStep": "false"})
+    for tag in ("UnitDefinitions", "LogCategories", "DefaultExperiment"):
+        if python_root.find(tag) is not None:
+            root.append(copy.deepcopy(python_root.find(tag)))
+    variables = ET.SubElement(root, "ModelVariables")
+    time = ET.SubElement(variables, "Float64", name="time", valueReference=str(len(array_vr)),
+                         causality="independent", variability="continuous",
+                         description="simulation time (s)")
+    if python_root.find("UnitDefinitions/Unit[@name='s']") is not None:
+        time.set("unit", "s")
+    variables.extend(_fmi3_variable(group) for group in groups)
+    structure = ET.SubElement(root, "ModelStructure")
+    structure.extend(_fmi3_unknowns(python_root, "Outputs", "Output", array_vr))
+    structure.extend(_fmi3_unknowns(python_root, "InitialUnknowns", "InitialUnknown", array_vr))
+    ET.indent(root)
+    return root
+
+
+def build_description(name: str, sources: list[str]) -> ET.Element:
+    """sources/buildDescription.xml of an FMI 3.0 FMU: one C99 build of the
+    C files `sources` (in sources/, with their headers).
+
+    Parameters
+    ----------
+    name : the model identifier
+    sources : the C file names
+    """
+    root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
+    files = ET.SubElement(ET.SubElement(root, "BuildConfiguration", modelIdentifier=name),
+                          "SourceFileSet", language="C99")
+    for source in sources:
+        ET.SubElement(files, "SourceFile", name=source)
+    ET.indent(root)
+    return root
+
+
+def _stage(spec: NativeSpec, table_root: ET.Element, folder: Path) -> list[Path]:
     """Write every file of sources/ into `folder`; returns their paths.
 
     Parameters
     ----------
     spec : the NativeSpec
-    root : its modelDescription, for the generated variables header
+    table_root : the FMI 2.0 modelDescription of its variable table (the
+        generated variables header), with its GUID
     folder : the staging folder
     """
     paths = [Path(shutil.copy2(path, folder / path.name)) for path in native_sources(spec)]
-    paths += [Path(shutil.copy2(fmi_headers() / name, folder / name)) for name in FMI_HEADERS]
+    paths += [Path(shutil.copy2(fmi_headers() / name, folder / name))
+              for name in FMI_HEADERS[spec.fmi]]
     generated = folder / GENERATED_HEADER
-    generated.write_text(variables_header(root))
+    generated.write_text(variables_header(table_root))
     return paths + [generated]
 
 
 def binary_path(platform: str, model: str) -> str:
-    """The archive path of a binary in an FMU.
+    """The archive path of a binary in an FMI 2.0 FMU.
 
     Parameters
     ----------
@@ -191,32 +377,55 @@ def binary_path(platform: str, model: str) -> str:
     return f"binaries/{platform}/{model}{PLATFORMS[platform].extension}"
 
 
-def _compile(model: str, c_files: list[Path], stage: Path, platforms) -> dict[str, Path]:
-    """Each platform's binary of `model`: platform -> path.
+def fmi3_binary_paths(platform: str, model: str) -> list[str]:
+    """The archive paths of a platform's binaries in an FMI 3.0 FMU
+    (FMI3_FOLDERS: two thin dylibs for darwin64).
 
     Parameters
     ----------
+    platform : a platforms.PLATFORMS folder
     model : the model identifier
+    """
+    return [f"binaries/{folder}/{model}{PLATFORMS[platform].extension}"
+            for folder in FMI3_FOLDERS[platform]]
+
+
+def _compile(spec: NativeSpec, c_files: list[Path], stage: Path, platforms) -> dict[str, Path]:
+    """Each binary of `spec`: its archive path -> its file.
+
+    Parameters
+    ----------
+    spec : the NativeSpec
     c_files : the staged C files
     stage : the staging folder (its headers; a subfolder per platform)
     platforms : the platforms.PLATFORMS folders
     """
-    host, binaries = host_platform(), {}
+    host, binaries, model = host_platform(), {}, spec.name
     for name in platforms:
         out = stage / name / f"{model}{PLATFORMS[name].extension}"
         out.parent.mkdir()
         if name == host:
-            binaries[name] = compile_shared(c_files, out, [stage], ["-lm"], EXPORT_FLAGS)
+            compile_shared(c_files, out, [stage], ["-lm"], EXPORT_FLAGS)
         else:
-            binaries[name] = cross_compile(name, c_files, out, [stage], EXPORT_FLAGS)
-    if host == "aarch64-linux" and host in binaries and "linux64" not in binaries:
-        binaries["linux64"] = binaries[host]   # FMPy 0.3 loads an FMI 2.0 FMU on aarch64 from linux64
+            cross_compile(name, c_files, out, [stage], EXPORT_FLAGS)
+        if spec.fmi == "2.0":
+            binaries[binary_path(name, model)] = out
+        elif len(PLATFORMS[name].targets) == 1:
+            binaries.update(dict.fromkeys(fmi3_binary_paths(name, model), out))
+        else:  # the thin slices cross_compile joined into the universal dylib
+            binaries.update(zip(fmi3_binary_paths(name, model),
+                                [out.parent / target / out.name for target in PLATFORMS[name].targets]))
+    if spec.fmi == "2.0" and host == "aarch64-linux" and host in platforms \
+            and "linux64" not in platforms:
+        # FMPy 0.3 loads an FMI 2.0 FMU on aarch64 from linux64
+        binaries[binary_path("linux64", model)] = binaries[binary_path(host, model)]
     return binaries
 
 
 def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str,
                  platforms=None) -> Path:
-    """Build the native FMU `spec` into folder `dest` with the interface of its twin.
+    """Build the native FMU `spec` into folder `dest` with the interface of its twin
+    (FMI 2.0, or that interface in FMI 3.0 form: spec.fmi).
 
     Parameters
     ----------
@@ -239,20 +448,25 @@ def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str,
     if not python_fmu.is_file():
         raise BuildError(f"{spec.name} takes its interface from {python_fmu}, which does not exist")
     c_files = [p.name for p in native_sources(spec) if p.suffix == ".c"]
-    root = model_description(description_root(python_fmu), "{" + str(uuid.uuid4()) + "}",
-                             spec.name, c_files)
+    guid = "{" + str(uuid.uuid4()) + "}"
+    python_root = description_root(python_fmu)
+    table = model_description(python_root, guid, spec.name, c_files)
+    root, extra = table, {}
+    if spec.fmi == "3.0":
+        root = fmi3_model_description(python_root, guid, spec.name)
+        extra["sources/buildDescription.xml"] = build_description(spec.name, c_files)
     dest.mkdir(parents=True, exist_ok=True)
     target = dest / f"{spec.name}.fmu"
     with tempfile.TemporaryDirectory(prefix=f"mgsta_{spec.name}_") as tmp:
         stage = Path(tmp)
-        sources = _stage(spec, root, stage)
-        binaries = _compile(spec.name, [stage / name for name in c_files], stage,
+        sources = _stage(spec, table, stage)
+        binaries = _compile(spec, [stage / name for name in c_files], stage,
                             platforms or (host_platform(),))
         with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr("modelDescription.xml",
-                       ET.tostring(root, encoding="UTF-8", xml_declaration=True))
+            for name, element in {"modelDescription.xml": root, **extra}.items():
+                z.writestr(name, ET.tostring(element, encoding="UTF-8", xml_declaration=True))
             for name, binary in binaries.items():
-                z.write(binary, binary_path(name, spec.name))
+                z.write(binary, name)
             for path in sources:
                 z.write(path, f"sources/{path.name}")
     return target

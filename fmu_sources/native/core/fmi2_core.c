@@ -10,22 +10,14 @@
  * and a step is computed into a copy kept only when it is finite (or, for
  * a model with MODEL_STEP_EXTRA, in place with what it writes restored).
  */
-#include <limits.h>
-#include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-#define MODEL_VARIABLES_TABLE  /* VARIABLES[] is defined here only */
+#define MODEL_VARIABLES_TABLE  /* VARIABLES[] is defined here only (core_shared.h) */
 #include "fmi2_core.h"
 
-#define ANY_MODE (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_TERMINATED)
-#define SETTABLE (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP)
-#define REASON_SIZE 512  /* bytes of a refusal's reason */
-
-static const char MAGIC[8] = MODEL_STATE_MAGIC;
-static const char *const TYPE_NAMES[] = {"Real", "Integer"};
+#define CORE_PREFIX "fmi2"
+#define CORE_TYPE_NAMES {"Real", "Integer"}
+#define CORE_INTEGER_NAME "fmi2Integer"
+#define CORE_STEP_MODE "StepComplete"
+#include "core_shared.h"
 
 typedef struct {
     char *name;
@@ -41,17 +33,11 @@ typedef struct {
  * The text goes as the logger's message with any '%' doubled, so hosts
  * that print it with or without formatting show the same. */
 static fmi2Status log_status(Instance *inst, fmi2Status status, const char *format, ...) {
-    char text[512], message[1024];
-    size_t j = 0;
+    char message[MESSAGE_SIZE];
     va_list args;
     va_start(args, format);
-    vsnprintf(text, sizeof text, format, args);
+    log_text(message, format, args);
     va_end(args);
-    for (size_t i = 0; text[i] && j + 2 < sizeof message; i++) {
-        if (text[i] == '%') message[j++] = '%';
-        message[j++] = text[i];
-    }
-    message[j] = '\0';
     if (inst->cb.logger)
         inst->cb.logger(inst->cb.componentEnvironment, inst->name, status,
                         status == fmi2Warning ? "logStatusWarning" : "logStatusError", message);
@@ -71,148 +57,6 @@ static fmi2Status log_status(Instance *inst, fmi2Status status, const char *form
     COMPONENT();                                                                   \
     if (!(inst->st.mode & (modes)))                                                \
         return fail(inst, "%s is not allowed in mode %s", function, mode_name(inst->st.mode))
-
-static const char *mode_name(Mode mode) {
-    switch (mode) {
-    case MODE_INSTANTIATED: return "Instantiated";
-    case MODE_INITIALIZATION: return "InitializationMode";
-    case MODE_STEP: return "StepComplete";
-    default: return "Terminated";
-    }
-}
-
-/* --- values -------------------------------------------------------------- */
-
-/* Start values, time 0, extra state 0, then the model's derived state. */
-static void reset_values(ModelState *st) {
-    memcpy(st->magic, MAGIC, sizeof MAGIC);
-    for (int vr = 0; vr < N_VARIABLES; vr++) st->values[vr] = VARIABLES[vr].start;
-    for (int i = 0; i < N_EXTRA; i++) st->extra[i] = 0.0;
-    st->start_time = st->time = 0.0;
-    st->outputs_valid = 0;
-    model_reset(st);
-}
-
-/* `x`, a NaN without its sign (printed "nan" as Python does, not "-nan"). */
-static double unsigned_nan(double x) { return isnan(x) ? fabs(x) : x; }
-
-static void update_outputs(ModelState *st) {
-    if (st->outputs_valid) return;
-    model_outputs(st);
-    st->outputs_valid = 1;
-}
-
-static int has_type(VariableType type) {
-    for (int vr = 0; vr < N_VARIABLES; vr++)
-        if (VARIABLES[vr].type == type) return 1;
-    return 0;
-}
-
-/* 0 if vr names a variable of `type`, else 1 with the reason in why[]. */
-static int reference_refused(const char *function, fmi2ValueReference vr, VariableType type,
-                             char why[REASON_SIZE]) {
-    if (vr >= N_VARIABLES) {
-        snprintf(why, REASON_SIZE, "no variable has value reference %u", vr);
-        return 1;
-    }
-    if (VARIABLES[vr].type != type) {
-        snprintf(why, REASON_SIZE, "%s: %s is not a%s %s variable", function, VARIABLES[vr].name,
-                 type == TYPE_INTEGER ? "n" : "", TYPE_NAMES[type]);
-        return 1;
-    }
-    return 0;
-}
-
-/* fmi2OK if vr names a variable of `type`, else the logged fmi2Error. */
-static fmi2Status check_reference(Instance *inst, const char *function, fmi2ValueReference vr,
-                                  VariableType type) {
-    char why[REASON_SIZE];
-    return reference_refused(function, vr, type, why) ? fail(inst, "%s", why) : fmi2OK;
-}
-
-/* NULL if values[vr] = `value` is possible for a variable of `type`: an
- * Integer is integral and within fmi2Integer (fmi2GetInteger converts it). */
-static const char *type_problem(VariableType type, double value) {
-    if (type == TYPE_INTEGER && !(value >= INT_MIN && value <= INT_MAX && value == floor(value)))
-        return "is not an fmi2Integer (an integer in [-2147483648, 2147483647])";
-    return NULL;
-}
-
-/* 0 if `value` is admissible for `var`, else 1 with the reason in why[]:
- * type_problem for any variable, then model_check for a parameter or an
- * input. The setters and the FMU-state checks share it. */
-static int value_refused(const Variable *var, double value, char why[REASON_SIZE]) {
-    const char *reason = type_problem(var->type, value);
-    if (!reason && var->causality != CAUSALITY_OUTPUT) reason = model_check(var, value);
-    if (!reason) return 0;
-    snprintf(why, REASON_SIZE, "%s%s = %.17g %s", var->causality == CAUSALITY_INPUT ? "input " : "",
-             var->name, value, reason);
-    return 1;
-}
-
-/* 0 if `value` may be set into vr of `type` now, else 1 with the reason. */
-static int set_refused(const ModelState *st, const char *function, fmi2ValueReference vr,
-                       VariableType type, double value, char why[REASON_SIZE]) {
-    const Variable *var;
-    if (reference_refused(function, vr, type, why)) return 1;
-    var = &VARIABLES[vr];
-    if (var->causality == CAUSALITY_OUTPUT) {
-        snprintf(why, REASON_SIZE, "%s is an output and cannot be set", var->name);
-        return 1;
-    }
-    if (var->causality == CAUSALITY_PARAMETER && st->mode == MODE_STEP) {
-        snprintf(why, REASON_SIZE,
-                 "%s is a fixed parameter: set it before fmi2ExitInitializationMode", var->name);
-        return 1;
-    }
-    return value_refused(var, value, why);
-}
-
-/* Set an admissible value (set_refused said 0). */
-static void apply_value(ModelState *st, fmi2ValueReference vr, double value) {
-    st->values[vr] = value;
-    model_value_set(st, vr);
-    st->outputs_valid = 0;
-}
-
-/* The legal FMI modes; a state holds exactly one. */
-static int is_mode(Mode mode) {
-    return mode == MODE_INSTANTIATED || mode == MODE_INITIALIZATION || mode == MODE_STEP ||
-           mode == MODE_TERMINATED;
-}
-
-/* 0 if the instance could have reached ModelState `st` through its own
- * calls, else 1 with the reason in why[]: the mode is one FMI state, the
- * times are finite, every parameter and input passes value_refused (the
- * setters' checks; outputs its type check only), extra[] is finite and
- * the model accepts the rest (model_check_state). Computed outputs need
- * no more: a restore recomputes them. */
-static int state_refused(const ModelState *st, char why[REASON_SIZE]) {
-    const char *reason;
-    if (!is_mode(st->mode)) {
-        snprintf(why, REASON_SIZE, "mode %u is not one of the FMI states Instantiated (1), "
-                 "InitializationMode (2), StepComplete (4), Terminated (8)", (unsigned)st->mode);
-        return 1;
-    }
-    if (!isfinite(st->start_time)) {
-        snprintf(why, REASON_SIZE, "start time %g is not finite", st->start_time);
-        return 1;
-    }
-    if (!isfinite(st->time)) {
-        snprintf(why, REASON_SIZE, "time %g is not finite", st->time);
-        return 1;
-    }
-    for (int vr = 0; vr < N_VARIABLES; vr++)
-        if (value_refused(&VARIABLES[vr], st->values[vr], why)) return 1;
-    for (int i = 0; i < N_EXTRA; i++)
-        if (!isfinite(st->extra[i])) {
-            snprintf(why, REASON_SIZE, "extra[%d] = %g is not finite", i, st->extra[i]);
-            return 1;
-        }
-    reason = model_check_state(st);
-    if (reason) snprintf(why, REASON_SIZE, "%s", reason);
-    return reason != NULL;
-}
 
 /* --- FMI 2.0: inquiry, creation, life cycle ------------------------------ */
 
@@ -310,18 +154,16 @@ fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values, from any m
  * not finite (inputs or parameters too large for the equations) makes the
  * call fmi2Error, copying none. */
 #define GET_VALUES(function, type, ctype)                                           \
+    char why[REASON_SIZE];                                                          \
     INSTANCE(#function, ANY_MODE);                                                  \
     if (nvr > 0 && !has_type(type))                                                 \
         return fail(inst, #function ": the model has no %s variables", TYPE_NAMES[type]); \
     if (nvr > 0 && (!vr || !value)) return fail(inst, #function ": vr or value is NULL"); \
     for (size_t k = 0; k < nvr; k++)                                                \
-        if (check_reference(inst, #function, vr[k], type) != fmi2OK) return fmi2Error; \
+        if (reference_refused(#function, vr[k], type, why)) return fail(inst, "%s", why); \
     update_outputs(&inst->st);                                                      \
     for (size_t k = 0; k < nvr; k++)                                                \
-        if (!isfinite(inst->st.values[vr[k]]))                                      \
-            return fail(inst, #function ": output %s = %g is not finite for the "   \
-                        "present inputs and state", VARIABLES[vr[k]].name,          \
-                        unsigned_nan(inst->st.values[vr[k]]));                      \
+        if (output_refused(&inst->st, #function, vr[k], why)) return fail(inst, "%s", why); \
     for (size_t k = 0; k < nvr; k++) value[k] = (ctype)inst->st.values[vr[k]];      \
     return fmi2OK
 
@@ -380,29 +222,16 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 /* --- FMI 2.0: FMU state (canGetAndSetFMUstate, canSerializeFMUstate) ---- */
 
-static int is_state(const ModelState *st) { return memcmp(st->magic, MAGIC, sizeof MAGIC) == 0; }
-
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    ModelState *copy;
+    char why[REASON_SIZE];
     INSTANCE("fmi2GetFMUstate", ANY_MODE);
-    if (!state) return fail(inst, "fmi2GetFMUstate: state is NULL");
-    copy = *state ? (ModelState *)*state : (ModelState *)malloc(sizeof(ModelState));
-    if (!copy) return fail(inst, "fmi2GetFMUstate: out of memory");
-    if (*state && !is_state(copy)) return fail(inst, "fmi2GetFMUstate: *state is not an FMU state of this model");
-    *copy = inst->st;
-    *state = copy;
-    return fmi2OK;
+    return get_state(&inst->st, "fmi2GetFMUstate", state, why) ? fail(inst, "%s", why) : fmi2OK;
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     char why[REASON_SIZE];
     INSTANCE("fmi2SetFMUstate", ANY_MODE);
-    if (!state || !is_state((ModelState *)state))
-        return fail(inst, "fmi2SetFMUstate: not an FMU state of this model");
-    if (state_refused((ModelState *)state, why)) return fail(inst, "fmi2SetFMUstate: %s", why);
-    inst->st = *(ModelState *)state;
-    inst->st.outputs_valid = 0;  /* computed outputs: recomputed, never taken from the state */
-    return fmi2OK;
+    return set_state(&inst->st, "fmi2SetFMUstate", state, why) ? fail(inst, "%s", why) : fmi2OK;
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {  /* in any mode */
@@ -414,126 +243,37 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {  /* in any m
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    char why[REASON_SIZE];
     INSTANCE("fmi2SerializedFMUstateSize", ANY_MODE);
-    if (!state || !size) return fail(inst, "fmi2SerializedFMUstateSize: state or size is NULL");
-    *size = sizeof(ModelState);
-    return fmi2OK;
+    return state_size("fmi2SerializedFMUstateSize", state, size, why) ? fail(inst, "%s", why)
+                                                                      : fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+    char why[REASON_SIZE];
     INSTANCE("fmi2SerializeFMUstate", ANY_MODE);
-    if (!state || !bytes || !is_state((ModelState *)state))
-        return fail(inst, "fmi2SerializeFMUstate: state or bytes is NULL or not an FMU state");
-    if (size != sizeof(ModelState))
-        return fail(inst, "fmi2SerializeFMUstate: size %zu, expected %zu", size, sizeof(ModelState));
-    memcpy(bytes, state, sizeof(ModelState));
-    return fmi2OK;
+    return serialize_state("fmi2SerializeFMUstate", state, (unsigned char *)bytes, size, why)
+               ? fail(inst, "%s", why) : fmi2OK;
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
-    ModelState *copy;
     char why[REASON_SIZE];
     INSTANCE("fmi2DeSerializeFMUstate", ANY_MODE);
-    if (!bytes || !state) return fail(inst, "fmi2DeSerializeFMUstate: bytes or state is NULL");
-    if (size != sizeof(ModelState) || memcmp(bytes, MAGIC, sizeof MAGIC) != 0)
-        return fail(inst, "fmi2DeSerializeFMUstate: %zu bytes are not a serialized state of this model", size);
-    copy = (ModelState *)malloc(sizeof(ModelState));
-    if (!copy) return fail(inst, "fmi2DeSerializeFMUstate: out of memory");
-    memcpy(copy, bytes, sizeof(ModelState));
-    if (state_refused(copy, why)) {
-        free(copy);
-        return fail(inst, "fmi2DeSerializeFMUstate: %s", why);
-    }
-    *state = copy;
-    return fmi2OK;
+    return deserialize_state("fmi2DeSerializeFMUstate", (const unsigned char *)bytes, size, state,
+                             why) ? fail(inst, "%s", why) : fmi2OK;
 }
 
 /* --- FMI 2.0: co-simulation ---------------------------------------------- */
 
-/* 1 if every values[vr] of `st` is finite, else 0 with the first that is
- * not, as "<name> = <value>", in what[]. */
-static int finite_values(const ModelState *st, char what[REASON_SIZE]) {
-    for (int vr = 0; vr < N_VARIABLES; vr++)
-        if (!isfinite(st->values[vr])) {
-            snprintf(what, REASON_SIZE, "%s = %g", VARIABLES[vr].name,
-                     unsigned_nan(st->values[vr]));
-            return 0;
-        }
-    return 1;
-}
-
-#ifndef MODEL_STEP_EXTRA
-/* 1 if every values[vr] and extra[i] of `st` is finite, else 0 with the
- * first that is not, as "<name> = <value>", in what[]. */
-static int finite_state(const ModelState *st, char what[REASON_SIZE]) {
-    if (!finite_values(st, what)) return 0;
-    for (int i = 0; i < N_EXTRA; i++)
-        if (!isfinite(st->extra[i])) {
-            snprintf(what, REASON_SIZE, "extra[%d] = %g", i, unsigned_nan(st->extra[i]));
-            return 0;
-        }
-    return 1;
-}
-#endif
-
-#ifdef MODEL_STEP_EXTRA
-/* The step of fmi2DoStep (outputs at t up to date) with a model's
- * model_step_extra: in place, what it may change kept to be restored when
- * it is refused, as if it had been computed into a copy. */
-static fmi2Status commit_step(Instance *inst, double t, double h, char what[REASON_SIZE]) {
-    ModelState *st = &inst->st;
-    int ranges[MODEL_STEP_EXTRA][2], n = model_step_extra(st, ranges), saved = 0;
-    double values[N_VARIABLES], extra[N_EXTRA], time = st->time;
-    int outputs_valid = st->outputs_valid;
-    const char *reason;
-    memcpy(values, st->values, sizeof values);
-    for (int r = 0; r < n; r++) {
-        memcpy(extra + saved, st->extra + ranges[r][0], (size_t)ranges[r][1] * sizeof(double));
-        saved += ranges[r][1];
-    }
-    reason = model_step(st, t, h);
-    if (!reason) {
-        st->time = t + h;
-        st->outputs_valid = 0;
-        update_outputs(st);
-    }
-    int finite = !reason && finite_values(st, what);
-    for (int r = 0; r < n && finite; r++)
-        for (int i = ranges[r][0]; i < ranges[r][0] + ranges[r][1]; i++)
-            if (!isfinite(st->extra[i])) {
-                snprintf(what, REASON_SIZE, "extra[%d] = %g", i, unsigned_nan(st->extra[i]));
-                finite = 0;
-                break;
-            }
-    if (!finite) {  /* refused: the state at t again */
-        memcpy(st->values, values, sizeof values);
-        for (int r = 0, at = 0; r < n; at += ranges[r][1], r++)
-            memcpy(st->extra + ranges[r][0], extra + at, (size_t)ranges[r][1] * sizeof(double));
-        st->time = time;
-        st->outputs_valid = outputs_valid;
-        if (reason) return fail(inst, "fmi2DoStep: %s", reason);
-        return fail(inst, "fmi2DoStep: the step from t = %g over h = %g gives %s, not finite: "
-                    "refused, the state at t = %g is kept", t, h, what, t);
-    }
-#ifdef MODEL_STEP_WARNING
-    if (!inst->warned && model_step_warning(st, h, what, REASON_SIZE)) {
-        inst->warned = 1;
-        return log_status(inst, fmi2Warning, "fmi2DoStep: %s", what);
-    }
-#endif
-    return fmi2OK;
-}
-#endif
-
 /* The step is computed into a copy of the state, its outputs at t + h
- * with it: committed only when all of it is finite, else refused with the
- * instance at t (a too large step, inputs or parameters too large or
- * small for the equations). */
-
+ * with it (or in place, with what it writes restored on a refusal:
+ * MODEL_STEP_EXTRA): committed only when all of it is finite, else
+ * refused with the instance at t (a too large step, inputs or parameters
+ * too large or small for the equations); core_shared.h, step_refused. */
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    char what[REASON_SIZE];
+    char why[REASON_SIZE];
     INSTANCE("fmi2DoStep", MODE_STEP);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!isfinite(currentCommunicationPoint))
@@ -541,28 +281,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     if (!(communicationStepSize > 0.0 && isfinite(communicationStepSize)))
         return fail(inst, "fmi2DoStep: step size %g must be > 0 and finite", communicationStepSize);
     update_outputs(&inst->st);
-#ifdef MODEL_STEP_EXTRA
-    return commit_step(inst, currentCommunicationPoint, communicationStepSize, what);
-#else
-    ModelState next = inst->st;
-    const char *reason = model_step(&next, currentCommunicationPoint, communicationStepSize);
-    if (reason) return fail(inst, "fmi2DoStep: %s", reason);
-    next.time = currentCommunicationPoint + communicationStepSize;
-    next.outputs_valid = 0;
-    update_outputs(&next);
-    if (!finite_state(&next, what))
-        return fail(inst, "fmi2DoStep: the step from t = %g over h = %g gives %s, not finite: "
-                    "refused, the state at t = %g is kept", currentCommunicationPoint,
-                    communicationStepSize, what, currentCommunicationPoint);
-    inst->st = next;
-#ifdef MODEL_STEP_WARNING
-    if (!inst->warned && model_step_warning(&inst->st, communicationStepSize, what, sizeof what)) {
-        inst->warned = 1;
-        return log_status(inst, fmi2Warning, "fmi2DoStep: %s", what);
-    }
-#endif
+    if (step_refused(&inst->st, "fmi2DoStep", currentCommunicationPoint, communicationStepSize, why))
+        return fail(inst, "%s", why);
+    if (step_warned(&inst->st, "fmi2DoStep", communicationStepSize, &inst->warned, why))
+        return log_status(inst, fmi2Warning, "%s", why);
     return fmi2OK;
-#endif
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {

@@ -1,5 +1,5 @@
 /* MGSTAControllerNative: the MGSTA controller (mgsta_model.h) on the
- * generic FMI 2.0 co-simulation core (fmi2_core.h). This file is the
+ * generic co-simulation core (model_core.h). This file is the
  * model's part only: its hooks, on the variable table model_variables.h
  * generated from MGSTAController's modelDescription.xml.
  *
@@ -34,7 +34,7 @@
  *
  * Explicit mode with N h_c != h (issue 22 item 4; h is the sample period
  * in every mode, the implicit ones refuse such a step): the first such
- * doStep of an instance is fmi2Warning with the warning logged
+ * doStep of an instance is a warning (fmi2Warning, fmi3Warning) with the warning logged
  * (model_step_warning, the same text as the pythonfmu twin's).
  *
  * Structure 2 (issue 21 item 4; mgsta.control_input) changes u only; v,
@@ -46,7 +46,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "fmi2_core.h"
+#include "model_core.h"
 #include "mgsta_model.h"
 
 #define N_AXES 3  /* x, y, theta */
@@ -66,7 +66,7 @@ static void parameters(const double *x, MgstaParameters *par) {
     }
 }
 
-static int is_v0(fmi2ValueReference vr) { return vr >= VR_v0 && vr < VR_v0 + N_AXES; }
+static int is_v0(ValueReference vr) { return vr >= VR_v0 && vr < VR_v0 + N_AXES; }
 
 /* v0 is free; k1, k2, alpha, beta, b, Theta, Mn, kan, ran, ren, L, r must
  * be > 0, p in (0, 0.5]; every input finite. */
@@ -96,8 +96,8 @@ void model_reset(ModelState *st) {
     for (int i = 0; i < N_AXES; i++) st->values[VR_v + i] = st->values[VR_v0 + i];
 }
 
-/* Setting v0 (possible before fmi2ExitInitializationMode only) sets v. */
-void model_value_set(ModelState *st, fmi2ValueReference vr) {
+/* Setting v0 (possible before ExitInitializationMode only) sets v. */
+void model_value_set(ModelState *st, ValueReference vr) {
     if (is_v0(vr)) st->values[VR_v + (vr - VR_v0)] = st->values[vr];
 }
 

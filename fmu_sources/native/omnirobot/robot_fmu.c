@@ -1,5 +1,5 @@
-/* OmniRobotNative: the robot plant (robot_model.h) on the generic FMI 2.0
- * co-simulation core (fmi2_core.h). This file is the model's part only:
+/* OmniRobotNative: the robot plant (robot_model.h) on the generic
+ * co-simulation core (model_core.h). This file is the model's part only:
  * its hooks, on the variable table model_variables.h generated from
  * OmniRobot's modelDescription.xml.
  *
@@ -19,7 +19,7 @@
  *               those the present nu give at the start time
  *
  * The state is q = q0, dq = dq0 until the first step (setting q0 or dq0,
- * possible before fmi2ExitInitializationMode only, sets it), then advanced
+ * possible before ExitInitializationMode only, sets it), then advanced
  * over each communication step with nu and w held, the applied
  * disturbance being w + w_amp sin(w_freq t + w_phase). The payload is on,
  * and the voltages are multiplied by effectiveness, over every substep
@@ -40,7 +40,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "fmi2_core.h"
+#include "model_core.h"
 #include "robot_model.h"
 
 #define N_AXES 3  /* x, y, theta */
@@ -141,13 +141,13 @@ void model_reset(ModelState *st) {
 
 /* vr is one of the n value references from `first` on (unsigned: a vr
  * below `first` wraps to a large difference). */
-static int in_vector(fmi2ValueReference vr, fmi2ValueReference first, fmi2ValueReference n) {
+static int in_vector(ValueReference vr, ValueReference first, ValueReference n) {
     return vr - first < n;
 }
 
-/* Setting q0 or dq0 (before fmi2ExitInitializationMode only) sets the
+/* Setting q0 or dq0 (before ExitInitializationMode only) sets the
  * state; setting any parameter clears the constants' cache. */
-void model_value_set(ModelState *st, fmi2ValueReference vr) {
+void model_value_set(ModelState *st, ValueReference vr) {
     if (!in_vector(vr, VR_nu, 4) && !in_vector(vr, VR_w, N_AXES))
         st->extra[0] = 0.0;  /* not an input: a parameter */
     if (vr >= VR_q0 && vr < VR_q0 + N_AXES) st->values[VR_q + (vr - VR_q0)] = st->values[vr];

@@ -1,5 +1,5 @@
-/* ReferenceNative's settings for the generic FMI 2.0 core
- * (core/fmi2_core.h). */
+/* ReferenceNative's settings for the generic co-simulation core
+ * (core/model_core.h). */
 #ifndef MODEL_CONFIG_H
 #define MODEL_CONFIG_H
 

@@ -1,6 +1,6 @@
 /* ReferenceNative: the desired trajectory q_d(t), q_d'(t) of the tracking
- * study (mgsta_cosim/equations/reference.py) on the generic FMI 2.0
- * co-simulation core (fmi2_core.h), on the variable table
+ * study (mgsta_cosim/equations/reference.py) on the generic
+ * co-simulation core (model_core.h), on the variable table
  * model_variables.h generated from Reference's modelDescription.xml.
  *
  *   parameters  shape (1 line, 2 circle), start[3] (line: q_d(0), m, m,
@@ -13,7 +13,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "fmi2_core.h"
+#include "model_core.h"
 
 #define LINE 1
 #define CIRCLE 2
@@ -35,7 +35,7 @@ const char *model_check_state(const ModelState *st) {
 
 void model_reset(ModelState *st) { (void)st; }
 
-void model_value_set(ModelState *st, fmi2ValueReference vr) {
+void model_value_set(ModelState *st, ValueReference vr) {
     (void)st;
     (void)vr;
 }
