@@ -13,6 +13,11 @@
  *   CORE_INTEGER_NAME the C type of an Integer ("fmi2Integer", "fmi3Int32")
  *   CORE_STEP_MODE    the name of MODE_STEP ("StepComplete", "StepMode")
  *
+ * and, for the call bodies below (CALL_PRELUDE, STATE_CALL), its macros
+ * INSTANCE(function, modes) (the instance `inst` of the call's instance
+ * argument, in one of `modes`, or return the logged error) and fail(inst, ...), and
+ * CORE_OK, its OK status.
+ *
  * Every check writes its reason in why[REASON_SIZE] and returns 1 (refused)
  * or 0; the glue logs the reason with its own logger and status type.
  */
@@ -162,7 +167,64 @@ static int output_refused(const ModelState *st, const char *function, ValueRefer
     return 1;
 }
 
+/* The first lines of a Get/Set body (the glue's GET_VALUES, SET_VALUES):
+ * `why` declared, the instance in `modes`, a batch of a type the model has
+ * with its arrays given. */
+#define CALL_PRELUDE(function, type, modes)                                         \
+    char why[REASON_SIZE];                                                          \
+    INSTANCE(#function, modes);                                                     \
+    if (nvr > 0 && !has_type(type))                                                 \
+        return fail(inst, #function ": the model has no %s variables", TYPE_NAMES[type]); \
+    if (nvr > 0 && (!vr || !value)) return fail(inst, #function ": vr or value is NULL")
+
+/* --- instances ------------------------------------------------------------ */
+
+/* A copy of `name` (malloc), NULL when out of memory. */
+static char *copy_name(const char *name) {
+    char *copy = (char *)malloc(strlen(name) + 1);
+    if (copy) strcpy(copy, name);
+    return copy;
+}
+
+/* The start values in mode Instantiated, the step warning re-armed
+ * (instantiation and Reset). */
+static void restart(ModelState *st, int *warned) {
+    reset_values(st);
+    st->mode = MODE_INSTANTIATED;
+    *warned = 0;
+}
+
+/* 0 if `token` is the model's (MODEL_GUID), else 1 with the reason after
+ * "<function>: " naming it `label` (GUID, instantiationToken). */
+static int token_refused(const char *function, const char *label, const char *token,
+                         char why[REASON_SIZE]) {
+    if (token && strcmp(token, MODEL_GUID) == 0) return 0;
+    snprintf(why, REASON_SIZE, "%s: %s %s does not match %s", function, label,
+             token ? token : "(NULL)", MODEL_GUID);
+    return 1;
+}
+
+/* 0 if an experiment may start at `start` (s) and stop at `stop` (when
+ * stop_defined), else 1 with the reason; else the time set to `start`. */
+static int start_refused(ModelState *st, double start, int stop_defined, double stop,
+                         char why[REASON_SIZE]) {
+    if (!isfinite(start))
+        return snprintf(why, REASON_SIZE, "start time %g is not finite", start), 1;
+    if (stop_defined && !(stop >= start))
+        return snprintf(why, REASON_SIZE, "stop time %g is before start time %g", stop, start), 1;
+    st->start_time = st->time = start;
+    st->outputs_valid = 0;
+    return 0;
+}
+
 /* --- FMU states ---------------------------------------------------------- */
+
+/* The body of an FMU-state function: `call` (get_state, set_state, ...,
+ * which writes `why`) in any mode, its reason logged if it refuses. */
+#define STATE_CALL(function, call)                                                  \
+    char why[REASON_SIZE];                                                          \
+    INSTANCE(#function, ANY_MODE);                                                  \
+    return (call) ? fail(inst, "%s", why) : CORE_OK
 
 /* The legal FMI modes; a state holds exactly one. */
 static int is_mode(Mode mode) {
@@ -381,6 +443,24 @@ static int step_warned(const ModelState *st, const char *function, double h, int
     (void)st; (void)function; (void)h; (void)warned; (void)why;
     return 0;
 #endif
+}
+
+/* The doStep from t over h (s): the arguments checked, the outputs at t
+ * brought up to date, step_refused, then step_warned. STEP_DONE,
+ * STEP_REFUSED or STEP_WARNED (the instance stepped), the reason or the
+ * warning after "<function>: " in why[]. */
+enum { STEP_DONE, STEP_REFUSED, STEP_WARNED };
+static int do_step(ModelState *st, const char *function, double t, double h, int *warned,
+                   char why[REASON_SIZE]) {
+    if (!isfinite(t))
+        return snprintf(why, REASON_SIZE, "%s: communication point %g is not finite", function, t),
+               STEP_REFUSED;
+    if (!(h > 0.0 && isfinite(h)))
+        return snprintf(why, REASON_SIZE, "%s: step size %g must be > 0 and finite", function, h),
+               STEP_REFUSED;
+    update_outputs(st);
+    if (step_refused(st, function, t, h, why)) return STEP_REFUSED;
+    return step_warned(st, function, h, warned, why) ? STEP_WARNED : STEP_DONE;
 }
 
 #endif

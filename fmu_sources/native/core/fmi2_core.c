@@ -17,6 +17,7 @@
 #define CORE_TYPE_NAMES {"Real", "Integer"}
 #define CORE_INTEGER_NAME "fmi2Integer"
 #define CORE_STEP_MODE "StepComplete"
+#define CORE_OK fmi2OK
 #include "core_shared.h"
 
 typedef struct {
@@ -68,6 +69,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               const fmi2CallbackFunctions *functions, fmi2Boolean visible,
                               fmi2Boolean loggingOn) {
     Instance probe = {0}, *inst;
+    char why[REASON_SIZE];
     (void)fmuResourceLocation;
     (void)visible;
     if (!functions) return NULL;
@@ -76,20 +78,16 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!instanceName) return fail(&probe, "fmi2Instantiate: instanceName is NULL"), NULL;
     if (fmuType != fmi2CoSimulation)
         return fail(&probe, "fmi2Instantiate: only co-simulation is supported"), NULL;
-    if (!fmuGUID || strcmp(fmuGUID, MODEL_GUID) != 0)
-        return fail(&probe, "fmi2Instantiate: GUID %s does not match %s",
-                    fmuGUID ? fmuGUID : "(NULL)", MODEL_GUID), NULL;
+    if (token_refused("fmi2Instantiate", "GUID", fmuGUID, why)) return fail(&probe, "%s", why), NULL;
     inst = (Instance *)calloc(1, sizeof(Instance));
-    if (inst) inst->name = (char *)malloc(strlen(instanceName) + 1);
+    if (inst) inst->name = copy_name(instanceName);
     if (!inst || !inst->name) {
         free(inst);
         return fail(&probe, "fmi2Instantiate: out of memory"), NULL;
     }
-    strcpy(inst->name, instanceName);
     inst->cb = *functions;
     (void)loggingOn;  /* errors are always logged, with their reason */
-    reset_values(&inst->st);
-    inst->st.mode = MODE_INSTANTIATED;
+    restart(&inst->st, &inst->warned);
     return inst;
 }
 
@@ -111,15 +109,12 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined,
                                fmi2Real stopTime) {
+    char why[REASON_SIZE];
     INSTANCE("fmi2SetupExperiment", MODE_INSTANTIATED);
     (void)toleranceDefined;
     (void)tolerance;
-    if (!isfinite(startTime)) return fail(inst, "start time %g is not finite", startTime);
-    if (stopTimeDefined && !(stopTime >= startTime))
-        return fail(inst, "stop time %g is before start time %g", stopTime, startTime);
-    inst->st.start_time = inst->st.time = startTime;
-    inst->st.outputs_valid = 0;
-    return fmi2OK;
+    return start_refused(&inst->st, startTime, stopTimeDefined, stopTime, why)
+               ? fail(inst, "%s", why) : fmi2OK;
 }
 
 /* A life-cycle call allowed in `from` that moves the instance to mode `to`. */
@@ -141,9 +136,7 @@ fmi2Status fmi2Terminate(fmi2Component c) {
 }
 fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values, from any mode */
     COMPONENT();
-    reset_values(&inst->st);
-    inst->st.mode = MODE_INSTANTIATED;
-    inst->warned = 0;
+    restart(&inst->st, &inst->warned);
     return fmi2OK;
 }
 
@@ -154,11 +147,7 @@ fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values, from any m
  * not finite (inputs or parameters too large for the equations) makes the
  * call fmi2Error, copying none. */
 #define GET_VALUES(function, type, ctype)                                           \
-    char why[REASON_SIZE];                                                          \
-    INSTANCE(#function, ANY_MODE);                                                  \
-    if (nvr > 0 && !has_type(type))                                                 \
-        return fail(inst, #function ": the model has no %s variables", TYPE_NAMES[type]); \
-    if (nvr > 0 && (!vr || !value)) return fail(inst, #function ": vr or value is NULL"); \
+    CALL_PRELUDE(function, type, ANY_MODE);                                         \
     for (size_t k = 0; k < nvr; k++)                                                \
         if (reference_refused(#function, vr[k], type, why)) return fail(inst, "%s", why); \
     update_outputs(&inst->st);                                                      \
@@ -172,11 +161,7 @@ fmi2Status fmi2Reset(fmi2Component c) {  /* back to the start values, from any m
  * in order. (Without variables of the type, only the empty call succeeds,
  * in any mode.) */
 #define SET_VALUES(function, type)                                                  \
-    char why[REASON_SIZE];                                                          \
-    INSTANCE(#function, has_type(type) ? SETTABLE : ANY_MODE);                      \
-    if (nvr > 0 && !has_type(type))                                                 \
-        return fail(inst, #function ": the model has no %s variables", TYPE_NAMES[type]); \
-    if (nvr > 0 && (!vr || !value)) return fail(inst, #function ": vr or value is NULL"); \
+    CALL_PRELUDE(function, type, has_type(type) ? SETTABLE : ANY_MODE);             \
     for (size_t k = 0; k < nvr; k++)                                                \
         if (set_refused(&inst->st, #function, vr[k], type, (double)value[k], why))  \
             return nvr == 1 ? fail(inst, "%s", why)                                 \
@@ -223,15 +208,11 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 /* --- FMI 2.0: FMU state (canGetAndSetFMUstate, canSerializeFMUstate) ---- */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi2GetFMUstate", ANY_MODE);
-    return get_state(&inst->st, "fmi2GetFMUstate", state, why) ? fail(inst, "%s", why) : fmi2OK;
+    STATE_CALL(fmi2GetFMUstate, get_state(&inst->st, "fmi2GetFMUstate", state, why));
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi2SetFMUstate", ANY_MODE);
-    return set_state(&inst->st, "fmi2SetFMUstate", state, why) ? fail(inst, "%s", why) : fmi2OK;
+    STATE_CALL(fmi2SetFMUstate, set_state(&inst->st, "fmi2SetFMUstate", state, why));
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {  /* in any mode */
@@ -243,25 +224,20 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {  /* in any m
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi2SerializedFMUstateSize", ANY_MODE);
-    return state_size("fmi2SerializedFMUstateSize", state, size, why) ? fail(inst, "%s", why)
-                                                                      : fmi2OK;
+    STATE_CALL(fmi2SerializedFMUstateSize,
+               state_size("fmi2SerializedFMUstateSize", state, size, why));
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi2SerializeFMUstate", ANY_MODE);
-    return serialize_state("fmi2SerializeFMUstate", state, (unsigned char *)bytes, size, why)
-               ? fail(inst, "%s", why) : fmi2OK;
+    STATE_CALL(fmi2SerializeFMUstate, serialize_state("fmi2SerializeFMUstate", state,
+                                                      (unsigned char *)bytes, size, why));
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi2DeSerializeFMUstate", ANY_MODE);
-    return deserialize_state("fmi2DeSerializeFMUstate", (const unsigned char *)bytes, size, state,
-                             why) ? fail(inst, "%s", why) : fmi2OK;
+    STATE_CALL(fmi2DeSerializeFMUstate, deserialize_state("fmi2DeSerializeFMUstate",
+                                                          (const unsigned char *)bytes, size,
+                                                          state, why));
 }
 
 /* --- FMI 2.0: co-simulation ---------------------------------------------- */
@@ -276,16 +252,12 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     char why[REASON_SIZE];
     INSTANCE("fmi2DoStep", MODE_STEP);
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (!isfinite(currentCommunicationPoint))
-        return fail(inst, "fmi2DoStep: communication point %g is not finite", currentCommunicationPoint);
-    if (!(communicationStepSize > 0.0 && isfinite(communicationStepSize)))
-        return fail(inst, "fmi2DoStep: step size %g must be > 0 and finite", communicationStepSize);
-    update_outputs(&inst->st);
-    if (step_refused(&inst->st, "fmi2DoStep", currentCommunicationPoint, communicationStepSize, why))
-        return fail(inst, "%s", why);
-    if (step_warned(&inst->st, "fmi2DoStep", communicationStepSize, &inst->warned, why))
-        return log_status(inst, fmi2Warning, "%s", why);
-    return fmi2OK;
+    switch (do_step(&inst->st, "fmi2DoStep", currentCommunicationPoint, communicationStepSize,
+                    &inst->warned, why)) {
+    case STEP_REFUSED: return fail(inst, "%s", why);
+    case STEP_WARNED: return log_status(inst, fmi2Warning, "%s", why);
+    default: return fmi2OK;
+    }
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {

@@ -26,6 +26,7 @@
 #define CORE_TYPE_NAMES {"Float64", "Int32"}
 #define CORE_INTEGER_NAME "fmi3Int32"
 #define CORE_STEP_MODE "StepMode"
+#define CORE_OK fmi3OK
 #include "core_shared.h"
 
 typedef struct {
@@ -78,6 +79,7 @@ fmi3Instance fmi3InstantiateCoSimulation(
     size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
     fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate) {
     Instance probe = {0}, *inst;
+    char why[REASON_SIZE];
     (void)resourcePath; (void)visible; (void)requiredIntermediateVariables; (void)intermediateUpdate;
     (void)earlyReturnAllowed;  /* accepted: fmi3DoStep never returns early */
     probe.environment = instanceEnvironment;
@@ -90,21 +92,18 @@ fmi3Instance fmi3InstantiateCoSimulation(
     if (nRequiredIntermediateVariables > 0)
         return fail(&probe, "fmi3InstantiateCoSimulation: intermediate variables are not "
                     "supported (providesIntermediateUpdate=false)"), NULL;
-    if (!instantiationToken || strcmp(instantiationToken, MODEL_GUID) != 0)
-        return fail(&probe, "fmi3InstantiateCoSimulation: instantiationToken %s does not match %s",
-                    instantiationToken ? instantiationToken : "(NULL)", MODEL_GUID), NULL;
+    if (token_refused("fmi3InstantiateCoSimulation", "instantiationToken", instantiationToken, why))
+        return fail(&probe, "%s", why), NULL;
     inst = (Instance *)calloc(1, sizeof(Instance));
-    if (inst) inst->name = (char *)malloc(strlen(instanceName) + 1);
+    if (inst) inst->name = copy_name(instanceName);
     if (!inst || !inst->name) {
         free(inst);
         return fail(&probe, "fmi3InstantiateCoSimulation: out of memory"), NULL;
     }
-    strcpy(inst->name, instanceName);
     inst->environment = instanceEnvironment;
     inst->logger = logMessage;
     (void)loggingOn;  /* errors are always logged, with their reason */
-    reset_values(&inst->st);
-    inst->st.mode = MODE_INSTANTIATED;
+    restart(&inst->st, &inst->warned);
     return inst;
 }
 
@@ -155,15 +154,13 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, siz
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined,
                                        fmi3Float64 tolerance, fmi3Float64 startTime,
                                        fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
+    char why[REASON_SIZE];
     INSTANCE("fmi3EnterInitializationMode", MODE_INSTANTIATED);
     (void)toleranceDefined;
     (void)tolerance;
-    if (!isfinite(startTime)) return fail(inst, "start time %g is not finite", startTime);
-    if (stopTimeDefined && !(stopTime >= startTime))
-        return fail(inst, "stop time %g is before start time %g", stopTime, startTime);
-    inst->st.start_time = inst->st.time = startTime;
+    if (start_refused(&inst->st, startTime, stopTimeDefined, stopTime, why))
+        return fail(inst, "%s", why);
     inst->st.mode = MODE_INITIALIZATION;
-    inst->st.outputs_valid = 0;
     return fmi3OK;
 }
 
@@ -184,9 +181,7 @@ fmi3Status fmi3Terminate(fmi3Instance instance) {
 }
 fmi3Status fmi3Reset(fmi3Instance instance) {  /* back to the start values, from any mode */
     COMPONENT();
-    reset_values(&inst->st);
-    inst->st.mode = MODE_INSTANTIATED;
-    inst->warned = 0;
+    restart(&inst->st, &inst->warned);
     return fmi3OK;
 }
 
@@ -232,11 +227,7 @@ static int batch_refused(const char *function, const fmi3ValueReference vr[], si
  * element by element; time is st.time); an output that is not finite
  * makes the call fmi3Error, copying none. */
 #define GET_VALUES(function, type, ctype)                                           \
-    char why[REASON_SIZE];                                                          \
-    INSTANCE(#function, ANY_MODE);                                                  \
-    if (nvr > 0 && !has_type(type))                                                 \
-        return fail(inst, #function ": the model has no %s variables", TYPE_NAMES[type]); \
-    if (nvr > 0 && (!vr || !value)) return fail(inst, #function ": vr or value is NULL"); \
+    CALL_PRELUDE(function, type, ANY_MODE);                                         \
     if (batch_refused(#function, vr, nvr, nValues, type, 0, why)) return fail(inst, "%s", why); \
     update_outputs(&inst->st);                                                      \
     for (size_t k = 0; k < nvr; k++)                                                \
@@ -251,11 +242,7 @@ static int batch_refused(const char *function, const fmi3ValueReference vr[], si
  * checked first; one refused makes the call fmi3Error and sets nothing,
  * else all are set in order (arrays element by element). */
 #define SET_VALUES(function, type)                                                  \
-    char why[REASON_SIZE];                                                          \
-    INSTANCE(#function, has_type(type) ? SETTABLE : ANY_MODE);                      \
-    if (nvr > 0 && !has_type(type))                                                 \
-        return fail(inst, #function ": the model has no %s variables", TYPE_NAMES[type]); \
-    if (nvr > 0 && (!vr || !value)) return fail(inst, #function ": vr or value is NULL"); \
+    CALL_PRELUDE(function, type, has_type(type) ? SETTABLE : ANY_MODE);             \
     if (batch_refused(#function, vr, nvr, nValues, type, 1, why)) return fail(inst, "%s", why); \
     for (size_t k = 0, at = 0; k < nvr; k++)                                        \
         for (size_t e = 0, n = variable_size(vr[k]); e < n; e++, at++)              \
@@ -337,15 +324,11 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], si
 /* --- FMI 3.0: FMU state (canGetAndSetFMUState, canSerializeFMUState) ---- */
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi3GetFMUState", ANY_MODE);
-    return get_state(&inst->st, "fmi3GetFMUState", state, why) ? fail(inst, "%s", why) : fmi3OK;
+    STATE_CALL(fmi3GetFMUState, get_state(&inst->st, "fmi3GetFMUState", state, why));
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi3SetFMUState", ANY_MODE);
-    return set_state(&inst->st, "fmi3SetFMUState", state, why) ? fail(inst, "%s", why) : fmi3OK;
+    STATE_CALL(fmi3SetFMUState, set_state(&inst->st, "fmi3SetFMUState", state, why));
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state) {  /* in any mode */
@@ -357,31 +340,25 @@ fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state) {  /* in
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi3SerializedFMUStateSize", ANY_MODE);
-    return state_size("fmi3SerializedFMUStateSize", state, size, why) ? fail(inst, "%s", why)
-                                                                      : fmi3OK;
+    STATE_CALL(fmi3SerializedFMUStateSize,
+               state_size("fmi3SerializedFMUStateSize", state, size, why));
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte bytes[],
                                  size_t size) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi3SerializeFMUState", ANY_MODE);
-    return serialize_state("fmi3SerializeFMUState", state, bytes, size, why)
-               ? fail(inst, "%s", why) : fmi3OK;
+    STATE_CALL(fmi3SerializeFMUState, serialize_state("fmi3SerializeFMUState", state, bytes, size,
+                                                      why));
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte bytes[], size_t size,
                                    fmi3FMUState *state) {
-    char why[REASON_SIZE];
-    INSTANCE("fmi3DeserializeFMUState", ANY_MODE);
-    return deserialize_state("fmi3DeserializeFMUState", bytes, size, state, why)
-               ? fail(inst, "%s", why) : fmi3OK;
+    STATE_CALL(fmi3DeserializeFMUState, deserialize_state("fmi3DeserializeFMUState", bytes, size,
+                                                          state, why));
 }
 
 /* --- FMI 3.0: co-simulation ---------------------------------------------- */
 
-/* The step of fmi2DoStep (core_shared.h, step_refused), always completed:
+/* The step of fmi2DoStep (core_shared.h, do_step), always completed:
  * no event, no early return, *lastSuccessfulTime = t + h (t on a refusal:
  * the instance stays at t). */
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
@@ -396,17 +373,11 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     if (terminateSimulation) *terminateSimulation = fmi3False;
     if (earlyReturn) *earlyReturn = fmi3False;
     if (lastSuccessfulTime) *lastSuccessfulTime = currentCommunicationPoint;
-    if (!isfinite(currentCommunicationPoint))
-        return fail(inst, "fmi3DoStep: communication point %g is not finite", currentCommunicationPoint);
-    if (!(communicationStepSize > 0.0 && isfinite(communicationStepSize)))
-        return fail(inst, "fmi3DoStep: step size %g must be > 0 and finite", communicationStepSize);
-    update_outputs(&inst->st);
-    if (step_refused(&inst->st, "fmi3DoStep", currentCommunicationPoint, communicationStepSize, why))
-        return fail(inst, "%s", why);
+    int done = do_step(&inst->st, "fmi3DoStep", currentCommunicationPoint, communicationStepSize,
+                       &inst->warned, why);
+    if (done == STEP_REFUSED) return fail(inst, "%s", why);
     if (lastSuccessfulTime) *lastSuccessfulTime = inst->st.time;
-    if (step_warned(&inst->st, "fmi3DoStep", communicationStepSize, &inst->warned, why))
-        return log_status(inst, fmi3Warning, "%s", why);
-    return fmi3OK;
+    return done == STEP_WARNED ? log_status(inst, fmi3Warning, "%s", why) : fmi3OK;
 }
 
 /* --- FMI 3.0: what these FMUs do not provide ------------------------------ */

@@ -10,15 +10,14 @@ import shutil
 
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 
-from hosts.fmu_driver import STATUS
+from hosts.fmu_driver import STATUS, Logged
 
 ELEMENT = re.compile(r"^([^\[]+)(?:\[(\d+)\])?$")
 
 
-class Driven3:
+class Driven3(Logged):
     """An instantiated FMI 3.0 co-simulation FMU; `initialize()` brings it
     to Step Mode.
 
@@ -117,18 +116,6 @@ class Driven3:
         (eventHandlingNeeded, terminateSimulation, earlyReturn,
         lastSuccessfulTime)."""
         return self.slave.doStep(k * h, h)
-
-    def status_of(self, call, *args) -> str:
-        """Run `call` (a bound FMU3Slave method) and return its status name."""
-        try:
-            call(*args)
-        except FMICallException as exc:
-            return STATUS[exc.status]
-        return "ok"
-
-    def errors(self) -> list[str]:
-        """The messages logged with status error."""
-        return [text for status, text in self.log if status == "error"]
 
     def close(self) -> None:
         """Free the instance (if any), the library and its extracted folder."""

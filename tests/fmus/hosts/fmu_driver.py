@@ -35,7 +35,26 @@ def _route(env, instance_name, status, category, message):
 _LOGGER = fmi2CallbackLoggerTYPE(_route)
 
 
-class Driven:
+class Logged:
+    """The calls' statuses and the log messages of a driven instance (its
+    `log`: (status name, message) pairs)."""
+
+    log: list[tuple[str, str]]
+
+    def status_of(self, call, *args) -> str:
+        """Run `call` (a bound FMU2Slave or FMU3Slave method) and return its status name."""
+        try:
+            call(*args)
+        except FMICallException as exc:
+            return STATUS[exc.status]
+        return "ok"
+
+    def errors(self) -> list[str]:
+        """The messages logged with status error."""
+        return [text for status, text in self.log if status == "error"]
+
+
+class Driven(Logged):
     """An instantiated FMU; `initialize()` brings it to step mode."""
 
     def __init__(self, fmu, name: str = "controller"):
@@ -85,17 +104,6 @@ class Driven:
     def step(self, k: int, h: float) -> None:
         """Step from t_k = k h (time as k h, never summed)."""
         self.slave.doStep(k * h, h)
-
-    def status_of(self, call, *args) -> str:
-        """Run `call` (a bound FMU2Slave method) and return its status name."""
-        try:
-            call(*args)
-        except FMICallException as exc:
-            return STATUS[exc.status]
-        return "ok"
-
-    def errors(self) -> list[str]:
-        return [text for status, text in self.log if status == "error"]
 
     def close(self) -> None:
         self.slave.freeInstance()
