@@ -19,6 +19,9 @@ mismatch, an array element's value reference, setting time, event mode
 are refused with their reasons; the FMU state round trip (get, set,
 serialize, deserialize) continues exactly, and a serialized state is the
 FMI 2.0 twin's byte for byte.
+
+Release (slow, zig): the binaries of `--platforms all` in the FMI 3.0
+platform folders, each exporting exactly the fmi3* functions.
 """
 import ctypes
 import math
@@ -36,7 +39,8 @@ from fmpy.validation import validate_fmu
 from hosts.fmu3_driver import Driven3
 from hosts.fmu_driver import Driven
 from mgsta_cosim.fmus import FMI3_FMUS, NATIVE_FMUS
-from mgsta_cosim.fmus.native_build import native_sources
+from mgsta_cosim.fmus.native_build import build_native, native_sources
+from mgsta_cosim.fmus.platforms import RELEASE
 from mgsta_cosim.fmus.toolchain import fmi_headers
 
 H = 1e-3
@@ -437,3 +441,46 @@ def test_a_foreign_or_damaged_serialization_is_refused(pair):
                                         "StepMode (4)")
     assert three.errors()[1] == (f"fmi3DeserializeFMUState: {len(damaged) - 1} bytes are not a "
                                  "serialized state of this model")
+
+
+# --- the release platforms (zig) ------------------------------------------
+
+@pytest.fixture(scope="module")
+def release3(models, tmp_path_factory):
+    """Folder of the FMI 3.0 twins built for every platform (`--platforms all`)."""
+    pytest.importorskip("ziglang", reason="cross-compiling needs zig: pip install ziglang")
+    dest = tmp_path_factory.mktemp("release3")
+    for spec in FMI3_FMUS:
+        build_native(spec, dest, models / f"{spec.twin}.fmu", RELEASE)
+    return dest
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", NAMES)
+def test_release_binaries_in_the_fmi3_platform_folders(release3, name):
+    """x86_64-linux, aarch64-linux, x86_64-windows and one thin dylib each in
+    x86_64-darwin and aarch64-darwin (FMI 3.0 has no universal folder);
+    every one exports exactly the fmi3* functions of fmi3Functions.h."""
+    lief = pytest.importorskip("lief", reason="the export tables are read with lief")
+    lief.logging.disable()
+    declared = set(re.findall(r"FMI3_Export \w+TYPE\s+(fmi3\w+);",
+                              (fmi_headers() / "fmi3Functions.h").read_text()))
+    with zipfile.ZipFile(release3 / f"{name}.fmu") as z:
+        binaries = {n.split("/")[1]: z.read(n) for n in z.namelist() if n.startswith("binaries/")}
+    assert sorted(binaries) == ["aarch64-darwin", "aarch64-linux", "x86_64-darwin",
+                                "x86_64-linux", "x86_64-windows"]
+    for folder, machine in (("x86_64-linux", lief.ELF.ARCH.X86_64),
+                            ("aarch64-linux", lief.ELF.ARCH.AARCH64)):
+        elf = lief.ELF.parse(list(binaries[folder]))
+        assert elf.header.machine_type == machine
+        assert {s.name for s in elf.exported_symbols} == declared, folder
+    pe = lief.PE.parse(list(binaries["x86_64-windows"]))
+    assert {e.name for e in pe.get_export().entries} == declared
+    for folder, cpu in (("x86_64-darwin", "CPU_TYPE.X86_64"), ("aarch64-darwin", "CPU_TYPE.ARM64")):
+        assert binaries[folder][:4] == b"\xcf\xfa\xed\xfe"  # thin 64-bit Mach-O
+        fat = lief.MachO.parse(list(binaries[folder]))  # kept: its slices live in it
+        assert fat.size == 1
+        macho = fat.at(0)
+        assert str(macho.header.cpu_type) == cpu
+        assert {s.name for s in macho.exported_symbols} - {"__mh_dylib_header", "___dso_handle"} \
+            == {f"_{s}" for s in declared}

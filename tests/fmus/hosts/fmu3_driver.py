@@ -50,6 +50,7 @@ class Driven3(Logged):
         self.slave.instantiate(logMessage=self._logged, **options)
 
     def _logged(self, environment, status, category, message) -> None:
+        """The FMU's logMessage callback: keep (status name, message) in `log`."""
         self.log.append((STATUS[status], message.decode("utf-8", "replace") if message else ""))
 
     def size(self, name: str) -> int:
