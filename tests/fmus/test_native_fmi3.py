@@ -18,7 +18,9 @@ refusals log the FMI 2.0 twin's reasons and change nothing; an array-size
 mismatch, an array element's value reference, setting time, event mode
 are refused with their reasons; the FMU state round trip (get, set,
 serialize, deserialize) continues exactly, and a serialized state is the
-FMI 2.0 twin's byte for byte.
+FMI 2.0 twin's byte for byte. No Python: the FMI 3.0 closed loop in a C
+host (hosts/loop3_host.c, arrays linked whole) prints the rows of the FMI
+2.0 closed loop in the FMI 2.0 C host (hosts/loop_host.c) bit for bit.
 
 Release (slow, zig): the binaries of `--platforms all` in the FMI 3.0
 platform folders, each exporting exactly the fmi3* functions.
@@ -36,6 +38,7 @@ from fmpy import simulate_fmu
 from fmpy.fmi3 import fmi3Float64, fmi3ValueReference
 from fmpy.validation import validate_fmu
 
+from hosts.c_host import LOOP3_HOST, LOOP_HOST, build_host, extract_fmu, run_loop
 from hosts.fmu3_driver import Driven3
 from hosts.fmu_driver import Driven
 from mgsta_cosim.fmus import FMI3_FMUS, NATIVE_FMUS
@@ -441,6 +444,39 @@ def test_a_foreign_or_damaged_serialization_is_refused(pair):
                                         "StepMode (4)")
     assert three.errors()[1] == (f"fmi3DeserializeFMUState: {len(damaged) - 1} bytes are not a "
                                  "serialized state of this model")
+
+
+# --- the closed loop in C ---------------------------------------------------
+
+def test_c_loop_host_fmi3_prints_the_fmi2_loops_rows(models, tmp_path):
+    """The three FMI 3.0 twins connected as ClosedLoopNative.ssp connects the
+    FMI 2.0 ones (measurements and reference into the controller, its nu
+    into the plant), 1000 steps of 1 ms: the plant's q and the controller's
+    nu equal the FMI 2.0 loop's at every point."""
+    order = (ROBOT, CONTROLLER, REFERENCE)
+    plant, controller, reference = range(3)
+    arrays = [((plant, "qm"), (controller, "q")), ((plant, "dqm"), (controller, "dq")),
+              ((reference, "qd"), (controller, "qd")), ((reference, "dqd"), (controller, "dqd")),
+              ((controller, "nu"), (plant, "nu"))]
+    shown = [(plant, "q"), (controller, "nu")]
+    fmus3, fmus2, sizes = [], [], {}
+    for name in order:
+        token, _ = extract_fmu(models / f"{name}.fmu", tmp_path / name)
+        driven = Driven3(models / f"{name}.fmu")
+        ports = {v: f"{driven.variables[v].valueReference}:{driven.size(v)}"
+                 for v in driven.variables}
+        sizes.update({(len(fmus3), v): driven.size(v) for v in driven.variables})
+        driven.close()
+        fmus3.append((str(tmp_path / name), name, token, ports))
+        guid, vr = extract_fmu(models / f"{TWINS[name]}.fmu", tmp_path / TWINS[name])
+        fmus2.append((str(tmp_path / TWINS[name]), TWINS[name], guid, vr))
+    links2 = [((a, f"{x}[{i}]"), (b, f"{y}[{i}]")) for (a, x), (b, y) in arrays
+              for i in range(1, sizes[a, x] + 1)]
+    outputs2 = [(a, f"{x}[{i}]") for a, x in shown for i in range(1, sizes[a, x] + 1)]
+    rows3 = run_loop(build_host(tmp_path, LOOP3_HOST), fmus3, arrays, shown, 1000, H)
+    rows2 = run_loop(build_host(tmp_path, LOOP_HOST), fmus2, links2, outputs2, 1000, H)
+    assert rows3.shape == (1001, 7) and np.ptp(rows3, axis=0).min() > 0.01
+    assert np.array_equal(rows3, rows2)
 
 
 # --- the release platforms (zig) ------------------------------------------

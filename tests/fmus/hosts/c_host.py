@@ -20,6 +20,8 @@ from mgsta_cosim.fmus.toolchain import compile_shared, fmi_headers
 HOST = Path(__file__).with_name("fmi2_host.c")
 LOOP_HOST = Path(__file__).with_name("loop_host.c")
 """The C host of a closed loop of several FMUs."""
+LOOP3_HOST = Path(__file__).with_name("loop3_host.c")
+"""The C host of a closed loop of several FMI 3.0 FMUs (arrays)."""
 ENV = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
 """The environment of a host without Python preloaded."""
 
@@ -86,9 +88,10 @@ def run_loop(exe: Path, fmus: list[tuple], links: list[tuple], outputs: list[tup
 
     Parameters
     ----------
-    exe : the loop host (LOOP_HOST compiled)
+    exe : the loop host (LOOP_HOST or LOOP3_HOST compiled)
     fmus : (folder as the host names it, model identifier, GUID, {name: value
-        reference}) of each unzipped FMU, in stepping order
+        reference}) of each unzipped FMU, in stepping order (LOOP3_HOST:
+        {name: "vr:n"}, an array's reference and size)
     links : ((a, output name), (b, input name)) copied in this order at each point
     outputs : (a, name) of each printed column; a, b index `fmus`
     steps, h : N and the step (s)
