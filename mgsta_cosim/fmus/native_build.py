@@ -52,7 +52,7 @@ FMI3_FOLDERS = {"linux64": ("x86_64-linux",), "aarch64-linux": ("aarch64-linux",
                 "win64": ("x86_64-windows",), "darwin64": ("x86_64-darwin", "aarch64-darwin")}
 """platforms.PLATFORMS folder -> its FMI 3.0 binaries/ folders (darwin64's
 universal dylib: one thin dylib per CPU, in the order of its targets)."""
-FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32"}
 GENERATED_HEADER = "model_variables.h"
 EXPORT_FLAGS = ("-fvisibility=hidden",)
 """Only the fmi2* functions are exported (the FMI headers' FMI2_Export marks
@@ -390,36 +390,49 @@ def fmi3_binary_paths(platform: str, model: str) -> list[str]:
             for folder in FMI3_FOLDERS[platform]]
 
 
-def _compile(spec: NativeSpec, c_files: list[Path], stage: Path, platforms) -> dict[str, Path]:
-    """Each binary of `spec`: its archive path -> its file.
+def _compile(model: str, c_files: list[Path], stage: Path, platforms) -> dict[str, Path]:
+    """Each platform's binary of `model`: platform -> path.
 
     Parameters
     ----------
-    spec : the NativeSpec
+    model : the model identifier
     c_files : the staged C files
     stage : the staging folder (its headers; a subfolder per platform)
     platforms : the platforms.PLATFORMS folders
     """
-    host, binaries, model = host_platform(), {}, spec.name
+    host, binaries = host_platform(), {}
     for name in platforms:
         out = stage / name / f"{model}{PLATFORMS[name].extension}"
         out.parent.mkdir()
         if name == host:
-            compile_shared(c_files, out, [stage], ["-lm"], EXPORT_FLAGS)
+            binaries[name] = compile_shared(c_files, out, [stage], ["-lm"], EXPORT_FLAGS)
         else:
-            cross_compile(name, c_files, out, [stage], EXPORT_FLAGS)
-        if spec.fmi == "2.0":
-            binaries[binary_path(name, model)] = out
-        elif len(PLATFORMS[name].targets) == 1:
-            binaries.update(dict.fromkeys(fmi3_binary_paths(name, model), out))
-        else:  # the thin slices cross_compile joined into the universal dylib
-            binaries.update(zip(fmi3_binary_paths(name, model),
-                                [out.parent / target / out.name for target in PLATFORMS[name].targets]))
-    if spec.fmi == "2.0" and host == "aarch64-linux" and host in platforms \
-            and "linux64" not in platforms:
-        # FMPy 0.3 loads an FMI 2.0 FMU on aarch64 from linux64
-        binaries[binary_path("linux64", model)] = binaries[binary_path(host, model)]
+            binaries[name] = cross_compile(name, c_files, out, [stage], EXPORT_FLAGS)
+    if host == "aarch64-linux" and host in binaries and "linux64" not in binaries:
+        binaries["linux64"] = binaries[host]   # FMPy 0.3 loads an FMI 2.0 FMU on aarch64 from linux64
     return binaries
+
+
+def _archived(spec: NativeSpec, binaries: dict[str, Path], platforms) -> dict[str, Path]:
+    """The binaries of _compile by their archive paths: binary_path for FMI
+    2.0; for FMI 3.0 fmi3_binary_paths of the platforms built (not the
+    linux64 copy of an aarch64 build, an FMI 2.0 need), darwin64 as the
+    thin slices cross_compile joined.
+
+    Parameters
+    ----------
+    spec : the NativeSpec
+    binaries : platform -> binary, as _compile returns them
+    platforms : the platforms built
+    """
+    if spec.fmi == "2.0":
+        return {binary_path(name, spec.name): path for name, path in binaries.items()}
+    archived = {}
+    for name in platforms:
+        out, targets = binaries[name], PLATFORMS[name].targets
+        files = [out] if len(targets) == 1 else [out.parent / target / out.name for target in targets]
+        archived.update(zip(fmi3_binary_paths(name, spec.name), files))
+    return archived
 
 
 def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str,
@@ -460,8 +473,9 @@ def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str,
     with tempfile.TemporaryDirectory(prefix=f"mgsta_{spec.name}_") as tmp:
         stage = Path(tmp)
         sources = _stage(spec, table, stage)
-        binaries = _compile(spec, [stage / name for name in c_files], stage,
-                            platforms or (host_platform(),))
+        platforms = platforms or (host_platform(),)
+        binaries = _archived(spec, _compile(spec.name, [stage / name for name in c_files], stage,
+                                            platforms), platforms)
         with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
             for name, element in {"modelDescription.xml": root, **extra}.items():
                 z.writestr(name, ET.tostring(element, encoding="UTF-8", xml_declaration=True))

@@ -15,33 +15,16 @@
  * than fmi3OK, a step that does not end at t_k + H or asks for an event:
  * exit 1.
  */
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
 #include "fmi3Functions.h"
+#include "loop_common.h"
 
 #ifdef _WIN32
-#include <windows.h>
 #define FOLDER "x86_64-windows"
-#define SUFFIX ".dll"
-#define OPEN(path) ((void *)LoadLibraryA(path))
-#define SYM(lib, name) ((void *)GetProcAddress((HMODULE)(lib), name))
-#else
-#include <dlfcn.h>
-#ifdef __aarch64__
+#elif defined(__aarch64__)
 #define FOLDER "aarch64-linux"
 #else
 #define FOLDER "x86_64-linux"
 #endif
-#define SUFFIX ".so"
-#define OPEN(path) dlopen(path, RTLD_NOW | RTLD_LOCAL)
-#define SYM(lib, name) dlsym(lib, name)
-#endif
-
-#define MAX_FMUS 8
-#define MAX_LINKS 128
-#define MAX_VALUES 64
 
 typedef struct {
     fmi3Instance c;
@@ -50,20 +33,9 @@ typedef struct {
     fmi3DoStepTYPE *step;
 } Slave;
 
-typedef struct { int fmu; fmi3ValueReference vr; size_t n; } Port;
-
 static void log_message(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
                         fmi3String message) {
     fprintf(stderr, "%s [%s, %d]: %s\n", (const char *)env, category, (int)status, message);
-}
-
-static void *need(void *lib, const char *name) {
-    void *f = SYM(lib, name);
-    if (f == NULL) {
-        fprintf(stderr, "no %s\n", name);
-        exit(2);
-    }
-    return f;
 }
 
 static void ok(fmi3Status status, const char *what) {
@@ -73,51 +45,16 @@ static void ok(fmi3Status status, const char *what) {
     }
 }
 
-/* "a.vr:n" at text into *port; returns the character after it. */
-static char *port(char *text, Port *p) {
-    char *rest;
-    p->fmu = (int)strtol(text, &rest, 10);
-    p->vr = (fmi3ValueReference)strtoul(rest + 1, &rest, 10);
-    p->n = *rest == ':' ? (size_t)strtoul(rest + 1, &rest, 10) : 1;
-    if (p->n < 1 || p->n > MAX_VALUES) {
-        fprintf(stderr, "bad port %s\n", text);
-        exit(2);
-    }
-    return rest;
-}
-
-static int ports(char *text, Port *from, Port *to, int max) {
-    int n = 0;
-    for (char *item = strtok(text, ","); item && n < max; item = strtok(NULL, ",")) {
-        char *rest = port(item, &from[n]);
-        if (to) port(rest + 1, &to[n]);
-        n++;
-    }
-    return n;
-}
-
 int main(int argc, char **argv) {
     Slave slaves[MAX_FMUS];
-    Port src[MAX_LINKS], dst[MAX_LINKS], shown[MAX_LINKS];
     double values[MAX_VALUES];
-    if (argc < 4) return 2;
-    long n = strtol(argv[1], NULL, 10);
-    double h = strtod(argv[2], NULL);
-    int m = atoi(argv[3]);
-    if (m < 1 || m > MAX_FMUS || argc != 6 + 3 * m) {
-        fprintf(stderr, "usage: %s N H M DIR ID TOKEN ... LINKS OUTPUTS\n", argv[0]);
-        return 2;
-    }
-    for (int j = 0; j < m; j++) {
-        char path[4096], resources[4096];
+    static Loop loop;
+    loop_arguments(argc, argv, &loop);
+    for (int j = 0; j < loop.m; j++) {
+        char resources[4096];
         const char *dir = argv[4 + 3 * j], *id = argv[5 + 3 * j], *token = argv[6 + 3 * j];
-        snprintf(path, sizeof path, "%s/binaries/" FOLDER "/%s" SUFFIX, dir, id);
         snprintf(resources, sizeof resources, "%s/resources/", dir);
-        void *lib = OPEN(path);
-        if (lib == NULL) {
-            fprintf(stderr, "cannot load %s\n", path);
-            return 2;
-        }
+        void *lib = load(dir, FOLDER, id);
         fmi3InstantiateCoSimulationTYPE *instantiate =
             (fmi3InstantiateCoSimulationTYPE *)need(lib, "fmi3InstantiateCoSimulation");
         slaves[j].get = (fmi3GetFloat64TYPE *)need(lib, "fmi3GetFloat64");
@@ -131,27 +68,26 @@ int main(int argc, char **argv) {
         ok(((fmi3ExitInitializationModeTYPE *)need(lib, "fmi3ExitInitializationMode"))(
                slaves[j].c), "exit initialization");
     }
-    int links = ports(argv[4 + 3 * m], src, dst, MAX_LINKS);
-    int outputs = ports(argv[5 + 3 * m], shown, NULL, MAX_LINKS);
-    for (long k = 0; k <= n; k++) {
-        double t = (double)k * h;
-        for (int i = 0; i < links; i++) {
-            ok(slaves[src[i].fmu].get(slaves[src[i].fmu].c, &src[i].vr, 1, values, src[i].n), "get");
-            ok(slaves[dst[i].fmu].set(slaves[dst[i].fmu].c, &dst[i].vr, 1, values, src[i].n), "set");
+    for (long k = 0; k <= loop.n; k++) {
+        double t = (double)k * loop.h;
+        for (int i = 0; i < loop.links; i++) {
+            const Port *a = &loop.src[i], *b = &loop.dst[i];
+            ok(slaves[a->fmu].get(slaves[a->fmu].c, &a->vr, 1, values, a->n), "get");
+            ok(slaves[b->fmu].set(slaves[b->fmu].c, &b->vr, 1, values, a->n), "set");
         }
         printf("%.17g", t);
-        for (int i = 0; i < outputs; i++) {
-            ok(slaves[shown[i].fmu].get(slaves[shown[i].fmu].c, &shown[i].vr, 1, values,
-                                        shown[i].n), "get");
-            for (size_t e = 0; e < shown[i].n; e++) printf(",%.17g", values[e]);
+        for (int i = 0; i < loop.outputs; i++) {
+            const Port *a = &loop.shown[i];
+            ok(slaves[a->fmu].get(slaves[a->fmu].c, &a->vr, 1, values, a->n), "get");
+            for (size_t e = 0; e < a->n; e++) printf(",%.17g", values[e]);
         }
         putchar('\n');
-        for (int j = 0; k < n && j < m; j++) {
+        for (int j = 0; k < loop.n && j < loop.m; j++) {
             fmi3Boolean event, terminate, early;
             fmi3Float64 reached;
-            ok(slaves[j].step(slaves[j].c, t, h, fmi3True, &event, &terminate, &early, &reached),
+            ok(slaves[j].step(slaves[j].c, t, loop.h, fmi3True, &event, &terminate, &early, &reached),
                "step");
-            if (event || terminate || early || reached != t + h) {
+            if (event || terminate || early || reached != t + loop.h) {
                 fprintf(stderr, "step from %g: event %d, terminate %d, early %d, reached %.17g\n",
                         t, event, terminate, early, reached);
                 return 1;
