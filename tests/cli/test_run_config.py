@@ -77,7 +77,7 @@ BAD_FILES = [
     (None, "cannot read the run file (No such file or directory)"),
     ('scenario = "paper"\nstop_time =\n', "not a TOML file (Invalid value (at line 2"),
     ('stop-time = 2\n', "unknown key 'stop-time' (allowed: scenario, stop_time, step, fmus, "
-                        "controller, plant, name, gains, set)"),
+                        "controller, plant, fmi, name, gains, set)"),
     ('stop_time = "2"\n', "stop_time: must be a positive number of seconds, not '2'"),
     ('scenario = "papr"\n', "scenario: unknown scenario 'papr'"),
     ('controller = "C"\n', "controller: unknown implementation 'C' (choose from native, python)"),
