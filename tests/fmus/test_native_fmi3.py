@@ -23,13 +23,16 @@ host (hosts/loop3_host.c, arrays linked whole) prints the rows of the FMI
 2.0 closed loop in the FMI 2.0 C host (hosts/loop_host.c) bit for bit.
 
 Release (slow, zig): the binaries of `--platforms all` in the FMI 3.0
-platform folders, each exporting exactly the fmi3* functions.
+platform folders, each exporting exactly the fmi3* functions; their
+closed loop in the FMI 3.0 C loop host (compiled by zig) under qemu-aarch64
+bit for bit and under Wine within 4 ulp the x86_64-linux loop.
 """
 import ctypes
 import math
 import re
 import subprocess
 import zipfile
+from pathlib import Path
 from xml.etree import ElementTree as ET
 
 import numpy as np
@@ -38,13 +41,15 @@ from fmpy import simulate_fmu
 from fmpy.fmi3 import fmi3Float64, fmi3ValueReference
 from fmpy.validation import validate_fmu
 
-from hosts.c_host import LOOP3_HOST, LOOP_HOST, build_host, extract_fmu, run_loop
+from hosts.c_host import (LOOP3_HOST, LOOP_HOST, build_cross_host, build_host, extract_fmu,
+                          run_loop)
 from hosts.fmu3_driver import Driven3
 from hosts.fmu_driver import Driven
 from mgsta_cosim.fmus import FMI3_FMUS, NATIVE_FMUS
 from mgsta_cosim.fmus.native_build import build_native, native_sources
 from mgsta_cosim.fmus.platforms import RELEASE
 from mgsta_cosim.fmus.toolchain import fmi_headers
+from test_native_platforms import qemu, windows_path, wine
 
 H = 1e-3
 TWINS = {spec.name: next(n.name for n in NATIVE_FMUS if n.twin == spec.twin) for spec in FMI3_FMUS}
@@ -448,34 +453,45 @@ def test_a_foreign_or_damaged_serialization_is_refused(pair):
 
 # --- the closed loop in C ---------------------------------------------------
 
+LOOP = (ROBOT, CONTROLLER, REFERENCE)
+"""The closed loop's FMUs in the loop hosts, as ClosedLoopNative.ssp connects
+the FMI 2.0 ones: the plant's measurements and the reference into the
+controller (direct feedthrough), then the controller's nu into the plant."""
+LINKS = [((0, "qm"), (1, "q")), ((0, "dqm"), (1, "dq")), ((2, "qd"), (1, "qd")),
+         ((2, "dqd"), (1, "dqd")), ((1, "nu"), (0, "nu"))]
+SHOWN = [(0, "q"), (1, "nu")]
+LOOP_N = 1000
+
+
+def loop_fmu(fmu, folder, name_folder=str) -> tuple:
+    """The loop host's entry of FMI 3.0 `fmu` unzipped into `folder`: (folder
+    as the host names it, identifier, token, {variable: "vr:n"})."""
+    token, _ = extract_fmu(fmu, folder)
+    driven = Driven3(fmu)
+    ports = {v: f"{driven.variables[v].valueReference}:{driven.size(v)}" for v in driven.variables}
+    driven.close()
+    return name_folder(folder), fmu.stem, token, ports
+
+
 def test_c_loop_host_fmi3_prints_the_fmi2_loops_rows(models, tmp_path):
-    """The three FMI 3.0 twins connected as ClosedLoopNative.ssp connects the
-    FMI 2.0 ones (measurements and reference into the controller, its nu
-    into the plant), 1000 steps of 1 ms: the plant's q and the controller's
-    nu equal the FMI 2.0 loop's at every point."""
-    order = (ROBOT, CONTROLLER, REFERENCE)
-    plant, controller, reference = range(3)
-    arrays = [((plant, "qm"), (controller, "q")), ((plant, "dqm"), (controller, "dq")),
-              ((reference, "qd"), (controller, "qd")), ((reference, "dqd"), (controller, "dqd")),
-              ((controller, "nu"), (plant, "nu"))]
-    shown = [(plant, "q"), (controller, "nu")]
-    fmus3, fmus2, sizes = [], [], {}
-    for name in order:
-        token, _ = extract_fmu(models / f"{name}.fmu", tmp_path / name)
-        driven = Driven3(models / f"{name}.fmu")
-        ports = {v: f"{driven.variables[v].valueReference}:{driven.size(v)}"
-                 for v in driven.variables}
-        sizes.update({(len(fmus3), v): driven.size(v) for v in driven.variables})
-        driven.close()
-        fmus3.append((str(tmp_path / name), name, token, ports))
+    """The three FMI 3.0 twins in the FMI 3.0 C loop host (arrays linked
+    whole), 1000 steps of 1 ms: the plant's q and the controller's nu equal
+    the FMI 2.0 loop's (element by element in the FMI 2.0 loop host) at
+    every point."""
+    fmus3 = [loop_fmu(models / f"{name}.fmu", tmp_path / name) for name in LOOP]
+    fmus2 = []
+    for name in LOOP:
         guid, vr = extract_fmu(models / f"{TWINS[name]}.fmu", tmp_path / TWINS[name])
         fmus2.append((str(tmp_path / TWINS[name]), TWINS[name], guid, vr))
-    links2 = [((a, f"{x}[{i}]"), (b, f"{y}[{i}]")) for (a, x), (b, y) in arrays
-              for i in range(1, sizes[a, x] + 1)]
-    outputs2 = [(a, f"{x}[{i}]") for a, x in shown for i in range(1, sizes[a, x] + 1)]
-    rows3 = run_loop(build_host(tmp_path, LOOP3_HOST), fmus3, arrays, shown, 1000, H)
-    rows2 = run_loop(build_host(tmp_path, LOOP_HOST), fmus2, links2, outputs2, 1000, H)
-    assert rows3.shape == (1001, 7) and np.ptp(rows3, axis=0).min() > 0.01
+
+    def size(a, x):
+        return int(fmus3[a][3][x].split(":")[1])
+    links2 = [((a, f"{x}[{i}]"), (b, f"{y}[{i}]")) for (a, x), (b, y) in LINKS
+              for i in range(1, size(a, x) + 1)]
+    outputs2 = [(a, f"{x}[{i}]") for a, x in SHOWN for i in range(1, size(a, x) + 1)]
+    rows3 = run_loop(build_host(tmp_path, LOOP3_HOST), fmus3, LINKS, SHOWN, LOOP_N, H)
+    rows2 = run_loop(build_host(tmp_path, LOOP_HOST), fmus2, links2, outputs2, LOOP_N, H)
+    assert rows3.shape == (LOOP_N + 1, 7) and np.ptp(rows3, axis=0).min() > 0.01
     assert np.array_equal(rows3, rows2)
 
 
@@ -520,3 +536,36 @@ def test_release_binaries_in_the_fmi3_platform_folders(release3, name):
         assert str(macho.header.cpu_type) == cpu
         assert {s.name for s in macho.exported_symbols} - {"__mh_dylib_header", "___dso_handle"} \
             == {f"_{s}" for s in declared}
+
+
+@pytest.fixture(scope="module")
+def release_loop(release3, tmp_path_factory):
+    """The loop host's entries of the unzipped release FMUs and the rows of
+    their x86_64-linux closed loop here."""
+    folder = tmp_path_factory.mktemp("loop3")
+    fmus = [loop_fmu(release3 / f"{name}.fmu", folder / name) for name in LOOP]
+    rows = run_loop(build_host(folder, LOOP3_HOST), fmus, LINKS, SHOWN, LOOP_N, H)
+    return fmus, rows
+
+
+@pytest.mark.slow
+def test_release_closed_loop_under_qemu_is_the_x86_64_loop(release_loop, tmp_path):
+    """The aarch64-linux binaries' FMI 3.0 closed loop, bit for bit."""
+    runner, env = qemu()
+    fmus, expected = release_loop
+    exe = build_cross_host(tmp_path, "aarch64-linux", LOOP3_HOST)
+    rows = run_loop(exe, fmus, LINKS, SHOWN, LOOP_N, H, runner=runner, env=env)
+    assert np.array_equal(rows, expected)
+
+
+@pytest.mark.slow
+def test_release_closed_loop_under_wine_is_the_x86_64_loop(release_loop, tmp_path):
+    """The x86_64-windows DLLs' FMI 3.0 closed loop, within 4 ulp of each
+    column's scale (the FMI 2.0 DLLs' bound: Windows' sin/cos)."""
+    runner, env = wine(tmp_path)
+    fmus, expected = release_loop
+    exe = build_cross_host(tmp_path, "win64", LOOP3_HOST)
+    named = [(windows_path(Path(folder)), *rest) for folder, *rest in fmus]
+    rows = run_loop(exe, named, LINKS, SHOWN, LOOP_N, H, runner=runner, env=env)
+    bound = 4 * np.spacing(np.abs(expected).max(axis=0))
+    assert (np.abs(rows - expected) <= bound).all()
