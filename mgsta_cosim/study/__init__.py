@@ -17,6 +17,6 @@ __all__, __getattr__ = exports(__name__, {
     "closed_loop": ["CONTROLLER_FMUS", "FMU_FILES", "INSTANCES", "SCENARIOS", "SSP_FILES",
                     "build_models", "connections", "default_fmus", "implementations", "system", "vectors",
                     "write_closed_loop"],
-    "options": ["IMPLEMENTATIONS", "PAPER_STEP"],
+    "options": ["FMI3", "FMI_VERSIONS", "IMPLEMENTATIONS", "PAPER_STEP"],
     "runner": ["STUDY_OPTIONS", "StudyRun", "run"],
 })

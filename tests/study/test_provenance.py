@@ -112,7 +112,7 @@ def test_the_record_holds_every_field_and_is_strict_json(tmp_path):
             {"name": "controller.k1", "value": 30, "source": "--config r.toml", "used": False},
             {"name": "controller.k1", "value": 40, "source": "--set", "used": True},
             {"name": "robot.w_amp[1]", "value": "inf", "source": "--set", "used": True}],
-        "stop_time": 0.2, "step": 1e-3, "algorithm": "gauss-seidel",
+        "stop_time": 0.2, "step": 1e-3, "fmi": 2, "algorithm": "gauss-seidel",
         "fmus": fmus, "versions": provenance.package_versions(),
         "status": "not converged", "reason": "r", "rows": 201,
         "metrics": {"reaching time (s)": None, "steady sup ||s||": 0.25},
