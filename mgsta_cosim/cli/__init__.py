@@ -1,4 +1,4 @@
-"""Command line: `mgsta-cosim build | run | plot | simulate | campaign | design | info`
+"""Command line: `mgsta-cosim build | run | plot | simulate | campaign | tune | design | info`
 (docs/cli.md). One module per command, each with `register(subparsers)`,
 which needs only light modules: what a command runs is imported when it
 runs (through the lazy packages), so `--version` and `--help` start fast.
@@ -19,11 +19,11 @@ from ..cosim import CoSimulationError
 from ..fmus import BuildError
 from ..study.outputs import OutputError
 from .argparser import Parser
-from . import build, campaign, design, info, plot, run, simulate
+from . import build, campaign, design, info, plot, run, simulate, tune
 
 __all__ = ["COMMANDS", "DESCRIPTION", "EXAMPLES", "main", "parser"]
 
-COMMANDS = (build, run, plot, simulate, campaign, design, info)
+COMMANDS = (build, run, plot, simulate, campaign, tune, design, info)
 """The command modules, in the order the help lists them."""
 
 DESCRIPTION = """\

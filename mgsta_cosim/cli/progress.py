@@ -34,9 +34,14 @@ def step_progress():
     return update
 
 
-def progress_bar(total: int):
-    """The campaign's bar of `total` runs: runs done, failures, ETA, on
-    stderr if it is a terminal (nothing in logs/CI).
+def progress_bar(total: int, unit: str = "run"):
+    """The campaign's bar of `total` runs (or a tune's candidates, `unit`):
+    done, failures, ETA, on stderr if it is a terminal (nothing in logs/CI).
+
+    Parameters
+    ----------
+    total : the runs in all
+    unit : what is counted, default "run"
 
     Returns
     -------
@@ -44,7 +49,7 @@ def progress_bar(total: int):
     `failed` failures shown; close() ends it
     """
     from tqdm import tqdm
-    bar = tqdm(total=total, unit="run", disable=not sys.stderr.isatty(), leave=False)
+    bar = tqdm(total=total, unit=unit, disable=not sys.stderr.isatty(), leave=False)
 
     def update(done: int, failed: int, total: int) -> None:
         """Move the bar to `done` runs with `failed` failures shown.
