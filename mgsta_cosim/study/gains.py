@@ -4,7 +4,10 @@ controller start values.
 The design's JSON holds `"model": "robot"` and, under `"algorithm1"`, the
 outcome of Algorithm 1: `feasible`, `message` and the gains `k1`, `k2` of
 (eq:GSTA)/(eq:ST2) (u = -k1 phi1(s) + b G0^-1 v, v' = -k2 phi2(s)), which
-are the controller FMU's parameters `k1` and `k2`. A design that found no
+are the controller FMU's parameters `k1` and `k2`. A design may add
+`"values"`, further controller start values ("controller.NAME" -> number,
+e.g. `p`, `Theta[1]`, `discretization` of a tuned design, `mgsta-cosim
+tune`), set with the gains. A design that found no
 gains, a design of another example (`design academic`) and a JSON that is
 no design are refused with one line (GainsError). `"nominal"` names the
 controller's nominal model the gains were designed for (`design robot
@@ -18,7 +21,7 @@ import warnings
 from pathlib import Path
 
 from ..cosim.errors import CoSimulationError, shown
-from .settings import brief
+from .settings import brief, start_value_problem
 from .textfiles import read_text
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
@@ -99,14 +102,15 @@ def design_gains(data, source: str = "design") -> dict[str, float]:
 
     Returns
     -------
-    {"controller.k1": k1, "controller.k2": k2}
+    {"controller.k1": k1, "controller.k2": k2} and the design's "values"
 
     Raises
     ------
     GainsError
         (one line) if `data` is no design, a design of another example than the
         robot, or one without gains (infeasible, or gains that are not positive
-        finite numbers)
+        finite numbers), or with "values" that are not controller start values
+        (a "controller.NAME" -> number table, k1 and k2 given as gains only)
     """
     usage = "the JSON of `mgsta-cosim design robot --json`"
     design = data.get("algorithm1") if isinstance(data, dict) else None
@@ -124,17 +128,54 @@ def design_gains(data, source: str = "design") -> dict[str, float]:
         if not _positive(value):
             raise GainsError(f"{source}: the design's {key} is {brief(value, 60)}, not a positive number")
         gains[variable] = value
-    return gains
+    return {**gains, **_values(data.get("values", {}), source)}
+
+
+def _values(table, source: str) -> dict:
+    """The checked "values" table of a design: controller start values.
+
+    Parameters
+    ----------
+    table : the decoded "values"
+    source : the design's name, for the error
+
+    Raises
+    ------
+    GainsError
+        (one line) naming every entry that is not a controller start value
+    """
+    if not isinstance(table, dict):
+        raise GainsError(f"{source}: the design's values are {brief(table, 60)}, not a table "
+                         f'of "controller.NAME": number')
+    problems = []
+    for name, value in table.items():
+        found = start_value_problem(name, value)
+        if found is None and not name.startswith("controller."):
+            found = f"'{name}' is not a controller variable (a design sets the controller only)"
+        if found is None and name in GAINS.values():
+            found = f"'{name}' belongs in algorithm1 (the design's gains)"
+        if found is None and not _finite(value):
+            found = f"'{name}': value {brief(value)} is not finite"
+        if found:
+            problems.append(found)
+    if problems:
+        raise GainsError(f"{source}: values: {'; '.join(problems)}")
+    return dict(table)
+
+
+def _finite(value) -> bool:
+    """Whether `value` (decoded JSON) is a number finite as a float."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:  # an integer beyond the floats
+        return False
 
 
 def _positive(value) -> bool:
     """Whether `value` (decoded JSON) is a positive number finite as a float."""
-    if not isinstance(value, (int, float)) or isinstance(value, bool):
-        return False
-    try:
-        return math.isfinite(float(value)) and value > 0
-    except OverflowError:  # an integer beyond the floats
-        return False
+    return _finite(value) and value > 0
 
 
 def design_nominal(path: Path | str) -> str | None:

@@ -120,6 +120,28 @@ def test_the_gains_of_a_design_equal_set(run, models, tmp_path):
 
 
 @pytest.mark.slow
+def test_a_tuned_design_s_values_equal_set_too(run, models, tmp_path):
+    """A design with "values" (`mgsta-cosim tune`'s design.json) sets them
+    with its gains, as --set of each would."""
+    design = tmp_path / "tuned.json"
+    values = {"controller.discretization": 3, "controller.p": 0.3, "controller.Theta[2]": 1.5}
+    design.write_text(json.dumps({**DESIGN, "values": values}))
+    assert run(models, tmp_path, "--stop-time", "0.2", "--gains", design,
+               "--name", "tuned").returncode == 0
+    sets = [a for n, v in [("controller.k1", 40.5), ("controller.k2", 12.25), *values.items()]
+            for a in ("--set", f"{n}={v}")]
+    assert run(models, tmp_path, "--stop-time", "0.2", *sets, "--name", "set").returncode == 0
+    assert (tmp_path / "tuned.csv").read_bytes() == (tmp_path / "set.csv").read_bytes()
+    used = {o["name"]: o["value"] for o in record(tmp_path / "tuned.json")["overrides"]}
+    assert used == {"controller.k1": 40.5, "controller.k2": 12.25, **values}
+    unknown = tmp_path / "unknown.json"
+    unknown.write_text(json.dumps({**DESIGN, "values": {"controller.nope": 1.0}}))
+    done = run(models, tmp_path / "u", "--stop-time", "0.2", "--gains", unknown)
+    assert done.returncode == 2 and "no variable 'nope'" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+
+
+@pytest.mark.slow
 def test_gains_from_the_file_and_set_over_them(run, models, tmp_path):
     (tmp_path / "d.json").write_text(json.dumps(DESIGN))
     config = tmp_path / "run.toml"

@@ -94,3 +94,26 @@ def test_the_nominal_of_a_design_and_the_warning(tmp_path):
     line = nominal_warning("table", "paper", "d.json")
     assert "'table'" in line and "'paper' one" in line and "scenarios with" not in line
     assert "matched, matched-disturbed" in nominal_warning("matched", "paper", "d.json")
+
+
+def test_a_design_s_values_are_set_with_its_gains():
+    """A tuned design (`mgsta-cosim tune`) adds further controller start values."""
+    values = {"controller.p": 0.3, "controller.Theta[2]": 1.5, "controller.discretization": 3}
+    assert design_gains({**ROBOT_DESIGN, "values": values}) == {
+        "controller.k1": 40.0, "controller.k2": 12.5, **values}
+
+
+@pytest.mark.parametrize("values,message", [
+    ([1, 2], "the design's values are [1, 2], not a table"),
+    ({"robot.m1": 3.0}, "'robot.m1' is not a controller variable"),
+    ({"controller.k1": 50.0}, "'controller.k1' belongs in algorithm1"),
+    ({"controller.p": "0.3"}, "'controller.p': value '0.3' is not a number"),
+    ({"controller.p": math.inf, "controller.b": True},
+     "'controller.p': value inf is not finite; 'controller.b': value True is not a number"),
+    ({"p": 0.3}, "p"),
+])
+def test_bad_values_of_a_design_are_one_line_naming_each(values, message):
+    with pytest.raises(GainsError) as info:
+        design_gains({**ROBOT_DESIGN, "values": values}, "d.json")
+    text = str(info.value)
+    assert text.startswith("d.json: ") and message in text and "\n" not in text
