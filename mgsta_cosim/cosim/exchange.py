@@ -87,11 +87,14 @@ class Transfer:
         self.func = inst.raw(self.function)
 
     def _arrays(self, kind: str, type_: str, variables) -> None:
-        """Lay out an FMI 3.0 transfer: one call per array of `variables`.
+        """Lay out an FMI 3.0 transfer: one call per run of the arrays of
+        `variables` that lie one after the other in `buffer` (a get: all of
+        them; a set: those adjacent among the held values).
 
         `buffer` holds the arrays' values (a set's: the instance's held values),
         `typed` is it as NumPy, `place` the position of each element in it,
-        `vr`, `at` and `size` each call's value reference, first position and
+        `vr` the arrays' value references in call order, `count`, `at` and
+        `size` each call's number of value references, first position and
         number of values, `calls` the same as ctypes arguments.
 
         Parameters
@@ -115,10 +118,17 @@ class Transfer:
         self.place = np.array([offset[v.valueReference] + v.index for v in variables],
                               dtype=np.intp)
         self.vr = (fmi3ValueReference * len(arrays))(*arrays)
-        self.at = np.array([offset[vr] for vr in arrays], dtype=np.uintp)
-        self.size = np.array([sizes[vr] for vr in arrays], dtype=np.uintp)
-        self.calls = [(_pointer(self.vr, i), _pointer(self.buffer, int(at)), int(size))
-                      for i, (at, size) in enumerate(zip(self.at, self.size))]
+        runs = []  # [first array, arrays, first position, values]
+        for i, vr in enumerate(arrays):
+            if runs and runs[-1][2] + runs[-1][3] == offset[vr]:
+                runs[-1][1] += 1
+                runs[-1][3] += sizes[vr]
+            else:
+                runs.append([i, 1, offset[vr], sizes[vr]])
+        self.count, self.at, self.size = (np.array([r[j] for r in runs], dtype=np.uintp)
+                                          for j in (1, 2, 3))
+        self.calls = [(_pointer(self.vr, first), count, _pointer(self.buffer, at), size)
+                      for first, count, at, size in runs]
 
     def _call(self):
         if self.calls is None:
@@ -126,8 +136,8 @@ class Transfer:
             if failed(status):
                 raise FmuFailure(self.inst, self.function, status)
             return
-        for vr, values, size in self.calls:
-            status = self.func(self.component, vr, 1, values, size)
+        for vr, count, values, size in self.calls:
+            status = self.func(self.component, vr, count, values, size)
             if failed(status):
                 raise FmuFailure(self.inst, self.function, status)
 

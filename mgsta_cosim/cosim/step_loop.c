@@ -56,7 +56,9 @@ typedef struct {
     int elem;                  /* ELEM_*: the type of `values` */
     void *values;              /* the arrays' values (a set's: the held ones) */
     const ptrdiff_t *place;    /* per row element, its position in values */
-    size_t n_calls;            /* call i: vr[i], values from at[i], size[i] of them */
+    size_t n_calls;            /* call i: count[i] value references from the sum of the
+                                  counts before it, values from at[i], size[i] of them */
+    const size_t *count;
     const size_t *at;
     const size_t *size;
 } transfer_t;
@@ -126,16 +128,19 @@ static int due(const plan_t *p, int i, long k) {
     return i < 0 || k % p->rates[i] == 0 || k == p->n_steps;
 }
 
-/* The FMI 3.0 calls of transfer `tr`, one per array; the first failing status, else the worst. */
+/* The FMI 3.0 calls of transfer `tr`, one per run of adjacent arrays; the
+ * first failing status, else the worst. */
 static int calls3(const transfer_t *tr) {
     size_t width = tr->elem == ELEM_FLOAT64 ? sizeof(double)
                    : tr->elem == ELEM_INT32 ? sizeof(int32_t) : sizeof(bool);
     int worst = 0;
+    size_t first = 0;
     for (size_t i = 0; i < tr->n_calls; i++) {
-        int status = ((transfer3_fn)tr->func)(tr->component, tr->vr + i, 1,
+        int status = ((transfer3_fn)tr->func)(tr->component, tr->vr + first, tr->count[i],
                                               (char *)tr->values + tr->at[i] * width, tr->size[i]);
         if (status > 1) return status;
         if (status > worst) worst = status;
+        first += tr->count[i];
     }
     return worst;
 }

@@ -59,7 +59,8 @@ class _Transfer(ctypes.Structure):
                 ("typed", ctypes.c_void_p), ("sources", ctypes.c_void_p), ("check", ctypes.c_int),
                 ("owner", ctypes.c_int), ("fmi3", ctypes.c_int), ("elem", ctypes.c_int),
                 ("values", ctypes.c_void_p), ("place", ctypes.c_void_p),
-                ("n_calls", ctypes.c_size_t), ("at", ctypes.c_void_p), ("size", ctypes.c_void_p)]
+                ("n_calls", ctypes.c_size_t), ("count", ctypes.c_void_p), ("at", ctypes.c_void_p),
+                ("size", ctypes.c_void_p)]
 
 
 class _Plan(ctypes.Structure):
@@ -247,7 +248,8 @@ class StepPlan:
                          int(bool(getattr(t, "check", False))), owner, int(fmi3),
                          _ELEMENTS.get(t.type, 0), ctypes.addressof(t.buffer) if fmi3 else None,
                          t.place.ctypes.data if fmi3 else None, len(t.calls) if fmi3 else 0,
-                         t.at.ctypes.data if fmi3 else None, t.size.ctypes.data if fmi3 else None)
+                         t.count.ctypes.data if fmi3 else None, t.at.ctypes.data if fmi3 else None,
+                         t.size.ctypes.data if fmi3 else None)
 
     def run(self, first: int, last: int, times: np.ndarray, step: float) -> int:
         """Steps first ... last in the C loop; `outcome` says where it returned.

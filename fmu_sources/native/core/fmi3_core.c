@@ -194,12 +194,8 @@ fmi3Status fmi3Reset(fmi3Instance instance) {  /* back to the start values, from
  * if vr is no FMI 3.0 variable (out of range, or not a vector's first
  * element). */
 static size_t variable_size(ValueReference vr) {
-    size_t n = 1;
     if (vr == TIME_VR) return 1;
-    if (vr > TIME_VR || (vr > 0 && strcmp(VARIABLES[vr - 1].vector, VARIABLES[vr].vector) == 0))
-        return 0;
-    while (vr + n < N_VARIABLES && strcmp(VARIABLES[vr + n].vector, VARIABLES[vr].vector) == 0) n++;
-    return n;
+    return vr > TIME_VR ? 0 : VARIABLES[vr].size;
 }
 
 /* 0 if every vr[k] is an FMI 3.0 variable of `type` (time a Float64 to
