@@ -10,7 +10,7 @@ from .argtypes import whole
 from .common import add_results_option
 from .progress import progress_bar
 
-__all__ = ["cmd_campaign", "register"]
+__all__ = ["add_parallel_options", "cmd_campaign", "register"]
 
 
 def cmd_campaign(args) -> int:
@@ -62,6 +62,20 @@ def _scheduler(text: str) -> str:
                                      f"tcp://host:8786")
 
 
+def add_parallel_options(p: argparse.ArgumentParser) -> None:
+    """Add --workers and --scheduler, where a campaign's runs go (campaign, tune).
+
+    Parameters
+    ----------
+    p : the command's parser
+    """
+    p.add_argument("--workers", type=whole, default=None,
+                   help="parallel runs (default: the cores; never more than the runs)")
+    p.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS|local-dask",
+                   help="run on Dask: a scheduler address (tcp://host:port) or local-dask "
+                        "(a LocalCluster started here) (default: local processes)")
+
+
 def register(sub) -> argparse.ArgumentParser:
     """Add the `campaign` subcommand to subparsers `sub`; returns its parser."""
     about = ("campaign: the closed loop over sampled plants, or any SSP system (a spec's "
@@ -72,11 +86,7 @@ def register(sub) -> argparse.ArgumentParser:
                         "campaigns/closed_loop_metrics.toml")
     c.add_argument("--runs", type=_runs, default=None,
                    help="number of runs (default: the spec's; at most 1e7)")
-    c.add_argument("--workers", type=whole, default=None,
-                   help="parallel runs (default: the cores; never more than the runs)")
-    c.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS|local-dask",
-                   help="run on Dask: a scheduler address (tcp://host:port) or local-dask "
-                        "(a LocalCluster started here) (default: local processes)")
+    add_parallel_options(c)
     c.add_argument("--out", default=None, help="results folder (default: the spec's name setting, else its file name "
                         "without .toml)")
     c.add_argument("--resume", action="store_true",

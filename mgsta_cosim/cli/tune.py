@@ -8,7 +8,7 @@ from pathlib import Path
 
 from .. import tune as tuning
 from .argtypes import whole
-from .campaign import _runs, _scheduler
+from .campaign import _runs, add_parallel_options
 from .progress import progress_bar
 
 __all__ = ["cmd_tune", "register"]
@@ -48,11 +48,7 @@ def register(sub) -> argparse.ArgumentParser:
                    help="runs of each candidate's training campaign (default: the spec's)")
     t.add_argument("--holdout-runs", type=_runs, default=None,
                    help="runs of the held-out campaign (default: the spec's holdout.runs)")
-    t.add_argument("--workers", type=whole, default=None,
-                   help="parallel runs (default: the cores)")
-    t.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS|local-dask",
-                   help="run the campaigns on Dask: a scheduler address (tcp://host:port) or "
-                        "local-dask (default: local processes)")
+    add_parallel_options(t)
     t.add_argument("--out", default="tune", help="results folder (default: tune)")
     t.add_argument("--resume", action="store_true",
                    help="continue the tune in --out: the same search replayed from its "
