@@ -9,11 +9,13 @@ candidate's, and only its numbers are reported (report).
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
 
 from .. import campaign as campaigns
+from ..campaign.results import ENVELOPE, RUNS
 from ..cosim import CoSimulationError
 from ..study.outputs import OutputFiles
 from .objective import objective_value, statistics, violation
@@ -21,7 +23,11 @@ from .optimiser import Trial, best, search
 from .report import DESIGNS, HOLDOUT, TRIALS, read_trials, trial_appender, write_report
 from .spec import TuneSpec, load_tune_spec
 
-__all__ = ["TuneResult", "tune"]
+__all__ = ["STAMP", "TuneResult", "tune"]
+
+STAMP = "tuned_design.json"
+"""The file of a held-out campaign's folder that records its design, seed
+and runs (a resumed tune completes that campaign only if they are the same)."""
 
 
 @dataclass
@@ -123,11 +129,47 @@ def tune(spec: TuneSpec | Path | str, trials: int | None = None, runs: int | Non
     results = {}
     for design, values in zip(DESIGNS, ({}, chosen["values"])):
         folder = out / HOLDOUT / design
-        rows = run_campaign(_with(holdout, values), None, workers, scheduler, folder,
-                            resume and (folder / campaigns.results.RUNS).exists(), None, models)
+        again = _same_design(folder, values, holdout)
+        rows = run_campaign(_with(holdout, values), None, workers, scheduler, folder, again,
+                            None, models)
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / STAMP).write_text(json.dumps(_stamp(values, holdout)) + "\n")
         results[design] = statistics(rows)
     write_report(out, spec, training, found, chosen, results, holdout)
     return TuneResult(found, chosen, results, len(new), out)
+
+
+def _stamp(values: dict, holdout: campaigns.Spec) -> dict:
+    """What a held-out campaign's folder records of what it ran (STAMP).
+
+    Parameters
+    ----------
+    values : the design's values
+    holdout : the held-out campaign
+    """
+    return {"values": values, "seed": holdout.seed, "runs": holdout.runs}
+
+
+def _same_design(folder: Path, values: dict, holdout: campaigns.Spec) -> bool:
+    """Whether the held-out campaign in `folder` is of this design, seed
+    and runs (its STAMP says so, and it has rows): then it is completed
+    (resumed); else its rows, another design's, are removed and it runs anew.
+
+    Parameters
+    ----------
+    folder : the held-out campaign's folder
+    values : the design's values
+    holdout : the held-out campaign
+    """
+    stamp = folder / STAMP
+    try:
+        same = json.loads(stamp.read_text()) == _stamp(values, holdout)
+    except (OSError, ValueError):
+        same = False
+    if not same:
+        for name in (RUNS, ENVELOPE):
+            (folder / name).unlink(missing_ok=True)
+    return same and (folder / RUNS).exists()
 
 
 def _with(campaign: campaigns.Spec, values: dict) -> campaigns.Spec:

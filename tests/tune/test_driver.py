@@ -33,7 +33,7 @@ class Recorder:
     discretization 3 only (the paper's design: never)."""
 
     def __init__(self, stop_after=None):
-        self.calls = []
+        self.calls, self.resumed = [], []
         self.stop_after = stop_after
 
     def __call__(self, spec, runs, workers, scheduler, out, resume, progress, models):
@@ -41,8 +41,10 @@ class Recorder:
             raise KeyboardInterrupt
         k1 = spec.start_values.get("controller.k1")
         self.calls.append((spec.seed, spec.runs, out, k1))
+        self.resumed.append(resume)
         if out is not None:
             out.mkdir(parents=True, exist_ok=True)
+            (out / "runs.csv").touch()
         ok = spec.start_values.get("controller.discretization") == 3
         row = {m: 1.0 for m in METRICS}
         if k1 is not None:
@@ -112,9 +114,13 @@ def test_resume_after_ctrl_c_gives_the_same_trials(tmp_path):
 
 
 def test_resume_with_more_trials_extends_the_search(tmp_path):
-    run(tmp_path, Recorder(), "more", trials=6)
-    longer = run(tmp_path, Recorder(), "more", resume=True, trials=12)
-    assert longer.evaluated == 6
+    shorter = run(tmp_path, Recorder(), "more", trials=2)
+    recorder = Recorder()
+    longer = run(tmp_path, recorder, "more", resume=True, trials=12)
+    assert longer.evaluated == 10
+    # a better design was found: its held-out campaign runs anew, the paper's is completed
+    assert longer.best["values"] != shorter.best["values"]
+    assert recorder.resumed[-2:] == [True, False]
     assert (tmp_path / "more" / "trials.csv").read_bytes() == \
         (run(tmp_path, Recorder(), "fresh").out / "trials.csv").read_bytes()
 
