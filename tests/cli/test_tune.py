@@ -7,6 +7,8 @@ import json
 
 import pytest
 
+from mgsta_cosim import tune as tuning
+
 SPEC = """trials = 3
 seed = 4
 [campaign]
@@ -73,6 +75,10 @@ def test_a_tiny_tune_writes_every_file_and_its_design_runs(tune, cli, models, tm
     assert (tmp_path / "r" / "gains.csv").read_bytes() == (tmp_path / "r" / "set.csv").read_bytes()
     again = tune(spec, "--models", models, "--out", "t", "--workers", "1")
     assert again.returncode == 2 and "--resume" in again.stderr
+    twice = tune(spec, "--models", models, "--out", "t2", "--workers", "2")
+    assert twice.returncode == 0
+    assert (tmp_path / "t2" / "trials.csv").read_bytes() == (out / "trials.csv").read_bytes()
+    assert (tmp_path / "t2" / "holdout.csv").read_bytes() == (out / "holdout.csv").read_bytes()
     resumed = tune(spec, "--models", models, "--out", "t", "--workers", "1", "--resume")
     assert resumed.returncode == 0 and "(3 candidates, 0 run now)" in resumed.stdout
     assert (out / "best.json").read_text() == json.dumps(
@@ -88,6 +94,17 @@ def test_a_bad_option_is_exit_2(tune, tmp_path, args, problem):
     spec.write_text(SPEC)
     done = tune(spec, *args)
     assert done.returncode == 2 and problem in done.stderr
+
+
+def test_ctrl_c_says_resume_continues(tune, tmp_path, monkeypatch):
+    def interrupted(*args):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(tuning, "tune", interrupted)
+    spec = tmp_path / "tune.toml"
+    spec.write_text(SPEC)
+    done = tune(spec, "--out", "t")
+    assert done.returncode == 130
+    assert "t/trials.csv: --resume continues the same search" in done.stderr
 
 
 def test_a_bad_spec_is_one_line_and_exit_2(tune, tmp_path):

@@ -93,6 +93,18 @@ def test_the_files_of_a_tune(tmp_path):
     assert table["tuned"]["seed"] == "99"
 
 
+def test_progress_counts_the_candidates(tmp_path):
+    seen = []
+    result = run(tmp_path, Recorder(), progress=lambda *a: seen.append(a))
+    assert [done for done, _, _ in seen] == list(range(1, 13))
+    assert {total for _, _, total in seen} == {12}
+    # the made-up law: a candidate is feasible with discretization 3 and k1 <= 120 only
+    bad = [not (t["values"]["controller.discretization"] == 3
+                and t["values"]["controller.k1"] <= 120) for t in result.trials]
+    assert [b for _, b, _ in seen] == [sum(bad[:n]) for n in range(1, 13)]
+    assert 0 < sum(bad) < 12
+
+
 def test_the_same_seed_gives_the_same_tune(tmp_path):
     first, again = run(tmp_path, Recorder(), "a"), run(tmp_path, Recorder(), "b")
     assert (first.out / "trials.csv").read_bytes() == (again.out / "trials.csv").read_bytes()
