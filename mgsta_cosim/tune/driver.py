@@ -54,7 +54,8 @@ def tune(spec: TuneSpec | Path | str, trials: int | None = None, runs: int | Non
     the best one and the paper's on the held-out campaign.
 
     Ctrl-C (KeyboardInterrupt) keeps every finished candidate in
-    out/trials.csv; `resume` replays the same search from there.
+    out/trials.csv; `resume` replays the same search from there. The
+    folder is locked (out/trials.csv.lock) until the report is written.
 
     Parameters
     ----------
@@ -125,17 +126,17 @@ def tune(spec: TuneSpec | Path | str, trials: int | None = None, runs: int | Non
                          sum(not t["feasible"] for t in cache.values()), budget)
 
         found = search(spec.variables, evaluate, budget, spec.seed, spec.popsize, cache, done)
-    chosen = best(found)
-    results = {}
-    for design, values in zip(DESIGNS, ({}, chosen["values"])):
-        folder = out / HOLDOUT / design
-        again = _same_design(folder, values, holdout)
-        rows = run_campaign(_with(holdout, values), None, workers, scheduler, folder, again,
-                            None, models)
-        folder.mkdir(parents=True, exist_ok=True)
-        (folder / STAMP).write_text(json.dumps(_stamp(values, holdout)) + "\n")
-        results[design] = statistics(rows)
-    write_report(out, spec, training, found, chosen, results, holdout)
+        chosen = best(found)
+        results = {}
+        for design, values in zip(DESIGNS, ({}, chosen["values"])):
+            folder = out / HOLDOUT / design
+            again = _same_design(folder, values, holdout)
+            rows = run_campaign(_with(holdout, values), None, workers, scheduler, folder, again,
+                                None, models)
+            folder.mkdir(parents=True, exist_ok=True)
+            (folder / STAMP).write_text(json.dumps(_stamp(values, holdout)) + "\n")
+            results[design] = statistics(rows)
+        write_report(out, spec, training, found, chosen, results, holdout)
     return TuneResult(found, chosen, results, len(new), out)
 
 
