@@ -10,7 +10,7 @@ from .argtypes import whole
 from .common import add_results_option
 from .progress import progress_bar
 
-__all__ = ["add_parallel_options", "cmd_campaign", "register"]
+__all__ = ["add_parallel_options", "cmd_campaign", "register", "run_count"]
 
 
 def cmd_campaign(args) -> int:
@@ -45,7 +45,7 @@ def cmd_campaign(args) -> int:
     return 0
 
 
-def _runs(text: str) -> int:
+def run_count(text: str) -> int:
     """`text` as a number of runs: a whole number from 1 to MAX_RUNS."""
     count = whole(text)
     if count > campaigns.MAX_RUNS:
@@ -84,7 +84,7 @@ def register(sub) -> argparse.ArgumentParser:
     c.add_argument("spec", metavar="SPEC",
                    help="campaign spec (TOML), e.g. campaigns/robustness.toml, "
                         "campaigns/closed_loop_metrics.toml")
-    c.add_argument("--runs", type=_runs, default=None,
+    c.add_argument("--runs", type=run_count, default=None,
                    help="number of runs (default: the spec's; at most 1e7)")
     add_parallel_options(c)
     c.add_argument("--out", default=None, help="results folder (default: the spec's name setting, else its file name "

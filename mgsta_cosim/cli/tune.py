@@ -8,7 +8,7 @@ from pathlib import Path
 
 from .. import tune as tuning
 from .argtypes import whole
-from .campaign import _runs, add_parallel_options
+from .campaign import run_count, add_parallel_options
 from .progress import progress_bar
 
 __all__ = ["cmd_tune", "register"]
@@ -44,9 +44,9 @@ def register(sub) -> argparse.ArgumentParser:
     t.add_argument("spec", metavar="SPEC", help="tuning spec (TOML), e.g. campaigns/tune_robot.toml")
     t.add_argument("--trials", type=whole, default=None,
                    help="the most candidate campaigns (default: the spec's trials)")
-    t.add_argument("--runs", type=_runs, default=None,
+    t.add_argument("--runs", type=run_count, default=None,
                    help="runs of each candidate's training campaign (default: the spec's)")
-    t.add_argument("--holdout-runs", type=_runs, default=None,
+    t.add_argument("--holdout-runs", type=run_count, default=None,
                    help="runs of the held-out campaign (default: the spec's holdout.runs)")
     add_parallel_options(t)
     t.add_argument("--out", default="tune", help="results folder (default: tune)")
