@@ -56,7 +56,6 @@ U_UNITS = ("V/m", "V/m", "V")
 """Units of u = E nu (E has 1/r in its x and y rows, L/r in its theta row)."""
 DISCRETIZATIONS = {implicit.EXPLICIT: "explicit Euler", implicit.IMPLICIT: "implicit",
                    implicit.IMPLICIT_D: "implicit-d"}
-H_TOLERANCE = 1e-9   # relative: N times the communication step must equal h (implicit modes)
 HELD = ("nu", "u", "s", "iterations")
 """The outputs held between samples (zero-order hold); v is the state."""
 HELD_SPLIT = (4, 7, 10)   # nu[0:4], u[4:7], s[7:10], iterations[10:11] of the saved held values
@@ -97,7 +96,7 @@ class MGSTAController(VectorSlave):
         self.parameter("discretization", implicit.EXPLICIT, chk.one_of(DISCRETIZATIONS),
                        "discretization of the law, a code (Integer, no unit): 1 = explicit "
                        "Euler (the paper's), 2 = implicit, 3 = implicit-d", kind=Integer)
-        self.parameter("h", 1e-3, chk.positive,
+        self.parameter("h", mgsta.H_DEFAULT, chk.positive,
                        "the controller's sample period (s), > 0: in modes 2 and 3 it must "
                        "equal sample_steps times the communication step; in mode 1 another "
                        "product runs, with a warning (once)",
@@ -169,7 +168,7 @@ class MGSTAController(VectorSlave):
 
     def step_warning(self, step_size) -> str | None:
         """The warning of an explicit-mode doStep whose sample period
-        N step_size is not h (within H_TOLERANCE), else None.
+        N step_size is not h (mgsta.off_period), else None.
 
         Parameters
         ----------
@@ -184,7 +183,7 @@ class MGSTAController(VectorSlave):
         h = self.value("h")
         period = mgsta.sample_period(n, step_size)
         if int(self.data["discretization"][0]) != implicit.EXPLICIT or \
-                abs(period - h) <= H_TOLERANCE * h:
+                not mgsta.off_period(n, step_size, h):
             return None
         return (f"communication step {step_size:g} s times sample_steps {n} is {period:g} s, "
                 f"not h = {h:g} s: the explicit law runs at the host's sample period; set the "
@@ -216,7 +215,7 @@ class MGSTAController(VectorSlave):
         over the sample period T = N step_size in one; between samples only
         the phase advances. Explicit: v += T v' (either structure). Implicit:
         N step_size must
-        equal h (within H_TOLERANCE) at every step, and a failed scalar solve
+        equal h (mgsta.off_period) at every step, and a failed scalar solve
         fails the sample's step (`fail`).
 
         Parameters
@@ -228,7 +227,7 @@ class MGSTAController(VectorSlave):
         explicit = int(self.data["discretization"][0]) == implicit.EXPLICIT
         if not explicit:
             h = self.value("h")
-            if abs(mgsta.sample_period(n, step_size) - h) > H_TOLERANCE * h:
+            if mgsta.off_period(n, step_size, h):
                 self.fail(f"communicationStepSize = {step_size!r} times sample_steps = {n} "
                           f"differs from h = {h!r}, the sampling period the implicit "
                           "discretization assumes")

@@ -3,6 +3,7 @@ system over sampled start values with its own metrics."""
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from .. import campaign as campaigns
@@ -24,6 +25,12 @@ def cmd_campaign(args) -> int:
         rows = campaigns.campaign(spec, args.runs, args.workers, args.scheduler, out,
                                   args.resume, update, args.models, args.certify,
                                   "parquet" in args.results)
+    except KeyboardInterrupt:
+        close()
+        if (out / campaigns.results.RUNS).is_file():
+            print(f"campaign: interrupted; the finished runs are in {out / campaigns.results.RUNS}: "
+                  f"the same command with --resume continues it", file=sys.stderr)
+        raise
     finally:
         close()
     passed = sum(row["pass"] for row in rows)

@@ -45,6 +45,31 @@ def cmd_run(args) -> int:
         return _run_study(args, settings, files, (started, clock), results, (engine, pacing))
 
 
+def _after(header: list[str], progress):
+    """`progress`, printing `header` first at its first call: once the run
+    is initialized (its start values taken), so that a run refused before
+    (a bad --set) prints only its error.
+
+    Parameters
+    ----------
+    header : the lines, emptied once printed
+    progress : a progress(k, n) callback
+    """
+    def update(k: int, n: int):
+        """Print the header if not yet printed, then report step k.
+
+        Parameters
+        ----------
+        k : the step done
+        n : the run's steps
+        """
+        if header:
+            print("\n".join(header), flush=True)
+            header.clear()
+        progress(k, n)
+    return update
+
+
 def _settings(args) -> study.run_config.RunSettings:
     """The RunSettings of parsed `args`: the command line over --config's
     file over the defaults (settings.DEFAULTS)."""
@@ -77,6 +102,10 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
         pacing report is appended to)
     """
     cosim.validate.check_span(0.0, settings.stop_time, settings.step)  # before building
+    problem = study.runner.sampling_problem(settings.scenario, settings.start_values(),
+                                            settings.step)
+    if problem:
+        raise CoSimulationError(problem)
     if settings.fmi == 3:   # a pythonfmu FMU chosen with it: refused before building
         study.implementations(settings.fmus or "native", settings.controller, settings.plant, 3)
     study.build_models(args.models, force=False)
@@ -91,9 +120,8 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
             raise CoSimulationError("\n".join(problems))
         record = study.runner.recorded(args.record)
     title = study.provenance.describe(settings.scenario, settings.used(), settings.step)
-    print(f"run: {title}")
-    for instance, choice in chosen.items():
-        print(f"{instance}: {choice} ({study.FMU_FILES[instance][choice]})")
+    header = [f"run: {title}", *(f"{instance}: {choice} ({study.FMU_FILES[instance][choice]})"
+                                 for instance, choice in chosen.items())]
     json_name = f"{settings.name}.json"
     used = study.provenance.fmus_used(args.models, chosen)
     data_files = set(results.values())
@@ -126,7 +154,7 @@ def _run_study(args, settings: study.run_config.RunSettings, files: OutputFiles,
     try:
         result = study.run(args.models, settings.scenario, settings.stop_time, settings.step,
                            settings.start_values(), controller=chosen["controller"],
-                           progress=step_progress(), output_file=files.staged_csv,
+                           progress=_after(header, step_progress()), output_file=files.staged_csv,
                            plant=chosen["robot"], fmus=chosen["reference"], on_complete=keep,
                            record=record,
                            **engine[0])

@@ -42,7 +42,8 @@ import numpy as np
 
 from .robot import RobotParameters, constants, matvec, rotation, wheel_pinv
 
-__all__ = ["ControlOutputs", "ControllerParameters", "G0_NORMALISED", "MAX_SAMPLE_STEPS", "PAPER",
+__all__ = ["ControlOutputs", "ControllerParameters", "G0_NORMALISED", "H_DEFAULT", "H_TOLERANCE",
+           "MAX_SAMPLE_STEPS", "PAPER", "off_period",
            "STRUCTURES", "c_scalar", "control", "control_input", "integrator_rate", "is_sample_instant", "jacobian_phi1", "matched_parameters", "matvec3",
            "nominal_input_matrix", "nominal_input_matrix_inv", "phi1", "phi2", "sample_period",
            "sampled_integrator_step", "scaled_jacobian", "sliding_variable", "structured_input",
@@ -55,6 +56,10 @@ STRUCTURES = {PAPER: "paper", G0_NORMALISED: "G0-normalised"}
 
 MAX_SAMPLE_STEPS = 1_000_000
 """The largest admitted `sample_steps` N (a sample period of N communication steps)."""
+H_DEFAULT = 1e-3
+"""The controller FMUs' default sample period h, s (their parameter `h`)."""
+H_TOLERANCE = 1e-9
+"""Relative: N times the communication step must equal h (the implicit modes)."""
 
 _LIBM_POW = np.frompyfunc(math.pow, 2, 1)
 
@@ -426,6 +431,19 @@ def sample_period(sample_steps: int, step: float) -> float:
     step : the communication step h_c, s
     """
     return float(sample_steps) * step
+
+
+def off_period(sample_steps: int, step: float, h: float) -> bool:
+    """True if the sample period T = N h_c is not h within H_TOLERANCE h (the
+    implicit modes refuse such a step, the explicit one warns).
+
+    Parameters
+    ----------
+    sample_steps : N, communication steps per sample period, >= 1
+    step : the communication step h_c, s
+    h : the controller's sample period parameter, s
+    """
+    return abs(sample_period(sample_steps, step) - h) > H_TOLERANCE * h
 
 
 def sampled_integrator_step(v, s, period: float, par: ControllerParameters):

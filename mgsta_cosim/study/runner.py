@@ -11,12 +11,14 @@ from ..cosim import CoSimulationError, System, read_events, simulate_system
 from ..cosim.instance import flat_variables, read_description
 from ..cosim.names import NameProblem, split_name
 from ..cosim.options import RunOptions, run_options
+from ..equations import implicit, mgsta
 from .closed_loop import SCENARIOS, system
 from .options import PAPER_STEP
 from .plots import COLUMNS
 from .verdict import event_ends, plant_events
 
 __all__ = ["PAPER_STEP", "STUDY_OPTIONS", "STUDY_COLUMNS", "StudyRun", "run", "recorded",
+           "sampling_problem",
            "record_problems"]
 
 STUDY_OPTIONS = RunOptions(stop_time=10.0, step=PAPER_STEP)
@@ -40,6 +42,36 @@ def recorded(names) -> list[str]:
     """
     chosen = list(dict.fromkeys(names))
     return [*chosen, *(c for c in STUDY_COLUMNS if c not in chosen)]
+
+
+def sampling_problem(scenario: str, start_values: dict, step: float) -> str | None:
+    """Why a run's controller would refuse its first step, known before
+    anything is built: in the implicit modes (discretization 2, 3) the
+    communication step times sample_steps must be h (mgsta.off_period; the
+    FMUs' defaults: explicit, h = mgsta.H_DEFAULT, sample_steps = 1).
+
+    Parameters
+    ----------
+    scenario : the scenario (its values under `start_values`)
+    start_values : "instance.variable" -> value of the run
+    step : the communication step, s
+
+    Returns
+    -------
+    the line, or None (values of a wrong type are left to the FMU's checks)
+    """
+    values = {**SCENARIOS.get(scenario, {}), **start_values}
+    mode = values.get("controller.discretization", implicit.EXPLICIT)
+    n = values.get("controller.sample_steps", 1)
+    h = values.get("controller.h", mgsta.H_DEFAULT)
+    if mode not in (implicit.IMPLICIT, implicit.IMPLICIT_D) or not isinstance(n, int) \
+            or isinstance(h, bool) or not isinstance(h, (int, float)) or not (n >= 1 and h > 0):
+        return None
+    if not mgsta.off_period(n, step, h):
+        return None
+    return (f"--step {step:g} s with controller.discretization = {mode} (implicit): the "
+            f"implicit modes need the step times controller.sample_steps ({n}) to be "
+            f"controller.h ({h:g} s); use --step {h / n:g} or --set controller.h={n * step:g}")
 
 
 def record_problems(closed_loop: System, names) -> list[str]:

@@ -126,6 +126,8 @@ def test_a_signal_keeps_the_finished_rows_and_resume_completes(campaign, models,
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == code, stderr
     assert "Traceback" not in stderr and f"interrupted ({signal.Signals(signum).name})" in stderr
+    assert f"the finished runs are in {out / 'runs.csv'}: the same command with --resume " \
+           f"continues it" in stderr
     kept = rows(out / "runs.csv")
     assert 2 <= len(kept) < 10 and all(r["status"] == "not converged" for r in kept)  # 0.8 s < 2.7 s
     done = campaign(spec, "--out", out, "--models", models, "--resume", "--workers", "2")

@@ -51,7 +51,7 @@
 
 #define N_AXES 3  /* x, y, theta */
 #define HAS_PREDICTION 3  /* extra[HAS_PREDICTION]: 1 once p (extra[0..2]) is set */
-#define H_TOLERANCE 1e-9  /* relative: N x communication step = h in the implicit modes */
+#define H_TOLERANCE 1e-9  /* relative: N x communication step = h in the implicit modes (mgsta.H_TOLERANCE) */
 #define PHASE 4           /* extra[PHASE]: k mod N, 0 at a sample instant */
 #define HELD 5            /* extra[HELD..HELD + 10]: the held nu[4], u[3], s[3], iterations */
 
