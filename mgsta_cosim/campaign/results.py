@@ -41,7 +41,7 @@ from .spec import METRICS
 __all__ = ["RUNS", "RUNS_PARQUET", "write_runs_parquet", "ENVELOPE", "SUMMARY", "FIGURES",
            "HISTOGRAMS", "STATUSES", "SYSTEM_STATUSES", "CERTIFICATE_COLUMNS", "columns", "Table",
            "passes", "worst_run", "summary_text", "write_figures", "write_histograms",
-           "best_parameter"]
+           "histogram", "LOG_SPAN", "best_parameter"]
 
 RUNS, ENVELOPE, SUMMARY = "runs.csv", "envelope.csv", "summary.txt"
 SYNC_PERIOD = 1.0
@@ -53,6 +53,9 @@ RUNS_PARQUET = "runs.parquet"
 _TEXT_COLUMNS = ("status", "verdict", "message")
 FIGURES = ("envelope.png", "histograms.png", "sensitivity.png")
 HISTOGRAMS = FIGURES[1]
+LOG_SPAN = 2.0
+"""A histogram's x axis is logarithmic when its positive values span more
+than this many decades."""
 SENSITIVITY = ("floor_s", "reaching_time")
 """Metrics shown against the parameter that explains each best."""
 PERCENTILES = (5, 50, 95)
@@ -645,10 +648,35 @@ def _histograms(plt, path: Path, rows: list[dict], metrics: dict) -> None:
     """
     fig, axes = plt.subplots(1, len(metrics), figsize=(3 * len(metrics), 3), squeeze=False)
     for ax, name in zip(axes[0], metrics):
-        values = np.array([r[name] for r in rows], float)
-        ax.hist(values[np.isfinite(values)], bins=20)
-        ax.set_title(metrics[name], fontsize=8)
+        histogram(ax, np.array([r[name] for r in rows], float), metrics[name])
     _save(plt, fig, path)
+
+
+def histogram(ax, values: np.ndarray, title: str) -> None:
+    """Onto `ax`: the histogram of `values`, on a log x axis (log-spaced bins)
+    when their positive values span more than LOG_SPAN decades, each value
+    not drawn (nan, infinite, or zero or negative on a log axis) counted in
+    the title.
+
+    Parameters
+    ----------
+    ax : the matplotlib axes
+    values : the metric of each run (nan: none)
+    title : the metric's title
+    """
+    finite = values[np.isfinite(values)]
+    positive = finite[finite > 0]
+    log = bool(len(positive) >= 2 and np.log10(positive.max() / positive.min()) > LOG_SPAN)
+    if log:
+        bins = np.logspace(np.log10(positive.min()), np.log10(positive.max()), 21)
+        ax.hist(positive, bins=bins)
+        ax.set_xscale("log")
+    else:
+        ax.hist(finite, bins=20)
+    left = [f"{len(finite) - len(positive)} <= 0"] if log and len(positive) < len(finite) else []
+    left += [f"{len(values) - len(finite)} nan"] if len(finite) < len(values) else []
+    notes = ["log x"] * log + [f"not shown: {', '.join(left)}"] * bool(left)
+    ax.set_title(f"{title}\n({', '.join(notes)})" if notes else title, fontsize=8)
 
 
 def _region_figure(plt, path: Path, rows: list[dict], parameters: list[str]) -> Path | None:
