@@ -11,10 +11,12 @@ from ..study.outputs import OutputError
 from .argtypes import time_window
 from .common import add_format_option
 
-__all__ = ["OVERLAY", "cmd_plot", "register"]
+__all__ = ["OVERLAY", "PLOTTED", "cmd_plot", "register"]
 
 OVERLAY = "overlay"
 """The figures' base name when several CSVs are overlaid."""
+PLOTTED = "_plot"
+"""Added to a CSV's base name where the figures of that name exist (the run's own)."""
 
 
 def cmd_plot(args) -> int:
@@ -35,8 +37,8 @@ def cmd_plot(args) -> int:
     runs = {label: got.data for label, got in read.items()}
     reached = {label: got.reached for label, got in read.items()}
     out = args.out if args.out is not None else args.csv[0].parent
-    name = args.csv[0].stem if len(args.csv) == 1 else OVERLAY
-    title = ("file: " if len(args.csv) == 1 else "files: ") + ", ".join(p.name for p in args.csv)
+    name = _name(args.csv, out, args.format, args.force)
+    title = _title(args.csv, labels)
     try:
         out.mkdir(parents=True, exist_ok=True)
         paths = study.plots.figures(runs, out, name, args.format, args.window, title,
@@ -48,9 +50,42 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _name(paths: list[Path], out: Path, formats, force: bool) -> str:
+    """The figures' base name: OVERLAY for several CSVs; for one, its stem,
+    or `<stem>_plot` where a figure `<stem>_<figure>.<format>` is in `out`
+    already (the run's own) unless `force`.
+
+    Parameters
+    ----------
+    paths : the CSVs
+    out : the figures' folder
+    formats : the figures' formats
+    force : --force: write over the existing figures
+    """
+    if len(paths) > 1:
+        return OVERLAY
+    stem = paths[0].stem
+    taken = any((out / name).exists() for name in study.plots.figure_names(stem, formats))
+    return f"{stem}{PLOTTED}" if taken and not force else stem
+
+
+def _title(paths: list[Path], labels: list[str]) -> str:
+    """The figures' title: one CSV's run record's title (provenance.record_title),
+    else "file: NAME"; several CSVs' "runs: " and their labels.
+
+    Parameters
+    ----------
+    paths : the CSVs
+    labels : their labels (_labels)
+    """
+    if len(paths) > 1:
+        return "runs: " + ", ".join(labels)
+    return study.provenance.record_title(paths[0]) or f"file: {paths[0].name}"
+
+
 def _labels(paths: list[Path], given: list[str] | None) -> list[str]:
     """The legend label of each CSV: `given`, else the file stems, else (two
-    stems alike) the paths as given.
+    stems alike) `<parent folder>/<stem>`, else the paths as given.
 
     Parameters
     ----------
@@ -61,6 +96,8 @@ def _labels(paths: list[Path], given: list[str] | None) -> list[str]:
         raise CoSimulationError(f"--label given {len(given)} times for {len(paths)} CSV files "
                                 "(give one label per CSV, in order)")
     labels = given or [p.stem for p in paths]
+    if given is None and len(set(labels)) < len(labels):
+        labels = [f"{p.resolve().parent.name}/{p.stem}" for p in paths]
     if given is None and len(set(labels)) < len(labels):
         labels = [str(p) for p in paths]
     twice = [label for label in labels if labels.count(label) > 1]
@@ -105,7 +142,10 @@ def register(sub) -> argparse.ArgumentParser:
                                    "runs, line styles: components) into "
                                    "<out>/<name>_<figure>.<format>, where name is the CSV's "
                                    "file name without .csv (.mat, .parquet), or "
-                                   f"'{OVERLAY}' for several.")
+                                   f"'{OVERLAY}' for several. A run's own figures are never "
+                                   f"overwritten: where they exist, name is '<name>{PLOTTED}' "
+                                   "(unless --force). The title is the run record's "
+                                   "(<name>.json beside the CSV) if there is one.")
     p.add_argument("csv", nargs="+", type=Path, metavar="CSV",
                    help="run CSV (as `run` writes it, or any CSV with the same columns, in any "
                         "order), or its .mat or .parquet (run --results); several are overlaid")
@@ -117,5 +157,8 @@ def register(sub) -> argparse.ArgumentParser:
     p.add_argument("--label", action="append", default=None, metavar="NAME",
                    help="legend label of a CSV, once per CSV in their order (default: the "
                         "file names without .csv)")
+    p.add_argument("--force", action="store_true",
+                   help=f"write <name>_<figure> over existing figures of that name (default: "
+                        f"<name>{PLOTTED}_<figure> where they exist)")
     p.set_defaults(func=cmd_plot)
     return p

@@ -24,9 +24,11 @@ from .verdict import Verdict
 
 __all__ = ["FORMAT", "PACKAGES", "STOPPED", "COMPLETE", "describe", "command_line",
            "fmus_used", "package_versions", "run_status", "json_metrics", "run_record",
-           "write_record"]
+           "write_record", "record_title"]
 
-FORMAT = "mgsta-cosim run record 2"
+_KIND = "mgsta-cosim run record "
+"""What the `format` field of every version of a record starts with."""
+FORMAT = _KIND + "2"
 """The `format` field of a record (changes when a field changes meaning)."""
 PACKAGES = ("mgsta-cosim", "fmpy", "numpy", "pythonfmu", "matplotlib")
 """The distributions whose versions a record holds (and Python's)."""
@@ -173,6 +175,25 @@ def write_record(path: Path | str, record: dict) -> Path:
     path = Path(path)
     path.write_text(json.dumps(record, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     return path
+
+
+def record_title(table: Path | str) -> str | None:
+    """The "title" of the run record beside the run table `table` (its
+    `<name>.json`, run_record's), or None where there is no such record (no
+    file, not JSON, not a run record of any FORMAT, or no title).
+
+    Parameters
+    ----------
+    table : the run's CSV (or .mat, .parquet)
+    """
+    try:
+        record = json.loads(Path(table).with_suffix(".json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not (isinstance(record, dict) and str(record.get("format", "")).startswith(_KIND)):
+        return None
+    title = record.get("title")
+    return title if isinstance(title, str) and title else None
 
 
 def _json_number(value: int | float) -> int | float | str:

@@ -3,6 +3,7 @@ another tool's, several overlaid, in a time window and in PNG, PDF or SVG;
 bad input is one line, exit 2, and writes nothing; `run` draws its figures
 through the same code."""
 import csv
+import json
 import shutil
 from dataclasses import astuple
 
@@ -135,7 +136,52 @@ def test_two_csvs_of_the_same_name_are_labelled_by_their_paths(plot, csvs, tmp_p
     assert {p.name for p in (tmp_path / "native").iterdir()} == \
         {"paper.csv"} | {f"overlay_{kind}.png" for kind in KINDS}
     legend = [t.get_text() for t in drawn[0]["sliding"].axes[0].get_legend().get_texts()]
-    assert {str(first), str(second)} <= set(legend)
+    assert {"native/paper", "python/paper"} <= set(legend)
+    assert drawn[0]["sliding"].get_suptitle() == \
+        "Sliding variables — runs: native/paper, python/paper"
+
+
+@pytest.mark.slow
+def test_two_csvs_alike_in_folders_alike_are_labelled_by_their_paths(plot, csvs, tmp_path, drawn):
+    for folder in ("a/out", "b/out"):
+        (tmp_path / folder).mkdir(parents=True)
+        shutil.copy(csvs["paper"], tmp_path / folder / "paper.csv")
+    first, second = tmp_path / "a/out/paper.csv", tmp_path / "b/out/paper.csv"
+    code, _, err = plot(first, second)
+    assert code == 0, err
+    assert drawn[0]["sliding"].get_suptitle() == f"Sliding variables — runs: {first}, {second}"
+
+
+@pytest.mark.slow
+def test_a_runs_csv_keeps_its_title_and_its_figures(plot, csvs, tmp_path, drawn):
+    """In the run's folder (its figures, its record): `<name>_plot_*`, the
+    record's title; --force writes over the run's figures."""
+    folder = tmp_path / "run"
+    shutil.copytree(csvs["paper"].parent, folder)
+    before = snapshot(folder)
+    record = json.loads((folder / "paper.json").read_text())
+    code, out, err = plot(folder / "paper.csv", "--window", "1:2")
+    assert code == 0, err
+    assert out.splitlines() == [f"wrote {folder / f'paper_plot_{kind}.png'}" for kind in KINDS]
+    assert {k: v for k, v in snapshot(folder).items() if k in before} == before
+    assert record["title"] == "scenario 'paper'"
+    assert drawn[0]["sliding"].get_suptitle() == "Sliding variables — scenario 'paper'"
+    code, out, err = plot(folder / "paper.csv", "--window", "1:2", "--force")
+    assert code == 0, err
+    assert out.splitlines() == [f"wrote {folder / f'paper_{kind}.png'}" for kind in KINDS]
+    assert snapshot(folder)["paper_sliding.png"] != before["paper_sliding.png"]
+
+
+@pytest.mark.parametrize("record", ['{"format": "another tool 1", "title": "x"}', "not json",
+                                    '["mgsta-cosim run record 2"]', '{"format": '
+                                    '"mgsta-cosim run record 2"}'])
+@pytest.mark.slow
+def test_a_json_that_is_no_run_record_leaves_the_file_title(plot, csvs, tmp_path, drawn, record):
+    shutil.copy(csvs["paper"], tmp_path / "paper.csv")
+    (tmp_path / "paper.json").write_text(record)
+    code, _, err = plot(tmp_path / "paper.csv")
+    assert code == 0, err
+    assert drawn[0]["sliding"].get_suptitle() == "Sliding variables — file: paper.csv"
 
 
 @pytest.mark.parametrize("formats", [["pdf,svg"], ["pdf", "--format", "svg"]])
