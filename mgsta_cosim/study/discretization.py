@@ -17,14 +17,22 @@ import numpy as np
 
 from ..equations import implicit
 from . import metrics
+from .plots import PALETTE
 from .runner import StudyRun, run
 
-__all__ = ["DISCRETIZATIONS", "CONDITIONS", "run_discretized", "comparison", "scaling",
-           "conditions", "figure", "markdown"]
+__all__ = ["DISCRETIZATIONS", "LOOKS", "MARKERS", "CONDITIONS", "run_discretized", "comparison",
+           "scaling", "conditions", "figure", "draw", "markdown"]
 
 DISCRETIZATIONS = {implicit.EXPLICIT: "explicit", implicit.IMPLICIT: "implicit",
                    implicit.IMPLICIT_D: "implicit-d"}
 """Codes of the controller's `discretization` parameter."""
+LOOKS = {implicit.EXPLICIT: {"color": PALETTE[0], "ls": "-", "lw": 0.8, "zorder": 2},
+         implicit.IMPLICIT: {"color": PALETTE[1], "ls": "-", "lw": 2.4, "zorder": 1},
+         implicit.IMPLICIT_D: {"color": PALETTE[2], "ls": "--", "lw": 1.0, "zorder": 3}}
+"""The figure's line of each discretization: implicit wide and below, so
+where implicit-d (dashed, on top) coincides with it both show."""
+MARKERS = {implicit.EXPLICIT: ".", implicit.IMPLICIT: "o", implicit.IMPLICIT_D: "x"}
+"""The zoom's marker of each discretization (implicit's hollow and larger)."""
 SCENARIOS = ("paper", "disturbed", "matched", "matched-disturbed")
 STEPS = (5e-4, 1e-3, 2e-3)
 NOISE = 1e-4
@@ -138,9 +146,7 @@ def conditions(models: Path, scenarios=("matched-disturbed", "disturbed"),
 
 
 def figure(runs: dict, path: Path) -> Path:
-    """||s|| (log scale) and a steady-state zoom of nu_1 (t in [8, 8.03] s),
-    explicit vs implicit vs implicit-d, for the disturbed scenario with the
-    paper's and with the matched nominal.
+    """Write `draw`'s figure of `runs` (from `comparison`) into `path` (PNG, 130 dpi).
 
     Parameters
     ----------
@@ -151,12 +157,27 @@ def figure(runs: dict, path: Path) -> Path:
     -------
     path
     """
-    import matplotlib
+    draw(runs).savefig(path, dpi=130)
+    return path
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(11, 7))
+def draw(runs: dict):
+    """||s|| (log scale) and a steady-state zoom of nu_1 (t in [8, 8.03] s),
+    explicit vs implicit vs implicit-d (LOOKS, MARKERS), for the disturbed
+    scenario with the paper's and with the matched nominal.
+
+    Parameters
+    ----------
+    runs : {(scenario, code): StudyRun}, as `comparison` gives them
+
+    Returns
+    -------
+    the matplotlib Figure (no pyplot)
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(11, 7), layout="tight")
+    axes = fig.subplots(2, 2)
     for row, (scenario, title) in enumerate((("matched-disturbed", "matched nominal (kappa = 1)"),
                                              ("disturbed", "paper's nominal (kappa_3 = 40.6)"))):
         left, right = axes[row]
@@ -164,18 +185,17 @@ def figure(runs: dict, path: Path) -> Path:
             data = runs[scenario, code].data
             t = data["time"]
             s = metrics.sliding_norm(data)
-            left.semilogy(t, np.maximum(s, 1e-16), lw=0.8, label=name)
+            look = dict(LOOKS[code], label=name)
+            left.semilogy(t, np.maximum(s, 1e-16), **look)
             zoom = (t >= 8.0) & (t <= 8.03)
-            right.plot(t[zoom], data["controller.nu[1]"][zoom], ".-", lw=0.8, ms=3, label=name)
+            right.plot(t[zoom], data["controller.nu[1]"][zoom], marker=MARKERS[code], ms=3.5,
+                       mfc="none" if code == implicit.IMPLICIT else None, **look)
         left.set(xlabel="time (s)", ylabel="$\\|s\\|$ (m/s, rad/s)", title=f"{scenario}: {title}")
         right.set(xlabel="time (s)", ylabel="$\\nu_1$ (V)", title="steady state, 30 ms")
         for ax in (left, right):
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def markdown(rows: list[dict], with_step: bool = False) -> str:

@@ -23,7 +23,7 @@ if TYPE_CHECKING:
 from .closed_loop import vectors
 from .metrics import REACHED, reaching_time, sliding_norm
 
-__all__ = ["FIGURES", "FORMATS", "DPI", "COLUMNS", "figure_names", "missing_columns",
+__all__ = ["FIGURES", "FORMATS", "DPI", "COLUMNS", "PALETTE", "figure_names", "missing_columns",
            "in_window", "draw", "figures"]
 
 FIGURES = ("sliding", "configuration", "voltages")
@@ -58,6 +58,10 @@ _STYLES = ("-", "--", ":", "-.")
 _VOLTAGE_STYLES = ("-", "-.", "--", ":")
 """nu_1..nu_4: nu_1/nu_3 and nu_2/nu_4 run close, so each pair is solid
 against dashed, dash-dot against dotted."""
+PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000",
+           "#F0E442")
+"""The colours of components (one run) or runs (several), in turn: Okabe and
+Ito's colourblind-safe palette, the four first far apart."""
 _PANEL = {"sliding": (8.0, 6.0), "configuration": (8.0, 9.0), "voltages": (8.0, 6.0)}
 """Figure sizes (inches) without the legend column."""
 _HEADINGS = {"sliding": "Sliding variables", "configuration": "Configuration variables",
@@ -196,7 +200,7 @@ class _Looks:
         run : the run's index
         component : the component's index
         """
-        return f"C{component if self.single else run % 10}"
+        return PALETTE[(component if self.single else run) % len(PALETTE)]
 
     def lw(self, run: int, base: float) -> float:
         """Line width of a run: with several runs the first is drawn widest, the last
@@ -355,20 +359,24 @@ def _voltages(runs: dict, reached: dict, looks: _Looks, title: str) -> Figure:
     ax.set_ylabel("$\\nu$ (V)")
     zoom.set_ylabel("$\\nu$ (V), steady state")
     zoom.set_title(_zoom_title(reached, steady, looks.single), fontsize=9, loc="left")
+    components = [f"$\\nu_{j}$" for j in range(1, 5)]
     if starts:
         zoom.set_xlim(min(starts), max(ends))
+        looks.legends(zoom, components, _VOLTAGE_STYLES)
     else:
-        zoom.text(0.5, 0.5, f"no steady state: $\\|s\\|$ never stays below {REACHED:g}",
+        zoom.text(0.5, 0.5, _no_steady_state(reached, looks.single),
                   transform=zoom.transAxes, ha="center", va="center", color="0.4")
         zoom.set_yticks([])
         zoom.set_xlim(ax.get_xlim())
-    looks.legends(ax, [f"$\\nu_{j}$" for j in range(1, 5)], _VOLTAGE_STYLES)
+    looks.legends(ax, components, _VOLTAGE_STYLES)
     return fig
 
 
 def _band(ax, t: np.ndarray, values: np.ndarray, ls: str, color: str, lw: float) -> None:
     """Onto `ax`: the band the values span over each two consecutive steps,
-    shaded, and their two-step mean as a line, both at the steps' midpoints.
+    lightly shaded between its edges drawn as thin lines in `ls` (bands that
+    coincide stay told apart, as the lines are), and their two-step mean as a
+    line, all at the steps' midpoints.
 
     Parameters
     ----------
@@ -381,8 +389,33 @@ def _band(ax, t: np.ndarray, values: np.ndarray, ls: str, color: str, lw: float)
     """
     mid = (t[:-1] + t[1:]) / 2
     low, high = np.minimum(values[:-1], values[1:]), np.maximum(values[:-1], values[1:])
-    ax.fill_between(mid, low, high, color=color, alpha=0.18, lw=0)
+    ax.fill_between(mid, low, high, color=color, alpha=0.06, lw=0)
+    for edge in (low, high):
+        ax.plot(mid, edge, ls=ls, color=color, lw=0.7 * lw)
     ax.plot(mid, (values[:-1] + values[1:]) / 2, ls=ls, color=color, lw=lw)
+
+
+def _no_steady_state(reached: dict, single: bool) -> str:
+    """What the zoom panel says when no run shown has a steady state: each
+    reaching time (of the whole run, metrics.reaching_time) lies after the
+    drawn time, or there is none (||s|| is not below REACHED at the run's end).
+
+    Parameters
+    ----------
+    reached : label -> reaching time, s, nan if never reached
+    single : one run only
+    """
+    never = f"no steady state: $\\|s\\|$ does not stay below {REACHED:g} by the end of the run"
+    later = {label: t for label, t in reached.items() if np.isfinite(t)}
+    if not later:
+        return never + ("" if single else "s")
+    if single:
+        return (f"no steady state within the window: $\\|s\\|$ stays below {REACHED:g} "
+                f"from $t_r$ = {next(iter(later.values())):.3f} s on")
+    times = ", ".join(f"{label} {t:.3f} s" for label, t in later.items())
+    others = "; the others never" if len(later) < len(reached) else ""
+    return (f"no steady state within the window: $\\|s\\|$ stays below {REACHED:g} "
+            f"only from $t_r$ on ({times}{others})")
 
 
 def _zoom_title(reached: dict, steady: list[str], single: bool) -> str:
@@ -395,7 +428,7 @@ def _zoom_title(reached: dict, steady: list[str], single: bool) -> str:
     steady : the runs with a steady state in the drawn time
     single : one run only
     """
-    how = "; shade: the values step by step, line: their mean over 2 steps"
+    how = "; band: the values step by step, middle line: their mean over 2 steps"
     if single:
         t_r = next(iter(reached.values()))
         return (f"from the reaching time $t_r$ = {t_r:.3f} s on{how}" if steady

@@ -148,8 +148,9 @@ def test_the_zoom_panel_starts_at_the_reaching_time():
     for line in lines_of(zoom):
         x, y = line.get_xdata(), line.get_ydata()
         assert np.all(x >= reaching)
-        j = [k for k in (1, 2, 3, 4) if np.allclose(y, 0.1 * k * np.sin(x), atol=1e-3)]
-        assert len(j) == 1, "a zoom line is not the two-step mean of one nu"
+        j = [k for k in (1, 2, 3, 4) for edge in (-0.02, 0.0, 0.02)
+             if np.allclose(y, 0.1 * k * np.sin(x) + edge, atol=2.5e-3)]  # 2e-3 a step
+        assert len(j) == 1, "a zoom line is not the two-step mean of one nu, nor a band's edge"
     # the zoom's y range is the steady state, not the ±12 V start
     low, high = zoom.get_ylim()
     assert high - low < 1.0 and t[-1] == 10.0
@@ -237,3 +238,43 @@ def test_in_window_keeps_the_rows_between_t0_and_t1():
     assert kept["time"][0] == pytest.approx(1.01) and kept["time"][-1] == pytest.approx(2.0)
     assert len(kept) == 100
     assert plots.in_window(data, None) is data
+
+
+def test_the_steady_state_bands_of_nu_have_distinct_colours_and_edges():
+    """Each nu_j's band: its edges are the min and max of each two steps (at
+    their midpoints), drawn in nu_j's colour and line style, the mean between;
+    the four colours differ and the zoom's legend names them."""
+    data = table()
+    zoom = plots.draw({"a": data})["voltages"].axes[1]
+    t = data["time"]
+    after = t >= math.ceil(math.log(100) / H) * H
+    mid = (t[after][:-1] + t[after][1:]) / 2
+    looks = {}
+    for j in (1, 2, 3, 4):
+        nu = data[f"controller.nu[{j}]"][after]
+        wanted = [np.minimum(nu[:-1], nu[1:]), np.maximum(nu[:-1], nu[1:]), (nu[:-1] + nu[1:]) / 2]
+        found = [line for line in lines_of(zoom) for y in wanted
+                 if np.array_equal(line.get_xdata(), mid) and np.array_equal(line.get_ydata(), y)]
+        assert len(found) == 3, j
+        assert len({(to_rgba(line.get_color()), line.get_linestyle()) for line in found}) == 1
+        looks[j] = (to_rgba(found[0].get_color()), found[0].get_linestyle())
+    assert len({colour for colour, _ in looks.values()}) == 4
+    legend = zoom.get_legend()
+    names = [text.get_text() for text in legend.get_texts()]
+    assert names == [f"$\\nu_{j}$" for j in (1, 2, 3, 4)]
+    assert [to_rgba(h.get_color()) for h in legend.legend_handles] == [c for c, _ in looks.values()]
+
+
+@pytest.mark.parametrize("reached, says", [
+    ({"a": 2.5}, "no steady state within the window: $\\|s\\|$ stays below 0.01 from $t_r$ = "
+                 "2.500 s on"),
+    ({"a": float("nan")}, "no steady state: $\\|s\\|$ does not stay below 0.01 by the end of "
+                          "the run"),
+    ({"a": 2.5, "b": float("nan")}, "only from $t_r$ on (a 2.500 s; the others never)")])
+def test_a_window_that_ends_before_the_reaching_time_says_so(reached, says):
+    """The reaching time is the whole run's (metrics.reaching_time): after the
+    window it is named, nan (never below at the end) is said as such."""
+    runs = {label: table() for label in reached}
+    zoom = plots.draw(runs, window=(0.0, 1.0), reached=reached)["voltages"].axes[1]
+    assert lines_of(zoom) == []
+    assert len(zoom.texts) == 1 and says in zoom.texts[0].get_text()
