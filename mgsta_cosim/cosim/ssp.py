@@ -70,6 +70,7 @@ from xml.etree import ElementTree as ET
 
 from fmpy import read_model_description
 
+from .archive import write_zip
 from .errors import CoSimulationError, shown
 from .instance import flat_variables, one_line, read_description, value_type
 from .model import Component, Connection, System
@@ -746,10 +747,7 @@ def write_ssp(system: System, path: Path | str, step: float | None = None) -> Pa
         ssd = SSD if index == 0 else f"{set_name}.ssd"
         documents[ssd] = _ssd(system, types, set_name, values, files, step)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
-        for name, data in {**documents, **files}.items():
-            z.writestr(name, data)
-    return path
+    return write_zip(path, {**documents, **files})
 
 
 def _ssd(system: System, descriptions: dict, set_name: str | None, values: dict, files: dict,

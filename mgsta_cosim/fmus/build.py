@@ -47,7 +47,7 @@ def build_all(dest: Path | str | None = None, force: bool = True, log=print,
             changed = True
         built[spec.name] = target
     if changed:
-        write_stamp(dest)
+        write_stamp(dest, fmu_files())
     return built
 
 

@@ -25,19 +25,19 @@ listed in sources/buildDescription.xml.
 from __future__ import annotations
 
 import copy
-import datetime
 import shutil
 import tempfile
-import uuid
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
+from ..cosim.archive import build_time, write_zip
 from .catalog import NativeSpec
 from .platforms import PLATFORMS, cross_compile, host_platform
+from .stamp import content_guid
 from .toolchain import BuildError, compile_shared, fmi_headers, source_dir
 
-__all__ = ["build_native", "binary_path", "model_description", "variables_header", "description_root",
+__all__ = ["build_native", "native_guid", "binary_path", "model_description", "variables_header", "description_root",
            "native_sources", "fmi3_model_description", "build_description", "fmi3_binary_paths",
            "CORE", "GLUES", "FMI3_FOLDERS"]
 
@@ -123,8 +123,7 @@ def model_description(python_root: ET.Element, guid: str, name: str,
     root.set("modelName", name)
     root.set("guid", guid)
     root.set("generationTool", "mgsta-cosim native C build")
-    root.set("generationDateAndTime",
-             datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"))
+    root.set("generationDateAndTime", build_time().isoformat(timespec="seconds"))
     root.set("description", f"{python_root.get('description', '')} (native C)".strip())
     cs = root.find("CoSimulation")
     cs.attrib.clear()
@@ -308,8 +307,7 @@ def fmi3_model_description(python_root: ET.Element, guid: str, name: str) -> ET.
         "fmiVersion": "3.0", "modelName": name, "instantiationToken": guid,
         "description": f"{python_root.get('description', '')} (native C, FMI 3.0)".strip(),
         "generationTool": "mgsta-cosim native C build",
-        "generationDateAndTime":
-            datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "generationDateAndTime": build_time().isoformat(timespec="seconds"),
         "variableNamingConvention": "structured"})
     for key in ("author", "version", "copyright", "license"):
         if python_root.get(key) is not None:
@@ -468,7 +466,7 @@ def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str,
     if not python_fmu.is_file():
         raise BuildError(f"{spec.name} takes its interface from {python_fmu}, which does not exist")
     c_files = [p.name for p in native_sources(spec) if p.suffix == ".c"]
-    guid = "{" + str(uuid.uuid4()) + "}"
+    guid = native_guid(spec, python_fmu)
     python_root = description_root(python_fmu)
     table = model_description(python_root, guid, spec.name, c_files)
     root, extra = table, {}
@@ -483,11 +481,28 @@ def build_native(spec: NativeSpec, dest: Path | str, python_fmu: Path | str,
         platforms = platforms or (host_platform(),)
         binaries = _archived(spec, _compile(spec.name, [stage / name for name in c_files], stage,
                                             platforms), platforms)
-        with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
-            for name, element in {"modelDescription.xml": root, **extra}.items():
-                z.writestr(name, ET.tostring(element, encoding="UTF-8", xml_declaration=True))
-            for name, binary in binaries.items():
-                z.write(binary, name)
-            for path in sources:
-                z.write(path, f"sources/{path.name}")
+        write_zip(target, {
+            **{name: ET.tostring(element, encoding="UTF-8", xml_declaration=True)
+               for name, element in {"modelDescription.xml": root, **extra}.items()},
+            **{name: binary.read_bytes() for name, binary in binaries.items()},
+            **{f"sources/{path.name}": path.read_bytes() for path in sources}})
     return target
+
+
+def native_guid(spec: NativeSpec, python_fmu: Path) -> str:
+    """The GUID (FMI 3.0: instantiation token) of the native FMU `spec`,
+    derived from what it is built from (stamp.content_guid): its FMI version
+    and name, its twin's modelDescription.xml (the interface; its GUID is
+    the twin's content's) and the name and bytes of every C source and FMI
+    header it ships.
+
+    Parameters
+    ----------
+    spec : the NativeSpec
+    python_fmu : the twin's FMU file
+    """
+    with zipfile.ZipFile(python_fmu) as z:
+        interface = z.read("modelDescription.xml")
+    files = [*native_sources(spec), *(fmi_headers() / name for name in FMI_HEADERS[spec.fmi])]
+    return content_guid(spec.fmi.encode(), spec.name.encode(), interface,
+                        *(part for path in files for part in (path.name.encode(), path.read_bytes())))

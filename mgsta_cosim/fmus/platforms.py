@@ -19,7 +19,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from .toolchain import BuildError, run_tool
+from .toolchain import BuildError, prefix_maps, run_tool
 
 __all__ = ["Platform", "PLATFORMS", "RELEASE", "host_platform", "parse_platforms",
            "zig_command", "cross_compile", "fat_macho"]
@@ -120,7 +120,8 @@ def _zig_compile(target: str, sources: list[Path], output: Path, includes: list[
     if "macos" in target:  # its identity where it lies, not the build folder's path
         libs.append(f"-Wl,-install_name,@rpath/{output.name}")
     cmd = [*zig_command(), "-target", target, "-shared", "-fPIC", "-O2", "-std=c99",
-           "-ffp-contract=off", "-Wall", *flags, *[f"-I{i}" for i in includes],
+           "-ffp-contract=off", "-Wall", *prefix_maps(sources, output, includes), *flags,
+           *[f"-I{i}" for i in includes],
            "-o", str(output), *map(str, sources), *libs]
     run_tool(cmd, output.name, "zig cc", ZIG_TIMEOUT)
     return output
@@ -130,7 +131,8 @@ def cross_compile(name: str, sources: list[Path], output: Path, includes: list[P
                   flags=()) -> Path:
     """Compile C `sources` with zig into the binary `output` for platform `name`.
 
-    The flags are toolchain.compile_shared's (-lm on Linux only); darwin64's
+    The flags are toolchain.compile_shared's (-lm on Linux only, the same
+    prefix_maps); darwin64's
     two slices are joined by fat_macho.
 
     Parameters

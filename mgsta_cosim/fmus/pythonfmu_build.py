@@ -11,9 +11,15 @@ destroys the instance): the FMU's linux64 binary is the small C
 `status_shim.c`, compiled here, which forwards to pythonfmu's library and
 returns fmi2Error for a call during which the slave logged an error.
 pythonfmu's other platform binaries lack that shim and are left out.
+
+pythonfmu stamps a fresh GUID and the time of the build into the
+modelDescription and the zip: `identify` replaces them (a GUID derived from
+the contents, the time of archive.build_time) and the archive is rewritten
+by archive.write_zip, so the same sources give the same FMU.
 """
 from __future__ import annotations
 
+import re
 import shutil
 import tempfile
 import zipfile
@@ -22,10 +28,12 @@ from pathlib import Path
 from pythonfmu import FmuBuilder
 
 from .. import equations
+from ..cosim.archive import build_time, write_zip
 from .catalog import FmuSpec
+from .stamp import content_guid
 from .toolchain import BuildError, compile_shared, fmi_headers, source_dir
 
-__all__ = ["build_fmu", "install_status_shim"]
+__all__ = ["build_fmu", "identify", "install_status_shim"]
 
 EQUATIONS = Path(equations.__file__).parent
 GLUE = ("vector_slave.py", "si_units.py")
@@ -59,8 +67,47 @@ def install_status_shim(entries: dict, model_identifier: str, workdir: Path) -> 
         del entries[name]
 
 
-def _shim(fmu: Path, spec: FmuSpec, workdir: Path) -> None:
-    """Rewrite the FMU file `fmu` with the status shim installed (`install_status_shim`).
+_GUID = re.compile(rb'(<fmiModelDescription\b[^>]*?\sguid=")[^"]*(")')
+_DATE = re.compile(rb'(<fmiModelDescription\b[^>]*?\sgenerationDateAndTime=")[^"]*(")')
+
+
+def identify(entries: dict) -> str:
+    """Give the FMU `entries` the build's time and a GUID derived from its contents.
+
+    generationDateAndTime becomes archive.build_time's; the GUID
+    stamp.content_guid's of every other member (name and bytes, by name)
+    and the modelDescription with that time and no GUID.
+
+    Parameters
+    ----------
+    entries : archive name -> bytes of the FMU, its modelDescription.xml changed in place
+
+    Returns
+    -------
+    the GUID
+
+    Raises
+    ------
+    BuildError
+        when the modelDescription has no guid or generationDateAndTime attribute
+    """
+    text = entries["modelDescription.xml"]
+    stamp = build_time().isoformat(timespec="seconds").encode()
+    text, dated = _DATE.subn(lambda m: m[1] + stamp + m[2], text, count=1)
+    blank, named = _GUID.subn(lambda m: m[1] + m[2], text, count=1)
+    if not (dated and named):
+        raise BuildError("pythonfmu's modelDescription.xml has no guid or generationDateAndTime")
+    others = [part for name in sorted(entries) if name != "modelDescription.xml"
+              for part in (name.encode(), entries[name])]
+    guid = content_guid(blank, *others)
+    entries["modelDescription.xml"] = _GUID.sub(lambda m: m[1] + guid.encode() + m[2], text,
+                                                count=1)
+    return guid
+
+
+def _finish(fmu: Path, spec: FmuSpec, workdir: Path) -> None:
+    """Rewrite the FMU file `fmu` with the status shim installed
+    (`install_status_shim`) and its identity `identify`'s, by archive.write_zip.
 
     Parameters
     ----------
@@ -71,16 +118,15 @@ def _shim(fmu: Path, spec: FmuSpec, workdir: Path) -> None:
     with zipfile.ZipFile(fmu) as z:
         entries = {n: z.read(n) for n in z.namelist()}
     install_status_shim(entries, spec.name, workdir)
-    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
-        for name, data in entries.items():
-            z.writestr(name, data)
+    identify(entries)
+    write_zip(fmu, entries)
 
 
 def build_fmu(spec: FmuSpec, dest: Path) -> Path:
     """Build the pythonfmu FMU `spec` into folder `dest`.
 
     Stage the script, the glue and the equations, build with pythonfmu,
-    install the shim.
+    install the shim, give it its GUID and time (`identify`).
 
     Parameters
     ----------
@@ -114,5 +160,5 @@ def build_fmu(spec: FmuSpec, dest: Path) -> Path:
                 **spec.options)
         except Exception as exc:  # pythonfmu raises bare exceptions
             raise BuildError(f"{spec.name}: pythonfmu failed: {exc}") from exc
-        _shim(Path(fmu), spec, stage)
+        _finish(Path(fmu), spec, stage)
     return Path(fmu)

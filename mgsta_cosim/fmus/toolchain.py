@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..cosim.compiler import TIMEOUT_VARIABLE, CompileError, compile_timeout, compiler, run_compiler
 
-__all__ = ["BuildError", "compile_shared", "fmi_headers", "run_tool", "source_dir"]
+__all__ = ["BuildError", "compile_shared", "fmi_headers", "prefix_maps", "run_tool", "source_dir"]
 
 
 class BuildError(RuntimeError):
@@ -32,6 +32,27 @@ def fmi_headers() -> Path:
     return Path(fmpy.__file__).with_name("c-code")
 
 
+def prefix_maps(sources: list[Path], output: Path, includes: list[Path] = ()) -> list[str]:
+    """The -ffile-prefix-map flags that write every folder of a compile as
+    "." in the binary (__FILE__, debug and file names), so that no build
+    path is in it and a build in another folder gives the same bytes.
+
+    Parameters
+    ----------
+    sources : the C files
+    output : the binary written
+    includes : the include folders
+
+    Returns
+    -------
+    one flag per folder, the longest first (a folder inside another is mapped whole)
+    """
+    folders = {Path(p).resolve().parent for p in [*sources, output]} | \
+        {Path(i).resolve() for i in includes}
+    return [f"-ffile-prefix-map={folder}=." for folder in
+            sorted(folders, key=lambda f: (-len(str(f)), str(f)))]
+
+
 def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (), libs=(),
                    flags=()) -> Path:
     """Compile C `sources` into the shared library `output`.
@@ -39,7 +60,8 @@ def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (),
     The C compiler is the engine's step loop's (cosim.compiler.compiler: $CC,
     else Python's build compiler); ISO C99, -O2, -ffp-contract=off: no fused
     multiply-add, so the native twins round every operation as the Python
-    equations do. It is stopped after $MGSTA_COSIM_CC_TIMEOUT s (default 120).
+    equations do; prefix_maps: no build path in the binary. It is stopped
+    after $MGSTA_COSIM_CC_TIMEOUT s (default 120).
 
     Parameters
     ----------
@@ -66,7 +88,8 @@ def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (),
     except CompileError as exc:
         raise BuildError(str(exc)) from None
     cmd = [*words, "-shared", "-fPIC", "-O2", "-std=c99", "-ffp-contract=off", "-Wall",
-           *flags, *[f"-I{i}" for i in includes], "-o", str(output), *map(str, sources), *libs]
+           *prefix_maps(sources, output, includes), *flags, *[f"-I{i}" for i in includes],
+           "-o", str(output), *map(str, sources), *libs]
     run_tool(cmd, output.name, cc, timeout)
     return output
 

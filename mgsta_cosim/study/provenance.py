@@ -1,6 +1,7 @@
 """The record of a run, `<name>.json` beside its CSV: what ran (the command
 line, the scenario and every override, stop time, step, algorithm, the FMUs
-with their SHA-256 and GUID, the package versions), how it ended (status,
+with their SHA-256, GUID and the digest of the sources they were built from,
+the package versions), how it ended (status,
 metrics) and when (start time in UTC, wall time).
 
 Pure functions but `fmus_used` and `package_versions`, which read the FMU
@@ -17,6 +18,7 @@ from importlib import metadata
 from pathlib import Path
 
 from ..cosim.fingerprint import fmu_fingerprint
+from ..fmus.stamp import built_from
 from .closed_loop import FMU_FILES
 from .run_config import Override, RunSettings
 from .runner import PAPER_STEP
@@ -62,17 +64,26 @@ def command_line(argv: list[str]) -> str:
 
 
 def fmus_used(models: Path | str, chosen: dict[str, str]) -> dict[str, dict]:
-    """instance -> {"implementation", "file", "sha256", "guid"} of the FMUs
-    a run used.
+    """instance -> {"implementation", "file", "sha256", "guid", "sources_sha256"}
+    of the FMUs a run used.
+
+    "sources_sha256" is the digest of the sources the FMU was built from
+    (fmus.stamp.sources_digest of that tree, as the models folder's
+    built_from.json records it; None for an FMU that record does not hold
+    with this SHA-256), so a record can be matched to a source tree.
 
     Parameters
     ----------
     models : the folder of the FMUs
     chosen : the run's implementations, instance -> "native" or "python"
     """
-    return {instance: {"implementation": choice,
-                       **fmu_fingerprint(Path(models) / FMU_FILES[instance][choice])}
-            for instance, choice in chosen.items()}
+    used = {}
+    for instance, choice in chosen.items():
+        path = Path(models) / FMU_FILES[instance][choice]
+        identity = fmu_fingerprint(path)
+        used[instance] = {"implementation": choice, **identity,
+                          "sources_sha256": built_from(path, identity["sha256"])}
+    return used
 
 
 def package_versions() -> dict[str, str | None]:

@@ -44,8 +44,8 @@ def quiet_read(path):
 
 def test_each_set_is_a_variant_binding_it_alone(ssp):
     with zipfile.ZipFile(ssp) as z:
-        assert [n for n in z.namelist() if n.endswith(".ssd")] == [
-            "SystemStructure.ssd", "tuned.ssd", "half.ssd"]
+        assert [n for n in z.namelist() if n.endswith(".ssd")] == [   # sorted: archive.write_zip
+            "SystemStructure.ssd", "half.ssd", "tuned.ssd"]
         for ssd, name in (("SystemStructure.ssd", "base"), ("tuned.ssd", "tuned"),
                           ("half.ssd", "half")):
             text = z.read(ssd).decode()

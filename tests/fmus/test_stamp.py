@@ -1,6 +1,7 @@
 """A models folder records the sources it was built from: a folder built by
 other sources (an older checkout) is rebuilt by a plain `build_models`, a
 current one is left alone."""
+import hashlib
 import json
 import shutil
 
@@ -25,7 +26,9 @@ def mtimes(folder):
 
 def test_a_fresh_build_records_the_current_sources(models):
     recorded = json.loads((models / stamp.BUILT_FROM).read_text())
-    assert recorded == {"sources_sha256": stamp.sources_digest()}
+    assert recorded == {"sources_sha256": stamp.sources_digest(),
+                        "fmus": {name: hashlib.sha256((models / name).read_bytes()).hexdigest()
+                                 for name in fmu_files()}}
     assert stamp.stale(models, fmu_files()) is None
 
 

@@ -5,6 +5,7 @@ import hashlib
 import json
 import math
 import shlex
+import shutil
 import sys
 import xml.etree.ElementTree as ET
 import zipfile
@@ -15,6 +16,7 @@ import matplotlib
 import numpy as np
 import pytest
 
+from mgsta_cosim.fmus import stamp
 from mgsta_cosim.study import FMU_FILES, provenance
 from mgsta_cosim.study.run_config import Override, RunSettings
 from mgsta_cosim.study.verdict import Verdict
@@ -77,7 +79,7 @@ def test_versions_are_the_installed_ones():
     assert set(versions) == {"mgsta-cosim", "fmpy", "numpy", "pythonfmu", "matplotlib", "python"}
 
 
-def test_the_fmus_used_by_sha256_and_guid(models):
+def test_the_fmus_used_by_sha256_guid_and_sources(models):
     chosen = {"robot": "native", "controller": "python", "reference": "native"}
     table = provenance.fmus_used(models, chosen)
     assert list(table) == ["robot", "controller", "reference"]
@@ -87,7 +89,16 @@ def test_the_fmus_used_by_sha256_and_guid(models):
             guid = ET.fromstring(z.read("modelDescription.xml")).attrib["guid"]
         assert table[instance] == {"implementation": choice, "file": fmu.name,
                                    "sha256": hashlib.sha256(fmu.read_bytes()).hexdigest(),
-                                   "guid": guid}
+                                   "guid": guid, "sources_sha256": stamp.sources_digest()}
+
+
+def test_an_fmu_replaced_after_the_build_has_no_sources(models, tmp_path):
+    for name in ("OmniRobot.fmu", "MGSTAController.fmu", stamp.BUILT_FROM):
+        shutil.copy(models / name, tmp_path / name)
+    shutil.copy(models / "OmniRobotNative.fmu", tmp_path / "OmniRobot.fmu")   # another FMU's bytes
+    table = provenance.fmus_used(tmp_path, {"robot": "python", "controller": "python"})
+    assert table["robot"]["sources_sha256"] is None
+    assert table["controller"]["sources_sha256"] == stamp.sources_digest()
 
 
 def test_the_record_holds_every_field_and_is_strict_json(tmp_path):
