@@ -23,6 +23,7 @@ from matplotlib.figure import Figure
 
 from mgsta_cosim.cli import main
 from mgsta_cosim.cosim import read_csv
+from mgsta_cosim.fmus import stamp
 from mgsta_cosim.study import FMU_FILES, metrics, provenance
 
 FIGURES = ("sliding", "configuration", "voltages")
@@ -69,7 +70,8 @@ def test_the_record_holds_what_ran(cli, models, tmp_path):
             guid = ET.fromstring(z.read("modelDescription.xml")).attrib["guid"]
         assert record["fmus"][instance] == {
             "implementation": choice, "file": fmu.name,
-            "sha256": hashlib.sha256(fmu.read_bytes()).hexdigest(), "guid": guid}
+            "sha256": hashlib.sha256(fmu.read_bytes()).hexdigest(), "guid": guid,
+            "sources_sha256": stamp.sources_digest()}
 
     assert record["versions"] == {
         "mgsta-cosim": metadata.version("mgsta-cosim"), "fmpy": metadata.version("fmpy"),
