@@ -107,6 +107,12 @@ def zig_command() -> list[str]:
     return [sys.executable, "-m", "ziglang", "cc"]
 
 
+def _zig_folder() -> Path:
+    """The folder of the ziglang package (its C library headers, whose paths
+    zig writes into a binary unless prefix_maps maps them)."""
+    return Path(importlib.util.find_spec("ziglang").origin).resolve().parent
+
+
 def _zig_compile(target: str, sources: list[Path], output: Path, includes: list[Path],
                  flags) -> Path:
     """Compile for one zig target.
@@ -120,7 +126,8 @@ def _zig_compile(target: str, sources: list[Path], output: Path, includes: list[
     if "macos" in target:  # its identity where it lies, not the build folder's path
         libs.append(f"-Wl,-install_name,@rpath/{output.name}")
     cmd = [*zig_command(), "-target", target, "-shared", "-fPIC", "-O2", "-std=c99",
-           "-ffp-contract=off", "-Wall", *prefix_maps(sources, output, includes), *flags,
+           "-ffp-contract=off", "-Wall", *prefix_maps(sources, output, [*includes, _zig_folder()]),
+           *flags,
            *[f"-I{i}" for i in includes],
            "-o", str(output), *map(str, sources), *libs]
     run_tool(cmd, output.name, "zig cc", ZIG_TIMEOUT)

@@ -33,9 +33,10 @@ def fmi_headers() -> Path:
 
 
 def prefix_maps(sources: list[Path], output: Path, includes: list[Path] = ()) -> list[str]:
-    """The -ffile-prefix-map flags that write every folder of a compile as
-    "." in the binary (__FILE__, debug and file names), so that no build
-    path is in it and a build in another folder gives the same bytes.
+    """The -ffile-prefix-map flags that write every folder of a compile and
+    the current folder as "." in the binary (__FILE__, debug and file
+    names), so that no build path is in it and a build in another folder
+    gives the same bytes.
 
     Parameters
     ----------
@@ -45,12 +46,14 @@ def prefix_maps(sources: list[Path], output: Path, includes: list[Path] = ()) ->
 
     Returns
     -------
-    one flag per folder, the longest first (a folder inside another is mapped whole)
+    one flag per folder, the longest last (gcc and clang use the last that
+    matches: a folder inside another is mapped whole)
     """
     folders = {Path(p).resolve().parent for p in [*sources, output]} | \
-        {Path(i).resolve() for i in includes}
+        {Path(i).resolve() for i in includes} | {Path.cwd().resolve()}   # zig cc writes the cwd
+    folders.discard(Path(Path.cwd().anchor))   # not "/": every absolute path would change
     return [f"-ffile-prefix-map={folder}=." for folder in
-            sorted(folders, key=lambda f: (-len(str(f)), str(f)))]
+            sorted(folders, key=lambda f: (len(str(f)), str(f)))]
 
 
 def compile_shared(sources: list[Path], output: Path, includes: list[Path] = (), libs=(),

@@ -130,10 +130,13 @@ def test_no_build_path_in_the_binaries(models):
 
 
 def test_debug_info_and_file_names_hold_no_build_path(tmp_path, monkeypatch):
-    source = tmp_path / "where.c"
+    folder = tmp_path / "a" / "b"     # inside the current folder: mapped whole, not as ./a/b
+    folder.mkdir(parents=True)
+    source = folder / "where.c"
     source.write_text('const char *where(void) { return __FILE__; }\n')
+    monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("CC", f"{compiler()} -g")    # debug info names the source's folder
-    (tmp_path / "out").mkdir()
-    data = compile_shared([source], tmp_path / "out" / "where.so").read_bytes()
+    data = compile_shared([source], folder / "where.so").read_bytes()
     assert b"where.c" in data
+    assert b"a/b/where.c" not in data
     assert str(tmp_path).encode() not in data and os.fsencode(tempfile.gettempdir()) + b"/" not in data
