@@ -38,7 +38,7 @@ from .region import REGION, region_axes, region_lines, region_points
 from .runner import COMPLETED, ENVELOPE_STEP
 from .spec import METRICS
 
-__all__ = ["RUNS", "RUNS_PARQUET", "write_runs_parquet", "ENVELOPE", "SUMMARY", "FIGURES",
+__all__ = ["agg_pyplot", "RUNS", "RUNS_PARQUET", "write_runs_parquet", "ENVELOPE", "SUMMARY", "FIGURES",
            "HISTOGRAMS", "STATUSES", "SYSTEM_STATUSES", "CERTIFICATE_COLUMNS", "columns", "Table",
            "passes", "worst_run", "summary_text", "write_figures", "write_histograms",
            "histogram", "LOG_SPAN", "best_parameter"]
@@ -577,7 +577,7 @@ def write_figures(out: Path, rows: list[dict], envelope: dict, parameters: list[
     -------
     the paths of the figures
     """
-    plt = _pyplot()
+    plt = agg_pyplot()
     out = Path(out)
     paths = [out / name for name in FIGURES]
     runs = [s for i, s in envelope.items() if i >= 0 and len(s)]
@@ -632,7 +632,7 @@ def write_histograms(out: Path, rows: list[dict], metrics) -> Path:
     the figure's path
     """
     path = Path(out) / HISTOGRAMS
-    _histograms(_pyplot(), path, rows, {name: name for name in metrics})
+    _histograms(agg_pyplot(), path, rows, {name: name for name in metrics})
     return path
 
 
@@ -713,7 +713,7 @@ def _region_figure(plt, path: Path, rows: list[dict], parameters: list[str]) -> 
     return path
 
 
-def _pyplot():
+def agg_pyplot():
     """matplotlib.pyplot on the Agg backend (no display needed)."""
     import matplotlib
 

@@ -63,7 +63,8 @@ from ..cosim.names import split_name
 from ..cosim.values import INT32, is_int32
 from ..study.gains import gain_values
 from ..study.settings import (DEFAULTS, SETTINGS, SYSTEM_SETTINGS, SettingsError, brief,
-                              check_settings, check_start_values, check_system_settings, one_line)
+                              check_settings, check_start_values, check_system_settings,
+                              finite_number, one_line)
 from ..study.textfiles import read_toml
 from .events import event_columns, event_problems_in, parse_events
 from .expressions import ExpressionError, parse_condition, parse_metric
@@ -344,12 +345,6 @@ def distributions(spec: Spec, nominal: dict) -> list[Distribution]:
     return found
 
 
-def _number(x) -> bool:
-    """Whether `x` is a finite number a double holds (not a bool, not a huge int)."""
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and abs(x) <= 1e308 \
-        and math.isfinite(x)
-
-
 def _count(x):
     return None if isinstance(x, int) and not isinstance(x, bool) and 0 < x <= MAX_RUNS \
         else f"must be a positive whole number (at most {MAX_RUNS:.0e}), not {brief(x)}"
@@ -366,7 +361,7 @@ def _seed(x):
 
 
 def _pair(x) -> bool:
-    return isinstance(x, list) and len(x) == 2 and all(map(_number, x))
+    return isinstance(x, list) and len(x) == 2 and all(map(finite_number, x))
 
 
 def _parameter(name: str, entry) -> str | None:
@@ -418,12 +413,12 @@ def _distribution_problem(kind: str, value) -> str | None:
     """
     if kind == "uniform" and not (_pair(value) and value[0] <= value[1]):
         return f"uniform = [low, high] with finite low <= high, not {brief(value)}"
-    if kind == "percent" and not (_number(value) and value >= 0):
+    if kind == "percent" and not (finite_number(value) and value >= 0):
         return f"percent must be a finite number >= 0, not {brief(value)}"
     if kind == "normal" and not (_pair(value) and value[1] > 0):
         return f"normal = [mean, sd] with finite mean and sd > 0, not {brief(value)}"
     if kind == "choices" and not (isinstance(value, list) and value
-                                  and all(_number(v) or isinstance(v, bool) for v in value)):
+                                  and all(finite_number(v) or isinstance(v, bool) for v in value)):
         return f"choices must be a non-empty list of numbers, not {brief(value)}"
     return None
 
@@ -440,7 +435,7 @@ def _criterion(name: str, entry, metrics=METRICS) -> str | None:
     if name not in metrics:
         return f"unknown metric (choose from {', '.join(metrics)})"
     if not isinstance(entry, dict) or not entry or set(entry) - {"max", "min"} \
-            or not all(map(_number, entry.values())):
+            or not all(map(finite_number, entry.values())):
         return f"must be a table such as {{max = 0.05}} (max, min: finite numbers), not {brief(entry)}"
     return None
 

@@ -16,12 +16,11 @@ controller's nominal model the gains were designed for (`design robot
 from __future__ import annotations
 
 import json
-import math
 import warnings
 from pathlib import Path
 
 from ..cosim.errors import CoSimulationError, shown
-from .settings import brief, start_value_problem
+from .settings import brief, finite_number, start_value_problem
 from .textfiles import read_text
 
 __all__ = ["GAINS", "SCENARIO_NOMINALS", "GainsError", "load_gains", "design_gains",
@@ -154,7 +153,7 @@ def _values(table, source: str) -> dict:
             found = f"'{name}' is not a controller variable (a design sets the controller only)"
         if found is None and name in GAINS.values():
             found = f"'{name}' belongs in algorithm1 (the design's gains)"
-        if found is None and not _finite(value):
+        if found is None and not finite_number(value):
             found = f"'{name}': value {brief(value)} is not finite"
         if found:
             problems.append(found)
@@ -163,19 +162,9 @@ def _values(table, source: str) -> dict:
     return dict(table)
 
 
-def _finite(value) -> bool:
-    """Whether `value` (decoded JSON) is a number finite as a float."""
-    if not isinstance(value, (int, float)) or isinstance(value, bool):
-        return False
-    try:
-        return math.isfinite(float(value))
-    except OverflowError:  # an integer beyond the floats
-        return False
-
-
 def _positive(value) -> bool:
     """Whether `value` (decoded JSON) is a positive number finite as a float."""
-    return _finite(value) and value > 0
+    return finite_number(value) and value > 0
 
 
 def design_nominal(path: Path | str) -> str | None:

@@ -40,7 +40,7 @@ from .outputs import OutputError, check_base_name
 from .options import FMI_VERSIONS, IMPLEMENTATIONS, INSTANCES, PAPER_STEP, SCENARIO_NAMES
 
 __all__ = ["SETTINGS", "DEFAULTS", "SYSTEM_SETTINGS", "SettingsError", "problem", "check_settings",
-           "check_system_settings", "split_name", "start_value_problem", "check_start_values", "one_line",
+           "check_system_settings", "finite_number", "split_name", "start_value_problem", "check_start_values", "one_line",
            "brief"]
 
 SETTINGS = ("scenario", "stop_time", "step", "fmus", "controller", "plant", "fmi", "name", "gains")
@@ -221,8 +221,13 @@ def brief(value, width: int = 40) -> str:
     return shown(text if len(text) <= width else text[:width - 3] + "...")
 
 
-def _number(value) -> bool:
-    """Whether `value` is a finite number a double holds (not a bool, not a huge int)."""
+def finite_number(value) -> bool:
+    """Whether `value` is a finite number a double holds (not a bool, not a huge int).
+
+    Parameters
+    ----------
+    value : a decoded TOML or JSON value
+    """
     return isinstance(value, (int, float)) and not isinstance(value, bool) \
         and abs(value) <= 1e308 and math.isfinite(value)
 
@@ -234,7 +239,7 @@ def _scenario(value) -> str | None:
 
 
 def _seconds(value) -> str | None:
-    if _number(value) and value > 0:
+    if finite_number(value) and value > 0:
         return None
     return f"must be a positive number of seconds, not {brief(value)}"
 

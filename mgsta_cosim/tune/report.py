@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..campaign.results import ENVELOPE_STEP, Table
+from ..campaign.results import ENVELOPE_STEP, Table, agg_pyplot
 from ..campaign.spec import Spec
 from ..cosim import CoSimulationError
 from ..design.certificate import case_from_values, certify
@@ -287,16 +287,6 @@ def _summary(spec, training, trials, chosen, holdout, holdout_spec, shown, certi
     return "\n".join(lines) + "\n"
 
 
-def _pyplot():
-    """matplotlib.pyplot on the Agg backend."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _pareto_figure(path: Path, trials: list[Trial], chosen: Trial) -> None:
     """pareto.png: every candidate's training p95 reaching time against its
     p95 chattering, feasible ones filled, the Pareto front joined, the best
@@ -308,7 +298,7 @@ def _pareto_figure(path: Path, trials: list[Trial], chosen: Trial) -> None:
     trials : the candidates
     chosen : the best
     """
-    plt = _pyplot()
+    plt = agg_pyplot()
     x, y = PARETO
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for ok, style in ((True, dict(c="tab:blue", marker="o", label="feasible")),
@@ -347,7 +337,7 @@ def _envelopes_figure(path: Path, folder: Path, holdout_spec: Spec) -> None:
     folder : the held-out campaigns' folder (one per design, with envelope.csv)
     holdout_spec : the held-out campaign
     """
-    plt = _pyplot()
+    plt = agg_pyplot()
     fig, axes = plt.subplots(1, len(DESIGNS), figsize=(12, 4.5), sharey=True)
     for ax, name in zip(axes, DESIGNS):
         table = Table(folder / name, list(holdout_spec.sampled))

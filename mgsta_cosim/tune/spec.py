@@ -34,13 +34,12 @@ naming the file and every problem (TuneSpecError).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..campaign.spec import Spec, parse_spec
 from ..cosim.names import split_name
-from ..study.settings import SettingsError, brief, one_line
+from ..study.settings import SettingsError, brief, finite_number, one_line
 from ..study.textfiles import read_toml
 from .objective import statistic_problem
 
@@ -223,14 +222,14 @@ def _variable(name: str, entry) -> Variable | str:
         return f"{usage}, not {brief(entry)}"
     if set(entry) <= {"range", "log"} and "range" in entry:
         pair, log = entry["range"], entry.get("log", False)
-        if not (isinstance(pair, list) and len(pair) == 2 and all(map(_finite, pair))
+        if not (isinstance(pair, list) and len(pair) == 2 and all(map(finite_number, pair))
                 and pair[0] < pair[1]) or not isinstance(log, bool) or (log and pair[0] <= 0):
             return f"range = [low, high] with finite low < high (low > 0 with log), not " \
                    f"{brief(entry)}"
         return Variable(name, float(pair[0]), float(pair[1]), log)
     if set(entry) == {"choices"}:
         choices = entry["choices"]
-        if not (isinstance(choices, list) and choices and all(map(_finite, choices))
+        if not (isinstance(choices, list) and choices and all(map(finite_number, choices))
                 and len(set(choices)) == len(choices)):
             return f"choices must be a list of distinct numbers, not {brief(choices)}"
         return Variable(name, choices=tuple(choices))
@@ -245,14 +244,9 @@ def _bounds_problem(entry) -> str | None:
     entry : the table
     """
     if not isinstance(entry, dict) or not entry or set(entry) - {"max", "min"} \
-            or not all(map(_finite, entry.values())):
+            or not all(map(finite_number, entry.values())):
         return f"must be a table such as {{max = 1e-5}} (max, min: finite numbers), not {brief(entry)}"
     return None
-
-
-def _finite(x) -> bool:
-    """Whether `x` is a finite number (not a bool)."""
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
 def _whole(x, low: int, high: int) -> bool:
